@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(dibble VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 needs it
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+# No -ffast-math: results must be bitwise reproducible and IEEE-correct.
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+option(DIBBLE_BUILD_TESTS "Build the test suite" ON)
+option(DIBBLE_BUILD_BENCH "Build the Google Benchmark suite" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(assimp REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(GTest REQUIRED)
+find_package(Bullet REQUIRED CONFIGS BulletConfig-float64.cmake)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# Version string and git describe, recorded in every results file.
+execute_process(COMMAND git describe --always --dirty WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE DIBBLE_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT DIBBLE_GIT)
+  set(DIBBLE_GIT "unknown")
+endif()
+configure_file(dem/version.h.in ${CMAKE_BINARY_DIR}/generated/dibble_version.h @ONLY)
+
+add_subdirectory(models)
+add_subdirectory(dem)
+add_subdirectory(mechanism)
+add_subdirectory(app)
+
+if(DIBBLE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(DIBBLE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

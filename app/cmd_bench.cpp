@@ -1,0 +1,34 @@
+// `dibble bench`: the settled-bed case, timed after a warm-up, reported as particle-steps per second
+// with the final bed height and kinetic energy (to check the physics against the peer code).
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "commands.h"
+#include "scenario.h"
+
+namespace dibble::app {
+
+int cmd_bench(const BenchOptions& o) {
+  Scenario sc = load_scenario(o.scenario, o.overrides);
+  auto sim = build_simulation(sc, o.threads);
+  dem::System& sys = sim->system();
+  sys.compute_forces();
+  for (long k = 0; k < o.warmup; ++k) sys.step();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long k = 0; k < o.steps; ++k) sys.step();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double top = 0;
+  for (size_t i = 0; i < sys.particles().size(); ++i)
+    top = std::max(top, sys.particles().x[i].z() + sys.particles().r[i]);
+  const double n = double(sys.particles().size());
+  std::printf("dibble bench: %s, %d thread(s)\n", sc.name.c_str(), o.threads);
+  std::printf("particles %zu  warm-up %ld  measured steps %ld  wall %.3f s\n", sys.particles().size(), o.warmup,
+              o.steps, wall);
+  std::printf("particle-steps/s %.4g  (per thread %.4g)\n", n * o.steps / wall, n * o.steps / wall / o.threads);
+  std::printf("final t %.6g s  bed top %.6g m  kinetic energy %.6g J  coordination %.4g  rebuilds %ld\n", sys.time(),
+              top, sys.kinetic_energy(), sys.coordination_number(), sys.rebuilds());
+  return 0;
+}
+
+}  // namespace dibble::app

@@ -1,0 +1,32 @@
+#include <fstream>
+#include <iostream>
+
+#include "commands.h"
+#include "effect.h"
+#include "schema.h"
+
+namespace dibble::app {
+
+int cmd_models() {
+  std::cout << "Effects (choose per material pair in [[pairs]]: normal, tangential, rolling, extras):\n";
+  for (const auto* e : models::Registry::instance().all()) {
+    std::cout << "\n" << models::role_name(e->role) << " = \"" << e->name << "\"   " << e->summary << "\n"
+              << "    source: " << e->source << "\n    history slots per contact: " << e->history_slots << "\n";
+    for (const auto& p : e->params)
+      std::cout << "    " << p.name << " [" << p.unit << "] default " << p.def << ", range [" << p.min << ", "
+                << p.max << "]: " << p.doc << "\n";
+  }
+  return 0;
+}
+
+int cmd_docs(const std::string& path) {
+  if (path.empty() || path == "-") {
+    std::cout << schema_markdown();
+    return 0;
+  }
+  std::ofstream(path) << schema_markdown();
+  std::cout << "wrote " << path << "\n";
+  return 0;
+}
+
+}  // namespace dibble::app

@@ -1,0 +1,49 @@
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "commands.h"
+#include "h5_writer.h"
+#include "scenario.h"
+
+namespace dibble::app {
+
+static void on_sigint(int) { dem::stop_requested().store(true); }
+
+int cmd_run(const RunOptions& o) {
+  Scenario sc = load_scenario(o.scenario, o.overrides);
+  dem::TimeStepReport ts;
+  auto sim = build_simulation(sc, o.threads, &ts);
+  std::filesystem::create_directories(o.out);
+  const std::string h5 = o.out + "/" + sc.output;
+  std::cout << "dibble run: " << sc.name << " (" << sc.source << "), " << o.threads << " thread(s)\n"
+            << "time step: " << ts.message << (ts.safe ? "" : "  [UNSAFE, forced]") << "\n"
+            << "model:\n" << sim->system().model().describe()
+            << "particles at start: " << sim->system().particles().size() << ", end time " << sc.run.end_time
+            << " s\nresults: " << h5 << " (open the .xdmf in ParaView)\n";
+  dem::H5Writer out(h5, sc.text, sim->system().model().describe(), o.threads);
+  std::signal(SIGINT, on_sigint);
+  std::signal(SIGTERM, on_sigint);
+  const dem::RunResult r = sim->run(&out, std::cout);
+  std::signal(SIGINT, SIG_DFL);
+  std::cout << r.summary;
+  std::ofstream(o.out + "/summary.txt") << r.summary;
+  return r.interrupted ? 130 : 0;
+}
+
+int cmd_check(const std::string& file, const std::vector<std::string>& overrides) {
+  Scenario sc = load_scenario(file, overrides);
+  models::ContactModel cm = build_contact_model(sc);
+  std::vector<double> rmin(sc.materials.size(), 0.0);
+  for (const auto& f : sc.factories)
+    rmin[f.material] = rmin[f.material] > 0 ? std::min(rmin[f.material], f.radius.r_min) : f.radius.r_min;
+  const dem::TimeStepReport ts = dem::choose_time_step(sc.time, cm, rmin);
+  std::cout << file << ": OK\n  " << sc.materials.size() << " materials, " << sc.pairs.size() << " pairs, "
+            << sc.walls.size() << " walls, " << sc.factories.size() << " factories, " << sc.sensors.size()
+            << " sensors\n  time step: " << ts.message << (ts.safe ? "" : "  [UNSAFE, forced]") << "\n"
+            << "  model:\n" << cm.describe();
+  return 0;
+}
+
+}  // namespace dibble::app

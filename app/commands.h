@@ -1,0 +1,28 @@
+#pragma once
+// The dibble subcommands, one function each (main.cpp wires them to CLI11).
+#include <string>
+#include <vector>
+
+namespace dibble::app {
+
+struct RunOptions {
+  std::string scenario = "builtin:settle";
+  std::string out = "out";
+  int threads = 1;
+  std::vector<std::string> overrides;
+};
+
+int cmd_run(const RunOptions& o);
+int cmd_check(const std::string& file, const std::vector<std::string>& overrides);
+int cmd_models();
+int cmd_docs(const std::string& path);
+
+struct BenchOptions {
+  std::string scenario = "builtin:bench_bed";
+  int threads = 1;
+  long warmup = 4000, steps = 10000;
+  std::vector<std::string> overrides;
+};
+int cmd_bench(const BenchOptions& o);
+
+}  // namespace dibble::app

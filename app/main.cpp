@@ -1,0 +1,57 @@
+// dibble: rotary duckbill planter in soil, multibody + DEM. Command-line entry point.
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "commands.h"
+#include "dibble_version.h"
+#include "scenario.h"
+
+int main(int argc, char** argv) {
+  using namespace dibble::app;
+  CLI::App app{"dibble " DIBBLE_VERSION ": rotary duckbill planter in soil (multibody + DEM)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(DIBBLE_VERSION " (" DIBBLE_GIT ")"));
+
+  RunOptions ro;
+  auto* run = app.add_subcommand("run", "run a scenario (default: the built-in pour-and-settle)");
+  run->add_option("scenario", ro.scenario, "scenario file, or builtin:settle / builtin:bench_bed");
+  run->add_option("--out", ro.out, "output directory")->capture_default_str();
+  run->add_option("--threads", ro.threads, "OpenMP threads")->check(CLI::Range(1, 1024))->capture_default_str();
+  run->add_option("--set", ro.overrides, "override section.key=value (repeatable)");
+
+  std::string check_file;
+  std::vector<std::string> check_over;
+  auto* check = app.add_subcommand("check", "validate a scenario file without running it");
+  check->add_option("file", check_file, "scenario file")->required();
+  check->add_option("--set", check_over, "override section.key=value (repeatable)");
+
+  auto* models = app.add_subcommand("models", "list every effect with its parameters and units");
+
+  BenchOptions bo;
+  auto* bench = app.add_subcommand("bench", "time the settled-bed benchmark (particle-steps per second)");
+  bench->add_option("scenario", bo.scenario, "scenario")->capture_default_str();
+  bench->add_option("--threads", bo.threads, "OpenMP threads")->check(CLI::Range(1, 1024))->capture_default_str();
+  bench->add_option("--warmup", bo.warmup, "warm-up steps")->capture_default_str();
+  bench->add_option("--steps", bo.steps, "measured steps")->capture_default_str();
+  bench->add_option("--set", bo.overrides, "override section.key=value (repeatable)");
+
+  std::string docs_path = "-";
+  auto* docs = app.add_subcommand("docs", "print (or write) the scenario reference, docs/scenarios.md");
+  docs->add_option("path", docs_path, "output file, - for stdout");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run) return cmd_run(ro);
+    if (*check) return cmd_check(check_file, check_over);
+    if (*models) return cmd_models();
+    if (*bench) return cmd_bench(bo);
+    if (*docs) return cmd_docs(docs_path);
+  } catch (const ScenarioError& e) {
+    std::cerr << "error in scenario:\n" << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

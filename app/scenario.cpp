@@ -1,0 +1,639 @@
+#include "scenario.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "builtin_data.h"
+#include "schema.h"
+
+namespace dibble::app {
+
+ScenarioError::ScenarioError(const std::vector<std::string>& problems)
+    : std::runtime_error([&] {
+        std::string s;
+        for (const auto& p : problems) s += (s.empty() ? "" : "\n") + p;
+        return s;
+      }()),
+      problems_(problems) {}
+
+namespace {
+
+using Errors = std::vector<std::string>;
+
+std::string where(const toml::source_region& r) {
+  std::ostringstream os;
+  os << (r.path ? *r.path : std::string("<scenario>"));
+  if (r.begin.line) os << ":" << r.begin.line << ":" << r.begin.column;
+  return os.str();
+}
+
+std::string show(const toml::node& n) {
+  std::ostringstream os;
+  if (auto* s = n.as_string()) os << '"' << s->get() << '"';
+  else if (n.is_array()) os << *n.as_array();
+  else if (n.is_table()) os << "{table}";
+  else n.visit([&](auto&& v) { os << v; });
+  return os.str();
+}
+
+std::string fmt(double x) {
+  std::ostringstream os;
+  os << x;
+  return os.str();
+}
+
+// --- validation of one key's value -------------------------------------------------------------
+
+void check_number(double x, const KeySpec& k, const std::string& key, const toml::node& n, Errors& e) {
+  if (!std::isfinite(x) || x < k.min || x > k.max)
+    e.push_back(where(n.source()) + ": " + key + " = " + show(n) + " is outside the allowed range [" + fmt(k.min) +
+                ", " + fmt(k.max) + "] " + k.unit);
+}
+
+void check_value(const toml::node& n, const KeySpec& k, const std::string& key, Errors& e) {
+  const std::string head = where(n.source()) + ": " + key + " = " + show(n);
+  auto bad_type = [&] { e.push_back(head + " has the wrong type: expected " + type_name(k.type)); };
+  switch (k.type) {
+    case KeyType::Float:
+      if (!n.is_number()) return bad_type();
+      check_number(n.value<double>().value(), k, key, n, e);
+      return;
+    case KeyType::Int:
+      if (!n.is_integer()) return bad_type();
+      check_number(double(n.value<int64_t>().value()), k, key, n, e);
+      return;
+    case KeyType::Bool:
+      if (!n.is_boolean()) return bad_type();
+      return;
+    case KeyType::String:
+      if (!n.is_string()) return bad_type();
+      if (!k.choices.empty()) {
+        const std::string v = n.value<std::string>().value();
+        if (std::find(k.choices.begin(), k.choices.end(), v) == k.choices.end()) {
+          std::string c;
+          for (const auto& x : k.choices) c += (c.empty() ? "" : ", ") + x;
+          std::string near = nearest(v, k.choices);
+          e.push_back(head + " is not allowed: choose one of " + c + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+        }
+      }
+      return;
+    case KeyType::Vec3:
+    case KeyType::Vec2: {
+      const size_t want = k.type == KeyType::Vec3 ? 3 : 2;
+      const toml::array* a = n.as_array();
+      if (!a || a->size() != want || !std::all_of(a->begin(), a->end(), [](auto& x) { return x.is_number(); }))
+        return bad_type();
+      for (auto& x : *a) check_number(x.value<double>().value(), k, key, n, e);
+      return;
+    }
+    case KeyType::StringList: {
+      const toml::array* a = n.as_array();
+      if (!a || !std::all_of(a->begin(), a->end(), [](auto& x) { return x.is_string(); })) return bad_type();
+      return;
+    }
+  }
+}
+
+std::vector<std::string> key_names(const SectionSpec& s) {
+  std::vector<std::string> v;
+  for (const auto& k : s.keys) v.push_back(k.name);
+  return v;
+}
+
+std::vector<models::EffectChoice> pair_choices(const toml::table& t) {
+  auto get = [&](const char* key, const char* def) { return t[key].value_or(std::string(def)); };
+  std::vector<models::EffectChoice> c{{models::Role::Normal, get("normal", "hertz")},
+                                      {models::Role::Tangential, get("tangential", "mindlin")},
+                                      {models::Role::Rolling, get("rolling", "none")}};
+  if (auto* ex = t["extras"].as_array())
+    for (auto& x : *ex)
+      if (x.is_string()) c.push_back({models::Role::Extra, x.value<std::string>().value()});
+  return c;
+}
+
+// Validates one table of a section. For pairs, the selected effects' parameters are allowed too.
+void validate_table(const toml::table& t, const SectionSpec& s, const std::string& ctx, Errors& e) {
+  std::vector<KeySpec> allowed = s.keys;
+  if (s.name == "pairs") {
+    try {
+      for (const auto& p : models::params_for(pair_choices(t)))
+        allowed.push_back({p.name, KeyType::Float, p.unit, fmt(p.def), p.min, p.max, p.doc});
+    } catch (const std::invalid_argument& ex) {
+      e.push_back(where(t.source()) + ": " + ctx + ": " + ex.what());
+    }
+  }
+  std::string type;
+  if (!s.by_type.empty()) type = t["type"].value_or(std::string());
+  for (auto&& [key, node] : t) {
+    const std::string name(key.str());
+    const std::string full = ctx + "." + name;
+    auto it = std::find_if(allowed.begin(), allowed.end(), [&](auto& k) { return k.name == name; });
+    if (it == allowed.end()) {
+      std::vector<std::string> names;
+      for (const auto& k : allowed) names.push_back(k.name);
+      const std::string near = nearest(name, names);
+      std::string all;
+      for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
+      e.push_back(where(key.source()) + ": unknown key '" + name + "' in " + ctx +
+                  (near.empty() ? "" : " (did you mean '" + near + "'?)") + "; valid keys: " + all);
+      continue;
+    }
+    check_value(node, *it, full, e);
+    if (!type.empty()) {  // key applies only to some types?
+      bool listed = false, here = false;
+      std::string for_types;
+      for (const auto& [ty, keys] : s.by_type)
+        if (std::find(keys.begin(), keys.end(), name) != keys.end()) {
+          listed = true;
+          here |= ty == type;
+          for_types += (for_types.empty() ? "" : ", ") + ty;
+        }
+      if (listed && !here)
+        e.push_back(where(key.source()) + ": " + full + " does not apply to " + s.name + " of type '" + type +
+                    "' (it applies to: " + for_types + ")");
+    }
+  }
+  for (const auto& k : allowed)
+    if (k.required && !t.contains(k.name))
+      e.push_back(where(t.source()) + ": " + ctx + " is missing the required key '" + k.name + "' (" + k.doc + ")");
+}
+
+void validate(const toml::table& root, Errors& e) {
+  std::vector<std::string> sections;
+  for (const auto& s : schema()) sections.push_back(s.name);
+  for (auto&& [key, node] : root) {
+    const std::string name(key.str());
+    const SectionSpec* s = find_section(name);
+    if (!s) {
+      const std::string near = nearest(name, sections);
+      e.push_back(where(key.source()) + ": unknown section '" + name + "'" +
+                  (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+      continue;
+    }
+    if (s->array) {
+      const toml::array* a = node.as_array();
+      if (!a || !a->is_array_of_tables()) {
+        e.push_back(where(node.source()) + ": '" + name + "' must be an array of tables, written [[" + name + "]]");
+        continue;
+      }
+      for (size_t i = 0; i < a->size(); ++i)
+        validate_table(*a->get(i)->as_table(), *s, name + "[" + std::to_string(i) + "]", e);
+    } else {
+      if (!node.is_table()) {
+        e.push_back(where(node.source()) + ": '" + name + "' must be a table, written [" + name + "]");
+        continue;
+      }
+      validate_table(*node.as_table(), *s, name, e);
+    }
+  }
+  if (!root.contains("domain")) e.push_back("scenario: the [domain] section is required (min, max)");
+}
+
+// --- overrides -----------------------------------------------------------------------------------
+
+std::vector<std::string> split(const std::string& s, char c) {
+  std::vector<std::string> v;
+  std::string cur;
+  for (char x : s) {
+    if (x == c) v.push_back(cur), cur.clear();
+    else cur += x;
+  }
+  v.push_back(cur);
+  return v;
+}
+
+std::string entry_name(const toml::table& t, const std::string& section) {
+  if (section == "pairs") {
+    if (auto* m = t["materials"].as_array(); m && m->size() == 2)
+      return m->get(0)->value_or(std::string()) + "-" + m->get(1)->value_or(std::string());
+  }
+  return t["name"].value_or(std::string());
+}
+
+void apply_override(toml::table& root, const std::string& expr, Errors& e) {
+  const auto eq = expr.find('=');
+  const std::string src = "--set " + expr;
+  if (eq == std::string::npos) {
+    e.push_back(src + ": expected section.key=value");
+    return;
+  }
+  const std::string path = expr.substr(0, eq), value = expr.substr(eq + 1);
+  toml::node_view<toml::node> parsed;
+  toml::table holder;
+  try {
+    holder = toml::parse("v = " + value, src);
+  } catch (const toml::parse_error&) {
+    try {
+      holder = toml::parse("v = \"" + value + "\"", src);
+    } catch (const toml::parse_error& err) {
+      e.push_back(src + ": cannot read the value '" + value + "': " + std::string(err.description()));
+      return;
+    }
+  }
+  const auto parts = split(path, '.');
+  const SectionSpec* s = parts.empty() ? nullptr : find_section(parts[0]);
+  if (!s) {
+    std::vector<std::string> sections;
+    for (const auto& x : schema()) sections.push_back(x.name);
+    const std::string near = nearest(parts.empty() ? "" : parts[0], sections);
+    e.push_back(src + ": unknown section '" + (parts.empty() ? "" : parts[0]) + "'" +
+                (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+    return;
+  }
+  toml::node* v = holder.get("v");
+  if (!s->array) {
+    if (parts.size() != 2) {
+      e.push_back(src + ": expected " + s->name + ".KEY=value");
+      return;
+    }
+    if (!root.contains(s->name)) root.insert(s->name, toml::table{});
+    root[s->name].as_table()->insert_or_assign(parts[1], *v);
+    return;
+  }
+  if (parts.size() != 3) {
+    e.push_back(src + ": expected " + s->name + ".N.KEY=value or " + s->name + ".NAME.KEY=value");
+    return;
+  }
+  toml::array* a = root[s->name].as_array();
+  const size_t n = a ? a->size() : 0;
+  toml::table* target = nullptr;
+  const bool numeric = !parts[1].empty() && std::all_of(parts[1].begin(), parts[1].end(), ::isdigit);
+  std::string names;
+  for (size_t i = 0; i < n; ++i) {
+    toml::table* t = a->get(i)->as_table();
+    if (!t) continue;
+    const std::string nm = entry_name(*t, s->name);
+    names += (names.empty() ? "" : ", ") + nm;
+    if ((numeric && std::stoul(parts[1]) == i) || (!numeric && nm == parts[1])) target = t;
+  }
+  if (!target) {
+    e.push_back(src + ": no " + s->name + " entry '" + parts[1] + "' (there are " + std::to_string(n) +
+                (n ? ": indices 0.." + std::to_string(n - 1) + ", names " + names : "") + ")");
+    return;
+  }
+  target->insert_or_assign(parts[2], *v);
+}
+
+// --- material library ------------------------------------------------------------------------------
+
+toml::table read_toml_file(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw ScenarioError({path + ": cannot open the file"});
+  std::stringstream ss;
+  ss << f.rdbuf();
+  try {
+    return toml::parse(ss.str(), path);
+  } catch (const toml::parse_error& err) {
+    throw ScenarioError({where(err.source()) + ": " + std::string(err.description())});
+  }
+}
+
+void merge_library(toml::table& root, const std::string& base_dir, Errors& e) {
+  const std::string lib = root["library"]["materials"].value_or(std::string());
+  if (lib.empty()) return;
+  toml::table libt;
+  if (lib.rfind("builtin:", 0) == 0) {
+    const char* text = models::builtin_file(lib.substr(8));
+    if (!text) {
+      e.push_back(where(root["library"]["materials"].node()->source()) + ": library.materials = \"" + lib +
+                  "\" is not a built-in file (known: builtin:seed)");
+      return;
+    }
+    libt = toml::parse(std::string_view(text), std::string_view("models/data/seed_materials.toml"));
+  } else {
+    const std::string path = (lib.front() == '/' ? lib : base_dir + "/" + lib);
+    try {
+      libt = read_toml_file(path);
+    } catch (const ScenarioError& err) {
+      e.insert(e.end(), err.problems().begin(), err.problems().end());
+      return;
+    }
+  }
+  for (auto&& [key, node] : libt)
+    if (key.str() != "materials" && key.str() != "pairs")
+      e.push_back(where(key.source()) + ": a material library holds only [[materials]] and [[pairs]], not '" +
+                  std::string(key.str()) + "'");
+  for (const char* sec : {"materials", "pairs"}) {
+    toml::array* from = libt[sec].as_array();
+    if (!from) continue;
+    toml::array merged;
+    toml::array* own = root[sec].as_array();
+    for (auto& n : *from) {
+      const auto* t = n.as_table();
+      if (!t) continue;
+      bool replaced = false;
+      if (own)
+        for (auto& m : *own)
+          if (m.is_table() && entry_name(*m.as_table(), sec) == entry_name(*t, sec)) replaced = true;
+      if (!replaced) merged.push_back(*t);
+    }
+    if (own)
+      for (auto& m : *own) merged.push_back(m);
+    root.insert_or_assign(sec, std::move(merged));
+  }
+}
+
+// --- typed extraction (after validation: types and ranges are known good) -------------------------
+
+struct Reader {
+  const toml::table* t;
+  const SectionSpec* s;
+  toml::node_view<const toml::node> get(const std::string& key) const {
+    if (t && t->contains(key)) return toml::node_view<const toml::node>(t->get(key));
+    return {};
+  }
+  toml::table def(const std::string& key) const {
+    const KeySpec* k = find_key(*s, key);
+    return toml::parse("v = " + (k && !k->def.empty() ? k->def : std::string("0")));
+  }
+  double num(const std::string& key) const {
+    if (auto n = get(key)) return n.value<double>().value();
+    return def(key)["v"].value<double>().value_or(0.0);
+  }
+  int64_t integer(const std::string& key) const {
+    if (auto n = get(key)) return n.value<int64_t>().value();
+    return def(key)["v"].value<int64_t>().value_or(0);
+  }
+  bool flag(const std::string& key) const {
+    if (auto n = get(key)) return n.value<bool>().value();
+    return def(key)["v"].value<bool>().value_or(false);
+  }
+  std::string str(const std::string& key) const {
+    if (auto n = get(key)) return n.value<std::string>().value();
+    return def(key)["v"].value<std::string>().value_or("");
+  }
+  Vec3 vec(const std::string& key) const {
+    auto read = [](const toml::array& a) {
+      Vec3 v = Vec3::Zero();
+      for (size_t i = 0; i < a.size() && i < 3; ++i) v[i] = a.get(i)->value<double>().value();
+      return v;
+    };
+    if (auto n = get(key)) return read(*n.as_array());
+    toml::table d = def(key);
+    return d["v"].as_array() ? read(*d["v"].as_array()) : Vec3::Zero();
+  }
+  const toml::node* node(const std::string& key) const { return t ? t->get(key) : nullptr; }
+  std::string at(const std::string& key) const {
+    const toml::node* n = node(key);
+    return n ? where(n->source()) : (t ? where(t->source()) : "scenario");
+  }
+};
+
+Reader section(const toml::table& root, const std::string& name) {
+  return Reader{root[name].as_table(), find_section(name)};
+}
+
+std::vector<Reader> entries(const toml::table& root, const std::string& name) {
+  std::vector<Reader> v;
+  if (auto* a = root[name].as_array())
+    for (auto& n : *a) v.push_back(Reader{n.as_table(), find_section(name)});
+  return v;
+}
+
+int material_of(const Scenario& s, const std::string& name, const std::string& at, const std::string& key, Errors& e) {
+  std::vector<std::string> names;
+  for (size_t i = 0; i < s.materials.size(); ++i) {
+    if (s.materials[i].name == name) return static_cast<int>(i);
+    names.push_back(s.materials[i].name);
+  }
+  std::string all;
+  for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
+  const std::string near = nearest(name, names);
+  e.push_back(at + ": " + key + " = \"" + name + "\" is not a material (known: " + (all.empty() ? "none" : all) + ")" +
+              (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+  return -1;
+}
+
+Scenario extract(const toml::table& root, Errors& e) {
+  Scenario sc;
+  const Reader run = section(root, "run");
+  sc.name = run.str("name");
+  sc.run.end_time = run.num("end_time");
+  sc.run.frame_interval = run.num("frame_interval");
+  sc.run.progress_interval = run.num("progress_interval");
+  sc.output = run.str("output");
+  if (sc.output.find('/') != std::string::npos)
+    e.push_back(run.at("output") + ": run.output = \"" + sc.output + "\" must be a file name (use --out for the directory)");
+
+  const Reader tm = section(root, "time");
+  sc.time.dt = tm.num("dt");
+  sc.time.rayleigh_fraction = tm.num("rayleigh_fraction");
+  sc.time.max_rayleigh_fraction = tm.num("max_rayleigh_fraction");
+  sc.time.impact_speed = tm.num("impact_speed");
+  sc.time.min_steps_per_contact = tm.num("min_steps_per_contact");
+  sc.time.force = tm.flag("force");
+
+  const Reader dom = section(root, "domain");
+  sc.solver.domain_lo = dom.vec("min");
+  sc.solver.domain_hi = dom.vec("max");
+  sc.solver.skin = dom.num("skin");
+  sc.solver.gravity = dom.vec("gravity");
+  if (dom.t && dom.t->contains("min") && dom.t->contains("max") &&
+      !(sc.solver.domain_lo.array() < sc.solver.domain_hi.array()).all())
+    e.push_back(dom.at("max") + ": domain.max must exceed domain.min in x, y and z");
+
+  for (const Reader& m : entries(root, "materials")) {
+    models::Material mat;
+    mat.name = m.str("name");
+    mat.density = m.num("density");
+    mat.poisson = m.num("poisson");
+    const bool g = m.node("shear_modulus"), y = m.node("youngs_modulus");
+    if (g == y)
+      e.push_back(m.at("name") + ": material '" + mat.name + "' needs exactly one of shear_modulus or youngs_modulus");
+    if (g) mat.shear_modulus = m.num("shear_modulus");
+    if (y) mat.youngs_modulus = m.num("youngs_modulus");
+    for (const auto& other : sc.materials)
+      if (other.name == mat.name) e.push_back(m.at("name") + ": material '" + mat.name + "' is defined twice");
+    sc.materials.push_back(models::complete_material(mat));
+  }
+
+  for (const Reader& p : entries(root, "pairs")) {
+    PairSpec ps;
+    const toml::array* mats = p.node("materials") ? p.node("materials")->as_array() : nullptr;
+    if (!mats || mats->size() != 2) {
+      e.push_back(p.at("materials") + ": pairs.materials must name exactly two materials");
+      continue;
+    }
+    ps.a = mats->get(0)->value_or(std::string());
+    ps.b = mats->get(1)->value_or(std::string());
+    material_of(sc, ps.a, p.at("materials"), "pairs.materials", e);
+    material_of(sc, ps.b, p.at("materials"), "pairs.materials", e);
+    ps.choices = pair_choices(*p.t);
+    try {
+      for (const auto& spec : models::params_for(ps.choices))
+        ps.values[spec.name] = p.node(spec.name) ? p.node(spec.name)->value<double>().value() : spec.def;
+    } catch (const std::invalid_argument&) {  // already reported by validation
+    }
+    sc.pairs.push_back(ps);
+  }
+
+  for (const Reader& w : entries(root, "walls")) {
+    WallSpec ws;
+    ws.wall.name = w.str("name");
+    ws.wall.point = w.vec("point");
+    const Vec3 n = w.vec("normal");
+    if (n.norm() < 1e-12) e.push_back(w.at("normal") + ": walls.normal must not be zero");
+    ws.wall.normal = n.norm() > 0 ? Vec3(n.normalized()) : Vec3::UnitZ();
+    ws.wall.velocity = w.vec("velocity");
+    ws.wall.axis_u = w.vec("axis_u");
+    const Vec3 hs = w.vec("half_size");
+    ws.wall.half_u = hs.x();
+    ws.wall.half_v = hs.y();
+    ws.wall.finite = hs.x() > 0 || hs.y() > 0;
+    if (ws.wall.finite && (ws.wall.axis_u - ws.wall.axis_u.dot(ws.wall.normal) * ws.wall.normal).norm() < 1e-9)
+      e.push_back(w.at("axis_u") + ": walls.axis_u must not be parallel to the wall normal");
+    ws.material = w.str("material");
+    ws.wall.material = material_of(sc, ws.material, w.at("material"), "walls.material", e);
+    sc.walls.push_back(ws);
+  }
+
+  for (const Reader& f : entries(root, "factories")) {
+    dem::FactorySpec fs;
+    fs.name = f.str("name");
+    fs.type = f.str("type");
+    fs.material = material_of(sc, f.str("material"), f.at("material"), "factories.material", e);
+    fs.lo = f.vec("region_min");
+    fs.hi = f.vec("region_max");
+    if (!(fs.lo.array() < fs.hi.array()).all())
+      e.push_back(f.at("region_max") + ": factories.region_max must exceed region_min in x, y and z");
+    const double r = f.num("radius");
+    fs.radius.r_min = r > 0 ? r : f.num("radius_min");
+    fs.radius.r_max = r > 0 ? r : f.num("radius_max");
+    if (!(fs.radius.r_min > 0 && fs.radius.r_max >= fs.radius.r_min))
+      e.push_back(f.at("radius") + ": factory '" + fs.name +
+                  "' needs radius > 0, or 0 < radius_min <= radius_max");
+    fs.velocity = f.vec("velocity");
+    fs.spacing = f.num("spacing");
+    if (fs.type == "lattice" && fs.spacing > 0 && fs.spacing < 2 * fs.radius.r_max)
+      e.push_back(f.at("spacing") + ": factories.spacing = " + fmt(fs.spacing) +
+                  " m is smaller than a particle diameter (" + fmt(2 * fs.radius.r_max) + " m)");
+    fs.count = static_cast<long>(f.integer("count"));
+    fs.packing_fraction = f.num("packing_fraction");
+    fs.mass_rate = f.node("mass_rate") ? f.num("mass_rate") : 0.0;
+    if (fs.type == "pour" && !f.node("mass_rate"))
+      e.push_back(f.at("type") + ": pour factory '" + fs.name + "' needs mass_rate [kg/s]");
+    fs.start = f.num("start");
+    fs.end = f.num("end");
+    if (fs.type == "pour" && fs.end <= fs.start)
+      e.push_back(f.at("end") + ": factories.end must be later than start");
+    fs.interval = f.num("interval");
+    fs.seed = static_cast<uint64_t>(f.integer("seed"));
+    sc.factories.push_back(fs);
+  }
+
+  for (const Reader& s : entries(root, "sensors")) {
+    dem::SensorSpec ss;
+    ss.name = s.str("name");
+    ss.type = s.str("type");
+    ss.interval = s.num("interval");
+    ss.point = s.vec("point");
+    ss.normal = s.vec("normal");
+    if (ss.normal.norm() < 1e-12) e.push_back(s.at("normal") + ": sensors.normal must not be zero");
+    ss.axis_u = s.vec("axis_u");
+    const Vec3 hs = s.vec("half_size");
+    ss.half_u = hs.x();
+    ss.half_v = hs.y();
+    ss.lo = s.vec("region_min");
+    ss.hi = s.vec("region_max");
+    if ((ss.type == "mass_flow_box" || ss.type == "velocity_region") && !(ss.lo.array() < ss.hi.array()).all())
+      e.push_back(s.at("region_max") + ": sensor '" + ss.name + "' needs region_max > region_min in x, y and z");
+    for (const auto& o : sc.sensors)
+      if (o.name == ss.name) e.push_back(s.at("name") + ": sensor name '" + ss.name + "' is used twice");
+    sc.sensors.push_back(ss);
+  }
+  return sc;
+}
+
+}  // namespace
+
+Scenario load_scenario_text(const std::string& text, const std::string& source, const std::vector<std::string>& overrides,
+                            const std::string& base_dir) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& err) {
+    throw ScenarioError({where(err.source()) + ": " + std::string(err.description())});
+  }
+  Errors e;
+  merge_library(root, base_dir, e);
+  for (const auto& o : overrides) apply_override(root, o, e);
+  validate(root, e);
+  if (!e.empty()) throw ScenarioError(e);
+  Scenario sc = extract(root, e);
+  if (!e.empty()) throw ScenarioError(e);
+  sc.source = source;
+  std::ostringstream os;
+  os << root;
+  sc.text = os.str();
+  return sc;
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  if (path.rfind("builtin:", 0) == 0) {
+    const char* text = builtin_scenario(path.substr(8));
+    if (!text) throw ScenarioError({path + ": no such built-in scenario (known: builtin:settle, builtin:bench_bed)"});
+    return load_scenario_text(text, path, overrides);
+  }
+  std::ifstream f(path);
+  if (!f) throw ScenarioError({path + ": cannot open the scenario file"});
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const auto slash = path.rfind('/');
+  return load_scenario_text(ss.str(), path, overrides, slash == std::string::npos ? "." : path.substr(0, slash));
+}
+
+models::ContactModel build_contact_model(const Scenario& s) {
+  models::ContactModel cm;
+  cm.set_materials(s.materials);
+  std::vector<std::string> problems;
+  for (const auto& p : s.pairs) {
+    const int a = cm.material_index(p.a), b = cm.material_index(p.b);
+    try {
+      cm.set_pair(a, b, std::make_shared<models::PairLaw>(s.materials[a], s.materials[b], p.choices, p.values));
+    } catch (const std::invalid_argument& ex) {
+      problems.push_back(s.source + ": pair " + p.a + "-" + p.b + ": " + ex.what());
+    }
+  }
+  // Only pairs that can meet need a law: particle materials with each other and with wall materials.
+  std::vector<int> used_p, used_w;
+  for (const auto& f : s.factories) used_p.push_back(f.material);
+  for (const auto& w : s.walls) used_w.push_back(w.wall.material);
+  auto need = [&](int a, int b) {
+    if (!cm.law(a, b))
+      problems.push_back(s.source + ": no [[pairs]] entry for materials " + s.materials[a].name + "-" +
+                         s.materials[b].name + ", which can meet in this scenario");
+  };
+  for (int a : used_p) {
+    for (int b : used_p) need(a, b);
+    for (int b : used_w) need(a, b);
+  }
+  if (!problems.empty()) throw ScenarioError(problems);
+  // Pairs that cannot meet get "no interaction" so the table is complete.
+  for (int a = 0; a < int(s.materials.size()); ++a)
+    for (int b = a; b < int(s.materials.size()); ++b)
+      if (!cm.law(a, b)) cm.set_pair(a, b, std::make_shared<models::PairLaw>(s.materials[a], s.materials[b],
+                                                                           std::vector<models::EffectChoice>{},
+                                                                           models::ParamValues{}));
+  return cm;
+}
+
+std::unique_ptr<dem::Simulation> build_simulation(const Scenario& s, int threads, dem::TimeStepReport* report) {
+  models::ContactModel cm = build_contact_model(s);
+  std::vector<double> rmin(s.materials.size(), 0.0);
+  for (const auto& f : s.factories)
+    rmin[f.material] = rmin[f.material] > 0 ? std::min(rmin[f.material], f.radius.r_min) : f.radius.r_min;
+  const dem::TimeStepReport ts = dem::choose_time_step(s.time, cm, rmin);
+  if (report) *report = ts;
+  dem::SolverSettings st = s.solver;
+  st.dt = ts.dt;
+  st.threads = threads;
+  auto sys = std::make_unique<dem::System>(st, std::move(cm));
+  for (const auto& w : s.walls) sys->walls().push_back(w.wall);
+  auto sim = std::make_unique<dem::Simulation>(std::move(sys), s.factories, s.sensors, s.run);
+  sim->setup();
+  return sim;
+}
+
+}  // namespace dibble::app

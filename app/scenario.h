@@ -1,0 +1,67 @@
+#pragma once
+// Scenario files: load (file or built-in text), apply --set overrides, validate every key against the
+// schema, and turn the result into a runnable Simulation.
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "contact_law.h"
+#include "factories.h"
+#include "sensors.h"
+#include "simulation.h"
+#include "timestep.h"
+
+namespace dibble::app {
+
+// All problems found, one per line, each naming file:line, the key, the value and what is allowed.
+class ScenarioError : public std::runtime_error {
+ public:
+  explicit ScenarioError(const std::vector<std::string>& problems);
+  const std::vector<std::string>& problems() const { return problems_; }
+
+ private:
+  std::vector<std::string> problems_;
+};
+
+struct PairSpec {
+  std::string a, b;
+  std::vector<models::EffectChoice> choices;
+  models::ParamValues values;
+};
+
+struct WallSpec {
+  dem::PlaneWall wall;
+  std::string material;
+};
+
+struct Scenario {
+  std::string source;  // file path, or "builtin:NAME"
+  std::string text;    // the effective scenario (after overrides) as TOML, recorded in results
+  std::string name;
+  dem::RunSettings run;
+  std::string output = "results.h5";
+  dem::TimeStepPolicy time;
+  dem::SolverSettings solver;
+  std::vector<models::Material> materials;
+  std::vector<PairSpec> pairs;
+  std::vector<WallSpec> walls;
+  std::vector<dem::FactorySpec> factories;  // material index resolved
+  std::vector<dem::SensorSpec> sensors;
+};
+
+// Parses, applies overrides ("section.key=value"), validates; throws ScenarioError.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {});
+Scenario load_scenario_text(const std::string& text, const std::string& source,
+                            const std::vector<std::string>& overrides = {}, const std::string& base_dir = ".");
+// Names of the built-in scenarios and their text ("settle", "bench_bed").
+const char* builtin_scenario(const std::string& name);
+
+models::ContactModel build_contact_model(const Scenario& s);
+// Builds the solver, walls, factories and sensors, runs the instant factories, and fixes the time
+// step (throws std::invalid_argument with the numbers when unsafe and not forced).
+std::unique_ptr<dem::Simulation> build_simulation(const Scenario& s, int threads, dem::TimeStepReport* ts = nullptr);
+
+}  // namespace dibble::app

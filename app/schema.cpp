@@ -1,0 +1,218 @@
+#include "schema.h"
+
+#include <algorithm>
+#include <sstream>
+
+#include "effect.h"
+
+namespace dibble::app {
+
+const char* type_name(KeyType t) {
+  switch (t) {
+    case KeyType::Float: return "float";
+    case KeyType::Int: return "integer";
+    case KeyType::Bool: return "boolean";
+    case KeyType::String: return "string";
+    case KeyType::Vec3: return "array of 3 floats";
+    case KeyType::Vec2: return "array of 2 floats";
+    case KeyType::StringList: return "array of strings";
+  }
+  return "?";
+}
+
+namespace {
+constexpr double inf = std::numeric_limits<double>::infinity();
+using K = KeyType;
+
+std::vector<SectionSpec> make_schema() {
+  std::vector<SectionSpec> s;
+  s.push_back({"run", false, "What to simulate for how long, and where results go.",
+               {{"name", K::String, "-", "\"run\"", -inf, inf, "name of the run, recorded in the results"},
+                {"end_time", K::Float, "s", "1.0", 0, 1e6, "simulated time at which the run ends"},
+                {"frame_interval", K::Float, "s", "0.1", 0, 1e6,
+                 "particle frames written every ... (first and last frame always; 0 = only those)"},
+                {"progress_interval", K::Float, "s (wall clock)", "2.0", 0, 3600,
+                 "seconds between progress lines (0 = silent)"},
+                {"output", K::String, "-", "\"results.h5\"", -inf, inf,
+                 "results file name inside the output directory (an .xdmf file is written beside it)"}}});
+  s.push_back({"time", false, "The time step and its safety checks.",
+               {{"dt", K::Float, "s", "0.0", 0, 1, "time step; 0 = rayleigh_fraction x the Rayleigh time"},
+                {"rayleigh_fraction", K::Float, "-", "0.28", 0.01, 1,
+                 "fraction of the Rayleigh time used when dt = 0 (the seed uses 28 %)"},
+                {"max_rayleigh_fraction", K::Float, "-", "0.4", 0.01, 1,
+                 "largest accepted dt as a fraction of the Rayleigh time"},
+                {"impact_speed", K::Float, "m/s", "1.0", 1e-6, 1e3,
+                 "largest expected impact speed, for the Hertz contact-duration check"},
+                {"min_steps_per_contact", K::Float, "-", "5.0", 1, 1e4,
+                 "smallest accepted number of steps in a Hertz contact at impact_speed"},
+                {"force", K::Bool, "-", "false", -inf, inf, "run even when the time step is unsafe"}}});
+  s.push_back({"domain", false, "The simulated region. Particles that leave it are removed (and counted).",
+               {{"min", K::Vec3, "m", "", -inf, inf, "lower corner", {}, true},
+                {"max", K::Vec3, "m", "", -inf, inf, "upper corner", {}, true},
+                {"skin", K::Float, "m", "0.0", 0, 1, "Verlet skin of the neighbour list; 0 = half the smallest radius"},
+                {"gravity", K::Vec3, "m/s^2", "[0.0, 0.0, -9.81]", -inf, inf, "gravitational acceleration"}}});
+  s.push_back({"library", false, "Material and pair data kept in another file.",
+               {{"materials", K::String, "-", "\"\"", -inf, inf,
+                 "a TOML file of [[materials]] and [[pairs]] (path relative to the scenario), or "
+                 "\"builtin:seed\" for the seed paper's soil and steel (models/data/seed_materials.toml); "
+                 "entries in the scenario replace same-named ones"}}});
+  s.push_back({"materials", true, "Bulk materials. Give shear_modulus (EDEM's convention) or youngs_modulus.",
+               {{"name", K::String, "-", "", -inf, inf, "material name", {}, true},
+                {"density", K::Float, "kg/m^3", "", 1, 1e5, "solid density", {}, true},
+                {"shear_modulus", K::Float, "Pa", "", 1e2, 1e13, "shear modulus G"},
+                {"youngs_modulus", K::Float, "Pa", "", 1e2, 1e13, "Young's modulus E (G = E / (2 (1 + nu)))"},
+                {"poisson", K::Float, "-", "", 0, 0.4999, "Poisson's ratio", {}, true}}});
+  s.push_back({"pairs", true,
+               "The contact law of a material pair: one effect per role, chosen by name, and the effects' "
+               "parameters (see the effect tables below and `dibble models`).",
+               {{"materials", K::StringList, "-", "", -inf, inf, "the two material names", {}, true},
+                {"normal", K::String, "-", "\"hertz\"", -inf, inf, "normal-force effect, or \"none\""},
+                {"tangential", K::String, "-", "\"mindlin\"", -inf, inf, "tangential-force effect, or \"none\""},
+                {"rolling", K::String, "-", "\"none\"", -inf, inf, "rolling-resistance effect, or \"none\""},
+                {"extras", K::StringList, "-", "[]", -inf, inf, "further effects (cohesion, bonding...), in order"}}});
+  s.push_back({"walls", true, "Planar walls (one-sided: particles stay on the side the normal points to).",
+               {{"name", K::String, "-", "\"wall\"", -inf, inf, "wall name (wall loads are reported by name)"},
+                {"type", K::String, "-", "\"plane\"", -inf, inf, "wall kind", {"plane"}},
+                {"point", K::Vec3, "m", "", -inf, inf, "a point of the plane (the centre of a finite wall)", {}, true},
+                {"normal", K::Vec3, "-", "", -inf, inf, "normal towards the particles (normalised)", {}, true},
+                {"material", K::String, "-", "", -inf, inf, "material name", {}, true},
+                {"velocity", K::Vec3, "m/s", "[0.0, 0.0, 0.0]", -inf, inf, "translation velocity"},
+                {"axis_u", K::Vec3, "-", "[1.0, 0.0, 0.0]", -inf, inf, "first in-plane axis of a finite wall"},
+                {"half_size", K::Vec2, "m", "[0.0, 0.0]", 0, inf,
+                 "half sizes of a finite wall along axis_u and normal x axis_u; [0, 0] = infinite"}}});
+  SectionSpec f{"factories", true, "Particle sources, run in order.",
+                {{"name", K::String, "-", "\"factory\"", -inf, inf, "factory name"},
+                 {"type", K::String, "-", "", -inf, inf, "lattice: simple-cubic lattice; fill: random, no overlaps; "
+                  "pour: random at a mass rate over [start, end]", {"lattice", "fill", "pour"}, true},
+                 {"material", K::String, "-", "", -inf, inf, "material name", {}, true},
+                 {"region_min", K::Vec3, "m", "", -inf, inf, "lower corner of the region", {}, true},
+                 {"region_max", K::Vec3, "m", "", -inf, inf, "upper corner of the region", {}, true},
+                 {"radius", K::Float, "m", "0.0", 0, 10, "radius of every particle (0: use radius_min/radius_max)"},
+                 {"radius_min", K::Float, "m", "0.0", 0, 10, "radii uniform in [radius_min, radius_max]"},
+                 {"radius_max", K::Float, "m", "0.0", 0, 10, "radii uniform in [radius_min, radius_max]"},
+                 {"velocity", K::Vec3, "m/s", "[0.0, 0.0, 0.0]", -inf, inf, "initial velocity"},
+                 {"spacing", K::Float, "m", "0.0", 0, 10, "lattice spacing (0 = one diameter)"},
+                 {"count", K::Int, "-", "0", 0, 1e9, "fill: number of particles (0 = use packing_fraction)"},
+                 {"packing_fraction", K::Float, "-", "0.3", 0, 0.6, "fill: target solid fraction of the region"},
+                 {"mass_rate", K::Float, "kg/s", "", 0, 1e6, "pour: generated mass per second", {}, false},
+                 {"start", K::Float, "s", "0.0", 0, 1e6, "pour: start time"},
+                 {"end", K::Float, "s", "1.0", 0, 1e6, "pour: end time"},
+                 {"interval", K::Float, "s", "0.01", 1e-6, 1e3, "pour: time between insertions"},
+                 {"seed", K::Int, "-", "1", 0, 9e15, "random seed (same seed, same packing)"}}};
+  f.by_type = {{"lattice", {"spacing"}}, {"fill", {"count", "packing_fraction", "seed"}},
+               {"pour", {"mass_rate", "start", "end", "interval", "seed"}}};
+  s.push_back(f);
+  SectionSpec se{"sensors", true, "Sampled time series, written to /series/NAME in the results file.",
+                 {{"name", K::String, "-", "", -inf, inf, "sensor name", {}, true},
+                  {"type", K::String, "-", "", -inf, inf,
+                   "mass_flow_plane: signed mass flow through a plane (+ along normal); mass_flow_box: "
+                   "box-averaged flux sum(m v.n)/L; velocity_region: speed statistics; kinetic_energy; "
+                   "coordination: mean contacts per particle; bed: highest particle top",
+                   {"mass_flow_plane", "mass_flow_box", "velocity_region", "kinetic_energy", "coordination", "bed"},
+                   true},
+                  {"interval", K::Float, "s", "0.01", 1e-7, 1e6, "sampling interval"},
+                  {"point", K::Vec3, "m", "[0.0, 0.0, 0.0]", -inf, inf, "a point of the plane"},
+                  {"normal", K::Vec3, "-", "[0.0, 0.0, 1.0]", -inf, inf, "plane normal / flux direction"},
+                  {"axis_u", K::Vec3, "-", "[1.0, 0.0, 0.0]", -inf, inf, "in-plane axis of a finite plane"},
+                  {"half_size", K::Vec2, "m", "[0.0, 0.0]", 0, inf, "half sizes of a finite plane; [0, 0] = infinite"},
+                  {"region_min", K::Vec3, "m", "[0.0, 0.0, 0.0]", -inf, inf, "lower corner of the box"},
+                  {"region_max", K::Vec3, "m", "[0.0, 0.0, 0.0]", -inf, inf, "upper corner of the box"}}};
+  se.by_type = {{"mass_flow_plane", {"point", "normal", "axis_u", "half_size"}},
+                {"mass_flow_box", {"normal", "region_min", "region_max"}},
+                {"velocity_region", {"region_min", "region_max"}},
+                {"kinetic_energy", {}}, {"coordination", {}}, {"bed", {}}};
+  s.push_back(se);
+  return s;
+}
+}  // namespace
+
+const std::vector<SectionSpec>& schema() {
+  static const std::vector<SectionSpec> s = make_schema();
+  return s;
+}
+
+const SectionSpec* find_section(const std::string& name) {
+  for (const auto& s : schema())
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+const KeySpec* find_key(const SectionSpec& s, const std::string& key) {
+  for (const auto& k : s.keys)
+    if (k.name == key) return &k;
+  return nullptr;
+}
+
+std::string nearest(const std::string& w, const std::vector<std::string>& options) {
+  std::string best;
+  size_t best_d = 1000;
+  for (const auto& o : options) {
+    std::vector<size_t> prev(o.size() + 1), cur(o.size() + 1);
+    for (size_t j = 0; j <= o.size(); ++j) prev[j] = j;
+    for (size_t i = 1; i <= w.size(); ++i) {
+      cur[0] = i;
+      for (size_t j = 1; j <= o.size(); ++j)
+        cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (w[i - 1] == o[j - 1] ? 0 : 1)});
+      prev.swap(cur);
+    }
+    if (prev[o.size()] < best_d) best_d = prev[o.size()], best = o;
+  }
+  return best_d <= std::max<size_t>(2, w.size() / 2) ? best : "";
+}
+
+static std::string range_text(double lo, double hi) {
+  std::ostringstream os;
+  if (lo == -inf && hi == inf) return "";
+  os << "[" << (lo == -inf ? std::string("-inf") : (std::ostringstream() << lo).str()) << ", "
+     << (hi == inf ? std::string("inf") : (std::ostringstream() << hi).str()) << "]";
+  return os.str();
+}
+
+std::string schema_markdown() {
+  std::ostringstream os;
+  os << "# Scenario files\n\n"
+     << "<!-- Generated by `dibble docs` from app/schema.cpp and the effect registry; a test checks it is current. -->\n\n"
+     << "A scenario is a TOML file in SI units. `dibble check FILE` validates it without running; `dibble run FILE` "
+        "runs it. Every key is checked before anything runs: an unknown key is reported with its file, line and the "
+        "nearest valid key; a wrong type or an out-of-range value with the key, the value and the allowed range. "
+        "`--set section.key=value` (for arrays of tables `section.N.key` with N counted from 0, or "
+        "`section.NAME.key` where NAME is the entry's `name`, or for pairs `pairs.soil-steel.key`) overrides a "
+        "value and goes through the same checks.\n\n";
+  for (const auto& s : schema()) {
+    os << "## " << (s.array ? "[[" + s.name + "]]" : "[" + s.name + "]") << "\n\n" << s.doc << "\n\n";
+    os << "| key | type | unit | default | range | meaning |\n|---|---|---|---|---|---|\n";
+    for (const auto& k : s.keys) {
+      std::string doc = k.doc;
+      if (!k.choices.empty()) {
+        doc += " (one of:";
+        for (const auto& c : k.choices) doc += " `" + c + "`";
+        doc += ")";
+      }
+      for (const auto& [type, keys] : s.by_type)
+        if (std::find(keys.begin(), keys.end(), k.name) != keys.end()) doc += " [type " + type + "]";
+      os << "| `" << k.name << "` | " << type_name(k.type) << " | " << k.unit << " | "
+         << (k.required ? "required" : (k.def.empty() ? "-" : "`" + k.def + "`")) << " | "
+         << range_text(k.min, k.max) << " | " << doc << " |\n";
+    }
+    os << "\n";
+  }
+  os << "## Effects and their pair parameters\n\n"
+     << "A `[[pairs]]` table takes the parameters of the effects it selects. Parameters with the same name are "
+        "shared by the effects of a pair (e.g. `restitution` sets both the Hertz and the Mindlin damping).\n\n";
+  for (const auto* e : models::Registry::instance().all()) {
+    os << "### " << models::role_name(e->role) << " = \"" << e->name << "\"\n\n"
+       << e->summary << ". Source: " << e->source << ". History slots per contact: " << e->history_slots << ".\n\n";
+    if (e->params.empty()) {
+      os << "No parameters.\n\n";
+      continue;
+    }
+    os << "| key | unit | default | range | meaning |\n|---|---|---|---|---|\n";
+    for (const auto& p : e->params)
+      os << "| `" << p.name << "` | " << p.unit << " | `" << p.def << "` | " << range_text(p.min, p.max) << " | "
+         << p.doc << " |\n";
+    os << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace dibble::app

@@ -1,0 +1,2 @@
+add_executable(dibble_bench_micro micro.cpp)
+target_link_libraries(dibble_bench_micro PRIVATE dibble_scenario benchmark::benchmark)

@@ -1,0 +1,58 @@
+#pragma once
+// Particle factories: a lattice, a random fill of a box (target count or packing fraction, no
+// overlaps), and a pour that generates particles at a mass rate over a time window.
+#include <cstdint>
+#include <string>
+
+#include "rng.h"
+#include "system.h"
+
+namespace dibble::dem {
+
+struct RadiusDistribution {
+  double r_min = 1e-3, r_max = 1e-3;  // radii uniform in [r_min, r_max] [m]
+  double mean_volume() const;         // expected sphere volume [m^3]
+  double sample(Rng& rng) const { return r_min == r_max ? r_min : rng.uniform(r_min, r_max); }
+};
+
+struct FactorySpec {
+  std::string name;
+  std::string type;  // "lattice", "fill", "pour"
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // region [m]
+  int material = 0;
+  RadiusDistribution radius;
+  Vec3 velocity = Vec3::Zero();  // initial velocity [m/s]
+  double spacing = 0;            // lattice spacing [m]; 0 = 2 r_max
+  long count = 0;                // fill: target count (0 = use packing_fraction)
+  double packing_fraction = 0;   // fill: target solid fraction of the region
+  double mass_rate = 0;          // pour [kg/s]
+  double start = 0, end = 0;     // pour window [s]
+  double interval = 0.01;        // pour: insertion every `interval` seconds
+  uint64_t seed = 1;
+};
+
+class Factory {
+ public:
+  explicit Factory(FactorySpec s);
+  const FactorySpec& spec() const { return s_; }
+  // lattice and fill: insert everything now. pour: insert what is due at the system's time.
+  // Returns the number inserted.
+  long insert(System& sys);
+  bool finished() const { return done_; }
+  long inserted() const { return inserted_; }
+  double inserted_mass() const { return inserted_mass_; }
+  long failed() const { return failed_; }  // pour: particles that found no free place
+
+ private:
+  long lattice(System& sys);
+  long random(System& sys, long target_count, double target_mass);
+
+  FactorySpec s_;
+  Rng rng_;
+  long inserted_ = 0, failed_ = 0;
+  double inserted_mass_ = 0;
+  double next_time_ = 0;
+  bool done_ = false;
+};
+
+}  // namespace dibble::dem

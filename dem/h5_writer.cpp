@@ -1,0 +1,188 @@
+#include "h5_writer.h"
+
+#include <hdf5.h>
+
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+#include "dibble_version.h"
+
+namespace dibble::dem {
+namespace {
+
+void check(herr_t e, const char* what) {
+  if (e < 0) throw std::runtime_error(std::string("HDF5 error: ") + what);
+}
+
+void write_text(hid_t loc, const char* name, const std::string& text) {
+  hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, text.empty() ? 1 : text.size());
+  hid_t space = H5Screate(H5S_SCALAR);
+  hid_t ds = H5Dcreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (ds < 0) throw std::runtime_error(std::string("HDF5: cannot create ") + name);
+  check(H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.empty() ? "" : text.data()), name);
+  H5Dclose(ds);
+  H5Sclose(space);
+  H5Tclose(type);
+}
+
+void attr_text(hid_t loc, const char* name, const std::string& text) {
+  hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, text.empty() ? 1 : text.size());
+  hid_t space = H5Screate(H5S_SCALAR);
+  hid_t a = H5Acreate2(loc, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+  check(H5Awrite(a, type, text.empty() ? "" : text.data()), name);
+  H5Aclose(a);
+  H5Sclose(space);
+  H5Tclose(type);
+}
+
+void attr_double(hid_t loc, const char* name, double v) {
+  hid_t space = H5Screate(H5S_SCALAR);
+  hid_t a = H5Acreate2(loc, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT);
+  check(H5Awrite(a, H5T_NATIVE_DOUBLE, &v), name);
+  H5Aclose(a);
+  H5Sclose(space);
+}
+
+void write_array(hid_t loc, const char* name, hid_t mem_type, hid_t file_type, const void* data,
+                 hsize_t rows, hsize_t cols) {
+  hsize_t dims[2] = {rows, cols};
+  hid_t space = H5Screate_simple(cols > 1 ? 2 : 1, dims, nullptr);
+  hid_t ds = H5Dcreate2(loc, name, file_type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (rows) check(H5Dwrite(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
+  H5Dclose(ds);
+  H5Sclose(space);
+}
+
+}  // namespace
+
+H5Writer::H5Writer(const std::string& path, const std::string& scenario_text, const std::string& model_text,
+                   int threads)
+    : path_(path) {
+  xdmf_path_ = path.substr(0, path.rfind('.')) + ".xdmf";
+  file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (file_ < 0) throw std::runtime_error("cannot create results file " + path);
+  hid_t meta = H5Gcreate2(file_, "meta", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  attr_text(meta, "program", std::string("dibble ") + DIBBLE_VERSION);
+  attr_text(meta, "git", DIBBLE_GIT);
+  attr_double(meta, "threads", threads);
+  write_text(meta, "scenario", scenario_text);
+  write_text(meta, "model", model_text);
+  H5Gclose(meta);
+  H5Gclose(H5Gcreate2(file_, "frames", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+  H5Gclose(H5Gcreate2(file_, "series", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+  flush();
+}
+
+H5Writer::~H5Writer() {
+  if (file_ >= 0) {
+    for (auto& [n, s] : series_) H5Dclose(s.ds);
+    H5Fclose(file_);
+  }
+}
+
+void H5Writer::write_frame(const System& sys) {
+  const Particles& p = sys.particles();
+  char name[32];
+  std::snprintf(name, sizeof name, "frames/%06d", frames());
+  hid_t g = H5Gcreate2(file_, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  attr_double(g, "time", sys.time());
+  const hsize_t n = p.size();
+  write_array(g, "position", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, p.x.data(), n, 3);
+  write_array(g, "velocity", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, p.v.data(), n, 3);
+  write_array(g, "angular_velocity", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, p.w.data(), n, 3);
+  write_array(g, "radius", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, p.r.data(), n, 1);
+  write_array(g, "id", H5T_NATIVE_INT64, H5T_STD_I64LE, p.id.data(), n, 1);
+  write_array(g, "material", H5T_NATIVE_INT, H5T_STD_I32LE, p.mat.data(), n, 1);
+  H5Gclose(g);
+  frame_times_.push_back(sys.time());
+  frame_counts_.push_back(n);
+  flush();
+  write_xdmf();
+}
+
+void H5Writer::append_row(const std::string& name, const std::vector<std::string>& columns, double t,
+                          const std::vector<double>& row) {
+  auto it = series_.find(name);
+  if (it == series_.end()) {
+    hid_t g = H5Gcreate2(file_, ("series/" + name).c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    std::string cols = "time [s]";
+    for (const auto& c : columns) cols += ";" + c;
+    attr_text(g, "columns", cols);
+    hsize_t dims[2] = {0, row.size() + 1}, maxd[2] = {H5S_UNLIMITED, row.size() + 1}, chunk[2] = {256, row.size() + 1};
+    hid_t space = H5Screate_simple(2, dims, maxd);
+    hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_chunk(plist, 2, chunk);
+    Series s;
+    s.ds = H5Dcreate2(g, "data", H5T_IEEE_F64LE, space, H5P_DEFAULT, plist, H5P_DEFAULT);
+    s.cols = row.size() + 1;
+    H5Pclose(plist);
+    H5Sclose(space);
+    H5Gclose(g);
+    it = series_.emplace(name, s).first;
+  }
+  Series& s = it->second;
+  if (row.size() + 1 != s.cols) throw std::logic_error("series width changed: " + name);
+  std::vector<double> data{t};
+  data.insert(data.end(), row.begin(), row.end());
+  hsize_t newdims[2] = {s.rows + 1, s.cols};
+  check(H5Dset_extent(s.ds, newdims), "extend series");
+  hid_t fs = H5Dget_space(s.ds);
+  hsize_t start[2] = {s.rows, 0}, count[2] = {1, s.cols};
+  H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, nullptr, count, nullptr);
+  hid_t ms = H5Screate_simple(2, count, nullptr);
+  check(H5Dwrite(s.ds, H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, data.data()), "write series");
+  H5Sclose(ms);
+  H5Sclose(fs);
+  ++s.rows;
+}
+
+void H5Writer::flush() { H5Fflush(file_, H5F_SCOPE_GLOBAL); }
+
+void H5Writer::close(const std::string& summary) {
+  if (file_ < 0) return;
+  hid_t meta = H5Gopen2(file_, "meta", H5P_DEFAULT);
+  write_text(meta, "summary", summary);
+  H5Gclose(meta);
+  for (auto& [n, s] : series_) H5Dclose(s.ds);
+  series_.clear();
+  H5Fclose(file_);
+  file_ = -1;
+}
+
+void H5Writer::write_xdmf() const {
+  const std::string h5 = path_.substr(path_.rfind('/') + 1);
+  std::ofstream x(xdmf_path_ + ".tmp");
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+    << "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (size_t k = 0; k < frame_times_.size(); ++k) {
+    char g[32];
+    std::snprintf(g, sizeof g, "/frames/%06zu", k);
+    const size_t n = frame_counts_[k];
+    x << "   <Grid Name=\"frame" << k << "\" GridType=\"Uniform\">\n"
+      << "    <Time Value=\"" << frame_times_[k] << "\"/>\n"
+      << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\"/>\n"
+      << "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"" << n
+      << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5 << ":" << g
+      << "/position</DataItem></Geometry>\n";
+    auto attr = [&](const char* name, const char* type, int dim, const char* nt, int prec) {
+      x << "    <Attribute Name=\"" << name << "\" AttributeType=\"" << type << "\" Center=\"Node\">"
+        << "<DataItem Dimensions=\"" << n << (dim == 3 ? " 3" : "") << "\" NumberType=\"" << nt
+        << "\" Precision=\"" << prec << "\" Format=\"HDF\">" << h5 << ":" << g << "/" << name
+        << "</DataItem></Attribute>\n";
+    };
+    attr("velocity", "Vector", 3, "Float", 8);
+    attr("angular_velocity", "Vector", 3, "Float", 8);
+    attr("radius", "Scalar", 1, "Float", 8);
+    attr("id", "Scalar", 1, "Int", 8);
+    attr("material", "Scalar", 1, "Int", 4);
+    x << "   </Grid>\n";
+  }
+  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  x.close();
+  std::rename((xdmf_path_ + ".tmp").c_str(), xdmf_path_.c_str());
+}
+
+}  // namespace dibble::dem

@@ -1,0 +1,48 @@
+#pragma once
+// One HDF5 file per run, plus an XDMF file beside it that ParaView opens directly.
+// Layout:  /meta          attributes: program version, git, threads; datasets: scenario (text),
+//                          model (effects with parameter values, text), summary (text, at close)
+//          /frames/NNNNNN  position, velocity, angular_velocity (N x 3), radius, id, material;
+//                          attribute time [s]
+//          /series/NAME    data (rows x columns, appended), attribute columns ("name [unit]")
+// Every frame and every series flush ends with H5Fflush, so the file is readable after a crash.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "system.h"
+
+namespace dibble::dem {
+
+class H5Writer {
+ public:
+  H5Writer(const std::string& path, const std::string& scenario_text, const std::string& model_text,
+           int threads);
+  ~H5Writer();
+  H5Writer(const H5Writer&) = delete;
+  H5Writer& operator=(const H5Writer&) = delete;
+
+  void write_frame(const System& sys);
+  // Appends (t, row...) to /series/NAME/data; creates it on first use.
+  void append_row(const std::string& series, const std::vector<std::string>& columns, double t,
+                  const std::vector<double>& row);
+  void flush();
+  void close(const std::string& summary);
+  int frames() const { return static_cast<int>(frame_times_.size()); }
+  const std::string& path() const { return path_; }
+
+ private:
+  void write_xdmf() const;
+  struct Series {
+    int64_t ds = -1;
+    size_t rows = 0, cols = 0;
+  };
+  std::string path_, xdmf_path_;
+  int64_t file_ = -1;
+  std::vector<double> frame_times_;
+  std::vector<size_t> frame_counts_;
+  std::map<std::string, Series> series_;
+};
+
+}  // namespace dibble::dem

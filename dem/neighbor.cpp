@@ -1,0 +1,132 @@
+#include "neighbor.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace dibble::dem {
+
+void CellGrid::setup(const Vec3& lo_, const Vec3& hi, double min_cell, size_t n_particles) {
+  lo = lo_;
+  h = min_cell;
+  const Vec3 ext = hi - lo;
+  // Cap the cell count at ~8 per particle (and 16M) so a huge domain with few particles stays cheap.
+  const double cap = std::max<double>(64.0, std::min<double>(16e6, 8.0 * n_particles));
+  while (true) {
+    nx = std::max(1, static_cast<int>(std::ceil(ext.x() / h)));
+    ny = std::max(1, static_cast<int>(std::ceil(ext.y() / h)));
+    nz = std::max(1, static_cast<int>(std::ceil(ext.z() / h)));
+    if (static_cast<double>(nx) * ny * nz <= cap) break;
+    h *= 1.25;
+  }
+}
+
+int CellGrid::cell_of(const Vec3& x) const {
+  const int ix = std::clamp(static_cast<int>((x.x() - lo.x()) / h), 0, nx - 1);
+  const int iy = std::clamp(static_cast<int>((x.y() - lo.y()) / h), 0, ny - 1);
+  const int iz = std::clamp(static_cast<int>((x.z() - lo.z()) / h), 0, nz - 1);
+  return (iz * ny + iy) * nx + ix;
+}
+
+size_t NeighborList::touching() const {
+  size_t n = 0;
+  for (uint8_t t : touch) n += t;
+  return n;
+}
+
+void NeighborList::build(const Particles& p, const CellGrid& g, const std::vector<int>& cell_of_slot,
+                         const std::vector<uint32_t>& cell_start, double skin, int hist_stride,
+                         int threads) {
+  const size_t n = p.size();
+  // Keep the old list (in ids) for the history carry-over.
+  std::vector<uint32_t> old_offsets;
+  std::vector<double> old_hist;
+  std::vector<uint8_t> old_touch;
+  old_offsets.swap(offsets);
+  old_hist.swap(hist);
+  old_touch.swap(touch);
+  const bool carry = hist_stride > 0 && stride == hist_stride && !old_offsets.empty();
+  int64_t max_id = 0;
+  for (int64_t id : p.id) max_id = std::max(max_id, id);
+  for (int64_t id : row_id_) max_id = std::max(max_id, id);
+  if (carry) {
+    old_row_of_id_.assign(max_id + 1, -1);
+    for (size_t r = 0; r < row_id_.size(); ++r) old_row_of_id_[row_id_[r]] = static_cast<int32_t>(r);
+  }
+  stride = hist_stride;
+
+  auto find_old = [&](int64_t a, int64_t b) -> int64_t {  // old entry of pair (a,b), or -1
+    for (int pass = 0; pass < 2; ++pass) {
+      const int64_t owner = pass ? b : a, other = pass ? a : b;
+      if (owner > max_id || static_cast<size_t>(owner) >= old_row_of_id_.size()) continue;
+      const int32_t row = old_row_of_id_[owner];
+      if (row < 0) continue;
+      for (uint32_t k = old_offsets[row]; k < old_offsets[row + 1]; ++k)
+        if (partner_id_[k] == other) return old_touch[k] ? static_cast<int64_t>(k) : -1;
+    }
+    return -1;
+  };
+
+  const int nt = std::max(1, threads);
+  std::vector<std::vector<uint32_t>> t_partner(nt);
+  std::vector<std::vector<double>> t_hist(nt);
+  std::vector<std::vector<uint8_t>> t_touch(nt);
+  std::vector<uint32_t> count(n, 0);
+
+#pragma omp parallel num_threads(nt)
+  {
+    const int tid = omp_get_thread_num();
+    auto& mp = t_partner[tid];
+    auto& mh = t_hist[tid];
+    auto& mt = t_touch[tid];
+#pragma omp for schedule(static)
+    for (size_t i = 0; i < n; ++i) {
+      const int c = cell_of_slot[i];
+      const int cx = c % g.nx, cy = (c / g.nx) % g.ny, cz = c / (g.nx * g.ny);
+      const size_t before = mp.size();
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int z = cz + dz;
+        if (z < 0 || z >= g.nz) continue;
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int y = cy + dy;
+          if (y < 0 || y >= g.ny) continue;
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int x = cx + dx;
+            if (x < 0 || x >= g.nx) continue;
+            const int cc = (z * g.ny + y) * g.nx + x;
+            for (uint32_t j = cell_start[cc]; j < cell_start[cc + 1]; ++j) {
+              if (j <= i) continue;
+              const double cut = p.r[i] + p.r[j] + skin;
+              if ((p.x[i] - p.x[j]).squaredNorm() < cut * cut) mp.push_back(j);
+            }
+          }
+        }
+      }
+      // Deterministic order within a row, independent of the cell visiting order.
+      std::sort(mp.begin() + before, mp.end());
+      count[i] = static_cast<uint32_t>(mp.size() - before);
+      for (size_t k = before; k < mp.size(); ++k) {
+        const int64_t old = carry ? find_old(p.id[i], p.id[mp[k]]) : -1;
+        mt.push_back(old >= 0 ? 1 : 0);
+        for (int s = 0; s < hist_stride; ++s) mh.push_back(old >= 0 ? old_hist[old * hist_stride + s] : 0.0);
+      }
+    }
+  }
+  offsets.assign(n + 1, 0);
+  for (size_t i = 0; i < n; ++i) offsets[i + 1] = offsets[i] + count[i];
+  partner.clear();
+  hist.clear();
+  touch.clear();
+  partner.reserve(offsets[n]);
+  for (int t = 0; t < nt; ++t) {  // static schedule: thread t holds a contiguous block of rows
+    partner.insert(partner.end(), t_partner[t].begin(), t_partner[t].end());
+    hist.insert(hist.end(), t_hist[t].begin(), t_hist[t].end());
+    touch.insert(touch.end(), t_touch[t].begin(), t_touch[t].end());
+  }
+  row_id_ = p.id;
+  partner_id_.resize(partner.size());
+  for (size_t k = 0; k < partner.size(); ++k) partner_id_[k] = p.id[partner[k]];
+}
+
+}  // namespace dibble::dem

@@ -1,0 +1,44 @@
+#pragma once
+// Linked-cell neighbour search with a Verlet skin, and the per-pair contact history.
+// The list is a half list in CSR form: row i holds partners j > i with |x_i - x_j| < r_i + r_j + skin.
+// History slots live beside each pair entry; on every rebuild they are carried over by the pair's
+// stable ids, so contact springs survive rebuilds and the spatial re-sorting of slots.
+#include <cstdint>
+#include <vector>
+
+#include "particles.h"
+
+namespace dibble::dem {
+
+struct CellGrid {
+  Vec3 lo = Vec3::Zero();
+  double h = 1;      // cell edge [m]
+  int nx = 1, ny = 1, nz = 1;
+  void setup(const Vec3& lo, const Vec3& hi, double min_cell, size_t n_particles);
+  int cell_of(const Vec3& x) const;
+  int ncells() const { return nx * ny * nz; }
+};
+
+class NeighborList {
+ public:
+  // Sorts nothing; assumes `cell_start`/`cell_order` describe particles grouped by cell (as after
+  // System::sort_by_cell). Carries the history of touching pairs over from the previous list.
+  void build(const Particles& p, const CellGrid& grid, const std::vector<int>& cell_of_slot,
+             const std::vector<uint32_t>& cell_start, double skin, int hist_stride, int threads);
+
+  std::vector<uint32_t> offsets;   // row i: entries [offsets[i], offsets[i+1])
+  std::vector<uint32_t> partner;   // partner slot
+  std::vector<double> hist;        // hist_stride doubles per entry
+  std::vector<uint8_t> touch;      // 1 while the pair is in contact
+  int stride = 0;
+
+  size_t pairs() const { return partner.size(); }
+  size_t touching() const;
+
+ private:
+  // Previous list, expressed in stable ids, for carrying history over.
+  std::vector<int64_t> row_id_, partner_id_;
+  std::vector<int32_t> old_row_of_id_;
+};
+
+}  // namespace dibble::dem

@@ -1,0 +1,32 @@
+#pragma once
+// Spheres stored as a structure of arrays: one contiguous array per quantity, indexed by the
+// particle's current slot. Slots are re-ordered by spatial sorting; `id` is the stable identity.
+#include <cstdint>
+#include <vector>
+
+#include "vec.h"
+
+namespace dibble::dem {
+
+struct Particles {
+  std::vector<Vec3> x, v, w;     // position [m], velocity [m/s], angular velocity [rad/s]
+  std::vector<Vec3> f, t;        // force [N], torque [N m] of the current step
+  std::vector<double> r, m;      // radius [m], mass [kg]
+  std::vector<double> inv_m, inv_i;  // 1/m, 1/I with I = 2/5 m r^2 (solid sphere)
+  std::vector<int> mat;          // material index
+  std::vector<int64_t> id;       // stable id, never reused
+  std::vector<double> wall_hist; // wall-contact history, `wall_stride` doubles per particle
+  int wall_stride = 0;
+  int64_t next_id = 0;
+
+  size_t size() const { return x.size(); }
+  size_t add(const Vec3& pos, const Vec3& vel, double radius, int material, double density);
+  void set_wall_stride(int stride);
+  // Re-orders slots: new slot k holds what old slot order[k] held.
+  void permute(const std::vector<uint32_t>& order);
+  // Removes the slots whose flag is set, keeping the others' relative order.
+  void remove(const std::vector<uint8_t>& drop);
+  double mass_total() const;
+};
+
+}  // namespace dibble::dem

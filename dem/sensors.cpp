@@ -1,0 +1,159 @@
+#include "sensors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace dibble::dem {
+namespace {
+
+bool in_box(const Vec3& x, const Vec3& lo, const Vec3& hi) {
+  return (x.array() >= lo.array()).all() && (x.array() <= hi.array()).all();
+}
+
+// Signed mass flow through an oriented plane: every step, a particle whose centre changes side
+// adds +m (crossing along the normal) or -m (against it). Rate = mass / sampling interval [kg/s].
+class MassFlowPlane final : public Sensor {
+ public:
+  using Sensor::Sensor;
+  std::vector<std::string> columns() const override {
+    return {"flow [kg/s]", "cumulative [kg]", "crossings [-]"};
+  }
+  void after_step(const System& sys) override {
+    const Particles& p = sys.particles();
+    const Vec3 n = s_.normal.normalized();
+    const Vec3 u = (s_.axis_u - s_.axis_u.dot(n) * n).normalized(), v = n.cross(u);
+    int64_t max_id = p.next_id;
+    if (static_cast<int64_t>(side_.size()) < max_id) side_.resize(max_id, 0);
+    for (size_t i = 0; i < p.size(); ++i) {
+      const Vec3 d = p.x[i] - s_.point;
+      const double dn = d.dot(n);
+      const int8_t s = dn >= 0 ? 1 : -1;
+      int8_t& prev = side_[p.id[i]];
+      if (prev != 0 && prev != s) {
+        const bool inside = s_.half_u <= 0 || (std::fabs(d.dot(u)) <= s_.half_u && std::fabs(d.dot(v)) <= s_.half_v);
+        if (inside) {
+          window_ += s * p.m[i];
+          ++crossings_;
+        }
+      }
+      prev = s;
+    }
+  }
+  std::vector<double> sample(const System& sys) override {
+    const double span = sys.time() - last_t_;
+    const double rate = span > 0 ? window_ / span : 0.0;
+    total_ += window_;
+    window_ = 0;
+    last_t_ = sys.time();
+    return {rate, total_, double(crossings_)};
+  }
+
+ private:
+  std::vector<int8_t> side_;  // by particle id: -1 behind, +1 in front, 0 unseen
+  double window_ = 0, total_ = 0, last_t_ = 0;
+  long crossings_ = 0;
+};
+
+// Box-averaged mass flux along a direction: Q = sum_{i in box} m_i v_i . n / L, with L the box's
+// length along n (exact for an axis-aligned n). The discrete form of the flux integral over the box.
+class MassFlowBox final : public Sensor {
+ public:
+  using Sensor::Sensor;
+  std::vector<std::string> columns() const override { return {"flow [kg/s]", "mass in box [kg]", "count [-]"}; }
+  std::vector<double> sample(const System& sys) override {
+    const Particles& p = sys.particles();
+    const Vec3 n = s_.normal.normalized();
+    const double L = ((s_.hi - s_.lo).array() * n.array().abs()).sum();
+    double q = 0, mass = 0;
+    long c = 0;
+    for (size_t i = 0; i < p.size(); ++i)
+      if (in_box(p.x[i], s_.lo, s_.hi)) q += p.m[i] * p.v[i].dot(n), mass += p.m[i], ++c;
+    return {L > 0 ? q / L : 0.0, mass, double(c)};
+  }
+};
+
+class VelocityRegion final : public Sensor {
+ public:
+  using Sensor::Sensor;
+  std::vector<std::string> columns() const override {
+    return {"count [-]", "max speed [m/s]", "mean speed [m/s]", "mean vx [m/s]", "mean vy [m/s]", "mean vz [m/s]",
+            "max |vx| [m/s]", "max |vy| [m/s]", "max |vz| [m/s]"};
+  }
+  std::vector<double> sample(const System& sys) override {
+    const Particles& p = sys.particles();
+    long c = 0;
+    double vmax = 0, vsum = 0;
+    Vec3 mean = Vec3::Zero(), amax = Vec3::Zero();
+    for (size_t i = 0; i < p.size(); ++i) {
+      if (!in_box(p.x[i], s_.lo, s_.hi)) continue;
+      const double sp = p.v[i].norm();
+      vmax = std::max(vmax, sp);
+      vsum += sp;
+      mean += p.v[i];
+      amax = amax.cwiseMax(p.v[i].cwiseAbs());
+      ++c;
+    }
+    if (c) mean /= double(c), vsum /= double(c);
+    return {double(c), vmax, vsum, mean.x(), mean.y(), mean.z(), amax.x(), amax.y(), amax.z()};
+  }
+};
+
+class KineticEnergy final : public Sensor {
+ public:
+  using Sensor::Sensor;
+  std::vector<std::string> columns() const override {
+    return {"translational [J]", "rotational [J]", "total [J]", "particles [-]"};
+  }
+  std::vector<double> sample(const System& sys) override {
+    const Particles& p = sys.particles();
+    double et = 0, er = 0;
+    for (size_t i = 0; i < p.size(); ++i)
+      et += 0.5 * p.m[i] * p.v[i].squaredNorm(), er += 0.5 / p.inv_i[i] * p.w[i].squaredNorm();
+    return {et, er, et + er, double(p.size())};
+  }
+};
+
+class Coordination final : public Sensor {
+ public:
+  using Sensor::Sensor;
+  std::vector<std::string> columns() const override {
+    return {"coordination [-]", "pair contacts [-]", "wall contacts [-]"};
+  }
+  std::vector<double> sample(const System& sys) override {
+    return {sys.coordination_number(), double(sys.neighbors().touching()), double(sys.wall_contacts())};
+  }
+};
+
+// Bed height: highest particle top (max z + r) and the mean centre height [m].
+class Bed final : public Sensor {
+ public:
+  using Sensor::Sensor;
+  std::vector<std::string> columns() const override { return {"top [m]", "mean z [m]"}; }
+  std::vector<double> sample(const System& sys) override {
+    const Particles& p = sys.particles();
+    double top = 0, mean = 0;
+    for (size_t i = 0; i < p.size(); ++i) top = std::max(top, p.x[i].z() + p.r[i]), mean += p.x[i].z();
+    return {top, p.size() ? mean / double(p.size()) : 0.0};
+  }
+};
+
+}  // namespace
+
+const std::vector<std::string>& sensor_types() {
+  static const std::vector<std::string> t{"mass_flow_plane", "mass_flow_box", "velocity_region",
+                                          "kinetic_energy", "coordination", "bed"};
+  return t;
+}
+
+std::unique_ptr<Sensor> make_sensor(const SensorSpec& s) {
+  if (s.type == "mass_flow_plane") return std::make_unique<MassFlowPlane>(s);
+  if (s.type == "mass_flow_box") return std::make_unique<MassFlowBox>(s);
+  if (s.type == "velocity_region") return std::make_unique<VelocityRegion>(s);
+  if (s.type == "kinetic_energy") return std::make_unique<KineticEnergy>(s);
+  if (s.type == "coordination") return std::make_unique<Coordination>(s);
+  if (s.type == "bed") return std::make_unique<Bed>(s);
+  throw std::invalid_argument("unknown sensor type '" + s.type + "'");
+}
+
+}  // namespace dibble::dem

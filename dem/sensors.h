@@ -1,0 +1,41 @@
+#pragma once
+// Sensors: sampled time series of mass flow, velocity statistics, kinetic energy, coordination
+// number and bed height. Each sensor produces one row of named values per sample.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "system.h"
+
+namespace dibble::dem {
+
+struct SensorSpec {
+  std::string name;
+  std::string type;   // mass_flow_plane, mass_flow_box, velocity_region, kinetic_energy, coordination, bed
+  double interval = 0.01;  // sampling interval [s]
+  Vec3 point = Vec3::Zero(), normal = Vec3::UnitZ();  // plane sensors
+  Vec3 axis_u = Vec3::UnitX();
+  double half_u = 0, half_v = 0;   // plane: finite extent (0 = infinite)
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // box and region sensors
+};
+
+class Sensor {
+ public:
+  explicit Sensor(SensorSpec s) : s_(std::move(s)) {}
+  virtual ~Sensor() = default;
+  const SensorSpec& spec() const { return s_; }
+  virtual std::vector<std::string> columns() const = 0;  // "name [unit]"
+  virtual void after_step(const System&) {}               // every step (flux counting)
+  virtual std::vector<double> sample(const System&) = 0;  // one row, at the sample times
+  bool due(double t) const { return t + 1e-12 >= next_; }
+  void advance() { next_ += s_.interval; }
+
+ protected:
+  SensorSpec s_;
+  double next_ = 0;
+};
+
+std::unique_ptr<Sensor> make_sensor(const SensorSpec& s);
+const std::vector<std::string>& sensor_types();
+
+}  // namespace dibble::dem

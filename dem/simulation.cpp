@@ -1,0 +1,122 @@
+#include "simulation.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ostream>
+#include <sstream>
+
+namespace dibble::dem {
+
+std::atomic<bool>& stop_requested() {
+  static std::atomic<bool> flag{false};
+  return flag;
+}
+
+Simulation::Simulation(std::unique_ptr<System> sys, std::vector<FactorySpec> factories,
+                       std::vector<SensorSpec> sensors, RunSettings run)
+    : sys_(std::move(sys)), run_(run) {
+  for (auto& f : factories) factories_.emplace_back(std::move(f));
+  for (auto& s : sensors) sensors_.push_back(make_sensor(s));
+  last_.resize(sensors_.size());
+}
+
+void Simulation::setup() {
+  for (auto& f : factories_) f.insert(*sys_);
+}
+
+void Simulation::sample(H5Writer* out) {
+  const double t = sys_->time();
+  for (size_t k = 0; k < sensors_.size(); ++k) {
+    Sensor& s = *sensors_[k];
+    if (!s.due(t)) continue;
+    last_[k] = s.sample(*sys_);
+    if (out) out->append_row(s.spec().name, s.columns(), t, last_[k]);
+    s.advance();
+  }
+}
+
+static std::string fmt_duration(double s) {
+  char b[32];
+  if (s < 60) std::snprintf(b, sizeof b, "%.0f s", s);
+  else if (s < 3600) std::snprintf(b, sizeof b, "%.0f min %02.0f s", std::floor(s / 60), std::fmod(s, 60));
+  else std::snprintf(b, sizeof b, "%.1f h", s / 3600);
+  return b;
+}
+
+RunResult Simulation::run(H5Writer* out, std::ostream& log) {
+  using clock = std::chrono::steady_clock;
+  RunResult res;
+  const double dt = sys_->settings().dt;
+  const long total = std::lround((run_.end_time - sys_->time()) / dt);
+  const auto t0 = clock::now();
+  auto last_print = t0;
+  double next_frame = sys_->time();
+  sys_->compute_forces();
+  sample(out);
+  if (out) out->write_frame(*sys_), next_frame += run_.frame_interval;
+  for (long k = 0; k < total; ++k) {
+    for (auto& f : factories_)
+      if (f.spec().type == "pour") f.insert(*sys_);
+    sys_->step();
+    for (auto& s : sensors_) s->after_step(*sys_);
+    sample(out);
+    ++res.steps;
+    if (out && run_.frame_interval > 0 && sys_->time() + 1e-12 >= next_frame && k + 1 < total) {
+      out->write_frame(*sys_);
+      next_frame += run_.frame_interval;
+    }
+    if (stop_requested().load()) {
+      res.interrupted = true;
+      break;
+    }
+    if (run_.progress_interval > 0) {
+      const auto now = clock::now();
+      const double since = std::chrono::duration<double>(now - last_print).count();
+      if (since >= run_.progress_interval) {
+        const double el = std::chrono::duration<double>(now - t0).count();
+        const double rate = res.steps / el;
+        char b[256];
+        std::snprintf(b, sizeof b, "step %ld/%ld  t = %.4f s  %.0f steps/s  particles %zu  ETA %s", k + 1, total,
+                      sys_->time(), rate, sys_->particles().size(), fmt_duration((total - k - 1) / rate).c_str());
+        log << b << std::endl;
+        last_print = now;
+      }
+    }
+  }
+  res.sim_time = sys_->time();
+  res.wall_time = std::chrono::duration<double>(clock::now() - t0).count();
+  if (out) out->write_frame(*sys_);
+  res.summary = summary(res);
+  if (out) out->close(res.summary);
+  return res;
+}
+
+std::string Simulation::summary(const RunResult& r) const {
+  std::ostringstream os;
+  const System& s = *sys_;
+  os << (r.interrupted ? "run INTERRUPTED at" : "run finished at") << " t = " << r.sim_time << " s after "
+     << r.steps << " steps (" << r.wall_time << " s wall, "
+     << (r.wall_time > 0 ? r.steps / r.wall_time : 0) << " steps/s, "
+     << (r.wall_time > 0 ? r.steps * double(s.particles().size()) / r.wall_time : 0) << " particle-steps/s)\n";
+  os << "particles: " << s.particles().size() << " (mass " << s.particles().mass_total() << " kg, lost "
+     << s.lost() << ")\n";
+  double top = 0;
+  for (size_t i = 0; i < s.particles().size(); ++i)
+    top = std::max(top, s.particles().x[i].z() + s.particles().r[i]);
+  os << "kinetic energy: " << s.kinetic_energy() << " J; coordination number: " << s.coordination_number()
+     << "; bed top: " << top << " m\n";
+  os << "neighbour list rebuilds: " << s.rebuilds() << "\n";
+  for (const auto& f : factories_)
+    os << "factory " << f.spec().name << " (" << f.spec().type << "): " << f.inserted() << " particles, "
+       << f.inserted_mass() << " kg" << (f.failed() ? ", " + std::to_string(f.failed()) + " not placed" : "") << "\n";
+  for (size_t k = 0; k < sensors_.size(); ++k) {
+    os << "sensor " << sensors_[k]->spec().name << " (" << sensors_[k]->spec().type << "):";
+    const auto cols = sensors_[k]->columns();
+    for (size_t c = 0; c < last_[k].size(); ++c) os << (c ? "," : "") << " " << cols[c] << " = " << last_[k][c];
+    os << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace dibble::dem

@@ -1,0 +1,56 @@
+#pragma once
+// A run: the solver plus factories, sensors, frame output and progress reporting.
+#include <atomic>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "factories.h"
+#include "h5_writer.h"
+#include "sensors.h"
+#include "system.h"
+
+namespace dibble::dem {
+
+struct RunSettings {
+  double end_time = 1.0;        // [s]
+  double frame_interval = 0.1;  // particle frames every ... [s]; 0 = first and last only
+  double progress_interval = 2; // wall-clock seconds between progress lines; 0 = silent
+};
+
+struct RunResult {
+  long steps = 0;
+  double sim_time = 0, wall_time = 0;
+  bool interrupted = false;
+  std::string summary;  // multi-line, printed and stored in the results file
+};
+
+// Set by the CLI's SIGINT handler; the run finishes the current step, writes a frame and closes.
+std::atomic<bool>& stop_requested();
+
+class Simulation {
+ public:
+  Simulation(std::unique_ptr<System> sys, std::vector<FactorySpec> factories, std::vector<SensorSpec> sensors,
+             RunSettings run);
+  System& system() { return *sys_; }
+  // Runs the instant factories (lattice, fill) and the first pour insertion.
+  void setup();
+  RunResult run(H5Writer* out, std::ostream& log);
+  const std::vector<std::unique_ptr<Sensor>>& sensors() const { return sensors_; }
+  const std::vector<Factory>& factories() const { return factories_; }
+  // Last sampled row of each sensor, for the summary.
+  const std::vector<std::vector<double>>& last_rows() const { return last_; }
+
+ private:
+  void sample(H5Writer* out);
+  std::string summary(const RunResult& r) const;
+
+  std::unique_ptr<System> sys_;
+  std::vector<Factory> factories_;
+  std::vector<std::unique_ptr<Sensor>> sensors_;
+  std::vector<std::vector<double>> last_;
+  RunSettings run_;
+};
+
+}  // namespace dibble::dem

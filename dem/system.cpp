@@ -1,0 +1,230 @@
+#include "system.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace dibble::dem {
+
+System::System(SolverSettings s, models::ContactModel model) : s_(s), model_(std::move(model)) {
+  if (!model_.complete()) throw std::invalid_argument("no contact law for material pair " + model_.missing_pair());
+  hist_stride_ = model_.history_stride();
+  s_.threads = std::max(1, s_.threads);
+}
+
+void System::sort_by_cell() {
+  const size_t n = p_.size();
+  double rmax = 0, rmin = std::numeric_limits<double>::max();
+  for (double r : p_.r) rmax = std::max(rmax, r), rmin = std::min(rmin, r);
+  if (n == 0) rmax = rmin = 1e-3;
+  if (s_.skin <= 0) s_.skin = 0.5 * rmin;
+  grid_.setup(s_.domain_lo, s_.domain_hi, 2.0 * rmax + s_.skin, n);
+  std::vector<int> cells(n);
+  for (size_t i = 0; i < n; ++i) cells[i] = grid_.cell_of(p_.x[i]);
+  // Counting sort by cell: slots of one cell become contiguous (cache locality for the pair loop).
+  cell_start_.assign(grid_.ncells() + 1, 0);
+  for (int c : cells) ++cell_start_[c + 1];
+  for (int c = 0; c < grid_.ncells(); ++c) cell_start_[c + 1] += cell_start_[c];
+  if (s_.sort) {
+    std::vector<uint32_t> order(n), fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (size_t i = 0; i < n; ++i) order[fill[cells[i]]++] = static_cast<uint32_t>(i);
+    p_.permute(order);
+    cell_of_slot_.resize(n);
+    for (size_t k = 0; k < n; ++k) cell_of_slot_[k] = cells[order[k]];
+  } else {
+    throw std::logic_error("unsorted neighbour search is not supported");
+  }
+}
+
+void System::rebuild() {
+  // Remove particles that left the domain (counted in lost()).
+  std::vector<uint8_t> drop(p_.size(), 0);
+  size_t ndrop = 0;
+  for (size_t i = 0; i < p_.size(); ++i) {
+    const Vec3& x = p_.x[i];
+    if ((x.array() < s_.domain_lo.array()).any() || (x.array() > s_.domain_hi.array()).any() ||
+        !x.allFinite()) {
+      drop[i] = 1;
+      ++ndrop;
+    }
+  }
+  if (ndrop) {
+    p_.remove(drop);
+    lost_ += static_cast<long>(ndrop);
+  }
+  const int wstride = hist_stride_ * static_cast<int>(walls_.size());
+  if (p_.wall_stride != wstride) p_.set_wall_stride(wstride);
+  sort_by_cell();
+  nl_.build(p_, grid_, cell_of_slot_, cell_start_, s_.skin, hist_stride_, s_.threads);
+  x_at_build_ = p_.x;
+  need_rebuild_ = false;
+  ++rebuilds_;
+}
+
+bool System::displaced_beyond_skin() const {
+  const double lim2 = 0.25 * s_.skin * s_.skin;
+  const size_t n = p_.size();
+  for (size_t i = 0; i < n; ++i)
+    if ((p_.x[i] - x_at_build_[i]).squaredNorm() > lim2) return true;
+  return false;
+}
+
+// One particle-particle contact. n points from j to i; lever arms r - delta/2 (contact point at
+// the middle of the overlap). Forces of thread-local pairs go to that thread's buffers F, T.
+inline void System::pair_force(size_t i, size_t j, double* hist, uint8_t& touch, Vec3* F, Vec3* T) {
+  const Vec3 d = p_.x[i] - p_.x[j];
+  const double rs = p_.r[i] + p_.r[j];
+  const double dist2 = d.squaredNorm();
+  if (dist2 >= rs * rs) {
+    if (touch) {
+      touch = 0;
+      std::fill(hist, hist + hist_stride_, 0.0);
+    }
+    return;
+  }
+  touch = 1;
+  const double dist = std::sqrt(dist2);
+  models::ContactInput in;
+  in.n = d / dist;
+  in.delta = rs - dist;
+  const double ri = p_.r[i], rj = p_.r[j];
+  const double mi = p_.m[i], mj = p_.m[j];
+  in.r_eff = ri * rj / rs;
+  in.m_eff = mi * mj / (mi + mj);
+  const double Ii = 0.4 * mi * ri * ri + mi * ri * ri, Ij = 0.4 * mj * rj * rj + mj * rj * rj;
+  in.roll_inertia = Ii * Ij / (Ii + Ij);
+  const double li = ri - 0.5 * in.delta, lj = rj - 0.5 * in.delta;
+  in.v_rel = (p_.v[i] + p_.w[i].cross(-li * in.n)) - (p_.v[j] + p_.w[j].cross(lj * in.n));
+  in.w_rel = p_.w[i] - p_.w[j];
+  in.dt = s_.dt;
+  models::ContactOutput out;
+  model_.law(p_.mat[i], p_.mat[j])->apply(in, out, hist);
+  const Vec3 fi = out.fn * in.n + out.ft;
+  F[i] += fi;
+  F[j] -= fi;
+  T[i] += (-li * in.n).cross(out.ft) + out.torque;
+  T[j] += (lj * in.n).cross(-out.ft) - out.torque;
+}
+
+// One particle-wall contact; the wall is rigid with infinite mass (R* = r_i, m* = m_i).
+inline void System::wall_force(size_t i, size_t w, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts) {
+  const PlaneWall& wall = walls_[w];
+  double* hist = p_.wall_hist.data() + i * p_.wall_stride + w * hist_stride_;
+  const Vec3 wp = wall.point_at(time_);
+  const double dist = (p_.x[i] - wp).dot(wall.normal);
+  const double ri = p_.r[i];
+  if (dist >= ri || dist <= -ri || !wall.covers(p_.x[i], time_)) {
+    std::fill(hist, hist + hist_stride_, 0.0);
+    return;
+  }
+  ++contacts;
+  models::ContactInput in;
+  in.n = wall.normal;
+  in.delta = ri - dist;
+  in.r_eff = ri;
+  in.m_eff = p_.m[i];
+  in.roll_inertia = 1.4 * p_.m[i] * ri * ri;
+  const double li = dist;  // contact point on the wall surface
+  in.v_rel = p_.v[i] + p_.w[i].cross(-li * in.n) - wall.velocity;
+  in.w_rel = p_.w[i];
+  in.dt = s_.dt;
+  models::ContactOutput out;
+  model_.law(p_.mat[i], wall.material)->apply(in, out, hist);
+  const Vec3 fi = out.fn * in.n + out.ft;
+  F[i] += fi;
+  T[i] += (-li * in.n).cross(out.ft) + out.torque;
+  const Vec3 cp = p_.x[i] - li * in.n;
+  load[w].force -= fi;
+  load[w].torque += (cp - wp).cross(-fi) - out.torque;
+}
+
+void System::compute_forces() {
+  if (need_rebuild_) rebuild();
+  const size_t n = p_.size();
+  const int nt = s_.threads;
+  const size_t nw = walls_.size();
+  if (static_cast<int>(tf_.size()) != nt) tf_.assign(nt, {}), tt_.assign(nt, {});
+  std::vector<std::vector<WallLoad>> loads(nt, std::vector<WallLoad>(nw));
+  std::vector<size_t> wc(nt, 0);
+
+#pragma omp parallel num_threads(nt)
+  {
+    const int tid = omp_get_thread_num();
+    Vec3* F;
+    Vec3* T;
+    if (tid == 0) {
+      F = p_.f.data();
+      T = p_.t.data();
+#pragma omp simd
+      for (size_t i = 0; i < n; ++i) p_.f[i] = p_.m[i] * s_.gravity, p_.t[i].setZero();
+    } else {
+      tf_[tid].assign(n, Vec3::Zero());
+      tt_[tid].assign(n, Vec3::Zero());
+      F = tf_[tid].data();
+      T = tt_[tid].data();
+    }
+#pragma omp barrier
+    const double* hist = nl_.hist.data();
+#pragma omp for schedule(static, 64) nowait
+    for (size_t i = 0; i < n; ++i)
+      for (uint32_t k = nl_.offsets[i]; k < nl_.offsets[i + 1]; ++k)
+        pair_force(i, nl_.partner[k], const_cast<double*>(hist) + k * hist_stride_, nl_.touch[k], F, T);
+    if (nw) {
+#pragma omp for schedule(static, 64) nowait
+      for (size_t i = 0; i < n; ++i)
+        for (size_t w = 0; w < nw; ++w) wall_force(i, w, F, T, loads[tid].data(), wc[tid]);
+    }
+  }
+  // Sum the thread buffers in thread order: bitwise identical for a given thread count.
+  for (int t = 1; t < nt; ++t)
+    for (size_t i = 0; i < n; ++i) p_.f[i] += tf_[t][i], p_.t[i] += tt_[t][i];
+  wall_loads_.assign(nw, WallLoad{});
+  wall_contacts_ = 0;
+  for (int t = 0; t < nt; ++t) {
+    wall_contacts_ += wc[t];
+    for (size_t w = 0; w < nw; ++w)
+      wall_loads_[w].force += loads[t][w].force, wall_loads_[w].torque += loads[t][w].torque;
+  }
+}
+
+// Velocity Verlet (kick-drift-kick) for translation and rotation of spheres
+// (Allen & Tildesley 1987, sect. 3.2; the scheme LIGGGHTS' fix nve/sphere uses).
+void System::step() {
+  if (need_rebuild_) compute_forces();
+  const size_t n = p_.size();
+  const double dt = s_.dt, h = 0.5 * dt;
+#pragma omp parallel for num_threads(s_.threads) schedule(static)
+  for (size_t i = 0; i < n; ++i) {
+    p_.v[i] += h * p_.inv_m[i] * p_.f[i];
+    p_.w[i] += h * p_.inv_i[i] * p_.t[i];
+    p_.x[i] += dt * p_.v[i];
+  }
+  time_ += dt;
+  if (displaced_beyond_skin()) need_rebuild_ = true;
+  compute_forces();
+  const size_t m = p_.size();
+#pragma omp parallel for num_threads(s_.threads) schedule(static)
+  for (size_t i = 0; i < m; ++i) {
+    p_.v[i] += h * p_.inv_m[i] * p_.f[i];
+    p_.w[i] += h * p_.inv_i[i] * p_.t[i];
+  }
+  ++steps_;
+}
+
+double System::kinetic_energy() const {
+  double e = 0;
+  for (size_t i = 0; i < p_.size(); ++i)
+    e += 0.5 * p_.m[i] * p_.v[i].squaredNorm() + 0.5 / p_.inv_i[i] * p_.w[i].squaredNorm();
+  return e;
+}
+
+double System::coordination_number() const {
+  if (p_.size() == 0) return 0;
+  return (2.0 * static_cast<double>(nl_.touching()) + static_cast<double>(wall_contacts_)) /
+         static_cast<double>(p_.size());
+}
+
+}  // namespace dibble::dem

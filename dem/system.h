@@ -1,0 +1,78 @@
+#pragma once
+// The DEM solver: particles, planar walls, the contact model, neighbour search and the
+// velocity-Verlet time integration of translation and rotation.
+#include <memory>
+#include <vector>
+
+#include "contact_law.h"
+#include "neighbor.h"
+#include "particles.h"
+#include "walls.h"
+
+namespace dibble::dem {
+
+struct SolverSettings {
+  double dt = 1e-5;                 // time step [s]
+  Vec3 gravity = Vec3(0, 0, -9.81); // [m/s^2]
+  Vec3 domain_lo = Vec3(-1, -1, -1), domain_hi = Vec3(1, 1, 1);  // particles leaving it are removed
+  double skin = 0;                  // Verlet skin [m]; 0 = 0.5 x smallest radius
+  int threads = 1;
+  bool sort = true;                 // spatial sort on every rebuild (cache locality)
+};
+
+class System {
+ public:
+  System(SolverSettings s, models::ContactModel model);
+
+  Particles& particles() { return p_; }
+  const Particles& particles() const { return p_; }
+  std::vector<PlaneWall>& walls() { return walls_; }
+  const models::ContactModel& model() const { return model_; }
+  const SolverSettings& settings() const { return s_; }
+  void set_dt(double dt) { s_.dt = dt; }
+
+  // Call after adding/removing particles or walls from outside the step.
+  void invalidate() { need_rebuild_ = true; }
+  // One velocity-Verlet step of length dt.
+  void step();
+  // Forces and torques for the current positions (also done by step()).
+  void compute_forces();
+
+  double time() const { return time_; }
+  void set_time(double t) { time_ = t; }
+  long steps() const { return steps_; }
+  long rebuilds() const { return rebuilds_; }
+  long lost() const { return lost_; }
+  const std::vector<WallLoad>& wall_loads() const { return wall_loads_; }
+  const NeighborList& neighbors() const { return nl_; }
+
+  double kinetic_energy() const;       // translational + rotational [J]
+  double coordination_number() const;  // mean contacts per particle (walls included)
+  size_t wall_contacts() const { return wall_contacts_; }
+
+ private:
+  void rebuild();
+  void sort_by_cell();
+  bool displaced_beyond_skin() const;
+  void pair_force(size_t i, size_t j, double* hist, uint8_t& touch, Vec3* F, Vec3* T);
+  void wall_force(size_t i, size_t w, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts);
+
+  SolverSettings s_;
+  models::ContactModel model_;
+  Particles p_;
+  std::vector<PlaneWall> walls_;
+  NeighborList nl_;
+  CellGrid grid_;
+  std::vector<int> cell_of_slot_;
+  std::vector<uint32_t> cell_start_;
+  std::vector<Vec3> x_at_build_;
+  std::vector<WallLoad> wall_loads_;
+  std::vector<std::vector<Vec3>> tf_, tt_;  // per-thread force/torque buffers (deterministic sums)
+  int hist_stride_ = 0;
+  size_t wall_contacts_ = 0;
+  double time_ = 0;
+  long steps_ = 0, rebuilds_ = 0, lost_ = 0;
+  bool need_rebuild_ = true;
+};
+
+}  // namespace dibble::dem

@@ -1,0 +1,52 @@
+#include "timestep.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+namespace dibble::dem {
+
+TimeStepReport choose_time_step(const TimeStepPolicy& pol, const models::ContactModel& model,
+                                const std::vector<double>& rmin) {
+  TimeStepReport rep;
+  const auto& mats = model.materials();
+  rep.rayleigh = std::numeric_limits<double>::infinity();
+  rep.contact_time = std::numeric_limits<double>::infinity();
+  for (size_t a = 0; a < mats.size(); ++a) {
+    if (rmin[a] <= 0) continue;
+    rep.rayleigh = std::min(rep.rayleigh, models::rayleigh_time(mats[a], rmin[a]));
+    for (size_t b = 0; b < mats.size(); ++b) {
+      // Particle-particle (both used) and particle-wall (b may be a wall-only material).
+      const double ma = mats[a].density * 4.0 / 3.0 * M_PI * rmin[a] * rmin[a] * rmin[a];
+      const double e_eff = models::effective_youngs(mats[a], mats[b]);
+      double m_eff = ma, r_eff = rmin[a];
+      if (rmin[b] > 0) {
+        const double mb = mats[b].density * 4.0 / 3.0 * M_PI * rmin[b] * rmin[b] * rmin[b];
+        const double pp = models::hertz_contact_time(ma * mb / (ma + mb), rmin[a] * rmin[b] / (rmin[a] + rmin[b]),
+                                                     e_eff, pol.impact_speed);
+        rep.contact_time = std::min(rep.contact_time, pp);
+      }
+      rep.contact_time = std::min(rep.contact_time, models::hertz_contact_time(m_eff, r_eff, e_eff, pol.impact_speed));
+    }
+  }
+  if (!std::isfinite(rep.rayleigh)) rep.rayleigh = 0;
+  rep.dt = pol.dt > 0 ? pol.dt : pol.rayleigh_fraction * rep.rayleigh;
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "dt = %.4g s = %.1f %% of the Rayleigh time %.4g s (limit %.0f %%); Hertz contact time at "
+                "%.3g m/s = %.4g s = %.1f steps (minimum %.0f)",
+                rep.dt, 100 * rep.dt / rep.rayleigh, rep.rayleigh, 100 * pol.max_rayleigh_fraction,
+                pol.impact_speed, rep.contact_time, rep.contact_time / rep.dt, pol.min_steps_per_contact);
+  rep.message = buf;
+  if (rep.rayleigh <= 0) return rep;  // no particles yet
+  rep.safe = rep.dt <= pol.max_rayleigh_fraction * rep.rayleigh * (1 + 1e-12) &&
+             rep.contact_time / rep.dt >= pol.min_steps_per_contact * (1 - 1e-12);
+  if (!rep.safe && !pol.force)
+    throw std::invalid_argument("unsafe time step: " + rep.message +
+                                ". Reduce time.dt, or set time.force = true to run anyway");
+  return rep;
+}
+
+}  // namespace dibble::dem

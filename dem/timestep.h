@@ -1,0 +1,32 @@
+#pragma once
+// Time-step choice and safety check.
+#include <string>
+#include <vector>
+
+#include "contact_law.h"
+
+namespace dibble::dem {
+
+struct TimeStepPolicy {
+  double dt = 0;                    // requested [s]; 0 = rayleigh_fraction x T_R
+  double rayleigh_fraction = 0.28;  // the seed uses 28 % of T_R
+  double max_rayleigh_fraction = 0.4;  // EDEM's guidance: 20-40 % of T_R
+  double impact_speed = 1.0;        // largest expected impact speed for the Hertz check [m/s]
+  double min_steps_per_contact = 8; // Hertz contact duration / dt must be at least this
+  bool force = false;               // accept an unsafe step anyway
+};
+
+struct TimeStepReport {
+  double dt = 0;
+  double rayleigh = 0;      // smallest T_R over the materials in use [s]
+  double contact_time = 0;  // shortest Hertz contact duration at impact_speed [s]
+  bool safe = true;
+  std::string message;      // the numbers, and why it is unsafe
+};
+
+// radii_by_material[k]: smallest radius of material k in use (0 = material not used by particles).
+// Throws std::invalid_argument with the numbers when unsafe and not forced.
+TimeStepReport choose_time_step(const TimeStepPolicy& pol, const models::ContactModel& model,
+                                const std::vector<double>& min_radius_by_material);
+
+}  // namespace dibble::dem

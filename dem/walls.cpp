@@ -1,0 +1,15 @@
+#include "walls.h"
+
+#include <cmath>
+
+namespace dibble::dem {
+
+bool PlaneWall::covers(const Vec3& x, double t) const {
+  if (!finite) return true;
+  const Vec3 d = x - point_at(t);
+  const Vec3 u = (axis_u - axis_u.dot(normal) * normal).normalized();
+  const Vec3 v = normal.cross(u);
+  return std::fabs(d.dot(u)) <= half_u && std::fabs(d.dot(v)) <= half_v;
+}
+
+}  // namespace dibble::dem

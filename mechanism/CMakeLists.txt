@@ -1,0 +1,1 @@
+# Placeholder: the mechanism module arrives with issue #5.

@@ -1,0 +1,114 @@
+#include "contact_law.h"
+
+#include <algorithm>
+#include <sstream>
+#include <stdexcept>
+
+namespace dibble::models {
+
+static const EffectInfo* lookup(const EffectChoice& c) {
+  if (c.name == "none" || c.name.empty()) return nullptr;
+  const EffectInfo* info = Registry::instance().find(c.role, c.name);
+  if (!info) {
+    std::string known;
+    for (const auto& n : Registry::instance().names(c.role)) known += (known.empty() ? "" : ", ") + n;
+    throw std::invalid_argument(std::string("unknown ") + role_name(c.role) + " effect '" + c.name +
+                                "' (known: " + known + ", none)");
+  }
+  return info;
+}
+
+std::vector<ParamSpec> params_for(const std::vector<EffectChoice>& choices) {
+  std::vector<ParamSpec> specs;
+  for (const auto& c : choices)
+    if (const EffectInfo* info = lookup(c))
+      for (const auto& p : info->params)
+        if (std::none_of(specs.begin(), specs.end(), [&](auto& s) { return s.name == p.name; }))
+          specs.push_back(p);
+  return specs;
+}
+
+PairLaw::PairLaw(const Material& a, const Material& b, const std::vector<EffectChoice>& choices,
+                 const ParamValues& values)
+    : e_eff_(effective_youngs(a, b)), g_eff_(effective_shear(a, b)) {
+  std::vector<EffectChoice> ordered = choices;
+  std::stable_sort(ordered.begin(), ordered.end(), [](auto& x, auto& y) { return x.role < y.role; });
+  for (const auto& c : ordered) {
+    const EffectInfo* info = lookup(c);
+    if (!info) continue;
+    ParamValues v;
+    for (const auto& p : info->params) {
+      auto it = values.find(p.name);
+      double x = it == values.end() ? p.def : it->second;
+      if (!(x >= p.min && x <= p.max)) {
+        std::ostringstream os;
+        os << "parameter '" << p.name << "' of effect '" << info->name << "' = " << x << " " << p.unit
+           << " is outside [" << p.min << ", " << p.max << "]";
+        throw std::invalid_argument(os.str());
+      }
+      v[p.name] = x;
+    }
+    ComposedEffect ce{info, v, history_slots_, info->make(v)};
+    history_slots_ += info->history_slots;
+    effects_.push_back(std::move(ce));
+  }
+}
+
+std::string PairLaw::describe() const {
+  std::ostringstream os;
+  for (size_t k = 0; k < effects_.size(); ++k) {
+    const auto& e = effects_[k];
+    os << (k ? " + " : "") << e.info->name << "(";
+    bool first = true;
+    for (const auto& p : e.info->params) {
+      os << (first ? "" : ", ") << p.name << "=" << e.values.at(p.name);
+      first = false;
+    }
+    os << ")";
+  }
+  if (effects_.empty()) os << "no interaction";
+  return os.str();
+}
+
+void ContactModel::set_materials(std::vector<Material> mats) {
+  mats_ = std::move(mats);
+  n_ = static_cast<int>(mats_.size());
+  table_.assign(static_cast<size_t>(n_) * n_, nullptr);
+}
+
+void ContactModel::set_pair(int a, int b, std::shared_ptr<const PairLaw> law) {
+  table_[a * n_ + b] = law;
+  table_[b * n_ + a] = law;
+}
+
+int ContactModel::material_index(const std::string& name) const {
+  for (int i = 0; i < n_; ++i)
+    if (mats_[i].name == name) return i;
+  return -1;
+}
+
+int ContactModel::history_stride() const {
+  int s = 0;
+  for (const auto& l : table_)
+    if (l) s = std::max(s, l->history_slots());
+  return s;
+}
+
+bool ContactModel::complete() const { return missing_pair().empty(); }
+
+std::string ContactModel::missing_pair() const {
+  for (int a = 0; a < n_; ++a)
+    for (int b = a; b < n_; ++b)
+      if (!table_[a * n_ + b]) return mats_[a].name + "-" + mats_[b].name;
+  return "";
+}
+
+std::string ContactModel::describe() const {
+  std::ostringstream os;
+  for (int a = 0; a < n_; ++a)
+    for (int b = a; b < n_; ++b)
+      if (auto* l = law(a, b)) os << mats_[a].name << "-" << mats_[b].name << ": " << l->describe() << "\n";
+  return os.str();
+}
+
+}  // namespace dibble::models

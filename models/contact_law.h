@@ -1,0 +1,70 @@
+#pragma once
+// A material pair's contact law: the chosen effects in role order, each with its parameter values
+// and its slice of the contact's history. Built once from the scenario; evaluated per contact.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "effect.h"
+#include "material.h"
+
+namespace dibble::models {
+
+struct EffectChoice {
+  Role role;
+  std::string name;  // registry name; "none" switches the role off
+};
+
+struct ComposedEffect {
+  const EffectInfo* info;
+  ParamValues values;
+  int history_offset;
+  std::unique_ptr<Effect> impl;
+};
+
+class PairLaw {
+ public:
+  // Throws std::invalid_argument naming the unknown effect or the out-of-range parameter.
+  PairLaw(const Material& a, const Material& b, const std::vector<EffectChoice>& choices,
+          const ParamValues& values);
+
+  void apply(ContactInput& in, ContactOutput& out, double* hist) const {
+    in.e_eff = e_eff_;
+    in.g_eff = g_eff_;
+    for (const auto& e : effects_) e.impl->apply(in, out, hist + e.history_offset);
+  }
+  int history_slots() const { return history_slots_; }
+  const std::vector<ComposedEffect>& effects() const { return effects_; }
+  double e_eff() const { return e_eff_; }
+  double g_eff() const { return g_eff_; }
+  std::string describe() const;  // "hertz(restitution=0.45) + mindlin(friction=0.4, ...)"
+
+ private:
+  std::vector<ComposedEffect> effects_;
+  int history_slots_ = 0;
+  double e_eff_, g_eff_;
+};
+
+// The parameter specs that a set of choices accepts (union, in declaration order).
+std::vector<ParamSpec> params_for(const std::vector<EffectChoice>& choices);
+
+// All materials and the law of every pair; lookup by material index.
+class ContactModel {
+ public:
+  void set_materials(std::vector<Material> mats);
+  void set_pair(int a, int b, std::shared_ptr<const PairLaw> law);
+  const PairLaw* law(int a, int b) const { return table_[a * n_ + b].get(); }
+  const std::vector<Material>& materials() const { return mats_; }
+  int material_index(const std::string& name) const;  // -1 when absent
+  int history_stride() const;                         // max slots over all pairs
+  bool complete() const;                               // every pair has a law
+  std::string missing_pair() const;                    // "soil-steel" of the first missing pair
+  std::string describe() const;                        // one line per pair
+
+ private:
+  std::vector<Material> mats_;
+  std::vector<std::shared_ptr<const PairLaw>> table_;
+  int n_ = 0;
+};
+
+}  // namespace dibble::models

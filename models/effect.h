@@ -1,0 +1,93 @@
+#pragma once
+// The effect library's contract. A physical effect (Hertz normal force, Mindlin friction, a rolling
+// resistance model, later cohesion, bonding, plasticity...) is one self-contained class that
+//  - declares its parameters (name, unit, default, valid range, meaning),
+//  - declares how many per-contact history slots it needs,
+//  - registers itself by name in one role (normal, tangential, rolling, extra).
+// A material pair's contact law is a composition of effects chosen by name (see contact_law.h).
+// The idea of composing a law from sub-models follows LAMMPS GRANULAR (granular_model +
+// gran_sub_mod_*) and LIGGGHTS contact_models.h; the code here is our own.
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vec.h"
+
+namespace dibble::models {
+
+enum class Role { Normal, Tangential, Rolling, Extra };
+const char* role_name(Role r);
+
+struct ParamSpec {
+  std::string name;  // key in the scenario's [[pairs]] table
+  std::string unit;  // SI unit, "-" for dimensionless
+  double def;        // default value
+  double min, max;   // closed valid range
+  std::string doc;   // meaning, one line
+};
+
+// Everything an effect may read about one contact. Built by the solver each step.
+// Convention: n points from body j to body i; i is pushed along +n by a repulsive force.
+struct ContactInput {
+  Vec3 n;              // unit contact normal (j -> i)
+  double delta;        // overlap [m], > 0 while touching
+  double r_eff;        // R* = r_i r_j / (r_i + r_j), = r_i against a wall [m]
+  double m_eff;        // m* = m_i m_j / (m_i + m_j), = m_i against a wall [kg]
+  double roll_inertia; // I_r = 1/(1/(I_i+m_i r_i^2) + 1/(I_j+m_j r_j^2)) (Ai et al. 2011) [kg m^2]
+  Vec3 v_rel;          // velocity of i relative to j at the contact point [m/s]
+  Vec3 w_rel;          // omega_i - omega_j [rad/s]
+  double e_eff;        // E*: 1/E* = (1-nu_i^2)/E_i + (1-nu_j^2)/E_j [Pa]
+  double g_eff;        // G*: 1/G* = (2-nu_i)/G_i + (2-nu_j)/G_j [Pa]
+  double dt;           // time step [s]
+};
+
+// What the effects produce, accumulated in role order: normal, tangential, rolling, extras.
+struct ContactOutput {
+  double fn = 0.0;          // normal force on i along +n (elastic + damping) [N]
+  double kn = 0.0;          // normal contact stiffness dFn/d(delta) [N/m], for later roles
+  Vec3 ft = Vec3::Zero();   // tangential force on i, acting at the contact point [N]
+  Vec3 torque = Vec3::Zero();  // pure torque on i (j gets -torque) [N m]
+};
+
+class Effect {
+ public:
+  virtual ~Effect() = default;
+  // Adds this effect's contribution; `hist` points at this effect's own history slots.
+  virtual void apply(const ContactInput& in, ContactOutput& out, double* hist) const = 0;
+};
+
+using ParamValues = std::map<std::string, double>;
+
+struct EffectInfo {
+  std::string name;     // registry key, e.g. "hertz"
+  Role role;
+  std::string summary;  // one line for `dibble models`
+  std::string source;   // where the formulas come from
+  std::vector<ParamSpec> params;
+  int history_slots = 0;
+  std::function<std::unique_ptr<Effect>(const ParamValues&)> make;
+};
+
+class Registry {
+ public:
+  static Registry& instance();
+  // Throws std::logic_error on a duplicate name within a role or on a parameter name that two
+  // effects declare with different units or ranges (pair parameters are shared by name).
+  void add(EffectInfo info);
+  const EffectInfo* find(Role role, const std::string& name) const;
+  std::vector<const EffectInfo*> all() const;
+  std::vector<std::string> names(Role role) const;
+
+ private:
+  std::vector<std::unique_ptr<EffectInfo>> effects_;
+};
+
+// Registers an effect at static-initialisation time. Used once per effect file, so adding an effect
+// is adding one file in models/effects/ (CMake globs that folder; the library is linked whole).
+struct Registrar {
+  explicit Registrar(EffectInfo info) { Registry::instance().add(std::move(info)); }
+};
+
+}  // namespace dibble::models

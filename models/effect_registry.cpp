@@ -1,0 +1,57 @@
+#include <algorithm>
+#include <stdexcept>
+
+#include "effect.h"
+
+namespace dibble::models {
+
+const char* role_name(Role r) {
+  switch (r) {
+    case Role::Normal: return "normal";
+    case Role::Tangential: return "tangential";
+    case Role::Rolling: return "rolling";
+    case Role::Extra: return "extra";
+  }
+  return "?";
+}
+
+Registry& Registry::instance() {
+  static Registry r;
+  return r;
+}
+
+void Registry::add(EffectInfo info) {
+  if (find(info.role, info.name))
+    throw std::logic_error("effect '" + info.name + "' registered twice as " + role_name(info.role));
+  for (const auto& other : effects_)
+    for (const auto& p : other->params)
+      for (const auto& q : info.params)
+        if (p.name == q.name && (p.unit != q.unit || p.min != q.min || p.max != q.max || p.def != q.def))
+          throw std::logic_error("parameter '" + q.name + "' of effect '" + info.name +
+                                 "' conflicts with the same-named parameter of '" + other->name + "'");
+  effects_.push_back(std::make_unique<EffectInfo>(std::move(info)));
+}
+
+const EffectInfo* Registry::find(Role role, const std::string& name) const {
+  for (const auto& e : effects_)
+    if (e->role == role && e->name == name) return e.get();
+  return nullptr;
+}
+
+std::vector<const EffectInfo*> Registry::all() const {
+  std::vector<const EffectInfo*> v;
+  for (const auto& e : effects_) v.push_back(e.get());
+  std::sort(v.begin(), v.end(), [](auto* a, auto* b) {
+    return a->role != b->role ? a->role < b->role : a->name < b->name;
+  });
+  return v;
+}
+
+std::vector<std::string> Registry::names(Role role) const {
+  std::vector<std::string> v;
+  for (const auto* e : all())
+    if (e->role == role) v.push_back(e->name);
+  return v;
+}
+
+}  // namespace dibble::models

@@ -1,0 +1,42 @@
+// Rolling friction type A, constant directional torque (CDT), as in EDEM's rolling friction option:
+//   M_r = -mu_r R* |F_n| w_r / |w_r|                (Zhou et al. 1999; Ai et al. 2011, model A)
+// with w_r the relative angular velocity projected onto the tangent plane (twist about n is not
+// rolling). A pure torque: i gets M_r, j gets -M_r.
+// The sign function makes the torque chatter when w_r passes zero (Ai et al. 2011, section 2.1).
+// We cap |M_r| at the torque that would stop the relative rolling in one step, I_r |w_r| / dt,
+// so a sphere at rest stays at rest; the torque is unchanged while it rolls.
+#include <algorithm>
+#include <cmath>
+
+#include "../effect.h"
+
+namespace dibble::models {
+namespace {
+
+class RollingCdt final : public Effect {
+ public:
+  explicit RollingCdt(const ParamValues& p) : mu_r_(p.at("rolling_friction")) {}
+  void apply(const ContactInput& in, ContactOutput& out, double*) const override {
+    const Vec3 wr = in.w_rel - in.w_rel.dot(in.n) * in.n;
+    const double w = wr.norm();
+    if (w <= 0.0) return;
+    const double m_cdt = mu_r_ * in.r_eff * std::fabs(out.fn);
+    const double m_stop = in.roll_inertia * w / in.dt;
+    out.torque -= std::min(m_cdt, m_stop) / w * wr;
+  }
+
+ private:
+  double mu_r_;
+};
+
+const Registrar reg({
+    "cdt", Role::Rolling,
+    "Rolling friction type A: constant directional torque mu_r R* |F_n| against relative rolling",
+    "Zhou et al. 1999; Ai, Chen, Rotter & Ooi 2011 (Powder Technol. 206) model A; EDEM",
+    {{"rolling_friction", "-", 0.0, 0.0, 1.0, "coefficient of rolling friction mu_r"}},
+    0,
+    [](const ParamValues& p) { return std::make_unique<RollingCdt>(p); },
+});
+
+}  // namespace
+}  // namespace dibble::models
