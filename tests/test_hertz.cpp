@@ -19,7 +19,7 @@ TEST(Hertz, ForceVersusOverlap) {
     sys->invalidate();
     sys->compute_forces();
     const double f = sys->particles().f[1].z();
-    EXPECT_NEAR(f / hertz_force(r / 2, e_eff, delta), 1.0, 1e-9)  // overlap from positions: roundoff << "delta " << delta;
+    EXPECT_NEAR(f / hertz_force(r / 2, e_eff, delta), 1.0, 1e-9) << "delta " << delta;
     EXPECT_NEAR(sys->particles().f[0].z(), -f, 1e-12 * f);
   }
 }
