@@ -13,7 +13,7 @@ int cmd_bench(const BenchOptions& o) {
   Scenario sc = load_scenario(o.scenario, o.overrides);
   auto sim = build_simulation(sc, o.threads);
   dem::System& sys = sim->system();
-  sys.compute_forces();
+  sys.prepare();
   for (long k = 0; k < o.warmup; ++k) sys.step();
   const auto t0 = std::chrono::steady_clock::now();
   for (long k = 0; k < o.steps; ++k) sys.step();

@@ -52,7 +52,7 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
   const auto t0 = clock::now();
   auto last_print = t0;
   double next_frame = sys_->time();
-  sys_->compute_forces();
+  sys_->prepare();
   sample(out);
   if (out) out->write_frame(*sys_), next_frame += run_.frame_interval;
   for (long k = 0; k < total; ++k) {

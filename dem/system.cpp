@@ -183,6 +183,8 @@ void System::compute_forces() {
     for (size_t i = 0; i < n; ++i) p_.f[i] += tf_[t][i], p_.t[i] += tt_[t][i];
   wall_loads_.assign(nw, WallLoad{});
   wall_contacts_ = 0;
+  forces_valid_ = true;
+  n_forced_ = n;
   for (int t = 0; t < nt; ++t) {
     wall_contacts_ += wc[t];
     for (size_t w = 0; w < nw; ++w)
@@ -193,8 +195,12 @@ void System::compute_forces() {
 // Velocity Verlet (kick-drift-kick) for translation and rotation of spheres
 // (Allen & Tildesley 1987, sect. 3.2; the scheme LIGGGHTS' fix nve/sphere uses).
 void System::step() {
-  if (need_rebuild_) compute_forces();
+  // Forces are evaluated once per step (a second evaluation would advance the contact springs
+  // twice). Only the very first step needs them beforehand; particles added since the last
+  // evaluation (factories append at the end) start with their weight.
+  if (!forces_valid_) compute_forces();
   const size_t n = p_.size();
+  for (size_t i = n_forced_; i < n; ++i) p_.f[i] = p_.m[i] * s_.gravity, p_.t[i].setZero();
   const double dt = s_.dt, h = 0.5 * dt;
 #pragma omp parallel for num_threads(s_.threads) schedule(static)
   for (size_t i = 0; i < n; ++i) {

@@ -35,8 +35,13 @@ class System {
   void invalidate() { need_rebuild_ = true; }
   // One velocity-Verlet step of length dt.
   void step();
-  // Forces and torques for the current positions (also done by step()).
+  // Forces and torques for the current positions (done by step(); calling it between steps
+  // advances the contact springs an extra time, so only do so before the first step).
   void compute_forces();
+  // Evaluates the forces if no step has done so yet (for sensors before the first step).
+  void prepare() {
+    if (!forces_valid_) compute_forces();
+  }
 
   double time() const { return time_; }
   void set_time(double t) { time_ = t; }
@@ -73,6 +78,8 @@ class System {
   double time_ = 0;
   long steps_ = 0, rebuilds_ = 0, lost_ = 0;
   bool need_rebuild_ = true;
+  bool forces_valid_ = false;
+  size_t n_forced_ = 0;
 };
 
 }  // namespace dibble::dem
