@@ -74,7 +74,10 @@ bool System::displaced_beyond_skin() const {
 
 // One particle-particle contact. n points from j to i; lever arms r - delta/2 (contact point at
 // the middle of the overlap). Forces of thread-local pairs go to that thread's buffers F, T.
+// The pair is always evaluated with the lower id as i: history slots (springs of i relative to j)
+// then keep their meaning when a rebuild stores the pair under the other particle's row.
 inline void System::pair_force(size_t i, size_t j, double* hist, uint8_t& touch, Vec3* F, Vec3* T) {
+  if (p_.id[i] > p_.id[j]) std::swap(i, j);
   const Vec3 d = p_.x[i] - p_.x[j];
   const double rs = p_.r[i] + p_.r[j];
   const double dist2 = d.squaredNorm();
