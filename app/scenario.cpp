@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "builtin_data.h"
@@ -29,9 +30,18 @@ std::string where(const toml::source_region& r) {
   return os.str();
 }
 
+// Nodes set by --set lose their source region when inserted; remember where they came from.
+thread_local std::map<const toml::node*, std::string> g_override_origin;
+
+std::string where(const toml::node& n) {
+  auto it = g_override_origin.find(&n);
+  return it != g_override_origin.end() ? it->second : where(n.source());
+}
+
 std::string show(const toml::node& n) {
   std::ostringstream os;
   if (auto* s = n.as_string()) os << '"' << s->get() << '"';
+  else if (auto* f = n.as_floating_point()) os << f->get();
   else if (n.is_array()) os << *n.as_array();
   else if (n.is_table()) os << "{table}";
   else n.visit([&](auto&& v) { os << v; });
@@ -48,12 +58,12 @@ std::string fmt(double x) {
 
 void check_number(double x, const KeySpec& k, const std::string& key, const toml::node& n, Errors& e) {
   if (!std::isfinite(x) || x < k.min || x > k.max)
-    e.push_back(where(n.source()) + ": " + key + " = " + show(n) + " is outside the allowed range [" + fmt(k.min) +
+    e.push_back(where(n) + ": " + key + " = " + show(n) + " is outside the allowed range [" + fmt(k.min) +
                 ", " + fmt(k.max) + "] " + k.unit);
 }
 
 void check_value(const toml::node& n, const KeySpec& k, const std::string& key, Errors& e) {
-  const std::string head = where(n.source()) + ": " + key + " = " + show(n);
+  const std::string head = where(n) + ": " + key + " = " + show(n);
   auto bad_type = [&] { e.push_back(head + " has the wrong type: expected " + type_name(k.type)); };
   switch (k.type) {
     case KeyType::Float:
@@ -136,7 +146,7 @@ void validate_table(const toml::table& t, const SectionSpec& s, const std::strin
       const std::string near = nearest(name, names);
       std::string all;
       for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
-      e.push_back(where(key.source()) + ": unknown key '" + name + "' in " + ctx +
+      e.push_back((key.source().begin.line ? where(key.source()) : where(node)) + ": unknown key '" + name + "' in " + ctx +
                   (near.empty() ? "" : " (did you mean '" + near + "'?)") + "; valid keys: " + all);
       continue;
     }
@@ -151,7 +161,7 @@ void validate_table(const toml::table& t, const SectionSpec& s, const std::strin
           for_types += (for_types.empty() ? "" : ", ") + ty;
         }
       if (listed && !here)
-        e.push_back(where(key.source()) + ": " + full + " does not apply to " + s.name + " of type '" + type +
+        e.push_back((key.source().begin.line ? where(key.source()) : where(node)) + ": " + full + " does not apply to " + s.name + " of type '" + type +
                     "' (it applies to: " + for_types + ")");
     }
   }
@@ -250,6 +260,7 @@ void apply_override(toml::table& root, const std::string& expr, Errors& e) {
     }
     if (!root.contains(s->name)) root.insert(s->name, toml::table{});
     root[s->name].as_table()->insert_or_assign(parts[1], *v);
+    g_override_origin[root[s->name].as_table()->get(parts[1])] = src;
     return;
   }
   if (parts.size() != 3) {
@@ -274,6 +285,7 @@ void apply_override(toml::table& root, const std::string& expr, Errors& e) {
     return;
   }
   target->insert_or_assign(parts[2], *v);
+  g_override_origin[target->get(parts[2])] = src;
 }
 
 // --- material library ------------------------------------------------------------------------------
@@ -557,6 +569,7 @@ Scenario load_scenario_text(const std::string& text, const std::string& source, 
     throw ScenarioError({where(err.source()) + ": " + std::string(err.description())});
   }
   Errors e;
+  g_override_origin.clear();
   merge_library(root, base_dir, e);
   for (const auto& o : overrides) apply_override(root, o, e);
   validate(root, e);

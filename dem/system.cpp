@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <cstdio>
+#include <cstdlib>
 
 namespace dibble::dem {
 
@@ -67,6 +69,7 @@ void System::rebuild() {
 bool System::displaced_beyond_skin() const {
   const double lim2 = 0.25 * s_.skin * s_.skin;
   const size_t n = p_.size();
+  if (need_rebuild_ || x_at_build_.size() != n) return true;  // particles added or removed
   for (size_t i = 0; i < n; ++i)
     if ((p_.x[i] - x_at_build_[i]).squaredNorm() > lim2) return true;
   return false;

@@ -1,0 +1,165 @@
+// Factories, sensors and the results file.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "scenario.h"
+
+using namespace dibble;
+
+namespace {
+const char* kBox = R"([library]
+materials = "builtin:seed"
+[domain]
+min = [-0.011, -0.011, -0.001]
+max = [0.011, 0.011, 0.05]
+[[walls]]
+name = "floor"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "steel"
+)";
+}
+
+TEST(Factories, FillReachesCountWithoutOverlap) {
+  const std::string t = std::string(kBox) + R"([[factories]]
+type = "fill"
+material = "soil"
+region_min = [-0.01, -0.01, 0.0]
+region_max = [0.01, 0.01, 0.02]
+radius_min = 0.0008
+radius_max = 0.0012
+packing_fraction = 0.3
+seed = 3
+)";
+  auto sim = app::build_simulation(app::load_scenario_text(t, "fill"), 1);
+  const auto& p = sim->system().particles();
+  // 0.3 * 8e-6 m^3 / E[4/3 pi r^3], E[r^3] for r ~ U(0.8, 1.2) mm = (1.2^4 - 0.8^4)/(4 * 0.4) mm^3
+  const double mean_v = M_PI * (std::pow(1.2e-3, 4) - std::pow(0.8e-3, 4)) / (3 * 0.4e-3);
+  EXPECT_EQ(p.size(), static_cast<size_t>(0.3 * 8e-6 / mean_v));
+  double rmin = 1, rmax = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    rmin = std::min(rmin, p.r[i]), rmax = std::max(rmax, p.r[i]);
+    for (size_t j = i + 1; j < p.size(); ++j) ASSERT_GE((p.x[i] - p.x[j]).norm(), p.r[i] + p.r[j]);
+    ASSERT_TRUE((p.x[i].array() - p.r[i] >= Vec3(-0.01, -0.01, 0).array() - 1e-15).all());
+  }
+  EXPECT_GE(rmin, 0.8e-3);
+  EXPECT_LE(rmax, 1.2e-3);
+  // Same seed, same packing.
+  auto again = app::build_simulation(app::load_scenario_text(t, "fill"), 1);
+  EXPECT_EQ(again->system().particles().x[17], p.x[17]);
+}
+
+// A pour generates mass_rate x window; every particle crosses a plane below the pour region, so the
+// plane's cumulative signed flow equals the poured mass, and falls through it read positive.
+TEST(Sensors, PourMassAndPlaneMassFlow) {
+  std::string t = std::string(kBox) + R"([run]
+end_time = 0.25
+progress_interval = 0.0
+[time]
+impact_speed = 1.5
+[[factories]]
+name = "pour"
+type = "pour"
+material = "soil"
+region_min = [-0.01, -0.01, 0.03]
+region_max = [0.01, 0.01, 0.045]
+radius = 0.001
+mass_rate = 0.02
+start = 0.0
+end = 0.1
+interval = 0.01
+[[sensors]]
+name = "plane"
+type = "mass_flow_plane"
+point = [0.0, 0.0, 0.02]
+normal = [0.0, 0.0, -1.0]
+interval = 0.01
+[[sensors]]
+name = "speed"
+type = "velocity_region"
+region_min = [-0.05, -0.05, 0.0]
+region_max = [0.05, 0.05, 0.05]
+interval = 0.01
+)";
+  t.replace(t.find("min = [-0.011, -0.011, -0.001]"), 30, "min = [-0.05, -0.05, -0.001]");
+  t.replace(t.find("max = [0.011, 0.011, 0.05]"), 26, "max = [0.05, 0.05, 0.2]");
+  auto sim = app::build_simulation(app::load_scenario_text(t, "pour"), 1);
+  std::ostringstream log;
+  const auto res = sim->run(nullptr, log);
+  const double poured = sim->factories()[0].inserted_mass();
+  const double m1 = 1452 * 4.0 / 3.0 * M_PI * 1e-9;
+  EXPECT_NEAR(poured, 0.02 * 0.1, m1);  // mass_rate x window, to one particle
+  EXPECT_NEAR(sim->last_rows()[0][1], poured, 1e-12);  // cumulative flow through the plane [kg]
+  EXPECT_EQ(res.steps, std::lround(0.25 / sim->system().settings().dt));
+  EXPECT_LE(sim->system().lost(), 3);  // a few roll off the open floor and leave the domain
+  EXPECT_EQ(sim->last_rows()[1][0], double(sim->system().particles().size()));  // all counted in the region
+  EXPECT_LT(sim->last_rows()[1][1], 0.5);  // max speed: settling, not falling
+}
+
+// The results file: scenario text, model, frames and series; readable after a crash (the writer is
+// killed without closing) because every frame ends with a flush.
+TEST(Output, ResultsFileSurvivesACrash) {
+  const std::string dir = std::filesystem::temp_directory_path() / "dibble_crash_test";
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/r.h5";
+  const std::string t = std::string(kBox) + R"([run]
+end_time = 0.02
+frame_interval = 0.005
+progress_interval = 0.0
+[[factories]]
+type = "fill"
+material = "soil"
+region_min = [-0.01, -0.01, 0.0]
+region_max = [0.01, 0.01, 0.01]
+radius = 0.001
+count = 50
+[[sensors]]
+name = "ke"
+type = "kinetic_energy"
+interval = 0.001
+)";
+  const pid_t pid = fork();
+  if (pid == 0) {  // child: write some frames, then die without closing anything
+    auto sc = app::load_scenario_text(t, "crash");
+    auto sim = app::build_simulation(sc, 1);
+    dem::H5Writer out(path, sc.text, sim->system().model().describe(), 1);
+    for (int k = 0; k < 3; ++k) {
+      for (int s = 0; s < 50; ++s) sim->system().step();
+      out.append_row("ke", {"e [J]"}, sim->system().time(), {sim->system().kinetic_energy()});
+      out.write_frame(sim->system());
+    }
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0) << "results file unreadable after the crash";
+  hsize_t n = 0;
+  hid_t g = H5Gopen2(f, "frames", H5P_DEFAULT);
+  H5Gget_num_objs(g, &n);
+  EXPECT_EQ(n, 3u);
+  hid_t ds = H5Dopen2(f, "frames/000002/position", H5P_DEFAULT);
+  hid_t sp = H5Dget_space(ds);
+  hsize_t dims[2];
+  H5Sget_simple_extent_dims(sp, dims, nullptr);
+  EXPECT_EQ(dims[0], 50u);
+  EXPECT_EQ(dims[1], 3u);
+  H5Sclose(sp);
+  H5Dclose(ds);
+  hid_t se = H5Dopen2(f, "series/ke/data", H5P_DEFAULT);
+  EXPECT_GE(se, 0);
+  H5Dclose(se);
+  hid_t sc = H5Dopen2(f, "meta/scenario", H5P_DEFAULT);
+  EXPECT_GE(sc, 0);
+  H5Dclose(sc);
+  H5Gclose(g);
+  H5Fclose(f);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/r.xdmf"));
+}

@@ -1,0 +1,155 @@
+// Scenario validation: every documented bad-input error is produced, naming file, line, key, value
+// and what is allowed; --set goes through the same checks; docs/scenarios.md matches the schema.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "scenario.h"
+#include "schema.h"
+
+using namespace dibble;
+
+namespace {
+const char* kBase = R"([library]
+materials = "builtin:seed"
+[domain]
+min = [-0.01, -0.01, -0.01]
+max = [0.01, 0.01, 0.02]
+[[walls]]
+name = "floor"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "steel"
+[[factories]]
+name = "f"
+type = "fill"
+material = "soil"
+region_min = [-0.005, -0.005, 0.001]
+region_max = [0.005, 0.005, 0.01]
+radius = 0.001
+count = 10
+)";
+
+std::string error_of(const std::string& text, const std::vector<std::string>& over = {}) {
+  try {
+    app::load_scenario_text(text, "case.toml", over);
+  } catch (const app::ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Scenario, BaseIsValid) { EXPECT_EQ(error_of(kBase), ""); }
+
+TEST(Scenario, UnknownKeyNamesFileLineAndNearestKey) {
+  const std::string e = error_of(std::string(kBase) + "[run]\nend_tme = 1.0\n");
+  EXPECT_NE(e.find("case.toml:20:1"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key 'end_tme' in run"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'end_time'"), std::string::npos) << e;
+}
+
+TEST(Scenario, UnknownSectionSuggestsNearest) {
+  const std::string e = error_of(std::string(kBase) + "[[wals]]\nname = \"x\"\n");
+  EXPECT_NE(e.find("unknown section 'wals'"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'walls'"), std::string::npos) << e;
+}
+
+TEST(Scenario, WrongTypeNamesKeyValueAndExpectedType) {
+  const std::string e = error_of(std::string(kBase) + "[run]\nend_time = \"long\"\n");
+  EXPECT_NE(e.find("run.end_time = \"long\" has the wrong type: expected float"), std::string::npos) << e;
+}
+
+TEST(Scenario, OutOfRangeNamesKeyValueAndRange) {
+  const std::string e = error_of(std::string(kBase) + "[time]\nrayleigh_fraction = 1.5\n");
+  EXPECT_NE(e.find("time.rayleigh_fraction = 1.5 is outside the allowed range [0.01, 1]"), std::string::npos) << e;
+}
+
+TEST(Scenario, EffectParameterRangeIsChecked) {
+  const std::string e = error_of(kBase, {"pairs.soil-steel.friction=-0.2"});
+  EXPECT_NE(e.find("pairs[1].friction = -0.2 is outside the allowed range [0, 10]"), std::string::npos) << e;
+  EXPECT_NE(e.find("--set pairs.soil-steel.friction=-0.2"), std::string::npos) << e;  // where it came from
+}
+
+TEST(Scenario, UnknownEffectListsKnownOnes) {
+  const std::string e = error_of(kBase, {"pairs.soil-soil.rolling=cdtt"});
+  EXPECT_NE(e.find("unknown rolling effect 'cdtt' (known: cdt, epsd, none)"), std::string::npos) << e;
+}
+
+TEST(Scenario, KeyOfAnotherFactoryTypeIsRejected) {
+  const std::string e = error_of(kBase, {"factories.f.mass_rate=1.0"});
+  EXPECT_NE(e.find("factories[0].mass_rate does not apply to factories of type 'fill' (it applies to: pour)"),
+            std::string::npos) << e;
+}
+
+TEST(Scenario, MissingRequiredKeyAndUnknownMaterial) {
+  std::string t = kBase;
+  t.replace(t.find("material = \"steel\""), 18, "material = \"stel\"");
+  const std::string e = error_of(t);
+  EXPECT_NE(e.find("walls.material = \"stel\" is not a material (known: soil, steel) (did you mean 'steel'?)"),
+            std::string::npos) << e;
+  const std::string e2 = error_of("[domain]\nmin = [0.0, 0.0, 0.0]\n");
+  EXPECT_NE(e2.find("domain is missing the required key 'max'"), std::string::npos) << e2;
+}
+
+TEST(Scenario, OverridesAreAppliedAndValidated) {
+  const auto sc = app::load_scenario_text(kBase, "case.toml", {"run.end_time=0.25", "walls.floor.velocity=[0,0,0.1]"});
+  EXPECT_DOUBLE_EQ(sc.run.end_time, 0.25);
+  EXPECT_DOUBLE_EQ(sc.walls[0].wall.velocity.z(), 0.1);
+  EXPECT_NE(sc.text.find("end_time = 0.25"), std::string::npos);  // recorded in the results
+  const std::string e = error_of(kBase, {"walls.roof.velocity=[0,0,1]"});
+  EXPECT_NE(e.find("no walls entry 'roof' (there are 1: indices 0..0, names floor)"), std::string::npos) << e;
+  const std::string e2 = error_of(kBase, {"run.end_time=-1"});
+  EXPECT_NE(e2.find("--set run.end_time=-1"), std::string::npos) << e2;
+  EXPECT_NE(e2.find("outside the allowed range [0, 1e+06]"), std::string::npos) << e2;
+}
+
+TEST(Scenario, SyntaxErrorNamesFileAndLine) {
+  const std::string e = error_of("[run]\nend_time = = 1\n");
+  EXPECT_NE(e.find("case.toml:2:"), std::string::npos) << e;
+}
+
+TEST(Scenario, UnsafeTimeStepIsRefusedWithNumbersUnlessForced) {
+  const auto sc = app::load_scenario_text(kBase, "case.toml", {"time.dt=1e-4"});
+  try {
+    app::build_simulation(sc, 1);
+    FAIL() << "unsafe step accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    // soil G = 1e6, r = 1 mm: T_R = pi 1e-3 sqrt(1452/1e6)/(0.1631*0.42 + 0.8766) = 1.2667e-4 s
+    EXPECT_NE(m.find("unsafe time step: dt = 0.0001 s = 78.9 % of the Rayleigh time 0.0001267 s"), std::string::npos) << m;
+    EXPECT_NE(m.find("time.force = true"), std::string::npos) << m;
+  }
+  const auto forced = app::load_scenario_text(kBase, "case.toml", {"time.dt=1e-4", "time.force=true"});
+  dem::TimeStepReport ts;
+  EXPECT_NO_THROW(app::build_simulation(forced, 1, &ts));
+  EXPECT_FALSE(ts.safe);
+  // The default is the seed's 28 % of T_R.
+  app::build_simulation(app::load_scenario_text(kBase, "case.toml"), 1, &ts);
+  EXPECT_NEAR(ts.dt, 0.28 * 1.26665e-4, 1e-9);
+}
+
+TEST(Scenario, MissingPairIsNamed) {
+  std::string t = std::string("[[materials]]\nname = \"clay\"\ndensity = 1800.0\nshear_modulus = 1e6\npoisson = 0.4\n") + kBase;
+  t.replace(t.find("material = \"soil\""), 17, "material = \"clay\"");
+  try {
+    app::build_simulation(app::load_scenario_text(t, "case.toml"), 1);
+    FAIL();
+  } catch (const app::ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("no [[pairs]] entry for materials clay-clay"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Scenario, DocsAreCurrent) {
+  std::ifstream f(DIBBLE_SOURCE_DIR "/docs/scenarios.md");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  EXPECT_EQ(ss.str(), app::schema_markdown()) << "regenerate with: build/app/dibble docs docs/scenarios.md";
+}
+
+TEST(Scenario, BuiltinsAndExamplesAreValid) {
+  EXPECT_NO_THROW(app::load_scenario("builtin:settle"));
+  EXPECT_NO_THROW(app::load_scenario("builtin:bench_bed"));
+  EXPECT_NO_THROW(app::load_scenario(DIBBLE_SOURCE_DIR "/examples/settle.toml"));
+}
