@@ -2,6 +2,7 @@
 // and what is allowed; --set goes through the same checks; docs/scenarios.md matches the schema.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -141,11 +142,20 @@ TEST(Scenario, MissingPairIsNamed) {
   }
 }
 
+// Compared with what the dibble program prints (this test binary also holds a test-only effect).
 TEST(Scenario, DocsAreCurrent) {
   std::ifstream f(DIBBLE_SOURCE_DIR "/docs/scenarios.md");
   std::stringstream ss;
   ss << f.rdbuf();
-  EXPECT_EQ(ss.str(), app::schema_markdown()) << "regenerate with: build/app/dibble docs docs/scenarios.md";
+  std::string printed;
+  FILE* p = popen(DIBBLE_CLI " docs -", "r");
+  ASSERT_NE(p, nullptr);
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) printed.append(buf, n);
+  EXPECT_EQ(pclose(p), 0);
+  EXPECT_EQ(ss.str(), printed) << "regenerate with: build/app/dibble docs docs/scenarios.md";
+  EXPECT_NE(printed.find("| `rayleigh_fraction` | float | - | `0.28` | [0.01, 1] |"), std::string::npos);
 }
 
 TEST(Scenario, BuiltinsAndExamplesAreValid) {
