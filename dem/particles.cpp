@@ -18,12 +18,14 @@ size_t Particles::add(const Vec3& pos, const Vec3& vel, double radius, int mater
   mat.push_back(material);
   id.push_back(next_id++);
   wall_hist.resize(wall_hist.size() + wall_stride, 0.0);
+  wall_mask.push_back(0);
   return x.size() - 1;
 }
 
 void Particles::set_wall_stride(int stride) {
   wall_stride = stride;
   wall_hist.assign(size() * stride, 0.0);
+  wall_mask.assign(size(), 0);
 }
 
 template <class T>
@@ -45,6 +47,7 @@ void Particles::permute(const std::vector<uint32_t>& order) {
   apply_order(inv_i, order);
   apply_order(mat, order);
   apply_order(id, order);
+  apply_order(wall_mask, order);
   if (wall_stride > 0) {
     std::vector<double> h(order.size() * wall_stride);
     for (size_t k = 0; k < order.size(); ++k)

@@ -16,6 +16,7 @@ struct Particles {
   std::vector<int> mat;          // material index
   std::vector<int64_t> id;       // stable id, never reused
   std::vector<double> wall_hist; // wall-contact history, `wall_stride` doubles per particle
+  std::vector<uint32_t> wall_mask; // bit w set while touching wall w (walls beyond 32 share bit 31)
   int wall_stride = 0;
   int64_t next_id = 0;
 

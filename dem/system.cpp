@@ -70,9 +70,10 @@ bool System::displaced_beyond_skin() const {
   const double lim2 = 0.25 * s_.skin * s_.skin;
   const size_t n = p_.size();
   if (need_rebuild_ || x_at_build_.size() != n) return true;  // particles added or removed
-  for (size_t i = 0; i < n; ++i)
-    if ((p_.x[i] - x_at_build_[i]).squaredNorm() > lim2) return true;
-  return false;
+  bool moved = false;
+#pragma omp parallel for num_threads(s_.threads) schedule(static) reduction(|| : moved)
+  for (size_t i = 0; i < n; ++i) moved = moved || (p_.x[i] - x_at_build_[i]).squaredNorm() > lim2;
+  return moved;
 }
 
 // One particle-particle contact. n points from j to i; lever arms r - delta/2 (contact point at
@@ -116,16 +117,20 @@ inline void System::pair_force(size_t i, size_t j, double* hist, uint8_t& touch,
 }
 
 // One particle-wall contact; the wall is rigid with infinite mass (R* = r_i, m* = m_i).
-inline void System::wall_force(size_t i, size_t w, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts) {
+inline void System::wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts) {
   const PlaneWall& wall = walls_[w];
   double* hist = p_.wall_hist.data() + i * p_.wall_stride + w * hist_stride_;
-  const Vec3 wp = wall.point_at(time_);
-  const double dist = (p_.x[i] - wp).dot(wall.normal);
+  const uint32_t bit = 1u << std::min<size_t>(w, 31);
   const double ri = p_.r[i];
   if (dist >= ri || dist <= -ri || !wall.covers(p_.x[i], time_)) {
-    std::fill(hist, hist + hist_stride_, 0.0);
+    if (p_.wall_mask[i] & bit) {  // contact released: reset its history
+      std::fill(hist, hist + hist_stride_, 0.0);
+      if (w < 31) p_.wall_mask[i] &= ~bit;
+    }
     return;
   }
+  p_.wall_mask[i] |= bit;
+  const Vec3 wp = wall.point_at(time_);
   ++contacts;
   models::ContactInput in;
   in.n = wall.normal;
@@ -155,6 +160,9 @@ void System::compute_forces() {
   if (static_cast<int>(tf_.size()) != nt) tf_.assign(nt, {}), tt_.assign(nt, {});
   std::vector<std::vector<WallLoad>> loads(nt, std::vector<WallLoad>(nw));
   std::vector<size_t> wc(nt, 0);
+  wall_n_.resize(nw);
+  wall_d_.resize(nw);
+  for (size_t w = 0; w < nw; ++w) wall_n_[w] = walls_[w].normal, wall_d_[w] = walls_[w].normal.dot(walls_[w].point_at(time_));
 
 #pragma omp parallel num_threads(nt)
   {
@@ -167,8 +175,9 @@ void System::compute_forces() {
 #pragma omp simd
       for (size_t i = 0; i < n; ++i) p_.f[i] = p_.m[i] * s_.gravity, p_.t[i].setZero();
     } else {
-      tf_[tid].assign(n, Vec3::Zero());
-      tt_[tid].assign(n, Vec3::Zero());
+      if (tf_[tid].size() != n) tf_[tid].resize(n), tt_[tid].resize(n);
+      std::fill(tf_[tid].begin(), tf_[tid].end(), Vec3::Zero());
+      std::fill(tt_[tid].begin(), tt_[tid].end(), Vec3::Zero());
       F = tf_[tid].data();
       T = tt_[tid].data();
     }
@@ -181,12 +190,21 @@ void System::compute_forces() {
     if (nw) {
 #pragma omp for schedule(static, 64) nowait
       for (size_t i = 0; i < n; ++i)
-        for (size_t w = 0; w < nw; ++w) wall_force(i, w, F, T, loads[tid].data(), wc[tid]);
+        for (size_t w = 0; w < nw; ++w) {
+          const double dist = p_.x[i].dot(wall_n_[w]) - wall_d_[w];
+          // Far from the wall and no history to reset: nothing to do (the common case).
+          if ((dist >= p_.r[i] || dist <= -p_.r[i]) && !(p_.wall_mask[i] & (1u << std::min<size_t>(w, 31)))) continue;
+          wall_force(i, w, dist, F, T, loads[tid].data(), wc[tid]);
+        }
+    }
+    // Sum the thread buffers in thread order: bitwise identical for a given thread count.
+    if (nt > 1) {
+#pragma omp barrier
+#pragma omp for schedule(static)
+      for (size_t i = 0; i < n; ++i)
+        for (int t = 1; t < nt; ++t) p_.f[i] += tf_[t][i], p_.t[i] += tt_[t][i];
     }
   }
-  // Sum the thread buffers in thread order: bitwise identical for a given thread count.
-  for (int t = 1; t < nt; ++t)
-    for (size_t i = 0; i < n; ++i) p_.f[i] += tf_[t][i], p_.t[i] += tt_[t][i];
   wall_loads_.assign(nw, WallLoad{});
   wall_contacts_ = 0;
   forces_valid_ = true;

@@ -60,7 +60,7 @@ class System {
   void sort_by_cell();
   bool displaced_beyond_skin() const;
   void pair_force(size_t i, size_t j, double* hist, uint8_t& touch, Vec3* F, Vec3* T);
-  void wall_force(size_t i, size_t w, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts);
+  void wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts);
 
   SolverSettings s_;
   models::ContactModel model_;
@@ -72,6 +72,8 @@ class System {
   std::vector<uint32_t> cell_start_;
   std::vector<Vec3> x_at_build_;
   std::vector<WallLoad> wall_loads_;
+  std::vector<Vec3> wall_n_;     // per step: wall normals
+  std::vector<double> wall_d_;   // per step: n . point(t)
   std::vector<std::vector<Vec3>> tf_, tt_;  // per-thread force/torque buffers (deterministic sums)
   int hist_stride_ = 0;
   size_t wall_contacts_ = 0;
