@@ -21,7 +21,7 @@ for n in 1 2; do
   top=$(awk '/bed top/ {for (i=1;i<=NF;i++) if ($i=="top") print $(i+1)*1000}' "$work/d$n.txt")
   ke=$(awk '/kinetic energy/ {for (i=1;i<=NF;i++) if ($i=="energy") print $(i+1)}' "$work/d$n.txt")
   rate[d$n]=$r
-  printf "| dibble | %d | %.4g | %.4g | %.4f | %.4g |\n" "$n" "$r" "$(echo "$r / $n" | bc -l)" "$top" "$ke"
+  printf "| dibble | %d | %.4g | %.4g | %.4f | %.4g |\n" "$n" "$r" "$(awk -v a="$r" -v b="$n" 'BEGIN {print a / b}')" "$top" "$ke"
 
   (cd "$work" && mpirun --allow-run-as-root --oversubscribe -np "$n" liggghts -in "$OLDPWD/bench/liggghts/in.bench_bed" \
       -var nwarm "$WARM" -var nmeasure "$MEAS" -log "$work/l$n.log" > /dev/null 2>&1)
@@ -29,12 +29,12 @@ for n in 1 2; do
   last=$(awk '/^ *Step/ {getline; row=$0} /^ *[0-9]+ +[0-9]+ / {row=$0} END {print row}' "$work/l$n.log")
   lke=$(echo "$last" | awk '{print $3 + $4}')
   ltop=$(echo "$last" | awk '{print $5 * 1000}')
-  lr=$(echo "$N * $MEAS / $loop" | bc -l)
+  lr=$(awk -v n="$N" -v m="$MEAS" -v t="$loop" 'BEGIN {print n * m / t}')
   rate[l$n]=$lr
-  printf "| LIGGGHTS 3.8 | %d | %.4g | %.4g | %.4f | %.4g |\n" "$n" "$lr" "$(echo "$lr / $n" | bc -l)" "$ltop" "$lke"
+  printf "| LIGGGHTS 3.8 | %d | %.4g | %.4g | %.4f | %.4g |\n" "$n" "$lr" "$(awk -v a="$lr" -v b="$n" 'BEGIN {print a / b}')" "$ltop" "$lke"
 done
 echo
 for n in 1 2; do
-  printf "ratio dibble / LIGGGHTS at %d: %.2f\n" "$n" "$(echo "${rate[d$n]} / ${rate[l$n]}" | bc -l)"
+  printf "ratio dibble / LIGGGHTS at %d: %.2f\n" "$n" "$(awk -v a="${rate[d$n]}" -v b="${rate[l$n]}" 'BEGIN {print a / b}')"
 done
 rm -rf "$work"
