@@ -35,10 +35,7 @@ int cmd_run(const RunOptions& o) {
 int cmd_check(const std::string& file, const std::vector<std::string>& overrides) {
   Scenario sc = load_scenario(file, overrides);
   models::ContactModel cm = build_contact_model(sc);
-  std::vector<double> rmin(sc.materials.size(), 0.0);
-  for (const auto& f : sc.factories)
-    rmin[f.material] = rmin[f.material] > 0 ? std::min(rmin[f.material], f.radius.r_min) : f.radius.r_min;
-  const dem::TimeStepReport ts = dem::choose_time_step(sc.time, cm, rmin);
+  const dem::TimeStepReport ts = check_time_step(sc, cm);
   std::cout << file << ": OK\n  " << sc.materials.size() << " materials, " << sc.pairs.size() << " pairs, "
             << sc.walls.size() << " walls, " << sc.factories.size() << " factories, " << sc.sensors.size()
             << " sensors\n  time step: " << ts.message << (ts.safe ? "" : "  [UNSAFE, forced]") << "\n"

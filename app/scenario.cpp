@@ -632,12 +632,16 @@ models::ContactModel build_contact_model(const Scenario& s) {
   return cm;
 }
 
-std::unique_ptr<dem::Simulation> build_simulation(const Scenario& s, int threads, dem::TimeStepReport* report) {
-  models::ContactModel cm = build_contact_model(s);
-  std::vector<double> rmin(s.materials.size(), 0.0);
+dem::TimeStepReport check_time_step(const Scenario& s, const models::ContactModel& cm) {
+  std::vector<double> rmin(s.materials.size(), 0.0);  // smallest radius each factory material uses
   for (const auto& f : s.factories)
     rmin[f.material] = rmin[f.material] > 0 ? std::min(rmin[f.material], f.radius.r_min) : f.radius.r_min;
-  const dem::TimeStepReport ts = dem::choose_time_step(s.time, cm, rmin);
+  return dem::choose_time_step(s.time, cm, rmin);
+}
+
+std::unique_ptr<dem::Simulation> build_simulation(const Scenario& s, int threads, dem::TimeStepReport* report) {
+  models::ContactModel cm = build_contact_model(s);
+  const dem::TimeStepReport ts = check_time_step(s, cm);
   if (report) *report = ts;
   dem::SolverSettings st = s.solver;
   st.dt = ts.dt;

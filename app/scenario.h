@@ -60,6 +60,8 @@ Scenario load_scenario_text(const std::string& text, const std::string& source,
 const char* builtin_scenario(const std::string& name);
 
 models::ContactModel build_contact_model(const Scenario& s);
+// The time step the scenario asks for, checked (throws std::invalid_argument when unsafe, not forced).
+dem::TimeStepReport check_time_step(const Scenario& s, const models::ContactModel& cm);
 // Builds the solver, walls, factories and sensors, runs the instant factories, and fixes the time
 // step (throws std::invalid_argument with the numbers when unsafe and not forced).
 std::unique_ptr<dem::Simulation> build_simulation(const Scenario& s, int threads, dem::TimeStepReport* ts = nullptr);

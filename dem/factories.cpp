@@ -111,13 +111,11 @@ long Factory::insert(System& sys) {
     n = lattice(sys);
     done_ = true;
   } else if (s_.type == "fill") {
-    const double rho = sys.model().materials()[s_.material].density;
     long target = s_.count;
     if (target <= 0) {
       const Vec3 e = s_.hi - s_.lo;
       target = static_cast<long>(s_.packing_fraction * e.prod() / s_.radius.mean_volume());
     }
-    (void)rho;
     n = random(sys, target, 0);
     failed_ = target - n;
     done_ = true;
