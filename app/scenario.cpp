@@ -116,7 +116,8 @@ std::vector<models::EffectChoice> pair_choices(const toml::table& t) {
   auto get = [&](const char* key, const char* def) { return t[key].value_or(std::string(def)); };
   std::vector<models::EffectChoice> c{{models::Role::Normal, get("normal", "hertz")},
                                       {models::Role::Tangential, get("tangential", "mindlin")},
-                                      {models::Role::Rolling, get("rolling", "none")}};
+                                      {models::Role::Rolling, get("rolling", "none")},
+                                      {models::Role::Bond, get("bond", "none")}};
   if (auto* ex = t["extras"].as_array())
     for (auto& x : *ex)
       if (x.is_string()) c.push_back({models::Role::Extra, x.value<std::string>().value()});

@@ -69,7 +69,9 @@ std::vector<SectionSpec> make_schema() {
                 {"normal", K::String, "-", "\"hertz\"", -inf, inf, "normal-force effect, or \"none\""},
                 {"tangential", K::String, "-", "\"mindlin\"", -inf, inf, "tangential-force effect, or \"none\""},
                 {"rolling", K::String, "-", "\"none\"", -inf, inf, "rolling-resistance effect, or \"none\""},
-                {"extras", K::StringList, "-", "[]", -inf, inf, "further effects (cohesion, bonding...), in order"}}});
+                {"bond", K::String, "-", "\"none\"", -inf, inf,
+                 "bond effect (\"parallel\": EDEM Hertz-Mindlin with bonding), or \"none\""},
+                {"extras", K::StringList, "-", "[]", -inf, inf, "further effects (cohesion, adhesion...), in order"}}});
   s.push_back({"walls", true, "Planar walls (one-sided: particles stay on the side the normal points to).",
                {{"name", K::String, "-", "\"wall\"", -inf, inf, "wall name (wall loads are reported by name)"},
                 {"type", K::String, "-", "\"plane\"", -inf, inf, "wall kind", {"plane"}},

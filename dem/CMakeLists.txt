@@ -1,6 +1,6 @@
 # The soil solver. Knows nothing of Bullet (the mechanism); coupling/ joins the two.
 add_library(dibble_dem STATIC
-  particles.cpp walls.cpp neighbor.cpp system.cpp timestep.cpp factories.cpp sensors.cpp
+  particles.cpp bonds.cpp walls.cpp neighbor.cpp system.cpp timestep.cpp factories.cpp sensors.cpp
   h5_writer.cpp simulation.cpp)
 target_include_directories(dibble_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated
                            ${HDF5_INCLUDE_DIRS})

@@ -11,6 +11,7 @@ size_t Particles::add(const Vec3& pos, const Vec3& vel, double radius, int mater
   w.push_back(Vec3::Zero());
   f.push_back(Vec3::Zero());
   t.push_back(Vec3::Zero());
+  f_ext.push_back(Vec3::Zero());
   r.push_back(radius);
   m.push_back(mass);
   inv_m.push_back(1.0 / mass);
@@ -41,6 +42,7 @@ void Particles::permute(const std::vector<uint32_t>& order) {
   apply_order(w, order);
   apply_order(f, order);
   apply_order(t, order);
+  apply_order(f_ext, order);
   apply_order(r, order);
   apply_order(m, order);
   apply_order(inv_m, order);

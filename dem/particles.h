@@ -11,8 +11,10 @@ namespace dibble::dem {
 struct Particles {
   std::vector<Vec3> x, v, w;     // position [m], velocity [m/s], angular velocity [rad/s]
   std::vector<Vec3> f, t;        // force [N], torque [N m] of the current step
+  std::vector<Vec3> f_ext;       // applied external force, added every step [N] (loads, drivers)
   std::vector<double> r, m;      // radius [m], mass [kg]
-  std::vector<double> inv_m, inv_i;  // 1/m, 1/I with I = 2/5 m r^2 (solid sphere)
+  std::vector<double> inv_m, inv_i;  // 1/m, 1/I with I = 2/5 m r^2 (solid sphere); set both to 0 to
+                                     // drive a particle kinematically (its v, w then stay as set)
   std::vector<int> mat;          // material index
   std::vector<int64_t> id;       // stable id, never reused
   std::vector<double> wall_hist; // wall-contact history, `wall_stride` doubles per particle

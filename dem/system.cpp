@@ -14,6 +14,7 @@ namespace dibble::dem {
 System::System(SolverSettings s, models::ContactModel model) : s_(s), model_(std::move(model)) {
   if (!model_.complete()) throw std::invalid_argument("no contact law for material pair " + model_.missing_pair());
   hist_stride_ = model_.history_stride();
+  has_bonds_ = model_.has_bonds();
   s_.threads = std::max(1, s_.threads);
 }
 
@@ -60,6 +61,7 @@ void System::rebuild() {
   const int wstride = hist_stride_ * static_cast<int>(walls_.size());
   if (p_.wall_stride != wstride) p_.set_wall_stride(wstride);
   sort_by_cell();
+  bonds_.remap(p_);
   nl_.build(p_, grid_, cell_of_slot_, cell_start_, s_.skin, hist_stride_, s_.threads);
   x_at_build_ = p_.x;
   need_rebuild_ = false;
@@ -152,8 +154,38 @@ inline void System::wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T
   load[w].torque += (cp - wp).cross(-fi) - out.torque;
 }
 
+// One bond (models::BondEffect). The bond centre is the middle of the gap (or overlap) between the
+// two surfaces, lever arms r - delta/2 as for contacts; the contact effects act separately.
+inline void System::bond_force(size_t b, Vec3* F, Vec3* T) {
+  const size_t i = bonds_.si[b], j = bonds_.sj[b];
+  const Vec3 d = p_.x[i] - p_.x[j];
+  models::BondInput in;
+  in.dist = d.norm();
+  in.n = d / in.dist;
+  in.ri = p_.r[i];
+  in.rj = p_.r[j];
+  const double delta = in.ri + in.rj - in.dist;
+  const double li = in.ri - 0.5 * delta, lj = in.rj - 0.5 * delta;
+  in.v_rel = (p_.v[i] + p_.w[i].cross(-li * in.n)) - (p_.v[j] + p_.w[j].cross(lj * in.n));
+  in.w_rel = p_.w[i] - p_.w[j];
+  in.dt = s_.dt;
+  models::BondOutput out;
+  const models::BondBreak br =
+      bonds_.law[b]->bond()->step(in, out, bonds_.state.data() + b * bonds_.stride());
+  if (br != models::BondBreak::None) {
+    bonds_.breaking[b] = static_cast<uint8_t>(br);
+    return;
+  }
+  const Vec3 ft = out.force - out.force.dot(in.n) * in.n;  // the part with a lever arm
+  F[i] += out.force;
+  F[j] -= out.force;
+  T[i] += (-li * in.n).cross(ft) + out.torque;
+  T[j] += (lj * in.n).cross(-ft) - out.torque;
+}
+
 void System::compute_forces() {
   if (need_rebuild_) rebuild();
+  const size_t nb = bonds_.size();
   const size_t n = p_.size();
   const int nt = s_.threads;
   const size_t nw = walls_.size();
@@ -173,7 +205,7 @@ void System::compute_forces() {
       F = p_.f.data();
       T = p_.t.data();
 #pragma omp simd
-      for (size_t i = 0; i < n; ++i) p_.f[i] = p_.m[i] * s_.gravity, p_.t[i].setZero();
+      for (size_t i = 0; i < n; ++i) p_.f[i] = p_.m[i] * s_.gravity + p_.f_ext[i], p_.t[i].setZero();
     } else {
       if (tf_[tid].size() != n) tf_[tid].resize(n), tt_[tid].resize(n);
       std::fill(tf_[tid].begin(), tf_[tid].end(), Vec3::Zero());
@@ -197,6 +229,10 @@ void System::compute_forces() {
           wall_force(i, w, dist, F, T, loads[tid].data(), wc[tid]);
         }
     }
+    if (nb) {
+#pragma omp for schedule(static, 256) nowait
+      for (size_t b = 0; b < nb; ++b) bond_force(b, F, T);
+    }
     // Sum the thread buffers in thread order: bitwise identical for a given thread count.
     if (nt > 1) {
 #pragma omp barrier
@@ -205,6 +241,10 @@ void System::compute_forces() {
         for (int t = 1; t < nt; ++t) p_.f[i] += tf_[t][i], p_.t[i] += tt_[t][i];
     }
   }
+  if (nb && std::any_of(bonds_.breaking.begin(), bonds_.breaking.end(), [](uint8_t x) { return x != 0; }))
+    bonds_.remove_broken(p_, time_);
+  // New bonds start from zero force and first count the displacement after this evaluation.
+  if (has_bonds_) bonds_.form(p_, model_, time_, s_.dt);
   wall_loads_.assign(nw, WallLoad{});
   wall_contacts_ = 0;
   forces_valid_ = true;
@@ -224,7 +264,7 @@ void System::step() {
   // evaluation (factories append at the end) start with their weight.
   if (!forces_valid_) compute_forces();
   const size_t n = p_.size();
-  for (size_t i = n_forced_; i < n; ++i) p_.f[i] = p_.m[i] * s_.gravity, p_.t[i].setZero();
+  for (size_t i = n_forced_; i < n; ++i) p_.f[i] = p_.m[i] * s_.gravity + p_.f_ext[i], p_.t[i].setZero();
   const double dt = s_.dt, h = 0.5 * dt;
 #pragma omp parallel for num_threads(s_.threads) schedule(static)
   for (size_t i = 0; i < n; ++i) {

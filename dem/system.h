@@ -4,6 +4,7 @@
 #include <memory>
 #include <vector>
 
+#include "bonds.h"
 #include "contact_law.h"
 #include "neighbor.h"
 #include "particles.h"
@@ -50,6 +51,8 @@ class System {
   long lost() const { return lost_; }
   const std::vector<WallLoad>& wall_loads() const { return wall_loads_; }
   const NeighborList& neighbors() const { return nl_; }
+  const BondList& bonds() const { return bonds_; }
+  BondList& bonds() { return bonds_; }
 
   double kinetic_energy() const;       // translational + rotational [J]
   double coordination_number() const;  // mean contacts per particle (walls included)
@@ -61,12 +64,14 @@ class System {
   bool displaced_beyond_skin() const;
   void pair_force(size_t i, size_t j, double* hist, uint8_t& touch, Vec3* F, Vec3* T);
   void wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts);
+  void bond_force(size_t b, Vec3* F, Vec3* T);
 
   SolverSettings s_;
   models::ContactModel model_;
   Particles p_;
   std::vector<PlaneWall> walls_;
   NeighborList nl_;
+  BondList bonds_;
   CellGrid grid_;
   std::vector<int> cell_of_slot_;
   std::vector<uint32_t> cell_start_;
@@ -81,6 +86,7 @@ class System {
   long steps_ = 0, rebuilds_ = 0, lost_ = 0;
   bool need_rebuild_ = true;
   bool forces_valid_ = false;
+  bool has_bonds_ = false;
   size_t n_forced_ = 0;
 };
 

@@ -49,7 +49,13 @@ PairLaw::PairLaw(const Material& a, const Material& b, const std::vector<EffectC
       v[p.name] = x;
     }
     ComposedEffect ce{info, v, history_slots_, info->make(v)};
-    history_slots_ += info->history_slots;
+    if (info->role == Role::Bond) {
+      bond_ = dynamic_cast<const BondEffect*>(ce.impl.get());
+      if (!bond_) throw std::logic_error("bond effect '" + info->name + "' does not implement BondEffect");
+    } else {
+      contact_.push_back({ce.impl.get(), history_slots_});
+      history_slots_ += info->history_slots;
+    }
     effects_.push_back(std::move(ce));
   }
 }
@@ -92,6 +98,12 @@ int ContactModel::history_stride() const {
   for (const auto& l : table_)
     if (l) s = std::max(s, l->history_slots());
   return s;
+}
+
+bool ContactModel::has_bonds() const {
+  for (const auto& l : table_)
+    if (l && l->bond()) return true;
+  return false;
 }
 
 bool ContactModel::complete() const { return missing_pair().empty(); }

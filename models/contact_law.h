@@ -31,8 +31,10 @@ class PairLaw {
   void apply(ContactInput& in, ContactOutput& out, double* hist) const {
     in.e_eff = e_eff_;
     in.g_eff = g_eff_;
-    for (const auto& e : effects_) e.impl->apply(in, out, hist + e.history_offset);
+    for (const auto& c : contact_) c.effect->apply(in, out, hist + c.history_offset);
   }
+  // The pair's bond effect, or nullptr when the pair does not bond.
+  const BondEffect* bond() const { return bond_; }
   int history_slots() const { return history_slots_; }
   const std::vector<ComposedEffect>& effects() const { return effects_; }
   double e_eff() const { return e_eff_; }
@@ -40,7 +42,13 @@ class PairLaw {
   std::string describe() const;  // "hertz(restitution=0.45) + mindlin(friction=0.4, ...)"
 
  private:
-  std::vector<ComposedEffect> effects_;
+  struct ContactStage {
+    const Effect* effect;
+    int history_offset;
+  };
+  std::vector<ComposedEffect> effects_;  // all chosen effects, in role order
+  std::vector<ContactStage> contact_;    // those evaluated per touching contact
+  const BondEffect* bond_ = nullptr;
   int history_slots_ = 0;
   double e_eff_, g_eff_;
 };
@@ -57,6 +65,7 @@ class ContactModel {
   const std::vector<Material>& materials() const { return mats_; }
   int material_index(const std::string& name) const;  // -1 when absent
   int history_stride() const;                         // max slots over all pairs
+  bool has_bonds() const;                             // some pair bonds
   bool complete() const;                               // every pair has a law
   std::string missing_pair() const;                    // "soil-steel" of the first missing pair
   std::string describe() const;                        // one line per pair

@@ -7,6 +7,7 @@
 // A material pair's contact law is a composition of effects chosen by name (see contact_law.h).
 // The idea of composing a law from sub-models follows LAMMPS GRANULAR (granular_model +
 // gran_sub_mod_*) and LIGGGHTS contact_models.h; the code here is our own.
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
@@ -17,7 +18,8 @@
 
 namespace dibble::models {
 
-enum class Role { Normal, Tangential, Rolling, Extra };
+// Bond: a cohesive link between two particles that acts whether or not they touch (see BondEffect).
+enum class Role { Normal, Tangential, Rolling, Extra, Bond };
 const char* role_name(Role r);
 
 struct ParamSpec {
@@ -56,6 +58,41 @@ class Effect {
   virtual ~Effect() = default;
   // Adds this effect's contribution; `hist` points at this effect's own history slots.
   virtual void apply(const ContactInput& in, ContactOutput& out, double* hist) const = 0;
+};
+
+// --- bonds ---------------------------------------------------------------------------------------
+// A bond links two particles from its formation until it breaks; it is evaluated on the solver's
+// bond list (not the contact list), gap or overlap alike. The ordinary contact effects of the pair
+// act in addition whenever the two spheres overlap, as in EDEM's "Hertz-Mindlin with bonding".
+struct BondInput {
+  Vec3 n;        // unit vector from j to i
+  double dist;   // centre distance [m]
+  double ri, rj; // radii [m]
+  Vec3 v_rel;    // velocity of i relative to j at the bond centre [m/s]
+  Vec3 w_rel;    // omega_i - omega_j [rad/s]
+  double dt;     // time step [s]
+};
+
+struct BondOutput {
+  Vec3 force = Vec3::Zero();   // force on i, acting at the bond centre (j gets -force) [N]
+  Vec3 torque = Vec3::Zero();  // pure moment on i (j gets -torque) [N m]
+};
+
+enum class BondBreak : uint8_t { None = 0, Tension = 1, Shear = 2 };
+
+class BondEffect : public Effect {
+ public:
+  // Contact-list evaluation does nothing: the bond acts through the bond list.
+  void apply(const ContactInput&, ContactOutput&, double*) const override {}
+  virtual double formation_time() const = 0;                   // [s]
+  // Contact radius of a particle of radius r: a pair bonds when dist <= R_c(r_i) + R_c(r_j).
+  virtual double contact_radius(double r) const = 0;  // [m]
+  virtual int state_slots() const = 0;                          // doubles of state per bond
+  // Advances the bond by one step; returns why it broke (then the output is zero and the bond is gone).
+  virtual BondBreak step(const BondInput& in, BondOutput& out, double* state) const = 0;
+  // Axial and bending stiffness, for the time-step check: F = k_n dx, M = k_b dtheta.
+  virtual double axial_stiffness() const = 0;    // [N/m]
+  virtual double bending_stiffness() const = 0;  // [N m/rad]
 };
 
 using ParamValues = std::map<std::string, double>;

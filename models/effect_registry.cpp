@@ -11,6 +11,7 @@ const char* role_name(Role r) {
     case Role::Tangential: return "tangential";
     case Role::Rolling: return "rolling";
     case Role::Extra: return "extra";
+    case Role::Bond: return "bond";
   }
   return "?";
 }

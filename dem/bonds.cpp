@@ -1,0 +1,158 @@
+#include "bonds.h"
+
+#include <algorithm>
+#include <numeric>
+
+#include "neighbor.h"
+
+namespace dibble::dem {
+
+void BondList::form(const Particles& p, const models::ContactModel& model, double time, double dt) {
+  // Which laws form now?
+  const int nm = static_cast<int>(model.materials().size());
+  std::vector<const models::PairLaw*> now;
+  for (int a = 0; a < nm; ++a)
+    for (int b = a; b < nm; ++b) {
+      const models::PairLaw* l = model.law(a, b);
+      if (!l || !l->bond() || std::find(done_.begin(), done_.end(), l) != done_.end()) continue;
+      if (time + 0.5 * dt < l->bond()->formation_time()) continue;
+      if (std::find(now.begin(), now.end(), l) == now.end()) now.push_back(l);
+    }
+  if (now.empty()) return;
+  done_.insert(done_.end(), now.begin(), now.end());
+  for (const auto* l : now) stride_ = std::max(stride_, l->bond()->state_slots());
+  // Grow the state of existing bonds to the (possibly larger) stride.
+  const size_t n = p.size();
+  if (n == 0) return;
+
+  // Cell search with cells as wide as the largest bonding reach.
+  double reach = 0;
+  Vec3 lo = p.x[0], hi = p.x[0];
+  for (size_t i = 0; i < n; ++i) {
+    lo = lo.cwiseMin(p.x[i]);
+    hi = hi.cwiseMax(p.x[i]);
+    for (const auto* l : now) reach = std::max(reach, 2.0 * l->bond()->contact_radius(p.r[i]));
+  }
+  CellGrid g;
+  g.setup(lo, hi + Vec3::Constant(1e-9), reach, n);
+  std::vector<int> cell(n);
+  std::vector<uint32_t> start(g.ncells() + 1, 0), order(n);
+  for (size_t i = 0; i < n; ++i) ++start[(cell[i] = g.cell_of(p.x[i])) + 1];
+  for (int c = 0; c < g.ncells(); ++c) start[c + 1] += start[c];
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (size_t i = 0; i < n; ++i) order[fill[cell[i]]++] = static_cast<uint32_t>(i);
+  }
+  const size_t before = size();
+  for (size_t i = 0; i < n; ++i) {
+    const int c = cell[i];
+    const int cx = c % g.nx, cy = (c / g.nx) % g.ny, cz = c / (g.nx * g.ny);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int x = cx + dx, y = cy + dy, z = cz + dz;
+          if (x < 0 || y < 0 || z < 0 || x >= g.nx || y >= g.ny || z >= g.nz) continue;
+          const int cc = (z * g.ny + y) * g.nx + x;
+          for (uint32_t k = start[cc]; k < start[cc + 1]; ++k) {
+            const uint32_t j = order[k];
+            if (p.id[j] <= p.id[i]) continue;  // each pair once, i the lower id
+            const models::PairLaw* l = model.law(p.mat[i], p.mat[j]);
+            if (std::find(now.begin(), now.end(), l) == now.end()) continue;
+            const double reach_ij = l->bond()->contact_radius(p.r[i]) + l->bond()->contact_radius(p.r[j]);
+            if ((p.x[i] - p.x[j]).squaredNorm() > reach_ij * reach_ij) continue;
+            si.push_back(static_cast<uint32_t>(i));
+            sj.push_back(j);
+            id_i.push_back(p.id[i]);
+            id_j.push_back(p.id[j]);
+            law.push_back(l);
+          }
+        }
+  }
+  // State starts at zero (no force at formation), also for a stride grown by a new law.
+  std::vector<double> st(size() * stride_, 0.0);
+  const int old_stride = before ? static_cast<int>(state.size() / before) : 0;
+  for (size_t b = 0; b < before; ++b)
+    std::copy_n(state.begin() + b * old_stride, old_stride, st.begin() + b * stride_);
+  state.swap(st);
+  breaking.assign(size(), 0);
+  formed_ += static_cast<long>(size() - before);
+  sort_by_slot();
+}
+
+void BondList::sort_by_slot() {
+  std::vector<uint32_t> ord(size());
+  std::iota(ord.begin(), ord.end(), 0u);
+  std::sort(ord.begin(), ord.end(), [&](uint32_t a, uint32_t b) {
+    return si[a] != si[b] ? si[a] < si[b] : sj[a] < sj[b];
+  });
+  auto apply = [&](auto& v) {
+    std::remove_reference_t<decltype(v)> out(v.size());
+    for (size_t k = 0; k < ord.size(); ++k) out[k] = v[ord[k]];
+    v.swap(out);
+  };
+  apply(si);
+  apply(sj);
+  apply(id_i);
+  apply(id_j);
+  apply(law);
+  std::vector<double> st(state.size());
+  for (size_t k = 0; k < ord.size(); ++k)
+    std::copy_n(state.begin() + size_t(ord[k]) * stride_, stride_, st.begin() + k * stride_);
+  state.swap(st);
+  breaking.assign(size(), 0);
+}
+
+void BondList::remap(const Particles& p) {
+  if (size() == 0) return;
+  std::vector<int32_t> slot(p.next_id, -1);
+  for (size_t k = 0; k < p.size(); ++k) slot[p.id[k]] = static_cast<int32_t>(k);
+  size_t out = 0;
+  for (size_t b = 0; b < size(); ++b) {
+    const int32_t a = slot[id_i[b]], c = slot[id_j[b]];
+    if (a < 0 || c < 0) {  // a partner left the domain
+      ++lost_;
+      continue;
+    }
+    si[out] = a, sj[out] = c, id_i[out] = id_i[b], id_j[out] = id_j[b], law[out] = law[b];
+    std::copy_n(state.begin() + b * stride_, stride_, state.begin() + out * stride_);
+    ++out;
+  }
+  si.resize(out), sj.resize(out), id_i.resize(out), id_j.resize(out), law.resize(out);
+  state.resize(out * stride_);
+  sort_by_slot();
+}
+
+void BondList::remove_broken(const Particles& p, double time) {
+  size_t out = 0;
+  for (size_t b = 0; b < size(); ++b) {
+    if (breaking[b]) {
+      const Vec3 &xi = p.x[si[b]], &xj = p.x[sj[b]];
+      const double dist = (xi - xj).norm();
+      const Vec3 n = (xi - xj) / dist;
+      const double li = p.r[si[b]] - 0.5 * (p.r[si[b]] + p.r[sj[b]] - dist);
+      events_.push_back({time, xi - li * n, id_i[b], id_j[b], static_cast<models::BondBreak>(breaking[b])});
+      ++broken_;
+      continue;
+    }
+    si[out] = si[b], sj[out] = sj[b], id_i[out] = id_i[b], id_j[out] = id_j[b], law[out] = law[b];
+    std::copy_n(state.begin() + b * stride_, stride_, state.begin() + out * stride_);
+    ++out;
+  }
+  si.resize(out), sj.resize(out), id_i.resize(out), id_j.resize(out), law.resize(out);
+  state.resize(out * stride_);
+  breaking.assign(out, 0);
+}
+
+std::vector<BrokenBond> BondList::take_events() {
+  std::vector<BrokenBond> e;
+  e.swap(events_);
+  return e;
+}
+
+std::vector<int32_t> BondList::count_per_particle(size_t n) const {
+  std::vector<int32_t> c(n, 0);
+  for (size_t b = 0; b < size(); ++b) ++c[si[b]], ++c[sj[b]];
+  return c;
+}
+
+}  // namespace dibble::dem

@@ -1,0 +1,60 @@
+#pragma once
+// The bond list: permanent links between particle pairs made by a pair law's bond effect
+// (models/effects/bond_parallel.cpp). Bonds are kept by stable particle id, independent of the
+// neighbour list, so a bond survives stretching beyond the neighbour cut-off and re-sorting of slots.
+// Bonds form once per material pair, at the first step at or after the effect's formation time,
+// between the pairs within the contact radius then (EDEM's behaviour; particles that arrive later
+// do not bond). A broken bond is removed and never re-forms.
+#include <cstdint>
+#include <vector>
+
+#include "contact_law.h"
+#include "particles.h"
+
+namespace dibble::dem {
+
+struct BrokenBond {
+  double time;      // [s]
+  Vec3 position;    // bond centre when it broke [m]
+  int64_t id_i, id_j;
+  models::BondBreak mode;
+};
+
+class BondList {
+ public:
+  // Forms the bonds of every pair law whose formation time has come (time + dt/2 >= t_form) and has
+  // not formed yet. Uses its own cell search, as the contact radius may exceed the neighbour cut-off.
+  void form(const Particles& p, const models::ContactModel& model, double time, double dt);
+  // After slots were permuted or particles removed: re-maps bonds to slots; bonds of removed
+  // particles are dropped (counted in lost()).
+  void remap(const Particles& p);
+  // Removes the bonds flagged broken in the last evaluation, recording where they were.
+  void remove_broken(const Particles& p, double time);
+
+  size_t size() const { return si.size(); }
+  long formed() const { return formed_; }
+  long broken() const { return broken_; }
+  long lost() const { return lost_; }
+  // Broken bonds since the last call (for output), in the order they broke.
+  std::vector<BrokenBond> take_events();
+  const std::vector<BrokenBond>& events() const { return events_; }
+  // Intact bonds per slot (for frames).
+  std::vector<int32_t> count_per_particle(size_t n) const;
+
+  // Per bond, kept sorted by (si, sj): slots, stable ids, the law, state and the break flag.
+  std::vector<uint32_t> si, sj;
+  std::vector<int64_t> id_i, id_j;
+  std::vector<const models::PairLaw*> law;
+  std::vector<double> state;  // stride() doubles per bond
+  std::vector<uint8_t> breaking;  // set by the force loop: models::BondBreak
+  int stride() const { return stride_; }
+
+ private:
+  void sort_by_slot();
+  int stride_ = 0;
+  std::vector<const models::PairLaw*> done_;  // laws that have formed their bonds
+  long formed_ = 0, broken_ = 0, lost_ = 0;
+  std::vector<BrokenBond> events_;
+};
+
+}  // namespace dibble::dem
