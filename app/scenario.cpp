@@ -436,6 +436,7 @@ Scenario extract(const toml::table& root, Errors& e) {
   sc.time.max_rayleigh_fraction = tm.num("max_rayleigh_fraction");
   sc.time.impact_speed = tm.num("impact_speed");
   sc.time.min_steps_per_contact = tm.num("min_steps_per_contact");
+  sc.time.max_bond_omega_dt = tm.num("max_bond_omega_dt");
   sc.time.force = tm.flag("force");
 
   const Reader dom = section(root, "domain");
@@ -552,6 +553,16 @@ Scenario extract(const toml::table& root, Errors& e) {
     ss.hi = s.vec("region_max");
     if ((ss.type == "mass_flow_box" || ss.type == "velocity_region") && !(ss.lo.array() < ss.hi.array()).all())
       e.push_back(s.at("region_max") + ": sensor '" + ss.name + "' needs region_max > region_min in x, y and z");
+    ss.wall = s.str("wall");
+    if (ss.type == "wall_load" &&
+        std::none_of(sc.walls.begin(), sc.walls.end(), [&](const WallSpec& w) { return w.wall.name == ss.wall; })) {
+      std::vector<std::string> names;
+      std::string all;
+      for (const auto& w : sc.walls) names.push_back(w.wall.name), all += (all.empty() ? "" : ", ") + w.wall.name;
+      const std::string near = nearest(ss.wall, names);
+      e.push_back(s.at("wall") + ": sensors.wall = \"" + ss.wall + "\" is not a wall (walls: " +
+                  (all.empty() ? "none" : all) + ")" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+    }
     for (const auto& o : sc.sensors)
       if (o.name == ss.name) e.push_back(s.at("name") + ": sensor name '" + ss.name + "' is used twice");
     sc.sensors.push_back(ss);
@@ -647,6 +658,8 @@ std::unique_ptr<dem::Simulation> build_simulation(const Scenario& s, int threads
   dem::SolverSettings st = s.solver;
   st.dt = ts.dt;
   st.threads = threads;
+  st.max_bond_omega_dt = s.time.max_bond_omega_dt;
+  st.force_time_step = s.time.force;
   auto sys = std::make_unique<dem::System>(st, std::move(cm));
   for (const auto& w : s.walls) sys->walls().push_back(w.wall);
   auto sim = std::make_unique<dem::Simulation>(std::move(sys), s.factories, s.sensors, s.run);

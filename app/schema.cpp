@@ -45,6 +45,10 @@ std::vector<SectionSpec> make_schema() {
                  "largest expected impact speed, for the Hertz contact-duration check"},
                 {"min_steps_per_contact", K::Float, "-", "5.0", 1, 1e4,
                  "smallest accepted number of steps in a Hertz contact at impact_speed"},
+                {"max_bond_omega_dt", K::Float, "-", "1.5", 0.01, 2.0,
+                 "bonded particles: largest accepted omega_max dt, omega_max a Gershgorin bound of the highest "
+                 "frequency of a particle held by its bonds (velocity Verlet is unstable beyond 2); checked "
+                 "when bonds form"},
                 {"force", K::Bool, "-", "false", -inf, inf, "run even when the time step is unsafe"}}});
   s.push_back({"domain", false, "The simulated region. Particles that leave it are removed (and counted).",
                {{"min", K::Vec3, "m", "", -inf, inf, "lower corner", {}, true},
@@ -72,7 +76,7 @@ std::vector<SectionSpec> make_schema() {
                 {"bond", K::String, "-", "\"none\"", -inf, inf,
                  "bond effect (\"parallel\": EDEM Hertz-Mindlin with bonding), or \"none\""},
                 {"extras", K::StringList, "-", "[]", -inf, inf, "further effects (cohesion, adhesion...), in order"}}});
-  s.push_back({"walls", true, "Planar walls (one-sided: particles stay on the side the normal points to).",
+  s.push_back({"walls", true, "Planar walls. An infinite wall is one-sided (particles stay on the side the normal points to); a finite wall is a thin two-sided plate.",
                {{"name", K::String, "-", "\"wall\"", -inf, inf, "wall name (wall loads are reported by name)"},
                 {"type", K::String, "-", "\"plane\"", -inf, inf, "wall kind", {"plane"}},
                 {"point", K::Vec3, "m", "", -inf, inf, "a point of the plane (the centre of a finite wall)", {}, true},
@@ -109,8 +113,10 @@ std::vector<SectionSpec> make_schema() {
                   {"type", K::String, "-", "", -inf, inf,
                    "mass_flow_plane: signed mass flow through a plane (+ along normal); mass_flow_box: "
                    "box-averaged flux sum(m v.n)/L; velocity_region: speed statistics; kinetic_energy; "
-                   "coordination: mean contacts per particle; bed: highest particle top",
-                   {"mass_flow_plane", "mass_flow_box", "velocity_region", "kinetic_energy", "coordination", "bed"},
+                   "coordination: mean contacts per particle; bed: highest particle top; bonds: intact and "
+                   "broken bonds; wall_load: force and torque on a wall",
+                   {"mass_flow_plane", "mass_flow_box", "velocity_region", "kinetic_energy", "coordination", "bed",
+                    "bonds", "wall_load"},
                    true},
                   {"interval", K::Float, "s", "0.01", 1e-7, 1e6, "sampling interval"},
                   {"point", K::Vec3, "m", "[0.0, 0.0, 0.0]", -inf, inf, "a point of the plane"},
@@ -118,11 +124,12 @@ std::vector<SectionSpec> make_schema() {
                   {"axis_u", K::Vec3, "-", "[1.0, 0.0, 0.0]", -inf, inf, "in-plane axis of a finite plane"},
                   {"half_size", K::Vec2, "m", "[0.0, 0.0]", 0, inf, "half sizes of a finite plane; [0, 0] = infinite"},
                   {"region_min", K::Vec3, "m", "[0.0, 0.0, 0.0]", -inf, inf, "lower corner of the box"},
-                  {"region_max", K::Vec3, "m", "[0.0, 0.0, 0.0]", -inf, inf, "upper corner of the box"}}};
+                  {"region_max", K::Vec3, "m", "[0.0, 0.0, 0.0]", -inf, inf, "upper corner of the box"},
+                  {"wall", K::String, "-", "\"\"", -inf, inf, "name of the wall whose load is recorded"}}};
   se.by_type = {{"mass_flow_plane", {"point", "normal", "axis_u", "half_size"}},
                 {"mass_flow_box", {"normal", "region_min", "region_max"}},
                 {"velocity_region", {"region_min", "region_max"}},
-                {"kinetic_energy", {}}, {"coordination", {}}, {"bed", {}}};
+                {"kinetic_energy", {}}, {"coordination", {}}, {"bed", {}}, {"bonds", {}}, {"wall_load", {"wall"}}};
   s.push_back(se);
   return s;
 }

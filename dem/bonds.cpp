@@ -1,11 +1,38 @@
 #include "bonds.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include "neighbor.h"
 
 namespace dibble::dem {
+
+double bond_omega2_bound(const models::BondStiffness& k, double m, double r) {
+  const double inertia = 0.4 * m * r * r, l = r;
+  const double coupling = 2.0 * k.shear * l / std::sqrt(m * inertia);
+  const double translation = 2.0 * std::max(k.normal, k.shear) / m + coupling;
+  const double rotation = 2.0 * (k.shear * l * l + std::max(k.bending, k.torsion)) / inertia + coupling;
+  return std::max(translation, rotation);
+}
+
+std::pair<double, int> BondList::max_omega_dt(const Particles& p, double dt) const {
+  std::vector<double> w2(p.size(), 0.0);
+  std::vector<int> count(p.size(), 0);
+  for (size_t b = 0; b < size(); ++b) {
+    const auto k = law[b]->bond()->stiffness();
+    // The lighter partner bounds both rows (conservative for unequal sizes).
+    const size_t lo = p.m[si[b]] <= p.m[sj[b]] ? si[b] : sj[b];
+    const double x = bond_omega2_bound(k, p.m[lo], p.r[lo]);
+    w2[si[b]] += x, w2[sj[b]] += x;
+    ++count[si[b]], ++count[sj[b]];
+  }
+  double best = 0;
+  int nb = 0;
+  for (size_t i = 0; i < p.size(); ++i)
+    if (std::sqrt(w2[i]) * dt > best) best = std::sqrt(w2[i]) * dt, nb = count[i];
+  return {best, nb};
+}
 
 void BondList::form(const Particles& p, const models::ContactModel& model, double time, double dt) {
   // Which laws form now?
@@ -132,6 +159,7 @@ void BondList::remove_broken(const Particles& p, double time) {
       const double li = p.r[si[b]] - 0.5 * (p.r[si[b]] + p.r[sj[b]] - dist);
       events_.push_back({time, xi - li * n, id_i[b], id_j[b], static_cast<models::BondBreak>(breaking[b])});
       ++broken_;
+      if (breaking[b] == static_cast<uint8_t>(models::BondBreak::Tension)) ++broken_tension_;
       continue;
     }
     si[out] = si[b], sj[out] = sj[b], id_i[out] = id_i[b], id_j[out] = id_j[b], law[out] = law[b];

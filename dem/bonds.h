@@ -20,6 +20,13 @@ struct BrokenBond {
   models::BondBreak mode;
 };
 
+// Upper bound of the highest angular frequency of a particle (mass m, radius r) held by bonds of
+// the given stiffnesses, from Gershgorin's theorem on the mass-normalised stiffness matrix (rows of
+// translation: 2 max(k_n, k_t)/m + 2 k_t l/sqrt(m I); of rotation: 2 (k_t l^2 + max(k_b, k_tor))/I
+// + 2 k_t l/sqrt(m I) per bond, l = r the lever arm, I = 2/5 m r^2). Velocity Verlet is stable
+// for omega dt < 2. Returns omega^2 contributed by one bond [1/s^2].
+double bond_omega2_bound(const models::BondStiffness& k, double m, double r);
+
 class BondList {
  public:
   // Forms the bonds of every pair law whose formation time has come (time + dt/2 >= t_form) and has
@@ -34,10 +41,14 @@ class BondList {
   size_t size() const { return si.size(); }
   long formed() const { return formed_; }
   long broken() const { return broken_; }
+  long broken_tension() const { return broken_tension_; }
   long lost() const { return lost_; }
   // Broken bonds since the last call (for output), in the order they broke.
   std::vector<BrokenBond> take_events();
   const std::vector<BrokenBond>& events() const { return events_; }
+  // Largest bound of omega dt over the bonded particles (see bond_omega2_bound), and that
+  // particle's bond count.
+  std::pair<double, int> max_omega_dt(const Particles& p, double dt) const;
   // Intact bonds per slot (for frames).
   std::vector<int32_t> count_per_particle(size_t n) const;
 
@@ -53,7 +64,7 @@ class BondList {
   void sort_by_slot();
   int stride_ = 0;
   std::vector<const models::PairLaw*> done_;  // laws that have formed their bonds
-  long formed_ = 0, broken_ = 0, lost_ = 0;
+  long formed_ = 0, broken_ = 0, broken_tension_ = 0, lost_ = 0;
   std::vector<BrokenBond> events_;
 };
 

@@ -96,9 +96,22 @@ void H5Writer::write_frame(const System& sys) {
   write_array(g, "radius", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, p.r.data(), n, 1);
   write_array(g, "id", H5T_NATIVE_INT64, H5T_STD_I64LE, p.id.data(), n, 1);
   write_array(g, "material", H5T_NATIVE_INT, H5T_STD_I32LE, p.mat.data(), n, 1);
+  size_t nb = 0;
+  if (sys.model().has_bonds()) {
+    // The bond network: pairs of row indices into this frame's arrays (XDMF Polyline topology).
+    const BondList& b = sys.bonds();
+    nb = b.size();
+    std::vector<int32_t> links(2 * nb);
+    for (size_t k = 0; k < nb; ++k) links[2 * k] = int32_t(b.si[k]), links[2 * k + 1] = int32_t(b.sj[k]);
+    write_array(g, "bonds", H5T_NATIVE_INT32, H5T_STD_I32LE, links.data(), nb, 2);
+    const auto count = b.count_per_particle(n);
+    write_array(g, "bond_count", H5T_NATIVE_INT32, H5T_STD_I32LE, count.data(), n, 1);
+    has_bonds_ = true;
+  }
   H5Gclose(g);
   frame_times_.push_back(sys.time());
   frame_counts_.push_back(n);
+  frame_bonds_.push_back(nb);
   flush();
   write_xdmf();
 }
@@ -178,9 +191,53 @@ void H5Writer::write_xdmf() const {
     attr("radius", "Scalar", 1, "Float", 8);
     attr("id", "Scalar", 1, "Int", 8);
     attr("material", "Scalar", 1, "Int", 4);
+    if (has_bonds_) attr("bond_count", "Scalar", 1, "Int", 4);
     x << "   </Grid>\n";
   }
-  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  x << "  </Grid>\n";
+  if (has_bonds_) {
+    // The bond network as lines between particle centres, one grid per frame.
+    x << "  <Grid Name=\"bonds\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (size_t k = 0; k < frame_times_.size(); ++k) {
+      char g[32];
+      std::snprintf(g, sizeof g, "/frames/%06zu", k);
+      const size_t n = frame_counts_[k], nb = frame_bonds_[k];
+      x << "   <Grid Name=\"bonds" << k << "\" GridType=\"Uniform\">\n"
+        << "    <Time Value=\"" << frame_times_[k] << "\"/>\n";
+      if (nb)
+        x << "    <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"" << nb
+          << "\"><DataItem Dimensions=\"" << nb << " 2\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">" << h5
+          << ":" << g << "/bonds</DataItem></Topology>\n";
+      else
+        x << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"0\"/>\n";
+      x << "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"" << n
+        << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5 << ":" << g
+        << "/position</DataItem></Geometry>\n   </Grid>\n";
+    }
+    x << "  </Grid>\n";
+  }
+  auto broken = series_.find("broken_bonds");
+  if (broken != series_.end() && broken->second.rows > 0) {
+    // Where bonds broke (all so far), as points with the time and mode (1 tension, 2 shear) of breaking;
+    // columns of /series/broken_bonds/data: time, x, y, z, id_i, id_j, mode.
+    const size_t m = broken->second.rows, c = broken->second.cols;
+    auto column = [&](const char* name, int first, int count) {
+      x << "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" << m << (count > 1 ? " " + std::to_string(count) : "")
+        << "\"><DataItem Dimensions=\"3 2\" Format=\"XML\">0 " << first << " 1 1 " << m << " " << count
+        << "</DataItem><DataItem Dimensions=\"" << m << " " << c << "\" NumberType=\"Float\" Precision=\"8\" "
+        << "Format=\"HDF\">" << h5 << ":/series/broken_bonds/data</DataItem></DataItem>";
+      (void)name;
+    };
+    x << "  <Grid Name=\"broken_bonds\" GridType=\"Uniform\">\n"
+      << "   <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << m << "\"/>\n   <Geometry GeometryType=\"XYZ\">";
+    column("position", 1, 3);
+    x << "</Geometry>\n   <Attribute Name=\"time\" AttributeType=\"Scalar\" Center=\"Node\">";
+    column("time", 0, 1);
+    x << "</Attribute>\n   <Attribute Name=\"mode\" AttributeType=\"Scalar\" Center=\"Node\">";
+    column("mode", 6, 1);
+    x << "</Attribute>\n  </Grid>\n";
+  }
+  x << " </Domain>\n</Xdmf>\n";
   x.close();
   std::rename((xdmf_path_ + ".tmp").c_str(), xdmf_path_.c_str());
 }

@@ -4,7 +4,9 @@
 //                          model (effects with parameter values, text), summary (text, at close)
 //          /frames/NNNNNN  position, velocity, angular_velocity (N x 3), radius, id, material;
 //                          attribute time [s]
-//          /series/NAME    data (rows x columns, appended), attribute columns ("name [unit]")
+//                          with bonds also: bonds (M x 2 row indices), bond_count (N)
+//          /series/NAME    data (rows x columns, appended), attribute columns ("name [unit]");
+//                          broken_bonds: one row per broken bond (time, x, y, z, id_i, id_j, mode)
 // Every frame and every series flush ends with H5Fflush, so the file is readable after a crash.
 #include <cstdint>
 #include <map>
@@ -42,6 +44,8 @@ class H5Writer {
   int64_t file_ = -1;
   std::vector<double> frame_times_;
   std::vector<size_t> frame_counts_;
+  std::vector<size_t> frame_bonds_;
+  bool has_bonds_ = false;
   std::map<std::string, Series> series_;
 };
 

@@ -138,11 +138,49 @@ class Bed final : public Sensor {
   }
 };
 
+// Bond statistics: intact bonds, bonds broken since the last sample, and totals by mode.
+class Bonds final : public Sensor {
+ public:
+  using Sensor::Sensor;
+  std::vector<std::string> columns() const override {
+    return {"intact [-]", "broken in interval [-]", "broken total [-]", "tension total [-]", "shear total [-]",
+            "formed total [-]", "lost with particles [-]"};
+  }
+  std::vector<double> sample(const System& sys) override {
+    const BondList& b = sys.bonds();
+    const long in_interval = b.broken() - last_broken_;
+    last_broken_ = b.broken();
+    return {double(b.size()), double(in_interval), double(b.broken()), double(b.broken_tension()),
+            double(b.broken() - b.broken_tension()), double(b.formed()), double(b.lost())};
+  }
+
+ private:
+  long last_broken_ = 0;
+};
+
+// Load on one planar wall: force and torque about the wall's point, summed over its contacts [N, N m].
+class WallLoadSensor final : public Sensor {
+ public:
+  using Sensor::Sensor;
+  std::vector<std::string> columns() const override {
+    return {"fx [N]", "fy [N]", "fz [N]", "tx [N m]", "ty [N m]", "tz [N m]"};
+  }
+  std::vector<double> sample(const System& sys) override {
+    const auto& walls = sys.walls();
+    for (size_t w = 0; w < walls.size(); ++w)
+      if (walls[w].name == s_.wall && w < sys.wall_loads().size()) {
+        const WallLoad& l = sys.wall_loads()[w];
+        return {l.force.x(), l.force.y(), l.force.z(), l.torque.x(), l.torque.y(), l.torque.z()};
+      }
+    return {0, 0, 0, 0, 0, 0};
+  }
+};
+
 }  // namespace
 
 const std::vector<std::string>& sensor_types() {
-  static const std::vector<std::string> t{"mass_flow_plane", "mass_flow_box", "velocity_region",
-                                          "kinetic_energy", "coordination", "bed"};
+  static const std::vector<std::string> t{"mass_flow_plane", "mass_flow_box", "velocity_region", "kinetic_energy",
+                                          "coordination",    "bed",           "bonds",           "wall_load"};
   return t;
 }
 
@@ -153,6 +191,8 @@ std::unique_ptr<Sensor> make_sensor(const SensorSpec& s) {
   if (s.type == "kinetic_energy") return std::make_unique<KineticEnergy>(s);
   if (s.type == "coordination") return std::make_unique<Coordination>(s);
   if (s.type == "bed") return std::make_unique<Bed>(s);
+  if (s.type == "bonds") return std::make_unique<Bonds>(s);
+  if (s.type == "wall_load") return std::make_unique<WallLoadSensor>(s);
   throw std::invalid_argument("unknown sensor type '" + s.type + "'");
 }
 

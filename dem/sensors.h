@@ -1,6 +1,6 @@
 #pragma once
 // Sensors: sampled time series of mass flow, velocity statistics, kinetic energy, coordination
-// number and bed height. Each sensor produces one row of named values per sample.
+// number, bed height, bond statistics and wall loads. Each sensor produces one row of named values per sample.
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,6 +17,7 @@ struct SensorSpec {
   Vec3 axis_u = Vec3::UnitX();
   double half_u = 0, half_v = 0;   // plane: finite extent (0 = infinite)
   Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // box and region sensors
+  std::string wall;   // wall_load: the wall's name
 };
 
 class Sensor {

@@ -36,6 +36,16 @@ void Simulation::sample(H5Writer* out) {
   }
 }
 
+void Simulation::record_broken_bonds(H5Writer* out) {
+  if (sys_->bonds().events().empty()) return;
+  const auto events = sys_->bonds().take_events();
+  if (!out) return;
+  for (const auto& e : events)
+    out->append_row("broken_bonds", {"x [m]", "y [m]", "z [m]", "id_i [-]", "id_j [-]", "mode [1 tension, 2 shear]"},
+                    e.time, {e.position.x(), e.position.y(), e.position.z(), double(e.id_i), double(e.id_j),
+                             double(static_cast<int>(e.mode))});
+}
+
 static std::string fmt_duration(double s) {
   char b[32];
   if (s < 60) std::snprintf(b, sizeof b, "%.0f s", s);
@@ -59,6 +69,7 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
     for (auto& f : factories_)
       if (f.spec().type == "pour") f.insert(*sys_);
     sys_->step();
+    record_broken_bonds(out);
     for (auto& s : sensors_) s->after_step(*sys_);
     sample(out);
     ++res.steps;
@@ -107,6 +118,12 @@ std::string Simulation::summary(const RunResult& r) const {
   os << "kinetic energy: " << s.kinetic_energy() << " J; coordination number: " << s.coordination_number()
      << "; bed top: " << top << " m\n";
   os << "neighbour list rebuilds: " << s.rebuilds() << "\n";
+  if (s.model().has_bonds()) {
+    const BondList& b = s.bonds();
+    os << "bonds: " << b.formed() << " formed, " << b.size() << " intact, " << b.broken() << " broken ("
+       << b.broken_tension() << " in tension, " << b.broken() - b.broken_tension() << " in shear), " << b.lost()
+       << " lost with particles\n";
+  }
   for (const auto& f : factories_)
     os << "factory " << f.spec().name << " (" << f.spec().type << "): " << f.inserted() << " particles, "
        << f.inserted_mass() << " kg" << (f.failed() ? ", " + std::to_string(f.failed()) + " not placed" : "") << "\n";

@@ -44,6 +44,7 @@ class Simulation {
 
  private:
   void sample(H5Writer* out);
+  void record_broken_bonds(H5Writer* out);
   std::string summary(const RunResult& r) const;
 
   std::unique_ptr<System> sys_;

@@ -124,7 +124,15 @@ inline void System::wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T
   double* hist = p_.wall_hist.data() + i * p_.wall_stride + w * hist_stride_;
   const uint32_t bit = 1u << std::min<size_t>(w, 31);
   const double ri = p_.r[i];
-  if (dist >= ri || dist <= -ri || !wall.covers(p_.x[i], time_)) {
+  Vec3 n = wall.normal;
+  if (wall.finite && dist > -ri && dist < ri) {
+    // A plate: contact with its closest point (face, edge or corner), from either side.
+    const Vec3 d = p_.x[i] - wall.closest_point(p_.x[i], time_);
+    const double gap = d.norm();
+    n = gap > 1e-9 * ri ? Vec3(d / gap) : (dist >= 0 ? wall.normal : Vec3(-wall.normal));
+    dist = gap;
+  }
+  if (dist >= ri || dist <= -ri) {
     if (p_.wall_mask[i] & bit) {  // contact released: reset its history
       std::fill(hist, hist + hist_stride_, 0.0);
       if (w < 31) p_.wall_mask[i] &= ~bit;
@@ -135,7 +143,7 @@ inline void System::wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T
   const Vec3 wp = wall.point_at(time_);
   ++contacts;
   models::ContactInput in;
-  in.n = wall.normal;
+  in.n = n;
   in.delta = ri - dist;
   in.r_eff = ri;
   in.m_eff = p_.m[i];
@@ -181,6 +189,18 @@ inline void System::bond_force(size_t b, Vec3* F, Vec3* T) {
   F[j] -= out.force;
   T[i] += (-li * in.n).cross(ft) + out.torque;
   T[j] += (lj * in.n).cross(-ft) - out.torque;
+}
+
+void System::check_bond_time_step() const {
+  const auto [omega_dt, nb] = bonds_.max_omega_dt(p_, s_.dt);
+  if (omega_dt <= s_.max_bond_omega_dt || s_.force_time_step) return;
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "unsafe time step for the bonds formed at t = %.4g s: a particle with %d bonds has omega_max dt = "
+                "%.3g > %.2g (velocity Verlet is unstable beyond 2). Set time.dt <= %.3g s, or time.force = true "
+                "to run anyway",
+                time_, nb, omega_dt, s_.max_bond_omega_dt, s_.dt * s_.max_bond_omega_dt / omega_dt);
+  throw std::invalid_argument(buf);
 }
 
 void System::compute_forces() {
@@ -244,7 +264,11 @@ void System::compute_forces() {
   if (nb && std::any_of(bonds_.breaking.begin(), bonds_.breaking.end(), [](uint8_t x) { return x != 0; }))
     bonds_.remove_broken(p_, time_);
   // New bonds start from zero force and first count the displacement after this evaluation.
-  if (has_bonds_) bonds_.form(p_, model_, time_, s_.dt);
+  if (has_bonds_) {
+    const size_t before = bonds_.formed();
+    bonds_.form(p_, model_, time_, s_.dt);
+    if (bonds_.formed() != static_cast<long>(before)) check_bond_time_step();
+  }
   wall_loads_.assign(nw, WallLoad{});
   wall_contacts_ = 0;
   forces_valid_ = true;

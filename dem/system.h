@@ -19,6 +19,8 @@ struct SolverSettings {
   double skin = 0;                  // Verlet skin [m]; 0 = 0.5 x smallest radius
   int threads = 1;
   bool sort = true;                 // spatial sort on every rebuild (cache locality)
+  double max_bond_omega_dt = 1.5;   // refuse bonds whose stiffness makes dt unstable (bonds.h) ...
+  bool force_time_step = false;     // ... unless forced
 };
 
 class System {
@@ -28,6 +30,7 @@ class System {
   Particles& particles() { return p_; }
   const Particles& particles() const { return p_; }
   std::vector<PlaneWall>& walls() { return walls_; }
+  const std::vector<PlaneWall>& walls() const { return walls_; }
   const models::ContactModel& model() const { return model_; }
   const SolverSettings& settings() const { return s_; }
   void set_dt(double dt) { s_.dt = dt; }
@@ -65,6 +68,7 @@ class System {
   void pair_force(size_t i, size_t j, double* hist, uint8_t& touch, Vec3* F, Vec3* T);
   void wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts);
   void bond_force(size_t b, Vec3* F, Vec3* T);
+  void check_bond_time_step() const;  // throws std::invalid_argument when unsafe and not forced
 
   SolverSettings s_;
   models::ContactModel model_;

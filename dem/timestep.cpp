@@ -1,5 +1,7 @@
 #include "timestep.h"
 
+#include "bonds.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -31,6 +33,16 @@ TimeStepReport choose_time_step(const TimeStepPolicy& pol, const models::Contact
       rep.contact_time = std::min(rep.contact_time, models::hertz_contact_time(m_eff, r_eff, e_eff, pol.impact_speed));
     }
   }
+  // Bonds: the stability bound of one bond (bond_omega2_bound); the sum over a particle's bonds is
+  // checked when the bonds form, as only then is the number of bonds per particle known.
+  for (size_t a = 0; a < mats.size(); ++a)
+    for (size_t b = a; b < mats.size(); ++b) {
+      const models::PairLaw* law = model.law(a, b);
+      if (!law || !law->bond() || rmin[a] <= 0 || rmin[b] <= 0) continue;
+      const size_t k = mats[a].density * std::pow(rmin[a], 3) <= mats[b].density * std::pow(rmin[b], 3) ? a : b;
+      const double m = mats[k].density * 4.0 / 3.0 * M_PI * std::pow(rmin[k], 3);
+      rep.bond_omega = std::max(rep.bond_omega, std::sqrt(bond_omega2_bound(law->bond()->stiffness(), m, rmin[k])));
+    }
   if (!std::isfinite(rep.rayleigh)) rep.rayleigh = 0;
   rep.dt = pol.dt > 0 ? pol.dt : pol.rayleigh_fraction * rep.rayleigh;
   char buf[512];
@@ -40,9 +52,15 @@ TimeStepReport choose_time_step(const TimeStepPolicy& pol, const models::Contact
                 rep.dt, 100 * rep.dt / rep.rayleigh, rep.rayleigh, 100 * pol.max_rayleigh_fraction,
                 pol.impact_speed, rep.contact_time, rep.contact_time / rep.dt, pol.min_steps_per_contact);
   rep.message = buf;
+  if (rep.bond_omega > 0) {
+    std::snprintf(buf, sizeof buf, "; one bond: omega_max dt = %.3g (limit %.2g for all of a particle's bonds, "
+                  "checked when they form)", rep.bond_omega * rep.dt, pol.max_bond_omega_dt);
+    rep.message += buf;
+  }
   if (rep.rayleigh <= 0) return rep;  // no particles yet
   rep.safe = rep.dt <= pol.max_rayleigh_fraction * rep.rayleigh * (1 + 1e-12) &&
-             rep.contact_time / rep.dt >= pol.min_steps_per_contact * (1 - 1e-12);
+             rep.contact_time / rep.dt >= pol.min_steps_per_contact * (1 - 1e-12) &&
+             rep.bond_omega * rep.dt <= pol.max_bond_omega_dt;
   if (!rep.safe && !pol.force)
     throw std::invalid_argument("unsafe time step: " + rep.message +
                                 ". Reduce time.dt, or set time.force = true to run anyway");

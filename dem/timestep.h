@@ -13,6 +13,7 @@ struct TimeStepPolicy {
   double max_rayleigh_fraction = 0.4;  // EDEM's guidance: 20-40 % of T_R
   double impact_speed = 1.0;        // largest expected impact speed for the Hertz check [m/s]
   double min_steps_per_contact = 8; // Hertz contact duration / dt must be at least this
+  double max_bond_omega_dt = 1.5;   // bonded particles: omega_max dt at most this (Verlet: < 2)
   bool force = false;               // accept an unsafe step anyway
 };
 
@@ -20,6 +21,7 @@ struct TimeStepReport {
   double dt = 0;
   double rayleigh = 0;      // smallest T_R over the materials in use [s]
   double contact_time = 0;  // shortest Hertz contact duration at impact_speed [s]
+  double bond_omega = 0;    // stability bound of the stiffest single bond [1/s] (0 = no bonds)
   bool safe = true;
   std::string message;      // the numbers, and why it is unsafe
 };

@@ -1,6 +1,8 @@
 #pragma once
 // Planar walls: infinite, or a finite rectangle, fixed or translating at constant velocity.
-// A wall is one-sided: particles live on the side its normal points to.
+// An infinite wall is one-sided: particles live on the side its normal points to. A finite wall is a
+// thin two-sided plate (a blade): a particle touches its closest point (on a face, an edge or a
+// corner), so rounding an edge is smooth and a particle behind the plate is pushed from the back.
 #include <string>
 #include <vector>
 
@@ -22,6 +24,8 @@ struct PlaneWall {
   // Signed distance from the plane at time t, and whether the foot of the perpendicular lies on
   // the (finite) wall.
   bool covers(const Vec3& x, double t) const;
+  // Finite wall: the point of the rectangle closest to x at time t.
+  Vec3 closest_point(const Vec3& x, double t) const;
 };
 
 // Load on a wall accumulated over one step: force on the wall and torque about its point [N, N m].

@@ -78,6 +78,13 @@ struct BondOutput {
   Vec3 torque = Vec3::Zero();  // pure moment on i (j gets -torque) [N m]
 };
 
+struct BondStiffness {
+  double normal;   // F_n = k dx [N/m]
+  double shear;    // F_t = k dx_t [N/m]
+  double bending;  // M_t = k dtheta [N m/rad]
+  double torsion;  // M_n = k dphi [N m/rad]
+};
+
 enum class BondBreak : uint8_t { None = 0, Tension = 1, Shear = 2 };
 
 class BondEffect : public Effect {
@@ -90,9 +97,8 @@ class BondEffect : public Effect {
   virtual int state_slots() const = 0;                          // doubles of state per bond
   // Advances the bond by one step; returns why it broke (then the output is zero and the bond is gone).
   virtual BondBreak step(const BondInput& in, BondOutput& out, double* state) const = 0;
-  // Axial and bending stiffness, for the time-step check: F = k_n dx, M = k_b dtheta.
-  virtual double axial_stiffness() const = 0;    // [N/m]
-  virtual double bending_stiffness() const = 0;  // [N m/rad]
+  // The bond's stiffnesses, for the time-step check.
+  virtual BondStiffness stiffness() const = 0;
 };
 
 using ParamValues = std::map<std::string, double>;

@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "helpers.h"
+#include "rng.h"
 
 using namespace dibble;
 using namespace dibble::testing;
@@ -268,4 +269,38 @@ TEST(Bonds, SurviveRebuildsAndResorting) {
   double dmax = 0;
   for (size_t k = 0; k < a.first.size(); ++k) dmax = std::max(dmax, (a.first[k] - b.first[k]).norm());
   EXPECT_LT(dmax, 1e-9);
+}
+
+// The bond stability bound: it exceeds the exact highest frequency of a bonded pair (axial mode
+// sqrt(2 k_n / m)), and a bonded block is refused at an unstable step but runs stably (energy does not
+// grow) at the step the error message suggests.
+TEST(Bonds, TimeStepBoundIsSafeAndEnforcedWhenBondsForm) {
+  const double sn = 1e10, st = 7e9;
+  const double m = soil.density * 4.0 / 3.0 * M_PI * r * r * r;
+  const models::BondStiffness k{sn * A, st * A, sn * 0.5 * J, st * J};
+  EXPECT_GT(std::sqrt(dem::bond_omega2_bound(k, m, r)), std::sqrt(2 * k.normal / m));
+  auto block = [&](double dt) {
+    auto sys = make_system(soil, bonded(), params(sn, st, 1e15, 1e15), dt);
+    auto& p = sys->particles();
+    dem::Rng rng(7);
+    for (int k = 0; k < 125; ++k)
+      p.add(Vec3(0.002 * (k % 5), 0.002 * ((k / 5) % 5), 0.002 * (k / 25)),
+            Vec3(rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01)), r, 0, soil.density);
+    return sys;
+  };
+  auto unsafe = block(1e-5);
+  std::string msg;
+  try {
+    unsafe->prepare();
+  } catch (const std::invalid_argument& e) {
+    msg = e.what();
+  }
+  ASSERT_NE(msg.find("unsafe time step for the bonds formed at t = 0 s: a particle with 18 bonds"), std::string::npos) << msg;
+  const double dt_ok = std::stod(msg.substr(msg.find("time.dt <= ") + 11));
+  auto safe = block(dt_ok);
+  safe->prepare();
+  const double e0 = safe->kinetic_energy();
+  double e_max = e0;
+  for (int s = 0; s < 20000; ++s) safe->step(), e_max = std::max(e_max, safe->kinetic_energy());
+  EXPECT_LE(e_max, 1.02 * e0) << "kinetic energy grew: unstable";
 }

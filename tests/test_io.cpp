@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "scenario.h"
@@ -162,4 +163,90 @@ interval = 0.001
   H5Gclose(g);
   H5Fclose(f);
   EXPECT_TRUE(std::filesystem::exists(dir + "/r.xdmf"));
+}
+
+// Bonds in the results file: the bond network per frame (pairs of row indices, consistent with the
+// per-particle bond counts), one broken_bonds row per broken bond, the bonds sensor, and the XDMF
+// grids ParaView shows (lines for bonds, points where they broke).
+TEST(Output, BondNetworkAndBrokenBondsAreWritten) {
+  const std::string dir = std::filesystem::temp_directory_path() / "dibble_bond_output";
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/r.h5";
+  // A weakly bonded block dropped 2 cm onto the floor: the impact breaks bonds.
+  const std::string t = std::string(kBox) + R"([run]
+end_time = 0.08
+frame_interval = 0.02
+progress_interval = 0.0
+[time]
+dt = 1e-5
+[[pairs]]
+materials = ["soil", "soil"]
+bond = "parallel"
+restitution = 0.45
+friction = 0.4
+bond_normal_stiffness = 1e8
+bond_shear_stiffness = 1e8
+bond_normal_strength = 2e3
+bond_shear_strength = 2e3
+bond_time = 0.0
+[[factories]]
+type = "lattice"
+material = "soil"
+region_min = [-0.005, -0.005, 0.02]
+region_max = [0.005, 0.005, 0.026]
+radius = 0.001
+spacing = 0.002
+[[sensors]]
+name = "bonds"
+type = "bonds"
+interval = 0.001
+)";
+  auto sc = app::load_scenario_text(t, "bonds");
+  auto sim = app::build_simulation(sc, 1);
+  long broken = 0, intact = 0;
+  {
+    dem::H5Writer out(path, sc.text, sim->system().model().describe(), 1);
+    std::ostringstream log;
+    sim->run(&out, log);
+    broken = sim->system().bonds().broken();
+    intact = static_cast<long>(sim->system().bonds().size());
+  }
+  ASSERT_GT(broken, 10);
+  ASSERT_GT(intact, 10);
+  EXPECT_EQ(sim->last_rows()[0][0], double(intact));
+  EXPECT_EQ(sim->last_rows()[0][2], double(broken));
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  auto dims_of = [&](const char* name) {
+    hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
+    hid_t sp = H5Dget_space(ds);
+    hsize_t d[2] = {0, 0};
+    H5Sget_simple_extent_dims(sp, d, nullptr);
+    H5Sclose(sp);
+    H5Dclose(ds);
+    return std::make_pair(d[0], d[1]);
+  };
+  hsize_t nframes = 0;
+  hid_t g = H5Gopen2(f, "frames", H5P_DEFAULT);
+  H5Gget_num_objs(g, &nframes);
+  H5Gclose(g);
+  char last[64];
+  std::snprintf(last, sizeof last, "frames/%06d/bonds", int(nframes) - 1);
+  EXPECT_EQ(dims_of(last), std::make_pair(hsize_t(intact), hsize_t(2)));
+  std::snprintf(last, sizeof last, "frames/%06d/bond_count", int(nframes) - 1);
+  std::vector<int32_t> count(dims_of(last).first);
+  hid_t ds = H5Dopen2(f, last, H5P_DEFAULT);
+  H5Dread(ds, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, count.data());
+  H5Dclose(ds);
+  long sum = 0;
+  for (int32_t c : count) sum += c;
+  EXPECT_EQ(sum, 2 * intact);
+  EXPECT_EQ(dims_of("series/broken_bonds/data"), std::make_pair(hsize_t(broken), hsize_t(7)));
+  H5Fclose(f);
+  std::ifstream x(dir + "/r.xdmf");
+  std::stringstream xs;
+  xs << x.rdbuf();
+  EXPECT_NE(xs.str().find("TopologyType=\"Polyline\" NodesPerElement=\"2\""), std::string::npos);
+  EXPECT_NE(xs.str().find("Grid Name=\"broken_bonds\""), std::string::npos);
+  EXPECT_NE(xs.str().find("Attribute Name=\"bond_count\""), std::string::npos);
 }

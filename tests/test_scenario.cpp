@@ -78,6 +78,24 @@ TEST(Scenario, UnknownEffectListsKnownOnes) {
   EXPECT_NE(e.find("unknown rolling effect 'cdtt' (known: cdt, epsd, none)"), std::string::npos) << e;
 }
 
+TEST(Scenario, BondEffectAndItsParametersAreValidated) {
+  const std::string e = error_of(kBase, {"pairs.soil-soil.bond=glue"});
+  EXPECT_NE(e.find("unknown bond effect 'glue' (known: parallel, none)"), std::string::npos) << e;
+  // Bond parameters are keys of the pair only when it bonds ...
+  const std::string e2 = error_of(kBase, {"pairs.soil-soil.bond_time=0.1"});
+  EXPECT_NE(e2.find("unknown key 'bond_time' in pairs[0]"), std::string::npos) << e2;
+  // ... and then range-checked like every effect parameter.
+  const std::string e3 = error_of(kBase, {"pairs.soil-soil.bond=parallel", "pairs.soil-soil.bond_disc_radius=0"});
+  EXPECT_NE(e3.find("pairs[0].bond_disc_radius = 0 is outside the allowed range [1e-09, 10] m"), std::string::npos) << e3;
+  EXPECT_EQ(error_of(kBase, {"pairs.soil-soil.bond=parallel", "pairs.soil-soil.bond_time=0.1"}), "");
+}
+
+TEST(Scenario, WallLoadSensorNamesAnExistingWall) {
+  const std::string t = std::string(kBase) + "[[sensors]]\nname = \"load\"\ntype = \"wall_load\"\nwall = \"flor\"\n";
+  const std::string e = error_of(t);
+  EXPECT_NE(e.find("sensors.wall = \"flor\" is not a wall (walls: floor) (did you mean 'floor'?)"), std::string::npos) << e;
+}
+
 TEST(Scenario, KeyOfAnotherFactoryTypeIsRejected) {
   const std::string e = error_of(kBase, {"factories.f.mass_rate=1.0"});
   EXPECT_NE(e.find("factories[0].mass_rate does not apply to factories of type 'fill' (it applies to: pour)"),
@@ -162,4 +180,5 @@ TEST(Scenario, BuiltinsAndExamplesAreValid) {
   EXPECT_NO_THROW(app::load_scenario("builtin:settle"));
   EXPECT_NO_THROW(app::load_scenario("builtin:bench_bed"));
   EXPECT_NO_THROW(app::load_scenario(DIBBLE_SOURCE_DIR "/examples/settle.toml"));
+  EXPECT_NO_THROW(app::load_scenario(DIBBLE_SOURCE_DIR "/examples/bonded_cut.toml"));
 }

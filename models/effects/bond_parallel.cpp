@@ -47,8 +47,9 @@ class ParallelBond final : public BondEffect {
   double formation_time() const override { return t_form_; }
   double contact_radius(double r) const override { return std::max(r, rc_); }
   int state_slots() const override { return 8; }
-  double axial_stiffness() const override { return sn_ * area_; }
-  double bending_stiffness() const override { return sn_ * 0.5 * polar_; }
+  BondStiffness stiffness() const override {
+    return {sn_ * area_, st_ * area_, sn_ * 0.5 * polar_, st_ * polar_};
+  }
 
   BondBreak step(const BondInput& in, BondOutput& out, double* s) const override {
     const Vec3& n = in.n;
