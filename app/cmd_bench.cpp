@@ -28,6 +28,9 @@ int cmd_bench(const BenchOptions& o) {
   std::printf("particle-steps/s %.4g  (per thread %.4g)\n", n * o.steps / wall, n * o.steps / wall / o.threads);
   std::printf("final t %.6g s  bed top %.6g m  kinetic energy %.6g J  coordination %.4g  rebuilds %ld\n", sys.time(),
               top, sys.kinetic_energy(), sys.coordination_number(), sys.rebuilds());
+  if (sys.model().has_bonds())
+    std::printf("bonds %zu intact (%.3g per particle), %ld broken\n", sys.bonds().size(), sys.bonds().size() / n,
+                sys.bonds().broken());
   return 0;
 }
 

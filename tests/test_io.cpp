@@ -172,7 +172,8 @@ TEST(Output, BondNetworkAndBrokenBondsAreWritten) {
   const std::string dir = std::filesystem::temp_directory_path() / "dibble_bond_output";
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/r.h5";
-  // A weakly bonded block dropped 2 cm onto the floor: the impact breaks bonds.
+  // A weakly bonded block thrown obliquely onto the floor: the impact and the floor's friction break
+  // bonds. (A straight drop of a perfect lattice would break bonds only through round-off.)
   const std::string t = std::string(kBox) + R"([run]
 end_time = 0.08
 frame_interval = 0.02
@@ -196,6 +197,7 @@ region_min = [-0.005, -0.005, 0.02]
 region_max = [0.005, 0.005, 0.026]
 radius = 0.001
 spacing = 0.002
+velocity = [0.05, 0.0, -0.3]
 [[sensors]]
 name = "bonds"
 type = "bonds"

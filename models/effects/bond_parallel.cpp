@@ -26,12 +26,20 @@
 namespace dibble::models {
 namespace {
 
-void rotate_into_plane(Vec3& v, const Vec3& n) {
-  const double old2 = v.squaredNorm();
-  if (old2 <= 0.0) return;
-  v -= v.dot(n) * n;
-  const double l2 = v.squaredNorm();
-  if (l2 > 0.0) v *= std::sqrt(old2 / l2);
+// Projects v onto the plane normal to n and restores its length (a rigid rotation with the bond).
+// Per step the axis turns by omega dt << 1, so the removed part c = v.n is tiny and the length factor
+// sqrt(|v|^2 / (|v|^2 - c^2)) = 1 + x/2 + 3x^2/8 + O(x^3), x = c^2/|v|^2, is exact to 1e-12 for
+// x < 1e-4 (no square root). A vector along n has no tangential part left: it becomes zero.
+inline void rotate_into_plane(Vec3& v, const Vec3& n) {
+  const double c = v.dot(n);
+  if (c == 0.0) return;
+  const double x = c * c / v.squaredNorm();
+  if (x >= 1.0 - 1e-12) {
+    v.setZero();
+    return;
+  }
+  v -= c * n;
+  v *= x < 1e-4 ? 1.0 + x * (0.5 + 0.375 * x) : std::sqrt(1.0 / (1.0 - x));
 }
 
 class ParallelBond final : public BondEffect {
@@ -63,10 +71,12 @@ class ParallelBond final : public BondEffect {
     ft -= vt * (st_ * area_ * in.dt);
     mn -= wn * st_ * polar_ * in.dt;
     mt -= wt * (sn_ * 0.5 * polar_ * in.dt);
-    const double sigma = -fn / area_ + 2.0 * mt.norm() * rb_ / polar_;
-    const double tau = ft.norm() / area_ + std::fabs(mn) * rb_ / polar_;
-    if (sigma > sigma_) return BondBreak::Tension;
-    if (tau > tau_) return BondBreak::Shear;
+    // sigma_max < -F_n/A + 2 |M_t| R_B/J  <=>  2 R_B/J |M_t| > a = sigma_max + F_n/A (no square root);
+    // tau_max < |F_t|/A + |M_n| R_B/J    <=>  |F_t|/A > b = tau_max - |M_n| R_B/J.
+    const double a = sigma_ + fn / area_, kb = 2.0 * rb_ / polar_;
+    if (a < 0.0 || kb * kb * mt.squaredNorm() > a * a) return BondBreak::Tension;
+    const double b = tau_ - std::fabs(mn) * rb_ / polar_;
+    if (b < 0.0 || ft.squaredNorm() > b * b * area_ * area_) return BondBreak::Shear;
     out.force = fn * n + ft;
     out.torque = mn * n + mt;
     s[0] = fn, s[4] = mn;
