@@ -210,7 +210,10 @@ std::string schema_markdown() {
         "shared by the effects of a pair (e.g. `restitution` sets both the Hertz and the Mindlin damping).\n\n";
   for (const auto* e : models::Registry::instance().all()) {
     os << "### " << models::role_name(e->role) << " = \"" << e->name << "\"\n\n"
-       << e->summary << ". Source: " << e->source << ". History slots per contact: " << e->history_slots << ".\n\n";
+       << e->summary << ". Source: " << e->source << "."
+       << (e->role == models::Role::Bond ? " Acts on bonded pairs, gap or overlap alike."
+                                         : " History slots per contact: " + std::to_string(e->history_slots) + ".")
+       << "\n\n";
     if (e->params.empty()) {
       os << "No parameters.\n\n";
       continue;

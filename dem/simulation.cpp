@@ -90,7 +90,9 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
         char b[256];
         std::snprintf(b, sizeof b, "step %ld/%ld  t = %.4f s  %.0f steps/s  particles %zu  ETA %s", k + 1, total,
                       sys_->time(), rate, sys_->particles().size(), fmt_duration((total - k - 1) / rate).c_str());
-        log << b << std::endl;
+        log << b;
+        if (sys_->model().has_bonds()) log << "  bonds " << sys_->bonds().size() << " (" << sys_->bonds().broken() << " broken)";
+        log << std::endl;
         last_print = now;
       }
     }
