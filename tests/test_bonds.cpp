@@ -304,3 +304,29 @@ TEST(Bonds, TimeStepBoundIsSafeAndEnforcedWhenBondsForm) {
   for (int s = 0; s < 20000; ++s) safe->step(), e_max = std::max(e_max, safe->kinetic_energy());
   EXPECT_LE(e_max, 1.02 * e0) << "kinetic energy grew: unstable";
 }
+
+// Bonded runs are deterministic: two runs with 2 threads are bitwise identical, and 1 vs 2 threads
+// agree to round-off (the force sums only change order).
+TEST(Bonds, DeterministicForAThreadCount) {
+  auto run = [&](int threads) {
+    auto sys = make_system(soil, bonded(), params(1e9, 7e8, 3e3, 3e3), 5e-6, Vec3(0, 0, -9.81), rigid(), threads);
+    sys->walls().push_back(floor_wall());
+    auto& p = sys->particles();
+    for (int k = 0; k < 343; ++k)
+      p.add(Vec3(0.002 * (k % 7), 0.002 * ((k / 7) % 7), 0.004 + 0.002 * (k / 49)), Vec3(0.02 * (k % 2), 0, -0.3), r, 0,
+            soil.density);
+    sys->prepare();
+    for (int s = 0; s < 6000; ++s) sys->step();
+    std::vector<Vec3> x(p.size());
+    for (size_t k = 0; k < p.size(); ++k) x[p.id[k]] = p.x[k];
+    return std::make_pair(x, sys->bonds().broken());
+  };
+  const auto a = run(2), b = run(2), c = run(1);
+  EXPECT_GT(a.second, 0);  // the impact breaks some bonds
+  EXPECT_EQ(a.second, b.second);
+  for (size_t k = 0; k < a.first.size(); ++k) ASSERT_EQ(a.first[k], b.first[k]) << "particle " << k;
+  double dmax = 0;
+  for (size_t k = 0; k < a.first.size(); ++k) dmax = std::max(dmax, (a.first[k] - c.first[k]).norm());
+  std::printf("bonded block: %ld broken; 1 vs 2 threads max position difference %.3g m\n", a.second, dmax);
+  EXPECT_LT(dmax, 1e-6);
+}
