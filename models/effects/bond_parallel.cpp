@@ -22,25 +22,10 @@
 #include <cmath>
 
 #include "../effect.h"
+#include "tangent_plane.h"
 
 namespace dibble::models {
 namespace {
-
-// Projects v onto the plane normal to n and restores its length (a rigid rotation with the bond).
-// Per step the axis turns by omega dt << 1, so the removed part c = v.n is tiny and the length factor
-// sqrt(|v|^2 / (|v|^2 - c^2)) = 1 + x/2 + 3x^2/8 + O(x^3), x = c^2/|v|^2, is exact to 1e-12 for
-// x < 1e-4 (no square root). A vector along n has no tangential part left: it becomes zero.
-inline void rotate_into_plane(Vec3& v, const Vec3& n) {
-  const double c = v.dot(n);
-  if (c == 0.0) return;
-  const double x = c * c / v.squaredNorm();
-  if (x >= 1.0 - 1e-12) {
-    v.setZero();
-    return;
-  }
-  v -= c * n;
-  v *= x < 1e-4 ? 1.0 + x * (0.5 + 0.375 * x) : std::sqrt(1.0 / (1.0 - x));
-}
 
 class ParallelBond final : public BondEffect {
  public:

@@ -10,6 +10,7 @@
 
 #include "../effect.h"
 #include "damping.h"
+#include "tangent_plane.h"
 
 namespace dibble::models {
 namespace {
@@ -22,12 +23,7 @@ class Mindlin final : public Effect {
   void apply(const ContactInput& in, ContactOutput& out, double* h) const override {
     const Vec3& n = in.n;
     Vec3 xi(h[0], h[1], h[2]);
-    const double old_len2 = xi.squaredNorm();
-    if (old_len2 > 0.0) {
-      xi -= xi.dot(n) * n;  // rotate into the current tangent plane, keep the length
-      const double l2 = xi.squaredNorm();
-      if (l2 > 0.0) xi *= std::sqrt(old_len2 / l2);
-    }
+    rotate_into_plane(xi, n);  // into the current tangent plane, keeping its length
     const Vec3 vt = in.v_rel - in.v_rel.dot(n) * n;
     xi += vt * in.dt;
 

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "../effect.h"
+#include "tangent_plane.h"
 
 namespace dibble::models {
 namespace {
@@ -20,12 +21,7 @@ class RollingEpsd final : public Effect {
   void apply(const ContactInput& in, ContactOutput& out, double* h) const override {
     const Vec3& n = in.n;
     Vec3 mk(h[0], h[1], h[2]);
-    const double old2 = mk.squaredNorm();
-    if (old2 > 0.0) {
-      mk -= mk.dot(n) * n;
-      const double l2 = mk.squaredNorm();
-      if (l2 > 0.0) mk *= std::sqrt(old2 / l2);
-    }
+    rotate_into_plane(mk, n);
     const Vec3 wr = in.w_rel - in.w_rel.dot(n) * n;
     const double kr = 2.25 * out.kn * mu_r_ * mu_r_ * in.r_eff * in.r_eff;
     mk -= kr * in.dt * wr;
