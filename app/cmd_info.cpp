@@ -11,7 +11,7 @@ int cmd_models() {
   std::cout << "Effects (choose per material pair in [[pairs]]: normal, tangential, rolling, extras):\n";
   for (const auto* e : models::Registry::instance().all()) {
     std::cout << "\n" << models::role_name(e->role) << " = \"" << e->name << "\"   " << e->summary << "\n"
-              << "    source: " << e->source << (e->role == models::Role::Bond ? "\n    state per bond: 8 doubles (force and moment)\n"
+              << "    source: " << e->source << (e->role == models::Role::Bond ? "\n    state per bond: " + std::to_string(e->history_slots) + " doubles\n"
                                                   : "\n    history slots per contact: " + std::to_string(e->history_slots) + "\n");
     for (const auto& p : e->params)
       std::cout << "    " << p.name << " [" << p.unit << "] default " << p.def << ", range [" << p.min << ", "

@@ -211,7 +211,8 @@ std::string schema_markdown() {
   for (const auto* e : models::Registry::instance().all()) {
     os << "### " << models::role_name(e->role) << " = \"" << e->name << "\"\n\n"
        << e->summary << ". Source: " << e->source << "."
-       << (e->role == models::Role::Bond ? " Acts on bonded pairs, gap or overlap alike."
+       << (e->role == models::Role::Bond ? " Acts on bonded pairs, gap or overlap alike. State per bond: " +
+                                               std::to_string(e->history_slots) + " doubles."
                                          : " History slots per contact: " + std::to_string(e->history_slots) + ".")
        << "\n\n";
     if (e->params.empty()) {

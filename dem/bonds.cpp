@@ -47,10 +47,10 @@ void BondList::form(const Particles& p, const models::ContactModel& model, doubl
     }
   if (now.empty()) return;
   done_.insert(done_.end(), now.begin(), now.end());
-  for (const auto* l : now) stride_ = std::max(stride_, l->bond()->state_slots());
-  // Grow the state of existing bonds to the (possibly larger) stride.
   const size_t n = p.size();
   if (n == 0) return;
+  const int old_stride = stride_;
+  for (const auto* l : now) stride_ = std::max(stride_, l->bond_slots());
 
   // Cell search with cells as wide as the largest bonding reach.
   double reach = 0;
@@ -95,9 +95,8 @@ void BondList::form(const Particles& p, const models::ContactModel& model, doubl
           }
         }
   }
-  // State starts at zero (no force at formation), also for a stride grown by a new law.
+  // State starts at zero (no force at formation); existing bonds keep theirs in a possibly wider stride.
   std::vector<double> st(size() * stride_, 0.0);
-  const int old_stride = before ? static_cast<int>(state.size() / before) : 0;
   for (size_t b = 0; b < before; ++b)
     std::copy_n(state.begin() + b * old_stride, old_stride, st.begin() + b * stride_);
   state.swap(st);
@@ -129,39 +128,10 @@ void BondList::sort_by_slot() {
   breaking.assign(size(), 0);
 }
 
-void BondList::remap(const Particles& p) {
-  if (size() == 0) return;
-  std::vector<int32_t> slot(p.next_id, -1);
-  for (size_t k = 0; k < p.size(); ++k) slot[p.id[k]] = static_cast<int32_t>(k);
+void BondList::compact(const std::vector<uint8_t>& drop) {
   size_t out = 0;
   for (size_t b = 0; b < size(); ++b) {
-    const int32_t a = slot[id_i[b]], c = slot[id_j[b]];
-    if (a < 0 || c < 0) {  // a partner left the domain
-      ++lost_;
-      continue;
-    }
-    si[out] = a, sj[out] = c, id_i[out] = id_i[b], id_j[out] = id_j[b], law[out] = law[b];
-    std::copy_n(state.begin() + b * stride_, stride_, state.begin() + out * stride_);
-    ++out;
-  }
-  si.resize(out), sj.resize(out), id_i.resize(out), id_j.resize(out), law.resize(out);
-  state.resize(out * stride_);
-  sort_by_slot();
-}
-
-void BondList::remove_broken(const Particles& p, double time) {
-  size_t out = 0;
-  for (size_t b = 0; b < size(); ++b) {
-    if (breaking[b]) {
-      const Vec3 &xi = p.x[si[b]], &xj = p.x[sj[b]];
-      const double dist = (xi - xj).norm();
-      const Vec3 n = (xi - xj) / dist;
-      const double li = p.r[si[b]] - 0.5 * (p.r[si[b]] + p.r[sj[b]] - dist);
-      events_.push_back({time, xi - li * n, id_i[b], id_j[b], static_cast<models::BondBreak>(breaking[b])});
-      ++broken_;
-      if (breaking[b] == static_cast<uint8_t>(models::BondBreak::Tension)) ++broken_tension_;
-      continue;
-    }
+    if (drop[b]) continue;
     si[out] = si[b], sj[out] = sj[b], id_i[out] = id_i[b], id_j[out] = id_j[b], law[out] = law[b];
     std::copy_n(state.begin() + b * stride_, stride_, state.begin() + out * stride_);
     ++out;
@@ -169,6 +139,33 @@ void BondList::remove_broken(const Particles& p, double time) {
   si.resize(out), sj.resize(out), id_i.resize(out), id_j.resize(out), law.resize(out);
   state.resize(out * stride_);
   breaking.assign(out, 0);
+}
+
+void BondList::remap(const Particles& p) {
+  if (size() == 0) return;
+  std::vector<int32_t> slot(p.next_id, -1);
+  for (size_t k = 0; k < p.size(); ++k) slot[p.id[k]] = static_cast<int32_t>(k);
+  std::vector<uint8_t> gone(size(), 0);
+  for (size_t b = 0; b < size(); ++b) {
+    si[b] = static_cast<uint32_t>(slot[id_i[b]]), sj[b] = static_cast<uint32_t>(slot[id_j[b]]);
+    if (slot[id_i[b]] < 0 || slot[id_j[b]] < 0) gone[b] = 1, ++lost_;  // a partner left the domain
+  }
+  compact(gone);
+  sort_by_slot();
+}
+
+void BondList::remove_broken(const Particles& p, double time) {
+  for (size_t b = 0; b < size(); ++b) {
+    if (!breaking[b]) continue;
+    const Vec3 d = p.x[si[b]] - p.x[sj[b]];
+    const double dist = d.norm();
+    const double li = bond_lever_arms(p.r[si[b]], p.r[sj[b]], dist).first;
+    const auto mode = static_cast<models::BondBreak>(breaking[b]);
+    events_.push_back({time, p.x[si[b]] - li * d / dist, id_i[b], id_j[b], mode});
+    ++broken_;
+    if (mode == models::BondBreak::Tension) ++broken_tension_;
+  }
+  compact(breaking);
 }
 
 std::vector<BrokenBond> BondList::take_events() {

@@ -6,6 +6,7 @@
 // between the pairs within the contact radius then (EDEM's behaviour; particles that arrive later
 // do not bond). A broken bond is removed and never re-forms.
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "contact_law.h"
@@ -19,6 +20,13 @@ struct BrokenBond {
   int64_t id_i, id_j;
   models::BondBreak mode;
 };
+
+// Lever arms from the centres of i and j to the bond centre, the middle of the gap (or overlap)
+// between the two surfaces: r - delta/2 with delta = r_i + r_j - dist, as for contacts.
+inline std::pair<double, double> bond_lever_arms(double ri, double rj, double dist) {
+  const double half_delta = 0.5 * (ri + rj - dist);
+  return {ri - half_delta, rj - half_delta};
+}
 
 // Upper bound of the highest angular frequency of a particle (mass m, radius r) held by bonds of
 // the given stiffnesses, from Gershgorin's theorem on the mass-normalised stiffness matrix (rows of
@@ -62,6 +70,8 @@ class BondList {
 
  private:
   void sort_by_slot();
+  // Keeps the bonds whose flag is 0, in order; the others are dropped.
+  void compact(const std::vector<uint8_t>& drop);
   int stride_ = 0;
   std::vector<const models::PairLaw*> done_;  // laws that have formed their bonds
   long formed_ = 0, broken_ = 0, broken_tension_ = 0, lost_ = 0;

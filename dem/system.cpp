@@ -162,8 +162,7 @@ inline void System::wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T
   load[w].torque += (cp - wp).cross(-fi) - out.torque;
 }
 
-// One bond (models::BondEffect). The bond centre is the middle of the gap (or overlap) between the
-// two surfaces, lever arms r - delta/2 as for contacts; the contact effects act separately.
+// One bond (models::BondEffect), at the bond centre (bonds.h); the contact effects act separately.
 inline void System::bond_force(size_t b, Vec3* F, Vec3* T) {
   const size_t i = bonds_.si[b], j = bonds_.sj[b];
   const Vec3 d = p_.x[i] - p_.x[j];
@@ -172,8 +171,7 @@ inline void System::bond_force(size_t b, Vec3* F, Vec3* T) {
   in.n = d / in.dist;
   in.ri = p_.r[i];
   in.rj = p_.r[j];
-  const double delta = in.ri + in.rj - in.dist;
-  const double li = in.ri - 0.5 * delta, lj = in.rj - 0.5 * delta;
+  const auto [li, lj] = bond_lever_arms(in.ri, in.rj, in.dist);
   in.v_rel = (p_.v[i] + p_.w[i].cross(-li * in.n)) - (p_.v[j] + p_.w[j].cross(lj * in.n));
   in.w_rel = p_.w[i] - p_.w[j];
   in.dt = s_.dt;
@@ -184,11 +182,11 @@ inline void System::bond_force(size_t b, Vec3* F, Vec3* T) {
     bonds_.breaking[b] = static_cast<uint8_t>(br);
     return;
   }
-  const Vec3 ft = out.force - out.force.dot(in.n) * in.n;  // the part with a lever arm
-  F[i] += out.force;
-  F[j] -= out.force;
-  T[i] += (-li * in.n).cross(ft) + out.torque;
-  T[j] += (lj * in.n).cross(-ft) - out.torque;
+  const Vec3 fi = out.fn * in.n + out.ft;
+  F[i] += fi;
+  F[j] -= fi;
+  T[i] += (-li * in.n).cross(out.ft) + out.torque;
+  T[j] += (lj * in.n).cross(-out.ft) - out.torque;
 }
 
 void System::check_bond_time_step() const {

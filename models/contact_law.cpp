@@ -52,6 +52,7 @@ PairLaw::PairLaw(const Material& a, const Material& b, const std::vector<EffectC
     if (info->role == Role::Bond) {
       bond_ = dynamic_cast<const BondEffect*>(ce.impl.get());
       if (!bond_) throw std::logic_error("bond effect '" + info->name + "' does not implement BondEffect");
+      bond_slots_ = info->history_slots;
     } else {
       contact_.push_back({ce.impl.get(), history_slots_});
       history_slots_ += info->history_slots;

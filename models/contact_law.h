@@ -35,6 +35,7 @@ class PairLaw {
   }
   // The pair's bond effect, or nullptr when the pair does not bond.
   const BondEffect* bond() const { return bond_; }
+  int bond_slots() const { return bond_slots_; }  // state doubles per bond
   int history_slots() const { return history_slots_; }
   const std::vector<ComposedEffect>& effects() const { return effects_; }
   double e_eff() const { return e_eff_; }
@@ -49,6 +50,7 @@ class PairLaw {
   std::vector<ComposedEffect> effects_;  // all chosen effects, in role order
   std::vector<ContactStage> contact_;    // those evaluated per touching contact
   const BondEffect* bond_ = nullptr;
+  int bond_slots_ = 0;
   int history_slots_ = 0;
   double e_eff_, g_eff_;
 };

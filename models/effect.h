@@ -74,7 +74,8 @@ struct BondInput {
 };
 
 struct BondOutput {
-  Vec3 force = Vec3::Zero();   // force on i, acting at the bond centre (j gets -force) [N]
+  double fn = 0.0;             // normal force on i along +n (positive pushes apart) [N]
+  Vec3 ft = Vec3::Zero();      // shear force on i, acting at the bond centre (j gets -ft) [N]
   Vec3 torque = Vec3::Zero();  // pure moment on i (j gets -torque) [N m]
 };
 
@@ -91,10 +92,10 @@ class BondEffect : public Effect {
  public:
   // Contact-list evaluation does nothing: the bond acts through the bond list.
   void apply(const ContactInput&, ContactOutput&, double*) const override {}
-  virtual double formation_time() const = 0;                   // [s]
+  // Doubles of state per bond: EffectInfo::history_slots of the registered effect.
+  virtual double formation_time() const = 0;  // [s]
   // Contact radius of a particle of radius r: a pair bonds when dist <= R_c(r_i) + R_c(r_j).
   virtual double contact_radius(double r) const = 0;  // [m]
-  virtual int state_slots() const = 0;                          // doubles of state per bond
   // Advances the bond by one step; returns why it broke (then the output is zero and the bond is gone).
   virtual BondBreak step(const BondInput& in, BondOutput& out, double* state) const = 0;
   // The bond's stiffnesses, for the time-step check.
@@ -109,7 +110,7 @@ struct EffectInfo {
   std::string summary;  // one line for `dibble models`
   std::string source;   // where the formulas come from
   std::vector<ParamSpec> params;
-  int history_slots = 0;
+  int history_slots = 0;  // per contact; for a bond effect, state doubles per bond
   std::function<std::unique_ptr<Effect>(const ParamValues&)> make;
 };
 

@@ -39,7 +39,6 @@ class ParallelBond final : public BondEffect {
 
   double formation_time() const override { return t_form_; }
   double contact_radius(double r) const override { return std::max(r, rc_); }
-  int state_slots() const override { return 8; }
   BondStiffness stiffness() const override {
     return {sn_ * area_, st_ * area_, sn_ * 0.5 * polar_, st_ * polar_};
   }
@@ -62,7 +61,8 @@ class ParallelBond final : public BondEffect {
     if (a < 0.0 || kb * kb * mt.squaredNorm() > a * a) return BondBreak::Tension;
     const double b = tau_ - std::fabs(mn) * rb_ / polar_;
     if (b < 0.0 || ft.squaredNorm() > b * b * area_ * area_) return BondBreak::Shear;
-    out.force = fn * n + ft;
+    out.fn = fn;
+    out.ft = ft;
     out.torque = mn * n + mt;
     s[0] = fn, s[4] = mn;
     s[1] = ft.x(), s[2] = ft.y(), s[3] = ft.z();
@@ -88,7 +88,7 @@ const Registrar reg({
      {"bond_contact_radius", "m", 1.5e-3, 0.0, 10.0,
       "contact radius R_c: a pair bonds when its centre distance <= R_c,i + R_c,j, R_c = max(r, this)"},
      {"bond_disc_radius", "m", 1e-3, 1e-9, 10.0, "radius R_B of the bonded disc (A = pi R_B^2, J = pi R_B^4/2)"}},
-    0,
+    8,
     [](const ParamValues& p) { return std::make_unique<ParallelBond>(p); },
 });
 
