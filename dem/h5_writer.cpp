@@ -118,38 +118,47 @@ void H5Writer::write_frame(const System& sys) {
 
 void H5Writer::append_row(const std::string& name, const std::vector<std::string>& columns, double t,
                           const std::vector<double>& row) {
+  std::vector<double> data{t};
+  data.insert(data.end(), row.begin(), row.end());
+  append_rows(name, columns, data);
+}
+
+void H5Writer::append_rows(const std::string& name, const std::vector<std::string>& columns,
+                           const std::vector<double>& data) {
+  const size_t width = columns.size() + 1;
+  if (data.empty()) return;
+  if (data.size() % width) throw std::logic_error("series " + name + ": data is not whole rows");
   auto it = series_.find(name);
   if (it == series_.end()) {
     hid_t g = H5Gcreate2(file_, ("series/" + name).c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     std::string cols = "time [s]";
     for (const auto& c : columns) cols += ";" + c;
     attr_text(g, "columns", cols);
-    hsize_t dims[2] = {0, row.size() + 1}, maxd[2] = {H5S_UNLIMITED, row.size() + 1}, chunk[2] = {256, row.size() + 1};
+    hsize_t dims[2] = {0, width}, maxd[2] = {H5S_UNLIMITED, width}, chunk[2] = {256, width};
     hid_t space = H5Screate_simple(2, dims, maxd);
     hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
     H5Pset_chunk(plist, 2, chunk);
     Series s;
     s.ds = H5Dcreate2(g, "data", H5T_IEEE_F64LE, space, H5P_DEFAULT, plist, H5P_DEFAULT);
-    s.cols = row.size() + 1;
+    s.cols = width;
     H5Pclose(plist);
     H5Sclose(space);
     H5Gclose(g);
     it = series_.emplace(name, s).first;
   }
   Series& s = it->second;
-  if (row.size() + 1 != s.cols) throw std::logic_error("series width changed: " + name);
-  std::vector<double> data{t};
-  data.insert(data.end(), row.begin(), row.end());
-  hsize_t newdims[2] = {s.rows + 1, s.cols};
+  if (width != s.cols) throw std::logic_error("series width changed: " + name);
+  const hsize_t rows = data.size() / width;
+  hsize_t newdims[2] = {s.rows + rows, s.cols};
   check(H5Dset_extent(s.ds, newdims), "extend series");
   hid_t fs = H5Dget_space(s.ds);
-  hsize_t start[2] = {s.rows, 0}, count[2] = {1, s.cols};
+  hsize_t start[2] = {s.rows, 0}, count[2] = {rows, s.cols};
   H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, nullptr, count, nullptr);
   hid_t ms = H5Screate_simple(2, count, nullptr);
   check(H5Dwrite(s.ds, H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, data.data()), "write series");
   H5Sclose(ms);
   H5Sclose(fs);
-  ++s.rows;
+  s.rows += rows;
 }
 
 void H5Writer::flush() { H5Fflush(file_, H5F_SCOPE_GLOBAL); }
@@ -221,20 +230,19 @@ void H5Writer::write_xdmf() const {
     // Where bonds broke (all so far), as points with the time and mode (1 tension, 2 shear) of breaking;
     // columns of /series/broken_bonds/data: time, x, y, z, id_i, id_j, mode.
     const size_t m = broken->second.rows, c = broken->second.cols;
-    auto column = [&](const char* name, int first, int count) {
+    auto column = [&](int first, int count) {
       x << "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" << m << (count > 1 ? " " + std::to_string(count) : "")
         << "\"><DataItem Dimensions=\"3 2\" Format=\"XML\">0 " << first << " 1 1 " << m << " " << count
         << "</DataItem><DataItem Dimensions=\"" << m << " " << c << "\" NumberType=\"Float\" Precision=\"8\" "
         << "Format=\"HDF\">" << h5 << ":/series/broken_bonds/data</DataItem></DataItem>";
-      (void)name;
     };
     x << "  <Grid Name=\"broken_bonds\" GridType=\"Uniform\">\n"
       << "   <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << m << "\"/>\n   <Geometry GeometryType=\"XYZ\">";
-    column("position", 1, 3);
+    column(1, 3);
     x << "</Geometry>\n   <Attribute Name=\"time\" AttributeType=\"Scalar\" Center=\"Node\">";
-    column("time", 0, 1);
+    column(0, 1);
     x << "</Attribute>\n   <Attribute Name=\"mode\" AttributeType=\"Scalar\" Center=\"Node\">";
-    column("mode", 6, 1);
+    column(6, 1);
     x << "</Attribute>\n  </Grid>\n";
   }
   x << " </Domain>\n</Xdmf>\n";

@@ -29,6 +29,10 @@ class H5Writer {
   // Appends (t, row...) to /series/NAME/data; creates it on first use.
   void append_row(const std::string& series, const std::vector<std::string>& columns, double t,
                   const std::vector<double>& row);
+  // Appends several rows at once (one HDF5 extent change): data holds rows x (1 + columns) values,
+  // each row starting with its time.
+  void append_rows(const std::string& series, const std::vector<std::string>& columns,
+                   const std::vector<double>& data);
   void flush();
   void close(const std::string& summary);
   int frames() const { return static_cast<int>(frame_times_.size()); }

@@ -36,14 +36,20 @@ void Simulation::sample(H5Writer* out) {
   }
 }
 
-void Simulation::record_broken_bonds(H5Writer* out) {
+// Broken bonds are collected every step and written with the next frame, in one block: the XDMF
+// file (rewritten with each frame) then always describes exactly the rows in the HDF5 file.
+void Simulation::record_broken_bonds() {
   if (sys_->bonds().events().empty()) return;
-  const auto events = sys_->bonds().take_events();
-  if (!out) return;
-  for (const auto& e : events)
-    out->append_row("broken_bonds", {"x [m]", "y [m]", "z [m]", "id_i [-]", "id_j [-]", "mode [1 tension, 2 shear]"},
-                    e.time, {e.position.x(), e.position.y(), e.position.z(), double(e.id_i), double(e.id_j),
-                             double(static_cast<int>(e.mode))});
+  for (const auto& e : sys_->bonds().take_events())
+    pending_broken_.insert(pending_broken_.end(), {e.time, e.position.x(), e.position.y(), e.position.z(),
+                                                   double(e.id_i), double(e.id_j), double(static_cast<int>(e.mode))});
+}
+
+void Simulation::write_frame(H5Writer& out) {
+  out.append_rows("broken_bonds", {"x [m]", "y [m]", "z [m]", "id_i [-]", "id_j [-]", "mode [1 tension, 2 shear]"},
+                  pending_broken_);
+  pending_broken_.clear();
+  out.write_frame(*sys_);
 }
 
 static std::string fmt_duration(double s) {
@@ -64,17 +70,17 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
   double next_frame = sys_->time();
   sys_->prepare();
   sample(out);
-  if (out) out->write_frame(*sys_), next_frame += run_.frame_interval;
+  if (out) write_frame(*out), next_frame += run_.frame_interval;
   for (long k = 0; k < total; ++k) {
     for (auto& f : factories_)
       if (f.spec().type == "pour") f.insert(*sys_);
     sys_->step();
-    record_broken_bonds(out);
+    record_broken_bonds();
     for (auto& s : sensors_) s->after_step(*sys_);
     sample(out);
     ++res.steps;
     if (out && run_.frame_interval > 0 && sys_->time() + 1e-12 >= next_frame && k + 1 < total) {
-      out->write_frame(*sys_);
+      write_frame(*out);
       next_frame += run_.frame_interval;
     }
     if (stop_requested().load()) {
@@ -99,7 +105,7 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
   }
   res.sim_time = sys_->time();
   res.wall_time = std::chrono::duration<double>(clock::now() - t0).count();
-  if (out) out->write_frame(*sys_);
+  if (out) write_frame(*out);
   res.summary = summary(res);
   if (out) out->close(res.summary);
   return res;

@@ -44,7 +44,8 @@ class Simulation {
 
  private:
   void sample(H5Writer* out);
-  void record_broken_bonds(H5Writer* out);
+  void record_broken_bonds();
+  void write_frame(H5Writer& out);  // pending broken bonds, then the particle frame
   std::string summary(const RunResult& r) const;
 
   std::unique_ptr<System> sys_;
@@ -52,6 +53,7 @@ class Simulation {
   std::vector<std::unique_ptr<Sensor>> sensors_;
   std::vector<std::vector<double>> last_;
   RunSettings run_;
+  std::vector<double> pending_broken_;  // broken-bond rows not yet written
 };
 
 }  // namespace dibble::dem

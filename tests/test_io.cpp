@@ -249,6 +249,10 @@ interval = 0.001
   std::stringstream xs;
   xs << x.rdbuf();
   EXPECT_NE(xs.str().find("TopologyType=\"Polyline\" NodesPerElement=\"2\""), std::string::npos);
-  EXPECT_NE(xs.str().find("Grid Name=\"broken_bonds\""), std::string::npos);
+  const size_t grid = xs.str().find("Grid Name=\"broken_bonds\"");
+  ASSERT_NE(grid, std::string::npos);
+  // The XDMF describes exactly the rows in the file (broken bonds are written with the frames).
+  EXPECT_NE(xs.str().find("NumberOfElements=\"" + std::to_string(broken) + "\"", grid), std::string::npos);
+  EXPECT_NE(xs.str().find("Dimensions=\"" + std::to_string(broken) + " 7\"", grid), std::string::npos);
   EXPECT_NE(xs.str().find("Attribute Name=\"bond_count\""), std::string::npos);
 }
