@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "effect.h"
+#include "sensors.h"
 
 namespace dibble::app {
 
@@ -115,9 +116,7 @@ std::vector<SectionSpec> make_schema() {
                    "box-averaged flux sum(m v.n)/L; velocity_region: speed statistics; kinetic_energy; "
                    "coordination: mean contacts per particle; bed: highest particle top; bonds: intact and "
                    "broken bonds; wall_load: force and torque on a wall",
-                   {"mass_flow_plane", "mass_flow_box", "velocity_region", "kinetic_energy", "coordination", "bed",
-                    "bonds", "wall_load"},
-                   true},
+                   dem::sensor_types(), true},
                   {"interval", K::Float, "s", "0.01", 1e-7, 1e6, "sampling interval"},
                   {"point", K::Vec3, "m", "[0.0, 0.0, 0.0]", -inf, inf, "a point of the plane"},
                   {"normal", K::Vec3, "-", "[0.0, 0.0, 1.0]", -inf, inf, "plane normal / flux direction"},

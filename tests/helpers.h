@@ -28,7 +28,7 @@ inline std::vector<models::EffectChoice> hm(const char* rolling = "none") {
 inline std::unique_ptr<dem::System> make_system(const models::Material& m, const std::vector<models::EffectChoice>& law,
                                                 const models::ParamValues& values, double dt,
                                                 Vec3 gravity = Vec3::Zero(), models::Material wall = rigid(),
-                                                int threads = 1) {
+                                                int threads = 1, bool force_time_step = false) {
   models::ContactModel cm;
   cm.set_materials({m, wall});
   auto pp = std::make_shared<models::PairLaw>(m, m, law, values);
@@ -43,6 +43,7 @@ inline std::unique_ptr<dem::System> make_system(const models::Material& m, const
   s.domain_lo = Vec3::Constant(-10);
   s.domain_hi = Vec3::Constant(10);
   s.threads = threads;
+  s.force_time_step = force_time_step;
   return std::make_unique<dem::System>(s, std::move(cm));
 }
 

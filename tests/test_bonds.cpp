@@ -164,11 +164,17 @@ TEST(Bonds, FormOnlyAtFormationTimeWithinContactRadiusAndNeverReform) {
   const size_t s1 = std::find(p.id.begin(), p.id.end(), 1) - p.id.begin();
   p.v[s1] = Vec3(0.05, 0, 0);
   while (sys->bonds().broken() == 0) sys->step();
-  p.v[std::find(p.id.begin(), p.id.end(), 1) - p.id.begin()] = Vec3(-0.05, 0, 0);
-  for (int k = 0; k < 400; ++k) sys->step();
+  // Push it back to 0.1 mm closer than where it bonded: well within the 3 mm bonding reach.
+  auto slot1 = [&] { return size_t(std::find(p.id.begin(), p.id.end(), 1) - p.id.begin()); };
+  p.v[slot1()] = Vec3(-0.05, 0, 0);
+  const double broke_at = p.x[slot1()].x();
+  while (p.x[slot1()].x() > d0 - 0.1e-3) sys->step();
+  EXPECT_NEAR(broke_at, d0 + 1e5 / 1e9, 1e-6);  // it broke at sigma_max / S_n = 0.1 mm of stretch
+  const size_t slot0 = size_t(std::find(p.id.begin(), p.id.end(), 0) - p.id.begin());
+  EXPECT_LT((p.x[slot1()] - p.x[slot0]).norm(), 2 * 1.5e-3);
+  for (int k = 0; k < 10; ++k) sys->step();
   EXPECT_EQ(sys->bonds().size(), 1u);
   EXPECT_EQ(sys->bonds().formed(), 2);
-  EXPECT_NEAR(p.x[std::find(p.id.begin(), p.id.end(), 1) - p.id.begin()].x(), d0 - 0.05 * 1e-5 * 200, 1e-4);
 }
 
 // A cantilever of 21 bonded particles (first one clamped), tip load P ramped up slowly, deflects as
@@ -279,8 +285,8 @@ TEST(Bonds, TimeStepBoundIsSafeAndEnforcedWhenBondsForm) {
   const double m = soil.density * 4.0 / 3.0 * M_PI * r * r * r;
   const models::BondStiffness k{sn * A, st * A, sn * 0.5 * J, st * J};
   EXPECT_GT(std::sqrt(dem::bond_omega2_bound(k, m, r)), std::sqrt(2 * k.normal / m));
-  auto block = [&](double dt) {
-    auto sys = make_system(soil, bonded(), params(sn, st, 1e15, 1e15), dt);
+  auto block = [&](double dt, bool force = false) {
+    auto sys = make_system(soil, bonded(), params(sn, st, 1e15, 1e15), dt, Vec3::Zero(), rigid(), 1, force);
     auto& p = sys->particles();
     dem::Rng rng(7);
     for (int k = 0; k < 125; ++k)
@@ -297,6 +303,15 @@ TEST(Bonds, TimeStepBoundIsSafeAndEnforcedWhenBondsForm) {
   }
   ASSERT_NE(msg.find("unsafe time step for the bonds formed at t = 0 s: a particle with 18 bonds"), std::string::npos) << msg;
   const double dt_ok = std::stod(msg.substr(msg.find("time.dt <= ") + 11));
+  // The bound is conservative but close: this block, forced at a step where the bound says 3.0, blows
+  // up (measured: stable at 2.5, unstable from 3.0 on; the true highest frequency is 0.7-0.8 of the bound).
+  auto forced = block(dt_ok * 3.0 / 1.5, true);
+  forced->prepare();
+  const double e_forced = forced->kinetic_energy();
+  double e_forced_max = e_forced;
+  for (int s = 0; s < 4000 && forced->lost() == 0; ++s)
+    forced->step(), e_forced_max = std::max(e_forced_max, forced->kinetic_energy());
+  EXPECT_GT(e_forced_max, 100 * e_forced);
   auto safe = block(dt_ok);
   safe->prepare();
   const double e0 = safe->kinetic_energy();

@@ -27,6 +27,19 @@ material = "steel"
 )";
 }
 
+// Dimensions (rows, columns) of a dataset in an open HDF5 file; (0, 0) when it does not exist.
+static std::pair<hsize_t, hsize_t> dims_of(hid_t f, const std::string& name) {
+  hsize_t d[2] = {0, 0};
+  if (H5Lexists(f, name.substr(0, name.rfind('/')).c_str(), H5P_DEFAULT) <= 0 || H5Lexists(f, name.c_str(), H5P_DEFAULT) <= 0)
+    return {0, 0};
+  hid_t ds = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
+  hid_t sp = H5Dget_space(ds);
+  H5Sget_simple_extent_dims(sp, d, nullptr);
+  H5Sclose(sp);
+  H5Dclose(ds);
+  return {d[0], d[1]};
+}
+
 TEST(Factories, FillReachesCountWithoutOverlap) {
   const std::string t = std::string(kBox) + R"([[factories]]
 type = "fill"
@@ -146,20 +159,9 @@ interval = 0.001
   hid_t g = H5Gopen2(f, "frames", H5P_DEFAULT);
   H5Gget_num_objs(g, &n);
   EXPECT_EQ(n, 3u);
-  hid_t ds = H5Dopen2(f, "frames/000002/position", H5P_DEFAULT);
-  hid_t sp = H5Dget_space(ds);
-  hsize_t dims[2];
-  H5Sget_simple_extent_dims(sp, dims, nullptr);
-  EXPECT_EQ(dims[0], 50u);
-  EXPECT_EQ(dims[1], 3u);
-  H5Sclose(sp);
-  H5Dclose(ds);
-  hid_t se = H5Dopen2(f, "series/ke/data", H5P_DEFAULT);
-  EXPECT_GE(se, 0);
-  H5Dclose(se);
-  hid_t sc = H5Dopen2(f, "meta/scenario", H5P_DEFAULT);
-  EXPECT_GE(sc, 0);
-  H5Dclose(sc);
+  EXPECT_EQ(dims_of(f, "frames/000002/position"), std::make_pair(hsize_t(50), hsize_t(3)));
+  EXPECT_EQ(dims_of(f, "series/ke/data"), std::make_pair(hsize_t(3), hsize_t(2)));
+  EXPECT_GT(H5Lexists(f, "meta/scenario", H5P_DEFAULT), 0);
   H5Gclose(g);
   H5Fclose(f);
   EXPECT_TRUE(std::filesystem::exists(dir + "/r.xdmf"));
@@ -219,31 +221,22 @@ interval = 0.001
   EXPECT_EQ(sim->last_rows()[0][2], double(broken));
   hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
-  auto dims_of = [&](const char* name) {
-    hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
-    hid_t sp = H5Dget_space(ds);
-    hsize_t d[2] = {0, 0};
-    H5Sget_simple_extent_dims(sp, d, nullptr);
-    H5Sclose(sp);
-    H5Dclose(ds);
-    return std::make_pair(d[0], d[1]);
-  };
   hsize_t nframes = 0;
   hid_t g = H5Gopen2(f, "frames", H5P_DEFAULT);
   H5Gget_num_objs(g, &nframes);
   H5Gclose(g);
   char last[64];
   std::snprintf(last, sizeof last, "frames/%06d/bonds", int(nframes) - 1);
-  EXPECT_EQ(dims_of(last), std::make_pair(hsize_t(intact), hsize_t(2)));
+  EXPECT_EQ(dims_of(f, last), std::make_pair(hsize_t(intact), hsize_t(2)));
   std::snprintf(last, sizeof last, "frames/%06d/bond_count", int(nframes) - 1);
-  std::vector<int32_t> count(dims_of(last).first);
+  std::vector<int32_t> count(dims_of(f, last).first);
   hid_t ds = H5Dopen2(f, last, H5P_DEFAULT);
   H5Dread(ds, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, count.data());
   H5Dclose(ds);
   long sum = 0;
   for (int32_t c : count) sum += c;
   EXPECT_EQ(sum, 2 * intact);
-  EXPECT_EQ(dims_of("series/broken_bonds/data"), std::make_pair(hsize_t(broken), hsize_t(7)));
+  EXPECT_EQ(dims_of(f, "series/broken_bonds/data"), std::make_pair(hsize_t(broken), hsize_t(7)));
   H5Fclose(f);
   std::ifstream x(dir + "/r.xdmf");
   std::stringstream xs;
