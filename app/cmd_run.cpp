@@ -1,4 +1,5 @@
 #include <csignal>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -25,7 +26,14 @@ int cmd_run(const RunOptions& o) {
   dem::H5Writer out(h5, sc.text, sim->system().model().describe(), o.threads);
   std::signal(SIGINT, on_sigint);
   std::signal(SIGTERM, on_sigint);
-  const dem::RunResult r = sim->run(&out, std::cout);
+  dem::RunResult r;
+  try {
+    r = sim->run(&out, std::cout);
+  } catch (const std::exception& e) {
+    // The frames so far stay in the file; record why the run stopped, then report the error.
+    out.close("run STOPPED at t = " + std::to_string(sim->system().time()) + " s: " + e.what() + "\n");
+    throw;
+  }
   std::signal(SIGINT, SIG_DFL);
   std::cout << r.summary;
   std::ofstream(o.out + "/summary.txt") << r.summary;

@@ -249,3 +249,58 @@ interval = 0.001
   EXPECT_NE(xs.str().find("Dimensions=\"" + std::to_string(broken) + " 7\"", grid), std::string::npos);
   EXPECT_NE(xs.str().find("Attribute Name=\"bond_count\""), std::string::npos);
 }
+
+// A run stopped by an error mid-way (here: bonds that form at t = 5 ms with a step that one bond
+// allows, omega dt = 1.05, but 18 bonds per particle do not) exits with an error naming the numbers, and its results file stays readable with the frames
+// written so far and the reason it stopped.
+TEST(Output, RunStoppedByAnErrorKeepsItsFramesAndSaysWhy) {
+  const std::string dir = std::filesystem::temp_directory_path() / "dibble_stopped_run";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/case.toml") << kBox << R"([run]
+end_time = 0.02
+frame_interval = 0.001
+progress_interval = 0.0
+[time]
+dt = 2e-5
+[[pairs]]
+materials = ["soil", "soil"]
+bond = "parallel"
+restitution = 0.45
+friction = 0.4
+bond_normal_stiffness = 5e8
+bond_shear_stiffness = 5e8
+bond_time = 0.005
+[[factories]]
+type = "lattice"
+material = "soil"
+region_min = [-0.005, -0.005, 0.001]
+region_max = [0.005, 0.005, 0.007]
+radius = 0.001
+spacing = 0.002
+)";
+  const std::string cmd = std::string(DIBBLE_CLI) + " run " + dir + "/case.toml --out " + dir + "/out > " + dir +
+                          "/log.txt 2>&1";
+  const int status = std::system(cmd.c_str());
+  EXPECT_NE(status, 0);
+  std::ifstream logf(dir + "/log.txt");
+  std::stringstream log;
+  log << logf.rdbuf();
+  EXPECT_NE(log.str().find("unsafe time step for the bonds formed at t = 0.005 s"), std::string::npos) << log.str();
+  hid_t f = H5Fopen((dir + "/out/results.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0) << "results file unreadable after the error";
+  hsize_t nframes = 0;
+  hid_t g = H5Gopen2(f, "frames", H5P_DEFAULT);
+  H5Gget_num_objs(g, &nframes);
+  H5Gclose(g);
+  EXPECT_EQ(nframes, 5u);  // t = 0, 1, 2, 3, 4 ms
+  hid_t ds = H5Dopen2(f, "meta/summary", H5P_DEFAULT);
+  ASSERT_GE(ds, 0);
+  hid_t type = H5Dget_type(ds);
+  std::string summary(H5Tget_size(type), '\0');
+  H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, summary.data());
+  H5Tclose(type);
+  H5Dclose(ds);
+  H5Fclose(f);
+  EXPECT_EQ(summary.rfind("run STOPPED at t = 0.005", 0), 0u) << summary;
+}
