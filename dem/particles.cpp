@@ -1,5 +1,6 @@
 #include "particles.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace dibble::dem {
@@ -20,6 +21,7 @@ size_t Particles::add(const Vec3& pos, const Vec3& vel, double radius, int mater
   id.push_back(next_id++);
   wall_hist.resize(wall_hist.size() + wall_stride, 0.0);
   wall_mask.push_back(0);
+  mesh_hist.resize(mesh_hist.size() + mesh_stride, 0.0);
   return x.size() - 1;
 }
 
@@ -29,10 +31,23 @@ void Particles::set_wall_stride(int stride) {
   wall_mask.assign(size(), 0);
 }
 
+void Particles::set_mesh_stride(int stride) {
+  mesh_stride = stride;
+  mesh_hist.assign(size() * stride, 0.0);
+}
+
 template <class T>
 static void apply_order(std::vector<T>& a, const std::vector<uint32_t>& order) {
   std::vector<T> out(order.size());
   for (size_t k = 0; k < order.size(); ++k) out[k] = a[order[k]];
+  a.swap(out);
+}
+
+static void apply_strided(std::vector<double>& a, int stride, const std::vector<uint32_t>& order) {
+  if (stride <= 0) return;
+  std::vector<double> out(order.size() * stride);
+  for (size_t k = 0; k < order.size(); ++k)
+    std::copy_n(a.begin() + static_cast<long>(order[k]) * stride, stride, out.begin() + static_cast<long>(k) * stride);
   a.swap(out);
 }
 
@@ -50,12 +65,8 @@ void Particles::permute(const std::vector<uint32_t>& order) {
   apply_order(mat, order);
   apply_order(id, order);
   apply_order(wall_mask, order);
-  if (wall_stride > 0) {
-    std::vector<double> h(order.size() * wall_stride);
-    for (size_t k = 0; k < order.size(); ++k)
-      for (int s = 0; s < wall_stride; ++s) h[k * wall_stride + s] = wall_hist[order[k] * wall_stride + s];
-    wall_hist.swap(h);
-  }
+  apply_strided(wall_hist, wall_stride, order);
+  apply_strided(mesh_hist, mesh_stride, order);
 }
 
 void Particles::remove(const std::vector<uint8_t>& drop) {

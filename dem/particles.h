@@ -20,11 +20,14 @@ struct Particles {
   std::vector<double> wall_hist; // wall-contact history, `wall_stride` doubles per particle
   std::vector<uint32_t> wall_mask; // bit w set while touching wall w (walls beyond 32 share bit 31)
   int wall_stride = 0;
+  std::vector<double> mesh_hist; // mesh-contact slots (mesh_walls.h), `mesh_stride` doubles per particle
+  int mesh_stride = 0;
   int64_t next_id = 0;
 
   size_t size() const { return x.size(); }
   size_t add(const Vec3& pos, const Vec3& vel, double radius, int material, double density);
   void set_wall_stride(int stride);
+  void set_mesh_stride(int stride);  // clears the mesh-contact slots
   // Re-orders slots: new slot k holds what old slot order[k] held.
   void permute(const std::vector<uint32_t>& order);
   // Removes the slots whose flag is set, keeping the others' relative order.

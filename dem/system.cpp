@@ -23,6 +23,7 @@ void System::sort_by_cell() {
   double rmax = 0, rmin = std::numeric_limits<double>::max();
   for (double r : p_.r) rmax = std::max(rmax, r), rmin = std::min(rmin, r);
   if (n == 0) rmax = rmin = 1e-3;
+  rmax_ = rmax;
   if (s_.skin <= 0) s_.skin = 0.5 * rmin;
   grid_.setup(s_.domain_lo, s_.domain_hi, 2.0 * rmax + s_.skin, n);
   std::vector<int> cells(n);
@@ -60,6 +61,8 @@ void System::rebuild() {
   }
   const int wstride = hist_stride_ * static_cast<int>(walls_.size());
   if (p_.wall_stride != wstride) p_.set_wall_stride(wstride);
+  const int mstride = meshes_.empty() ? 0 : MeshWalls::stride(hist_stride_);
+  if (p_.mesh_stride != mstride) p_.set_mesh_stride(mstride);
   sort_by_cell();
   bonds_.remap(p_);
   nl_.build(p_, grid_, cell_of_slot_, cell_start_, s_.skin, hist_stride_, s_.threads);
@@ -213,6 +216,13 @@ void System::compute_forces() {
   wall_n_.resize(nw);
   wall_d_.resize(nw);
   for (size_t w = 0; w < nw; ++w) wall_n_[w] = walls_[w].normal, wall_d_[w] = walls_[w].normal.dot(walls_[w].point_at(time_));
+  const bool meshes = !meshes_.empty();
+  if (meshes) {
+    // Triangles may drift half the skin from where they were binned, particles the other half.
+    if (meshes_.update(time_, 0.5 * s_.skin, grid_)) meshes_.bin(grid_, rmax_ + s_.skin);
+    mesh_acc_.resize(nt);
+    for (auto& a : mesh_acc_) meshes_.reset(a);
+  }
 
 #pragma omp parallel num_threads(nt)
   {
@@ -247,6 +257,10 @@ void System::compute_forces() {
           wall_force(i, w, dist, F, T, loads[tid].data(), wc[tid]);
         }
     }
+    if (meshes) {
+#pragma omp for schedule(static, 64) nowait
+      for (size_t i = 0; i < n; ++i) meshes_.particle(i, p_, model_, hist_stride_, s_.dt, F, T, mesh_acc_[tid]);
+    }
     if (nb) {
 #pragma omp for schedule(static, 256) nowait
       for (size_t b = 0; b < nb; ++b) bond_force(b, F, T);
@@ -271,6 +285,10 @@ void System::compute_forces() {
   wall_contacts_ = 0;
   forces_valid_ = true;
   n_forced_ = n;
+  if (meshes) {
+    meshes_.reduce(mesh_acc_);
+    wall_contacts_ += meshes_.contacts();
+  }
   for (int t = 0; t < nt; ++t) {
     wall_contacts_ += wc[t];
     for (size_t w = 0; w < nw; ++w)

@@ -6,6 +6,7 @@
 
 #include "bonds.h"
 #include "contact_law.h"
+#include "mesh_walls.h"
 #include "neighbor.h"
 #include "particles.h"
 #include "walls.h"
@@ -31,6 +32,13 @@ class System {
   const Particles& particles() const { return p_; }
   std::vector<PlaneWall>& walls() { return walls_; }
   const std::vector<PlaneWall>& walls() const { return walls_; }
+  // Rigid triangle-mesh bodies (mesh_walls.h). Add bodies before the first step (or call
+  // invalidate() after adding). A body with MeshMotion::Kind::External is driven from outside:
+  // before each step() give it, with set_state(), its pose and velocity at time() + dt, the time
+  // of the force evaluation that step performs.
+  std::vector<MeshBody>& mesh_bodies() { return meshes_.bodies(); }
+  const std::vector<MeshBody>& mesh_bodies() const { return meshes_.bodies(); }
+  const MeshWalls& meshes() const { return meshes_; }
   const models::ContactModel& model() const { return model_; }
   const SolverSettings& settings() const { return s_; }
   void set_dt(double dt) { s_.dt = dt; }
@@ -59,7 +67,7 @@ class System {
 
   double kinetic_energy() const;       // translational + rotational [J]
   double coordination_number() const;  // mean contacts per particle (walls included)
-  size_t wall_contacts() const { return wall_contacts_; }
+  size_t wall_contacts() const { return wall_contacts_; }  // planar and mesh walls
 
  private:
   void rebuild();
@@ -74,6 +82,9 @@ class System {
   models::ContactModel model_;
   Particles p_;
   std::vector<PlaneWall> walls_;
+  MeshWalls meshes_;
+  std::vector<MeshWalls::Acc> mesh_acc_;  // per thread
+  double rmax_ = 0;
   NeighborList nl_;
   BondList bonds_;
   CellGrid grid_;

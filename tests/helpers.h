@@ -28,7 +28,8 @@ inline std::vector<models::EffectChoice> hm(const char* rolling = "none") {
 inline std::unique_ptr<dem::System> make_system(const models::Material& m, const std::vector<models::EffectChoice>& law,
                                                 const models::ParamValues& values, double dt,
                                                 Vec3 gravity = Vec3::Zero(), models::Material wall = rigid(),
-                                                int threads = 1, bool force_time_step = false) {
+                                                int threads = 1, bool force_time_step = false,
+                                                double half_domain = 10) {
   models::ContactModel cm;
   cm.set_materials({m, wall});
   auto pp = std::make_shared<models::PairLaw>(m, m, law, values);
@@ -40,8 +41,8 @@ inline std::unique_ptr<dem::System> make_system(const models::Material& m, const
   dem::SolverSettings s;
   s.dt = dt;
   s.gravity = gravity;
-  s.domain_lo = Vec3::Constant(-10);
-  s.domain_hi = Vec3::Constant(10);
+  s.domain_lo = Vec3::Constant(-half_domain);
+  s.domain_hi = Vec3::Constant(half_domain);
   s.threads = threads;
   s.force_time_step = force_time_step;
   return std::make_unique<dem::System>(s, std::move(cm));

@@ -1,0 +1,82 @@
+#include "mesh_body.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace dibble::dem {
+
+MeshBody::MeshBody(std::string name, TriMesh mesh, int material, const Vec3& reference, MeshMotion motion)
+    : name_(std::move(name)), mesh_(std::move(mesh)), material_(material), motion_(std::move(motion)),
+      x0_(reference), x_(reference) {
+  for (Vec3& v : mesh_.vertices) v -= reference;
+  if (mesh_.edge_tri_start.empty()) mesh_.finalize();
+  for (size_t t = 0; t < mesh_.size(); ++t) local_normal_.push_back(mesh_.normal(t)), area_.push_back(mesh_.area(t));
+  if (motion_.kind == MeshMotion::Kind::Table) {
+    if (motion_.table.empty()) throw std::invalid_argument("mesh body '" + name_ + "': the motion table is empty");
+    for (size_t k = 1; k < motion_.table.size(); ++k)
+      if (!(motion_.table[k].t > motion_.table[k - 1].t))
+        throw std::invalid_argument("mesh body '" + name_ + "': motion table times must increase (row " +
+                                    std::to_string(k) + ")");
+  }
+  tri_force.assign(mesh_.size(), Vec3::Zero());
+  tri_force_total.assign(mesh_.size(), Vec3::Zero());
+  move_to(0.0);
+}
+
+// Orientation after turning at constant omega for time t: q(t) = exp(omega t) q0 (world-frame spin).
+static Quat spin(const Vec3& omega, double t) {
+  const double a = omega.norm() * t;
+  return a == 0 ? Quat::Identity() : Quat(Eigen::AngleAxisd(a, omega.normalized()));
+}
+
+void MeshBody::move_to(double t) {
+  switch (motion_.kind) {
+    case MeshMotion::Kind::External:
+      return;
+    case MeshMotion::Kind::Fixed:
+      x_ = x0_, q_ = Quat::Identity(), v_.setZero(), w_.setZero();
+      break;
+    case MeshMotion::Kind::Constant:
+      x_ = x0_ + motion_.velocity * t;
+      q_ = spin(motion_.omega, t);
+      v_ = motion_.velocity;
+      w_ = motion_.omega;
+      break;
+    case MeshMotion::Kind::Table: {
+      const auto& tb = motion_.table;
+      if (t <= tb.front().t || tb.size() == 1) {
+        x_ = tb.front().x, q_ = tb.front().q, v_.setZero(), w_.setZero();
+        break;
+      }
+      if (t >= tb.back().t) {
+        x_ = tb.back().x, q_ = tb.back().q, v_.setZero(), w_.setZero();
+        break;
+      }
+      const auto it = std::upper_bound(tb.begin(), tb.end(), t, [](double s, const PoseKey& k) { return s < k.t; });
+      const PoseKey& k1 = *it;
+      const PoseKey& k0 = *(it - 1);
+      const double h = k1.t - k0.t, s = (t - k0.t) / h;
+      // Linear position, slerp orientation (constant speed within a segment).
+      x_ = k0.x + s * (k1.x - k0.x);
+      q_ = k0.q.slerp(s, k1.q);
+      v_ = (k1.x - k0.x) / h;
+      const Eigen::AngleAxisd rel(k1.q * k0.q.inverse());
+      w_ = rel.axis() * (rel.angle() > M_PI ? rel.angle() - 2 * M_PI : rel.angle()) / h;
+      break;
+    }
+  }
+  update_world();
+}
+
+void MeshBody::set_state(const Vec3& x, const Quat& q, const Vec3& v, const Vec3& w) {
+  x_ = x, q_ = q.normalized(), v_ = v, w_ = w;
+  update_world();
+}
+
+void MeshBody::update_world() {
+  const Eigen::Matrix3d R = q_.toRotationMatrix();
+  world_.resize(mesh_.vertices.size());
+  for (size_t k = 0; k < world_.size(); ++k) world_[k] = x_ + R * mesh_.vertices[k];
+}
+
+}  // namespace dibble::dem

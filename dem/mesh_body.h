@@ -1,0 +1,83 @@
+#pragma once
+// A rigid body made of triangle meshes, with a reference point about which its torque is
+// reported. Its pose follows a prescribed motion (fixed, constant velocity and spin, or a table of
+// time vs pose) or is set from outside every step (the coupling to the mechanism does this).
+#include <string>
+#include <vector>
+
+#include "trimesh.h"
+
+namespace dibble::dem {
+
+using Quat = Eigen::Quaterniond;
+
+struct PoseKey {
+  double t = 0;                  // [s]
+  Vec3 x = Vec3::Zero();         // reference-point position [m]
+  Quat q = Quat::Identity();     // orientation relative to the mesh as loaded
+};
+
+struct MeshMotion {
+  enum class Kind { Fixed, Constant, Table, External };
+  Kind kind = Kind::Fixed;
+  Vec3 velocity = Vec3::Zero();  // Constant: the reference point moves at v [m/s] ...
+  Vec3 omega = Vec3::Zero();     // ... and the body turns at omega about it [rad/s]
+  std::vector<PoseKey> table;    // Table: position linear, orientation slerp between keys; the
+                                 // first/last pose is held before/after the table
+};
+
+// Force and torque on a body [N, N m]; torque about the body's reference point.
+struct BodyLoad {
+  Vec3 force = Vec3::Zero();
+  Vec3 torque = Vec3::Zero();
+};
+
+class MeshBody {
+ public:
+  // `mesh` in world coordinates at t = 0; `reference` is the reference point at t = 0.
+  MeshBody(std::string name, TriMesh mesh, int material, const Vec3& reference, MeshMotion motion = {});
+
+  const std::string& name() const { return name_; }
+  int material() const { return material_; }
+  const TriMesh& mesh() const { return mesh_; }  // body frame: coordinates relative to the reference point
+  const MeshMotion& motion() const { return motion_; }
+  size_t triangles() const { return mesh_.size(); }
+
+  // Pose and velocity at time t from the prescribed motion (no-op for External).
+  void move_to(double t);
+  // External driving: pose and velocity for the coming step (angular velocity in the world frame).
+  void set_state(const Vec3& x, const Quat& q, const Vec3& v, const Vec3& w);
+
+  const Vec3& position() const { return x_; }
+  const Quat& orientation() const { return q_; }
+  const Vec3& velocity() const { return v_; }
+  const Vec3& angular_velocity() const { return w_; }
+  // Rigid-body velocity of the material point at world position p: v + omega x (p - x_ref).
+  Vec3 velocity_at(const Vec3& p) const { return v_ + w_.cross(p - x_); }
+  const std::vector<Vec3>& world_vertices() const { return world_; }
+  Vec3 world_normal(size_t t) const { return q_ * local_normal_[t]; }
+  double area(size_t t) const { return area_[t]; }
+
+  // Loads of the last force evaluation, and their running sums over all steps. A consumer that
+  // wants an average over an interval keeps the sums and step count at its start and takes
+  // differences (several consumers, each with its own interval, share one set of sums).
+  BodyLoad load;
+  std::vector<Vec3> tri_force;        // force on each triangle [N]
+  BodyLoad load_total;
+  std::vector<Vec3> tri_force_total;
+  long steps_total = 0;
+
+ private:
+  void update_world();
+  std::string name_;
+  TriMesh mesh_;
+  int material_;
+  MeshMotion motion_;
+  Vec3 x0_;
+  Vec3 x_, v_ = Vec3::Zero(), w_ = Vec3::Zero();
+  Quat q_ = Quat::Identity();
+  std::vector<Vec3> world_, local_normal_;
+  std::vector<double> area_;
+};
+
+}  // namespace dibble::dem

@@ -1,0 +1,32 @@
+#pragma once
+// Procedural meshes, so no example needs a CAD file. All in metres, in the shape's own frame
+// (described per shape); place them with TriMesh::transform. Faces are subdivided into triangles
+// no longer than `edge` where a size is given, so pressure maps have resolution.
+#include "trimesh.h"
+
+namespace dibble::dem::shapes {
+
+// Rectangle size_u x size_v in the z = 0 plane, centred at the origin, normal +z; nu x nv quads.
+TriMesh plate(double size_u, double size_v, int nu, int nv);
+// Closed box [-s/2, s/2] (or open at the top face z = +s.z/2), each face cut into cells of about `edge`.
+TriMesh box(const Vec3& size, double edge, bool open_top = false);
+// Cylinder wall of radius r from z = 0 to z = h, `segments` around, optional bottom and top discs.
+TriMesh cylinder(double r, double h, int segments, bool bottom, bool top);
+// Cone frustum (open both ends): radius r_bottom at z = 0, r_top at z = h.
+TriMesh funnel(double r_bottom, double r_top, double h, int segments);
+
+// A prism-type duckbill (seed Fig. 5): a beak of length L below its hinge line z = 0, open at the
+// top (depth D along x, the travel direction, and width W along y), closing to a tip edge of
+// width w_tip at z = -L. It is split in the plane x = 0 into two jaws, each an open shell (an
+// inclined outer face and two side faces) hinged along its top outer edge x = +-D/2, z = 0,
+// axis y. side = +1: the jaw at x >= 0 (front), -1: the jaw at x <= 0 (rear).
+struct DuckbillSize {
+  double length = 0.10;    // L [m], from the hinges to the tip (the seed's planting depth is 60-100 mm)
+  double depth = 0.06;     // D [m], along the travel direction at the top
+  double width = 0.05;     // W [m], across at the top
+  double tip_width = 0.01; // w_tip [m]
+  int divisions = 6;       // subdivisions along each face direction
+};
+TriMesh duckbill_jaw(const DuckbillSize& s, int side);
+
+}  // namespace dibble::dem::shapes

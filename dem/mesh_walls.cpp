@@ -1,0 +1,233 @@
+#include "mesh_walls.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dibble::dem {
+
+const MeshBody* MeshWalls::find(const std::string& name) const {
+  for (const auto& b : bodies_)
+    if (b.name() == name) return &b;
+  return nullptr;
+}
+
+static bool same_grid(const CellGrid& a, const CellGrid& b) {
+  return a.h == b.h && a.nx == b.nx && a.ny == b.ny && a.nz == b.nz && a.lo == b.lo;
+}
+
+bool MeshWalls::update(double t, double drift, const CellGrid& grid) {
+  bool need = binned_.size() != bodies_.size() || !same_grid(grid, grid_);
+  const double lim2 = drift * drift;
+  for (size_t b = 0; b < bodies_.size(); ++b) {
+    MeshBody& body = bodies_[b];
+    body.move_to(t);
+    if (need || body.motion().kind == MeshMotion::Kind::Fixed) continue;
+    const auto& W = body.world_vertices();
+    for (size_t k = 0; k < W.size() && !need; ++k) need = (W[k] - binned_[b][k]).squaredNorm() > lim2;
+  }
+  return need;
+}
+
+void MeshWalls::bin(const CellGrid& grid, double margin) {
+  grid_ = grid;
+  tri_body_.clear();
+  tri_local_.clear();
+  body_first_.clear();
+  binned_.clear();
+  for (uint32_t b = 0; b < bodies_.size(); ++b) {
+    body_first_.push_back(static_cast<uint32_t>(tri_body_.size()));
+    for (uint32_t t = 0; t < bodies_[b].triangles(); ++t) tri_body_.push_back(b), tri_local_.push_back(t);
+    binned_.push_back(bodies_[b].world_vertices());
+  }
+  // A triangle goes to every cell whose centre is within margin + half the cell diagonal of it:
+  // then a sphere centre anywhere in the cell within `margin` of the triangle finds it.
+  const double reach = margin + 0.5 * std::sqrt(3.0) * grid.h;
+  std::vector<std::pair<uint32_t, uint32_t>> items;  // (cell, triangle), triangles in order
+  const int n[3] = {grid.nx, grid.ny, grid.nz};
+  for (uint32_t g = 0; g < tri_body_.size(); ++g) {
+    const MeshBody& body = bodies_[tri_body_[g]];
+    const auto& tri = body.mesh().tris[tri_local_[g]];
+    const auto& W = body.world_vertices();
+    const Vec3 a = W[tri[0]], b = W[tri[1]], c = W[tri[2]];
+    const Vec3 lo = a.cwiseMin(b).cwiseMin(c).array() - margin, hi = a.cwiseMax(b).cwiseMax(c).array() + margin;
+    int i0[3], i1[3];
+    for (int d = 0; d < 3; ++d) {
+      i0[d] = std::clamp(static_cast<int>(std::floor((lo[d] - grid.lo[d]) / grid.h)), 0, n[d] - 1);
+      i1[d] = std::clamp(static_cast<int>(std::floor((hi[d] - grid.lo[d]) / grid.h)), 0, n[d] - 1);
+    }
+    for (int iz = i0[2]; iz <= i1[2]; ++iz)
+      for (int iy = i0[1]; iy <= i1[1]; ++iy)
+        for (int ix = i0[0]; ix <= i1[0]; ++ix) {
+          const Vec3 centre = grid.lo + grid.h * Vec3(ix + 0.5, iy + 0.5, iz + 0.5);
+          if (closest_on_triangle(centre, a, b, c).dist2 <= reach * reach)
+            items.push_back({static_cast<uint32_t>((iz * grid.ny + iy) * grid.nx + ix), g});
+        }
+  }
+  cell_start_.assign(grid.ncells() + 1, 0);
+  for (auto [cell, g] : items) ++cell_start_[cell + 1];
+  for (int k = 0; k < grid.ncells(); ++k) cell_start_[k + 1] += cell_start_[k];
+  cell_items_.resize(items.size());
+  std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (auto [cell, g] : items) cell_items_[fill[cell]++] = g;
+}
+
+void MeshWalls::reset(Acc& a) const {
+  a.load.assign(bodies_.size(), BodyLoad{});
+  if (a.tri_f.size() != tri_body_.size()) a.tri_f.assign(tri_body_.size(), Vec3::Zero());
+  a.touched.clear();
+  a.contacts = a.overflow = 0;
+}
+
+// Keeps the candidates (from index `first` on) that are real contacts; see the header.
+void MeshWalls::resolve(Acc& acc, size_t first) const {
+  acc.accepted.clear();
+  for (size_t a = first; a < acc.cand.size(); ++a) {
+    const Candidate& c = acc.cand[a];
+    if (c.feature == TriFeature::Face) {
+      acc.accepted.push_back(static_cast<int>(a));
+      continue;
+    }
+    const TriMesh& m = bodies_[c.body].mesh();
+    const bool edge = c.feature == TriFeature::Edge;
+    const auto& start = edge ? m.edge_tri_start : m.vert_tri_start;
+    const auto& list = edge ? m.edge_tris : m.vert_tris;
+    const uint32_t sharing = start[c.fid + 1] - start[c.fid];
+    if (c.tri != list[start[c.fid]]) continue;  // reported once, by the first triangle sharing it
+    uint32_t agree = 0;
+    for (size_t b = first; b < acc.cand.size(); ++b)
+      agree += acc.cand[b].body == c.body && acc.cand[b].feature == c.feature && acc.cand[b].fid == c.fid;
+    if (agree == sharing) acc.accepted.push_back(static_cast<int>(a));
+  }
+}
+
+void MeshWalls::particle(size_t i, Particles& p, const models::ContactModel& model, int hs, double dt, Vec3* F,
+                         Vec3* T, Acc& acc) const {
+  const int ss = slot_size(hs);
+  double* slots = p.mesh_hist.data() + i * p.mesh_stride;
+  const Vec3 x = p.x[i];
+  const double r = p.r[i];
+  const int cell = grid_.cell_of(x);
+  const uint32_t k0 = cell_start_[cell], k1 = cell_start_[cell + 1];
+  bool active = false;
+  for (int s = 0; s < kSlots; ++s) active |= slots[s * ss] != 0;
+  if (k0 == k1 && !active) return;
+
+  acc.cand.clear();
+  for (uint32_t k = k0; k < k1; ++k) {
+    const uint32_t g = cell_items_[k], b = tri_body_[g], t = tri_local_[g];
+    const MeshBody& body = bodies_[b];
+    const auto& tri = body.mesh().tris[t];
+    const auto& W = body.world_vertices();
+    const TriClosest cl = closest_on_triangle(x, W[tri[0]], W[tri[1]], W[tri[2]]);
+    if (cl.dist2 >= r * r) continue;
+    uint32_t fid = t;
+    if (cl.feature == TriFeature::Edge) fid = body.mesh().tri_edges[t][cl.index];
+    else if (cl.feature == TriFeature::Vertex) fid = tri[cl.index];
+    acc.cand.push_back({b, t, cl.q, cl.dist2, cl.feature, fid});
+  }
+  resolve(acc, 0);
+
+  bool used[kSlots] = {};
+  double spare[64];
+  for (int a : acc.accepted) {
+    const Candidate& c = acc.cand[a];
+    const MeshBody& body = bodies_[c.body];
+    const double dist = std::sqrt(c.d2);
+    const Vec3 n = dist > 1e-12 * r ? Vec3((x - c.q) / dist) : body.world_normal(c.tri);
+    // The slot of this body whose last normal is closest (within 60 degrees), else a free one.
+    int slot = -1;
+    double best = 0.5;
+    for (int s = 0; s < kSlots; ++s) {
+      const double* sl = slots + s * ss;
+      if (used[s] || sl[0] != c.body + 1.0) continue;
+      const double dn = n.x() * sl[1] + n.y() * sl[2] + n.z() * sl[3];
+      if (dn > best) best = dn, slot = s;
+    }
+    if (slot < 0)
+      for (int s = 0; s < kSlots; ++s)
+        if (!used[s] && slots[s * ss] == 0) {
+          slot = s;
+          std::fill(slots + s * ss, slots + (s + 1) * ss, 0.0);
+          break;
+        }
+    double* hist = spare;
+    if (slot >= 0) {
+      used[slot] = true;
+      double* sl = slots + slot * ss;
+      sl[0] = c.body + 1.0, sl[1] = n.x(), sl[2] = n.y(), sl[3] = n.z();
+      hist = sl + 4;
+    } else {  // more simultaneous contacts than slots: this one runs without memory
+      ++acc.overflow;
+      std::fill(spare, spare + std::min(hs, 64), 0.0);
+    }
+    // The wall is rigid with infinite mass (R* = r_i, m* = m_i); contact point on the surface.
+    models::ContactInput in;
+    in.n = n;
+    in.delta = r - dist;
+    in.r_eff = r;
+    in.m_eff = p.m[i];
+    in.roll_inertia = 1.4 * p.m[i] * r * r;
+    const Vec3 cp = c.q;
+    in.v_rel = p.v[i] + p.w[i].cross(-dist * n) - body.velocity_at(cp);
+    in.w_rel = p.w[i] - body.angular_velocity();
+    in.dt = dt;
+    models::ContactOutput out;
+    model.law(p.mat[i], body.material())->apply(in, out, hist);
+    const Vec3 fi = out.fn * n + out.ft;
+    F[i] += fi;
+    T[i] += (-dist * n).cross(out.ft) + out.torque;
+    // Reaction on the body: force, and torque about its reference point including the
+    // rolling-resistance couple (Newton's third law for the couple as well).
+    BodyLoad& L = acc.load[c.body];
+    L.force -= fi;
+    L.torque += (cp - body.position()).cross(-fi) - out.torque;
+    ++acc.contacts;
+    // Per-triangle force: a face contact loads its triangle; an edge or corner contact is shared
+    // equally by the triangles that meet there.
+    const TriMesh& m = body.mesh();
+    const uint32_t base = body_first_[c.body];
+    auto add = [&](uint32_t t, const Vec3& f) {
+      Vec3& slot_f = acc.tri_f[base + t];
+      if (slot_f.isZero(0)) acc.touched.push_back(base + t);
+      slot_f += f;
+    };
+    if (c.feature == TriFeature::Face) {
+      add(c.tri, -fi);
+    } else {
+      const bool edge = c.feature == TriFeature::Edge;
+      const auto& start = edge ? m.edge_tri_start : m.vert_tri_start;
+      const auto& list = edge ? m.edge_tris : m.vert_tris;
+      const double share = 1.0 / (start[c.fid + 1] - start[c.fid]);
+      for (uint32_t k = start[c.fid]; k < start[c.fid + 1]; ++k) add(list[k], -share * fi);
+    }
+  }
+  for (int s = 0; s < kSlots; ++s)  // contacts that ended: forget their springs
+    if (!used[s] && slots[s * ss] != 0) std::fill(slots + s * ss, slots + (s + 1) * ss, 0.0);
+}
+
+void MeshWalls::reduce(std::vector<Acc>& accs) {
+  for (uint32_t g : last_touched_) bodies_[tri_body_[g]].tri_force[tri_local_[g]].setZero();
+  last_touched_.clear();
+  contacts_ = 0;
+  for (auto& b : bodies_) b.load = BodyLoad{};
+  for (auto& a : accs) {
+    contacts_ += a.contacts;
+    overflow_ += static_cast<long>(a.overflow);
+    for (size_t b = 0; b < bodies_.size() && b < a.load.size(); ++b)
+      bodies_[b].load.force += a.load[b].force, bodies_[b].load.torque += a.load[b].torque;
+    for (uint32_t g : a.touched) {
+      MeshBody& body = bodies_[tri_body_[g]];
+      body.tri_force[tri_local_[g]] += a.tri_f[g];
+      body.tri_force_total[tri_local_[g]] += a.tri_f[g];
+      a.tri_f[g].setZero();
+      last_touched_.push_back(g);
+    }
+  }
+  for (auto& b : bodies_) {
+    b.load_total.force += b.load.force;
+    b.load_total.torque += b.load.torque;
+    ++b.steps_total;
+  }
+}
+
+}  // namespace dibble::dem

@@ -1,0 +1,86 @@
+#pragma once
+// Particle contacts with the triangles of rigid mesh bodies.
+//
+// One contact per physical contact. For every triangle of a body within reach, the closest point
+// and its feature (face, edge, corner) are found (tri_closest.h). A face point is a contact. A
+// point on an edge or a corner is a contact only if every triangle sharing that edge or corner
+// finds the same feature closest: then it is a local minimum of the distance to the whole
+// surface. Otherwise some triangle's own face or edge is closer, and that one is the contact.
+// This gives: one contact when a sphere rolls over a shared edge or vertex of a flat or convex
+// surface (no double force), two contacts in a concave crease (one per face), and a force that
+// is continuous from triangle to triangle (the distance to a flat surface does not change).
+// Meshes must be conforming (no T-junctions); trimesh.h welds coincident vertices.
+//
+// Contact history (tangential and rolling springs) is kept per particle in a few slots, each
+// tagged with its body and the last contact normal. A contact takes over the slot of the same
+// body whose normal is closest (within 60 degrees), so the spring carries over while the contact
+// slides from triangle to triangle or around an edge, and the two contacts in a crease keep
+// their own springs.
+//
+// Broadphase: the triangles are binned into the particles' cell grid with a margin of
+// r_max + skin, and re-binned when a body has moved more than half the skin since.
+#include <vector>
+
+#include "contact_law.h"
+#include "mesh_body.h"
+#include "neighbor.h"
+#include "particles.h"
+#include "tri_closest.h"
+
+namespace dibble::dem {
+
+class MeshWalls {
+ public:
+  static constexpr int kSlots = 6;  // mesh contacts remembered per particle
+  static int slot_size(int hist_stride) { return 4 + hist_stride; }  // tag, normal (3), history
+  static int stride(int hist_stride) { return kSlots * slot_size(hist_stride); }
+
+  std::vector<MeshBody>& bodies() { return bodies_; }
+  const std::vector<MeshBody>& bodies() const { return bodies_; }
+  bool empty() const { return bodies_.empty(); }
+  size_t triangles() const { return tri_body_.size(); }
+  const MeshBody* find(const std::string& name) const;
+
+  // Moves the prescribed bodies to time t. Returns true when the triangles must be re-binned:
+  // a body moved more than `drift` since binning, bodies were added, or the grid changed.
+  bool update(double t, double drift, const CellGrid& grid);
+  void bin(const CellGrid& grid, double margin);
+
+  // Per-thread scratch and load sums.
+  struct Candidate {
+    uint32_t body, tri;
+    Vec3 q;
+    double d2;
+    TriFeature feature;
+    uint32_t fid;  // global edge or vertex index of the feature (face: the triangle)
+  };
+  struct Acc {
+    std::vector<BodyLoad> load;
+    std::vector<Vec3> tri_f;       // by global triangle
+    std::vector<uint32_t> touched; // global triangles with force this step
+    std::vector<Candidate> cand;
+    std::vector<int> accepted;
+    size_t contacts = 0, overflow = 0;
+  };
+  void reset(Acc& a) const;
+  // All mesh contacts of particle i: forces and torques into F, T; loads into the accumulator.
+  void particle(size_t i, Particles& p, const models::ContactModel& model, int hist_stride, double dt,
+                Vec3* F, Vec3* T, Acc& acc) const;
+  // Sums the thread accumulators (in thread order: deterministic) into the bodies' loads.
+  void reduce(std::vector<Acc>& accs);
+  size_t contacts() const { return contacts_; }
+  long slot_overflows() const { return overflow_; }
+
+ private:
+  void resolve(Acc& acc, size_t first) const;
+  std::vector<MeshBody> bodies_;
+  std::vector<uint32_t> tri_body_, tri_local_, body_first_;  // global triangle -> body, local index
+  std::vector<std::vector<Vec3>> binned_;                     // world vertices when binned
+  std::vector<uint32_t> cell_start_, cell_items_;             // CSR: triangles near each cell
+  CellGrid grid_;
+  std::vector<uint32_t> last_touched_;
+  size_t contacts_ = 0;
+  long overflow_ = 0;
+};
+
+}  // namespace dibble::dem

@@ -1,0 +1,228 @@
+// Sphere-triangle-mesh contact (dem/mesh_walls.h) against planes and Hertz theory: one contact per
+// physical contact at shared edges and vertices, two in a concave crease, identical force history
+// on a single triangle, a coarse and a fine triangulation and a plane, restitution on a moving
+// plate, and wall loads equal to minus the particle-side forces.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "helpers.h"
+#include "mesh_shapes.h"
+#include "material.h"
+
+using namespace dibble;
+using namespace dibble::testing;
+namespace shapes = dibble::dem::shapes;
+
+namespace {
+const auto soil = material("soil", 2.84e6, 0.42, 1452);
+const models::ParamValues law{{"restitution", 0.45}, {"friction", 0.5}};
+constexpr double r = 1e-3;
+
+double e_star() { return models::effective_youngs(soil, rigid()); }
+
+dem::MeshBody body(const char* name, dem::TriMesh m, dem::MeshMotion motion = {}, Vec3 ref = Vec3::Zero()) {
+  return dem::MeshBody(name, std::move(m), 1, ref, std::move(motion));
+}
+
+// Force on one sphere every step: dropped with a horizontal velocity onto whatever `setup` adds.
+template <class Setup>
+std::vector<Vec3> history(Setup setup, const Vec3& v0, int steps, Vec3 x0 = Vec3(0, 0, r + 2e-6)) {
+  auto sys = make_system(soil, hm(), law, 2e-6, Vec3(0, 0, -9.81));
+  setup(*sys);
+  sys->particles().add(x0, v0, r, 0, soil.density);
+  std::vector<Vec3> f;
+  for (int k = 0; k < steps; ++k) {
+    sys->step();
+    const auto& p = sys->particles();
+    f.push_back(p.f[0] - p.m[0] * sys->settings().gravity);  // contact force
+  }
+  return f;
+}
+
+double max_rel_diff(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  double scale = 0, d = 0;
+  for (size_t k = 0; k < a.size(); ++k) scale = std::max(scale, a[k].norm()), d = std::max(d, (a[k] - b[k]).norm());
+  return d / scale;
+}
+
+auto plane = [](dem::System& s) { s.walls().push_back(floor_wall()); };
+auto on_plate = [](int nu, int nv, double size = 0.04) {
+  return [=](dem::System& s) { s.mesh_bodies().push_back(body("plate", shapes::plate(size, size, nu, nv))); };
+};
+}  // namespace
+
+TEST(MeshContact, SphereOnOneTriangleEqualsPlane) {
+  auto one_triangle = [](dem::System& s) {
+    dem::TriMesh m;
+    m.vertices = {{-1, -1, 0}, {2, -1, 0}, {-1, 2, 0}};
+    m.tris = {{0, 1, 2}};
+    m.finalize();
+    s.mesh_bodies().push_back(body("triangle", m));
+  };
+  const Vec3 v0(0.05, 0.02, -0.1);
+  const auto a = history(plane, v0, 20000), b = history(one_triangle, v0, 20000);
+  EXPECT_GT(a[100].z(), 0);  // the sphere is in contact
+  EXPECT_LT(max_rel_diff(a, b), 1e-9);  // round-off: plane distance vs projection
+}
+
+// Rolling and sliding along the diagonal of a square-cell triangulation runs along shared edges
+// and through vertices; the oblique path crosses edges at every angle. History must carry over.
+TEST(MeshContact, CoarseAndFineTriangulationsGiveThePlaneForceHistory) {
+  // Start points and velocities: along y = x (the coarse mesh's diagonal edges, through its centre
+  // vertex), and oblique.
+  const std::pair<Vec3, Vec3> runs[] = {{Vec3(-0.012, -0.012, r - 1e-6), Vec3(0.06, 0.06, 0)},
+                                        {Vec3(-0.012, -0.004, r - 1e-6), Vec3(0.07, 0.025, 0)}};
+  for (const auto& [x0, v0] : runs) {
+    const int steps = 100000;  // 0.2 s
+    const auto ref = history(plane, v0, steps, x0);
+    const auto coarse = history(on_plate(2, 2), v0, steps, x0);
+    const auto fine = history(on_plate(9, 7), v0, steps, x0);
+    EXPECT_NEAR(ref.back().z(), soil.density * 4.18879e-9 * 9.81, 1e-3 * ref.back().z());  // resting on it
+    std::printf("v0 = (%g, %g): coarse vs fine %.2e, plane vs fine %.2e\n", v0.x(), v0.y(), max_rel_diff(coarse, fine),
+                max_rel_diff(ref, fine));
+    EXPECT_LT(max_rel_diff(coarse, fine), 0.01) << "v0 = " << v0.transpose();
+    EXPECT_LT(max_rel_diff(ref, fine), 0.01) << "v0 = " << v0.transpose();
+  }
+}
+
+namespace {
+// A static sphere pressed into a mesh by overlap delta at x; returns the system after one evaluation.
+std::unique_ptr<dem::System> pressed(dem::TriMesh m, const Vec3& x) {
+  auto sys = make_system(soil, hm(), law, 2e-6);
+  sys->mesh_bodies().push_back(body("mesh", std::move(m)));
+  sys->particles().add(x, Vec3::Zero(), r, 0, soil.density);
+  sys->prepare();
+  return sys;
+}
+}  // namespace
+
+TEST(MeshContact, ConcaveCreaseGivesTwoContactsConvexEdgeAndCornerOne) {
+  const double delta = 2e-5, fn = hertz_force(r, e_star(), delta);
+  // Concave 90-degree crease: a floor z = 0 (x > 0) and a wall x = 0 (z > 0) sharing an edge.
+  dem::TriMesh crease = shapes::plate(0.02, 0.02, 3, 3);
+  crease.transform(1, Vec3::Zero(), 0, Vec3(0.01, 0, 0));
+  dem::TriMesh wall = shapes::plate(0.02, 0.02, 3, 3);
+  wall.transform(1, Vec3::UnitY(), M_PI / 2, Vec3(0, 0, 0.01));
+  crease.append(wall);
+  crease.finalize();
+  auto s1 = pressed(crease, Vec3(r - delta, 0.001, r - delta));
+  EXPECT_EQ(s1->meshes().contacts(), 2u);
+  EXPECT_NEAR(s1->particles().f[0].x(), fn, 1e-9 * fn);
+  EXPECT_NEAR(s1->particles().f[0].z(), fn, 1e-9 * fn);
+  EXPECT_NEAR(s1->particles().f[0].y(), 0, 1e-9 * fn);
+
+  // Convex edge and corner of a box: one contact along the diagonal.
+  const dem::TriMesh box = shapes::box(Vec3(0.02, 0.02, 0.02), 0.004);
+  const double h = 0.01, d = r - delta;
+  auto s2 = pressed(box, Vec3(h + d / std::sqrt(2.0), 0.0013, h + d / std::sqrt(2.0)));
+  EXPECT_EQ(s2->meshes().contacts(), 1u);
+  EXPECT_NEAR(s2->particles().f[0].norm(), fn, 1e-9 * fn);
+  EXPECT_NEAR(s2->particles().f[0].x(), s2->particles().f[0].z(), 1e-9 * fn);
+  auto s3 = pressed(box, Vec3::Constant(h + d / std::sqrt(3.0)));
+  EXPECT_EQ(s3->meshes().contacts(), 1u);
+  EXPECT_NEAR(s3->particles().f[0].norm(), fn, 1e-9 * fn);
+
+  // Flat: exactly over a vertex shared by six triangles and over a shared edge, one contact.
+  const dem::TriMesh flat = shapes::plate(0.02, 0.02, 4, 4);  // vertices every 5 mm
+  for (const Vec3& x : {Vec3(0, 0, d), Vec3(0.0025, 0.0025, d), Vec3(0.005, 0.0017, d), Vec3(0.0011, 0.0031, d)}) {
+    auto s = pressed(flat, x);
+    EXPECT_EQ(s->meshes().contacts(), 1u) << x.transpose();
+    EXPECT_NEAR(s->particles().f[0].z(), fn, 1e-9 * fn) << x.transpose();
+  }
+}
+
+TEST(MeshContact, ThinShellIsTwoSided) {
+  const double delta = 2e-5, fn = hertz_force(r, e_star(), delta);
+  auto s = pressed(shapes::plate(0.02, 0.02, 2, 2), Vec3(0.001, 0.002, -(r - delta)));
+  EXPECT_NEAR(s->particles().f[0].z(), -fn, 1e-9 * fn);
+}
+
+// A plate rising at V hit by a sphere falling at v: the relative normal velocity reverses with
+// the restitution coefficient (Galilean invariance of the contact law).
+TEST(MeshContact, BounceOnTranslatingPlateFollowsRestitution) {
+  for (double e : {0.3, 0.6}) {
+    auto sys = make_system(soil, hm(), {{"restitution", e}, {"friction", 0.0}}, 2e-7);
+    dem::MeshMotion up;
+    up.kind = dem::MeshMotion::Kind::Constant;
+    up.velocity = Vec3(0, 0, 0.2);
+    sys->mesh_bodies().push_back(body("plate", shapes::plate(0.02, 0.02, 3, 3), up));
+    sys->particles().add(Vec3(0.001, 0.002, r + 1e-6), Vec3(0, 0, -0.3), r, 0, soil.density);
+    for (int k = 0; k < 20000; ++k) sys->step();
+    const double rel_out = sys->particles().v[0].z() - 0.2;
+    EXPECT_NEAR(rel_out / 0.5, e, 0.02 * e);
+    EXPECT_NEAR(sys->mesh_bodies()[0].position().z(), 0.2 * sys->time(), 1e-12);
+  }
+}
+
+// A paddle turning about its reference point sweeps free particles (no particle-particle
+// contacts, no gravity): the body's force and torque equal minus the particles' forces and
+// torques, taken about the reference point, to round-off - with rolling friction on, whose couple
+// goes to the wall as well.
+TEST(MeshContact, PaddleLoadsEqualMinusParticleSideSums) {
+  auto sys = make_system(soil, hm("cdt"), {{"restitution", 0.45}, {"friction", 0.5}, {"rolling_friction", 0.2}}, 2e-6);
+  dem::TriMesh paddle = shapes::plate(0.03, 0.01, 6, 2);
+  paddle.transform(1, Vec3::UnitX(), M_PI / 2, Vec3(0.015, 0, 0));  // in the xz plane, x in [0, 0.03]
+  dem::MeshMotion spin;
+  spin.kind = dem::MeshMotion::Kind::Constant;
+  spin.omega = Vec3(0, 0, 3.0);
+  const Vec3 ref(0, 0, 0);
+  sys->mesh_bodies().push_back(body("paddle", paddle, spin, ref));
+  for (int k = 0; k < 6; ++k) {
+    const double a = 0.15 + 0.25 * k, rad = 0.004 + 0.0045 * k;
+    sys->particles().add(Vec3(rad * std::cos(a), rad * std::sin(a), 0.003 * (k % 3) - 0.003), Vec3::Zero(), r, 0,
+                         soil.density);
+  }
+  int loaded = 0;
+  for (int k = 0; k < 100000; ++k) {
+    sys->step();
+    const auto& p = sys->particles();
+    Vec3 F = Vec3::Zero(), T = Vec3::Zero();
+    for (size_t i = 0; i < p.size(); ++i) F -= p.f[i], T -= (p.x[i] - ref).cross(p.f[i]) + p.t[i];
+    const auto& L = sys->mesh_bodies()[0].load;
+    if (L.force.norm() == 0) continue;
+    ++loaded;
+    ASSERT_LT((L.force - F).norm(), 1e-12 * F.norm()) << "step " << k;
+    ASSERT_LT((L.torque - T).norm(), 1e-12 * T.norm() + 1e-18) << "step " << k;
+  }
+  EXPECT_GT(loaded, 300);
+  EXPECT_NEAR(sys->mesh_bodies()[0].load_total.force.norm() > 0, 1, 0);
+}
+
+// Round-off equality of Sum(tri_force) and the body force, and the table motion.
+TEST(MeshContact, TriangleForcesSumToBodyForce) {
+  auto sys = make_system(soil, hm(), law, 2e-6, Vec3(0, 0, -9.81));
+  sys->mesh_bodies().push_back(body("plate", shapes::plate(0.02, 0.02, 4, 4)));
+  for (int k = 0; k < 5; ++k) sys->particles().add(Vec3(-0.006 + 0.0031 * k, 0.0012 * k, r - 1e-6), Vec3::Zero(), r, 0, soil.density);
+  for (int k = 0; k < 2000; ++k) sys->step();
+  const auto& b = sys->mesh_bodies()[0];
+  Vec3 sum = Vec3::Zero();
+  for (const Vec3& f : b.tri_force) sum += f;
+  EXPECT_LT((sum - b.load.force).norm(), 1e-12 * b.load.force.norm());
+  EXPECT_NEAR(b.load.force.z(), -5 * soil.density * 4.0 / 3.0 * M_PI * r * r * r * 9.81, 0.05 * b.load.force.norm());
+}
+
+TEST(MeshBody, TableMotionInterpolatesPoseAndVelocity) {
+  dem::MeshMotion tb;
+  tb.kind = dem::MeshMotion::Kind::Table;
+  tb.table = {{0.0, Vec3(0, 0, 0), dem::Quat::Identity()},
+              {1.0, Vec3(0.2, 0, 0), dem::Quat(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitZ()))},
+              {2.0, Vec3(0.2, 0.1, 0), dem::Quat(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitZ()))}};
+  auto b = body("b", shapes::plate(0.02, 0.02, 1, 1), tb);
+  b.move_to(0.5);
+  EXPECT_NEAR(b.position().x(), 0.1, 1e-15);
+  EXPECT_NEAR(b.velocity().x(), 0.2, 1e-12);
+  EXPECT_NEAR(b.angular_velocity().z(), M_PI / 2, 1e-12);
+  EXPECT_NEAR(Eigen::AngleAxisd(b.orientation()).angle(), M_PI / 4, 1e-12);
+  // A corner of the plate at (0.01, 0.01) turned by 45 degrees about the reference point.
+  EXPECT_NEAR((b.world_vertices()[3] - b.position()).x(), 0.0, 1e-15);
+  b.move_to(1.5);
+  EXPECT_NEAR(b.velocity().y(), 0.1, 1e-12);
+  EXPECT_NEAR(b.angular_velocity().norm(), 0, 1e-12);
+  b.move_to(3.0);
+  EXPECT_NEAR(b.position().y(), 0.1, 1e-15);
+  EXPECT_EQ(b.velocity().norm(), 0);
+  // Wall velocity at a point: v + omega x r.
+  b.move_to(0.5);
+  EXPECT_NEAR(b.velocity_at(b.position() + Vec3(0.01, 0, 0)).y(), M_PI / 2 * 0.01, 1e-14);
+}
