@@ -1,0 +1,95 @@
+#include "mesh_io.h"
+
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace dibble::dem {
+
+TriMesh load_mesh(const std::string& path, const MeshPlacement& place, MeshLoadReport* report) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw std::runtime_error(path + ": mesh file not found");
+  if (fs::is_directory(path, ec)) throw std::runtime_error(path + ": is a directory, not a mesh file");
+  if (!std::ifstream(path)) throw std::runtime_error(path + ": cannot open the mesh file (permissions?)");
+  if (fs::file_size(path, ec) == 0) throw std::runtime_error(path + ": the mesh file is empty");
+  Assimp::Importer imp;
+  // Node transforms applied (PreTransformVertices) and polygons split into triangles; welding
+  // and degenerate triangles are handled by TriMesh::finalize so they can be counted.
+  const aiScene* sc = imp.ReadFile(path, aiProcess_Triangulate | aiProcess_PreTransformVertices);
+  if (!sc || !sc->mRootNode) throw std::runtime_error(path + ": cannot read the mesh: " + imp.GetErrorString());
+  TriMesh m;
+  size_t ignored = 0;
+  for (unsigned k = 0; k < sc->mNumMeshes; ++k) {
+    const aiMesh* am = sc->mMeshes[k];
+    const auto base = static_cast<uint32_t>(m.vertices.size());
+    for (unsigned v = 0; v < am->mNumVertices; ++v)
+      m.vertices.push_back({am->mVertices[v].x, am->mVertices[v].y, am->mVertices[v].z});
+    for (unsigned f = 0; f < am->mNumFaces; ++f) {
+      const aiFace& face = am->mFaces[f];
+      if (face.mNumIndices != 3) {
+        ++ignored;
+        continue;
+      }
+      m.tris.push_back({base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]});
+    }
+  }
+  if (m.tris.empty())
+    throw std::runtime_error(path + ": the mesh has no triangles" +
+                             (ignored ? " (only " + std::to_string(ignored) + " points or lines)" : std::string()));
+  m.transform(place.scale, place.axis, place.angle, place.translate);
+  const size_t dropped = m.finalize();
+  if (m.tris.empty()) throw std::runtime_error(path + ": every triangle of the mesh is degenerate (zero area)");
+  if (report) {
+    report->triangles = m.size();
+    report->dropped = dropped;
+    report->ignored = ignored;
+    m.bounds(report->lo, report->hi);
+  }
+  return m;
+}
+
+void save_mesh(const TriMesh& m, const std::string& path, bool binary) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  std::string fmt;
+  if (ext == ".stl") fmt = binary ? "stlb" : "stl";
+  else if (ext == ".obj") fmt = "obj";
+  else if (ext == ".ply") fmt = binary ? "plyb" : "ply";
+  else if (ext == ".gltf") fmt = "gltf2";
+  else if (ext == ".glb") fmt = "glb2";
+  else throw std::runtime_error(path + ": unknown mesh format '" + ext + "' (use .stl, .obj, .ply, .gltf or .glb)");
+  // A one-mesh scene; aiScene's destructor frees what is allocated here with new.
+  aiScene sc;
+  sc.mRootNode = new aiNode();
+  sc.mRootNode->mNumMeshes = 1;
+  sc.mRootNode->mMeshes = new unsigned[1]{0};
+  sc.mNumMaterials = 1;
+  sc.mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  sc.mNumMeshes = 1;
+  sc.mMeshes = new aiMesh*[1]{new aiMesh()};
+  aiMesh* am = sc.mMeshes[0];
+  am->mMaterialIndex = 0;
+  am->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
+  am->mNumVertices = static_cast<unsigned>(m.vertices.size());
+  am->mVertices = new aiVector3D[am->mNumVertices];
+  for (size_t v = 0; v < m.vertices.size(); ++v)
+    am->mVertices[v] = aiVector3D(static_cast<ai_real>(m.vertices[v].x()), static_cast<ai_real>(m.vertices[v].y()),
+                                  static_cast<ai_real>(m.vertices[v].z()));
+  am->mNumFaces = static_cast<unsigned>(m.tris.size());
+  am->mFaces = new aiFace[am->mNumFaces];
+  for (size_t t = 0; t < m.tris.size(); ++t) {
+    aiFace& f = am->mFaces[t];
+    f.mNumIndices = 3;
+    f.mIndices = new unsigned[3]{m.tris[t][0], m.tris[t][1], m.tris[t][2]};
+  }
+  Assimp::Exporter ex;
+  if (ex.Export(&sc, fmt, path) != aiReturn_SUCCESS)
+    throw std::runtime_error(path + ": cannot write the mesh: " + ex.GetErrorString());
+}
+
+}  // namespace dibble::dem
