@@ -9,5 +9,5 @@ add_library(dibble_scenario STATIC schema.cpp scenario.cpp ${CMAKE_CURRENT_BINAR
 target_include_directories(dibble_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dibble_scenario PUBLIC dibble_dem tomlplusplus::tomlplusplus)
 
-add_executable(dibble main.cpp cmd_run.cpp cmd_info.cpp cmd_bench.cpp)
+add_executable(dibble main.cpp cmd_run.cpp cmd_info.cpp cmd_bench.cpp cmd_mesh.cpp)
 target_link_libraries(dibble PRIVATE dibble_scenario CLI11::CLI11)

@@ -18,7 +18,9 @@ int cmd_run(const RunOptions& o) {
   auto sim = build_simulation(sc, o.threads, &ts);
   std::filesystem::create_directories(o.out);
   const std::string h5 = o.out + "/" + sc.output;
-  std::cout << "dibble run: " << sc.name << " (" << sc.source << "), " << o.threads << " thread(s)\n"
+  std::cout << "dibble run: " << sc.name << " (" << sc.source << "), " << o.threads << " thread(s)\n";
+  for (const auto& n : sc.notes) std::cout << n << "\n";
+  std::cout
             << "time step: " << ts.message << (ts.safe ? "" : "  [UNSAFE, forced]") << "\n"
             << "model:\n" << sim->system().model().describe()
             << "particles at start: " << sim->system().particles().size() << ", end time " << sc.run.end_time
@@ -44,8 +46,9 @@ int cmd_check(const std::string& file, const std::vector<std::string>& overrides
   Scenario sc = load_scenario(file, overrides);
   models::ContactModel cm = build_contact_model(sc);
   const dem::TimeStepReport ts = check_time_step(sc, cm);
+  for (const auto& n : sc.notes) std::cout << n << "\n";
   std::cout << file << ": OK\n  " << sc.materials.size() << " materials, " << sc.pairs.size() << " pairs, "
-            << sc.walls.size() << " walls, " << sc.factories.size() << " factories, " << sc.sensors.size()
+            << sc.walls.size() << " walls, " << sc.bodies.size() << " mesh bodies, " << sc.factories.size() << " factories, " << sc.sensors.size()
             << " sensors\n  time step: " << ts.message << (ts.safe ? "" : "  [UNSAFE, forced]") << "\n"
             << "  model:\n" << cm.describe();
   return 0;

@@ -25,4 +25,15 @@ struct BenchOptions {
 };
 int cmd_bench(const BenchOptions& o);
 
+struct MeshExportOptions {
+  std::string scenario;  // a scenario file, or
+  std::string shape;     // a procedural shape: plate, box, cylinder, funnel, jaw, jaws
+  std::string out = "meshes";
+  std::string format = "stl";
+  bool binary = false;
+  std::vector<std::string> overrides;
+};
+int cmd_mesh_export(const MeshExportOptions& o);
+int cmd_mesh_info(const std::string& file, double scale);
+
 }  // namespace dibble::app

@@ -39,6 +39,25 @@ int main(int argc, char** argv) {
   auto* docs = app.add_subcommand("docs", "print (or write) the scenario reference, docs/scenarios.md");
   docs->add_option("path", docs_path, "output file, - for stdout");
 
+  auto* mesh = app.add_subcommand("mesh", "mesh tools: export meshes as files, inspect a mesh file");
+  mesh->require_subcommand(1);
+  MeshExportOptions mo;
+  auto* mexp = mesh->add_subcommand("export", "write a scenario's mesh bodies (or one procedural shape) as files");
+  mexp->add_option("scenario", mo.scenario, "scenario file whose [[bodies]] are written");
+  mexp->add_option("--shape", mo.shape, "a procedural shape instead, with its default sizes (change them with --set "
+                                        "meshes.0.KEY=VALUE)")
+      ->check(CLI::IsMember({"plate", "box", "cylinder", "funnel", "jaw", "jaws"}));
+  mexp->add_option("--out", mo.out, "output directory (one file per body)")->capture_default_str();
+  mexp->add_option("--format", mo.format, "file format")->check(CLI::IsMember({"stl", "obj", "ply", "gltf", "glb"}))
+      ->capture_default_str();
+  mexp->add_flag("--binary", mo.binary, "binary STL or PLY");
+  mexp->add_option("--set", mo.overrides, "override section.key=value (repeatable)");
+  std::string info_file;
+  double info_scale = 1.0;
+  auto* minfo = mesh->add_subcommand("info", "triangle count, bounds and closedness of a mesh file");
+  minfo->add_option("file", info_file, "mesh file (STL, OBJ, PLY, glTF...)")->required();
+  minfo->add_option("--scale", info_scale, "unit scale (0.001 for mm)")->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return cmd_run(ro);
@@ -46,6 +65,11 @@ int main(int argc, char** argv) {
     if (*models) return cmd_models();
     if (*bench) return cmd_bench(bo);
     if (*docs) return cmd_docs(docs_path);
+    if (*mexp) {
+      if (mo.scenario.empty() == mo.shape.empty()) throw std::invalid_argument("mesh export: give a scenario file or --shape, not both");
+      return cmd_mesh_export(mo);
+    }
+    if (*minfo) return cmd_mesh_info(info_file, info_scale);
   } catch (const ScenarioError& e) {
     std::cerr << "error in scenario:\n" << e.what() << "\n";
     return 2;

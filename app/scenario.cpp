@@ -7,6 +7,8 @@
 #include <sstream>
 
 #include "builtin_data.h"
+#include "mesh_io.h"
+#include "mesh_shapes.h"
 #include "schema.h"
 
 namespace dibble::app {
@@ -101,6 +103,15 @@ void check_value(const toml::node& n, const KeySpec& k, const std::string& key, 
     case KeyType::StringList: {
       const toml::array* a = n.as_array();
       if (!a || !std::all_of(a->begin(), a->end(), [](auto& x) { return x.is_string(); })) return bad_type();
+      return;
+    }
+    case KeyType::Rows: {
+      const toml::array* a = n.as_array();
+      if (!a || !std::all_of(a->begin(), a->end(), [](auto& row) {
+            return row.is_array() && std::all_of(row.as_array()->begin(), row.as_array()->end(),
+                                                 [](auto& x) { return x.is_number(); });
+          }))
+        return bad_type();
       return;
     }
   }
@@ -419,7 +430,139 @@ int material_of(const Scenario& s, const std::string& name, const std::string& a
   return -1;
 }
 
-Scenario extract(const toml::table& root, Errors& e) {
+std::string all_names(const std::vector<std::string>& names) {
+  std::string all;
+  for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
+  return all.empty() ? "none" : all;
+}
+
+// [[bodies]] and their [[meshes]]: motion, then every mesh built or loaded and placed.
+void extract_bodies(const toml::table& root, const std::string& base_dir, Scenario& sc, Errors& e) {
+  using Kind = dem::MeshMotion::Kind;
+  for (const Reader& b : entries(root, "bodies")) {
+    BodySpec bs;
+    bs.name = b.str("name");
+    if (bs.name.find('/') != std::string::npos)
+      e.push_back(b.at("name") + ": bodies.name = \"" + bs.name + "\" must not contain '/'");
+    for (const auto& o : sc.bodies)
+      if (o.name == bs.name) e.push_back(b.at("name") + ": body name '" + bs.name + "' is used twice");
+    bs.material_name = b.str("material");
+    bs.material = material_of(sc, bs.material_name, b.at("material"), "bodies.material", e);
+    bs.reference = b.vec("reference_point");
+    const std::string motion = b.str("motion");
+    bs.motion.kind = motion == "constant" ? Kind::Constant
+                     : motion == "table"  ? Kind::Table
+                     : motion == "external" ? Kind::External
+                                          : Kind::Fixed;
+    for (const char* key : {"velocity", "omega"})
+      if (b.node(key) && bs.motion.kind != Kind::Constant)
+        e.push_back(b.at(key) + ": bodies." + key + " applies only to motion = \"constant\" (body '" + bs.name +
+                    "' has motion = \"" + motion + "\")");
+    if (b.node("table") && bs.motion.kind != Kind::Table)
+      e.push_back(b.at("table") + ": bodies.table applies only to motion = \"table\"");
+    bs.motion.velocity = b.vec("velocity");
+    bs.motion.omega = b.vec("omega");
+    if (bs.motion.kind == Kind::Table) {
+      const toml::array* rows = b.node("table") ? b.node("table")->as_array() : nullptr;
+      if (!rows || rows->empty()) e.push_back(b.at("motion") + ": body '" + bs.name + "' has motion = \"table\" but no table rows");
+      for (size_t k = 0; rows && k < rows->size(); ++k) {
+        const toml::array& row = *rows->get(k)->as_array();
+        if (row.size() != 4 && row.size() != 7) {
+          e.push_back(b.at("table") + ": bodies.table row " + std::to_string(k) + " has " + std::to_string(row.size()) +
+                      " values; give [t, x, y, z] or [t, x, y, z, rx, ry, rz]");
+          continue;
+        }
+        std::vector<double> v;
+        for (auto& x : row) v.push_back(x.value<double>().value());
+        dem::PoseKey key;
+        key.t = v[0];
+        key.x = Vec3(v[1], v[2], v[3]);
+        if (v.size() == 7) {
+          const Vec3 rv(v[4], v[5], v[6]);
+          if (rv.norm() > 0) key.q = dem::Quat(Eigen::AngleAxisd(rv.norm(), rv.normalized()));
+        }
+        if (!bs.motion.table.empty() && !(key.t > bs.motion.table.back().t))
+          e.push_back(b.at("table") + ": bodies.table times must increase (row " + std::to_string(k) + ": t = " +
+                      fmt(key.t) + " s after " + fmt(bs.motion.table.back().t) + " s)");
+        bs.motion.table.push_back(key);
+      }
+    }
+    sc.bodies.push_back(std::move(bs));
+  }
+  std::vector<std::string> body_names;
+  for (const auto& b : sc.bodies) body_names.push_back(b.name);
+  for (const Reader& m : entries(root, "meshes")) {
+    const std::string body = m.str("body"), name = m.str("name"), type = m.str("type");
+    auto it = std::find_if(sc.bodies.begin(), sc.bodies.end(), [&](const BodySpec& b) { return b.name == body; });
+    if (it == sc.bodies.end()) {
+      const std::string near = nearest(body, body_names);
+      e.push_back(m.at("body") + ": meshes.body = \"" + body + "\" is not a [[bodies]] entry (bodies: " +
+                  all_names(body_names) + ")" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+      continue;
+    }
+    dem::TriMesh mesh;
+    try {
+      if (type == "file") {
+        const std::string file = m.str("file");
+        if (file.empty()) {
+          e.push_back(m.at("type") + ": mesh '" + name + "' has type = \"file\" but no file");
+          continue;
+        }
+        const std::string path = file.front() == '/' ? file : base_dir + "/" + file;
+        dem::MeshPlacement scale_only;
+        scale_only.scale = m.num("scale");
+        dem::MeshLoadReport rep;
+        mesh = dem::load_mesh(path, scale_only, &rep);
+        if (rep.dropped)
+          sc.notes.push_back("warning: " + path + ": " + std::to_string(rep.dropped) +
+                             " degenerate triangles (zero area) dropped");
+        if (rep.ignored)
+          sc.notes.push_back("warning: " + path + ": " + std::to_string(rep.ignored) + " points or lines ignored");
+      } else if (type == "plate") {
+        const Vec3 sz = m.vec("size");
+        const double edge = m.num("edge");
+        mesh = dem::shapes::plate(sz.x(), sz.y(), int(std::ceil(sz.x() / edge - 1e-9)), int(std::ceil(sz.y() / edge - 1e-9)));
+      } else if (type == "box") {
+        mesh = dem::shapes::box(m.vec("size"), m.num("edge"), m.flag("open_top"));
+      } else if (type == "cylinder") {
+        mesh = dem::shapes::cylinder(m.num("radius"), m.num("height"), int(m.integer("segments")), m.flag("bottom"),
+                                     m.flag("top"));
+      } else if (type == "funnel") {
+        mesh = dem::shapes::funnel(m.num("radius"), m.num("radius_top"), m.num("height"), int(m.integer("segments")));
+      } else if (type == "jaw") {
+        dem::shapes::DuckbillSize d;
+        d.length = m.num("length");
+        d.depth = m.num("depth");
+        d.width = m.num("width");
+        d.tip_width = m.num("tip_width");
+        d.divisions = int(m.integer("divisions"));
+        mesh = dem::shapes::duckbill_jaw(d, m.str("side") == "rear" ? -1 : +1);
+      }
+    } catch (const std::runtime_error& ex) {
+      e.push_back(m.at(type == "file" ? "file" : "type") + ": mesh '" + name + "': " + ex.what());
+      continue;
+    }
+    const Vec3 axis = m.vec("rotate_axis");
+    if (axis.norm() < 1e-12) e.push_back(m.at("rotate_axis") + ": meshes.rotate_axis must not be zero");
+    mesh.transform(1.0, axis, m.num("rotate_angle") * M_PI / 180.0, m.vec("translate"));
+    Vec3 lo, hi;
+    mesh.bounds(lo, hi);
+    std::ostringstream note;
+    note << "mesh '" << name << "' (" << type << ") of body '" << body << "': " << mesh.size() << " triangles, bounds ["
+         << lo.x() << ", " << lo.y() << ", " << lo.z() << "] - [" << hi.x() << ", " << hi.y() << ", " << hi.z() << "] m";
+    sc.notes.push_back(note.str());
+    it->mesh.append(mesh);
+  }
+  for (auto& b : sc.bodies) {
+    if (b.mesh.tris.empty()) {
+      e.push_back("scenario: body '" + b.name + "' has no [[meshes]] (add one with body = \"" + b.name + "\")");
+      continue;
+    }
+    b.mesh.finalize();
+  }
+}
+
+Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e) {
   Scenario sc;
   const Reader run = section(root, "run");
   sc.name = run.str("name");
@@ -503,6 +646,8 @@ Scenario extract(const toml::table& root, Errors& e) {
     sc.walls.push_back(ws);
   }
 
+  extract_bodies(root, base_dir, sc, e);
+
   for (const Reader& f : entries(root, "factories")) {
     dem::FactorySpec fs;
     fs.name = f.str("name");
@@ -563,6 +708,16 @@ Scenario extract(const toml::table& root, Errors& e) {
       e.push_back(s.at("wall") + ": sensors.wall = \"" + ss.wall + "\" is not a wall (walls: " +
                   (all.empty() ? "none" : all) + ")" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
     }
+    if (ss.type == "body_load") {
+      ss.wall = s.str("body");
+      std::vector<std::string> names;
+      for (const auto& b : sc.bodies) names.push_back(b.name);
+      if (std::find(names.begin(), names.end(), ss.wall) == names.end()) {
+        const std::string near = nearest(ss.wall, names);
+        e.push_back(s.at("body") + ": sensors.body = \"" + ss.wall + "\" is not a mesh body (bodies: " +
+                    all_names(names) + ")" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+      }
+    }
     for (const auto& o : sc.sensors)
       if (o.name == ss.name) e.push_back(s.at("name") + ": sensor name '" + ss.name + "' is used twice");
     sc.sensors.push_back(ss);
@@ -586,7 +741,7 @@ Scenario load_scenario_text(const std::string& text, const std::string& source, 
   for (const auto& o : overrides) apply_override(root, o, e);
   validate(root, e);
   if (!e.empty()) throw ScenarioError(e);
-  Scenario sc = extract(root, e);
+  Scenario sc = extract(root, base_dir, e);
   if (!e.empty()) throw ScenarioError(e);
   sc.source = source;
   std::ostringstream os;
@@ -625,6 +780,7 @@ models::ContactModel build_contact_model(const Scenario& s) {
   std::vector<int> used_p, used_w;
   for (const auto& f : s.factories) used_p.push_back(f.material);
   for (const auto& w : s.walls) used_w.push_back(w.wall.material);
+  for (const auto& b : s.bodies) used_w.push_back(b.material);
   auto need = [&](int a, int b) {
     if (!cm.law(a, b))
       problems.push_back(s.source + ": no [[pairs]] entry for materials " + s.materials[a].name + "-" +
@@ -662,6 +818,7 @@ std::unique_ptr<dem::Simulation> build_simulation(const Scenario& s, int threads
   st.force_time_step = s.time.force;
   auto sys = std::make_unique<dem::System>(st, std::move(cm));
   for (const auto& w : s.walls) sys->walls().push_back(w.wall);
+  for (const auto& b : s.bodies) sys->mesh_bodies().emplace_back(b.name, b.mesh, b.material, b.reference, b.motion);
   auto sim = std::make_unique<dem::Simulation>(std::move(sys), s.factories, s.sensors, s.run);
   sim->setup();
   return sim;

@@ -10,6 +10,7 @@
 
 #include "contact_law.h"
 #include "factories.h"
+#include "mesh_body.h"
 #include "sensors.h"
 #include "simulation.h"
 #include "timestep.h"
@@ -37,6 +38,14 @@ struct WallSpec {
   std::string material;
 };
 
+struct BodySpec {
+  std::string name, material_name;
+  int material = -1;
+  Vec3 reference = Vec3::Zero();
+  dem::MeshMotion motion;
+  dem::TriMesh mesh;                // all its meshes, placed, in world coordinates at t = 0
+};
+
 struct Scenario {
   std::string source;  // file path, or "builtin:NAME"
   std::string text;    // the effective scenario (after overrides) as TOML, recorded in results
@@ -48,6 +57,8 @@ struct Scenario {
   std::vector<models::Material> materials;
   std::vector<PairSpec> pairs;
   std::vector<WallSpec> walls;
+  std::vector<BodySpec> bodies;
+  std::vector<std::string> notes;   // what was loaded (mesh triangle counts, bounds) and warnings
   std::vector<dem::FactorySpec> factories;  // material index resolved
   std::vector<dem::SensorSpec> sensors;
 };

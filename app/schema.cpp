@@ -17,6 +17,7 @@ const char* type_name(KeyType t) {
     case KeyType::Vec3: return "array of 3 floats";
     case KeyType::Vec2: return "array of 2 floats";
     case KeyType::StringList: return "array of strings";
+    case KeyType::Rows: return "array of arrays of floats";
   }
   return "?";
 }
@@ -87,6 +88,60 @@ std::vector<SectionSpec> make_schema() {
                 {"axis_u", K::Vec3, "-", "[1.0, 0.0, 0.0]", -inf, inf, "first in-plane axis of a finite wall"},
                 {"half_size", K::Vec2, "m", "[0.0, 0.0]", 0, inf,
                  "half sizes of a finite wall along axis_u and normal x axis_u; [0, 0] = infinite"}}});
+  s.push_back({"bodies", true,
+               "Rigid bodies made of triangle meshes ([[meshes]] name their body). Torque is reported about the "
+               "reference point. Motion: fixed; constant (the reference point moves at `velocity` and the body "
+               "turns at `omega` about it); table (rows [t, x, y, z] or [t, x, y, z, rx, ry, rz]: reference-point "
+               "position and rotation vector (axis x angle, rad) relative to the mesh as placed, interpolated "
+               "linearly in position and by slerp in orientation, first/last pose held outside the table); "
+               "external (driven through the API, e.g. by the mechanism coupling).",
+               {{"name", K::String, "-", "", -inf, inf, "body name (loads and output are reported by name)", {}, true},
+                {"material", K::String, "-", "", -inf, inf, "material name", {}, true},
+                {"reference_point", K::Vec3, "m", "[0.0, 0.0, 0.0]", -inf, inf,
+                 "reference point at t = 0: torques are about it, and a constant-motion body turns about it"},
+                {"motion", K::String, "-", "\"fixed\"", -inf, inf, "how the body moves",
+                 {"fixed", "constant", "table", "external"}},
+                {"velocity", K::Vec3, "m/s", "[0.0, 0.0, 0.0]", -inf, inf, "constant motion: reference-point velocity"},
+                {"omega", K::Vec3, "rad/s", "[0.0, 0.0, 0.0]", -inf, inf, "constant motion: angular velocity (world frame)"},
+                {"table", K::Rows, "s, m, rad", "[]", -inf, inf, "table motion: rows of time and pose (increasing times)"}}});
+  SectionSpec me{"meshes", true,
+                 "Triangle meshes: CAD files (STL, OBJ, PLY, glTF... through assimp) or procedural shapes. Placed by "
+                 "x -> R(rotate_axis, rotate_angle) (scale x) + translate. Thin shells are two-sided.",
+                 {{"name", K::String, "-", "\"mesh\"", -inf, inf, "mesh name (for messages)"},
+                  {"body", K::String, "-", "", -inf, inf, "the [[bodies]] entry this mesh belongs to", {}, true},
+                  {"type", K::String, "-", "", -inf, inf,
+                   "file: a CAD file; plate: rectangle in the z = 0 plane centred at the origin; box: closed box "
+                   "centred at the origin; cylinder: wall of radius r from z = 0 to height; funnel: cone frustum "
+                   "(radius at z = 0, radius_top at height), open both ends; jaw: one jaw of a prism-type duckbill "
+                   "(seed Fig. 5) hinged along its top outer edge at z = 0, the tip at z = -length",
+                   {"file", "plate", "box", "cylinder", "funnel", "jaw"}, true},
+                  {"file", K::String, "-", "\"\"", -inf, inf, "mesh file (path relative to the scenario)"},
+                  {"scale", K::Float, "-", "1.0", 1e-9, 1e9, "unit scale of the file (0.001 for a file in mm)"},
+                  {"size", K::Vec3, "m", "[0.1, 0.1, 0.1]", 0, 1e3, "box: edge lengths; plate: the first two"},
+                  {"edge", K::Float, "m", "0.005", 1e-6, 1e3, "largest triangle edge of plates and boxes (pressure-map resolution)"},
+                  {"open_top", K::Bool, "-", "false", -inf, inf, "box: leave out the top face (z = +size/2)"},
+                  {"radius", K::Float, "m", "0.05", 1e-6, 1e3, "cylinder radius; funnel radius at z = 0"},
+                  {"radius_top", K::Float, "m", "0.05", 0, 1e3, "funnel radius at z = height"},
+                  {"height", K::Float, "m", "0.1", 1e-6, 1e3, "cylinder or funnel height"},
+                  {"segments", K::Int, "-", "48", 3, 1e5, "triangles around a cylinder or funnel"},
+                  {"bottom", K::Bool, "-", "true", -inf, inf, "cylinder: closed at z = 0"},
+                  {"top", K::Bool, "-", "false", -inf, inf, "cylinder: closed at z = height"},
+                  {"side", K::String, "-", "\"front\"", -inf, inf, "jaw: front (x >= 0) or rear (x <= 0)", {"front", "rear"}},
+                  {"length", K::Float, "m", "0.1", 1e-4, 10, "jaw: hinge line to tip"},
+                  {"depth", K::Float, "m", "0.06", 1e-4, 10, "jaw pair: beak depth along x at the top"},
+                  {"width", K::Float, "m", "0.05", 1e-4, 10, "jaw: beak width along y at the top"},
+                  {"tip_width", K::Float, "m", "0.01", 0, 10, "jaw: width of the tip edge"},
+                  {"divisions", K::Int, "-", "6", 1, 1000, "jaw: subdivisions of each face"},
+                  {"rotate_axis", K::Vec3, "-", "[0.0, 0.0, 1.0]", -inf, inf, "placement rotation axis"},
+                  {"rotate_angle", K::Float, "deg", "0.0", -3600, 3600, "placement rotation angle"},
+                  {"translate", K::Vec3, "m", "[0.0, 0.0, 0.0]", -inf, inf, "placement translation"}}};
+  me.by_type = {{"file", {"file", "scale"}},
+                {"plate", {"size", "edge"}},
+                {"box", {"size", "edge", "open_top"}},
+                {"cylinder", {"radius", "height", "segments", "bottom", "top"}},
+                {"funnel", {"radius", "radius_top", "height", "segments"}},
+                {"jaw", {"side", "length", "depth", "width", "tip_width", "divisions"}}};
+  s.push_back(me);
   SectionSpec f{"factories", true, "Particle sources, run in order.",
                 {{"name", K::String, "-", "\"factory\"", -inf, inf, "factory name"},
                  {"type", K::String, "-", "", -inf, inf, "lattice: simple-cubic lattice; fill: random, no overlaps; "
@@ -115,7 +170,8 @@ std::vector<SectionSpec> make_schema() {
                    "mass_flow_plane: signed mass flow through a plane (+ along normal); mass_flow_box: "
                    "box-averaged flux sum(m v.n)/L; velocity_region: speed statistics; kinetic_energy; "
                    "coordination: mean contacts per particle; bed: highest particle top; bonds: intact and "
-                   "broken bonds; wall_load: force and torque on a wall",
+                   "broken bonds; wall_load: force and torque on a planar wall; body_load: force and torque on a "
+                   "mesh body, at the sample and averaged since the previous sample",
                    dem::sensor_types(), true},
                   {"interval", K::Float, "s", "0.01", 1e-7, 1e6, "sampling interval"},
                   {"point", K::Vec3, "m", "[0.0, 0.0, 0.0]", -inf, inf, "a point of the plane"},
@@ -124,11 +180,13 @@ std::vector<SectionSpec> make_schema() {
                   {"half_size", K::Vec2, "m", "[0.0, 0.0]", 0, inf, "half sizes of a finite plane; [0, 0] = infinite"},
                   {"region_min", K::Vec3, "m", "[0.0, 0.0, 0.0]", -inf, inf, "lower corner of the box"},
                   {"region_max", K::Vec3, "m", "[0.0, 0.0, 0.0]", -inf, inf, "upper corner of the box"},
-                  {"wall", K::String, "-", "\"\"", -inf, inf, "name of the wall whose load is recorded"}}};
+                  {"wall", K::String, "-", "\"\"", -inf, inf, "name of the wall whose load is recorded"},
+                  {"body", K::String, "-", "\"\"", -inf, inf, "name of the mesh body whose load is recorded"}}};
   se.by_type = {{"mass_flow_plane", {"point", "normal", "axis_u", "half_size"}},
                 {"mass_flow_box", {"normal", "region_min", "region_max"}},
                 {"velocity_region", {"region_min", "region_max"}},
-                {"kinetic_energy", {}}, {"coordination", {}}, {"bed", {}}, {"bonds", {}}, {"wall_load", {"wall"}}};
+                {"kinetic_energy", {}}, {"coordination", {}}, {"bed", {}}, {"bonds", {}}, {"wall_load", {"wall"}},
+                {"body_load", {"body"}}};
   s.push_back(se);
   return s;
 }

@@ -8,7 +8,7 @@
 
 namespace dibble::app {
 
-enum class KeyType { Float, Int, Bool, String, Vec3, Vec2, StringList };
+enum class KeyType { Float, Int, Bool, String, Vec3, Vec2, StringList, Rows };
 const char* type_name(KeyType t);
 
 struct KeySpec {

@@ -46,6 +46,14 @@ void attr_double(hid_t loc, const char* name, double v) {
   H5Sclose(space);
 }
 
+void attr_vector(hid_t loc, const char* name, const double* v, hsize_t n) {
+  hid_t space = H5Screate_simple(1, &n, nullptr);
+  hid_t a = H5Acreate2(loc, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+  check(H5Awrite(a, H5T_NATIVE_DOUBLE, v), "write attribute");
+  H5Aclose(a);
+  H5Sclose(space);
+}
+
 void write_array(hid_t loc, const char* name, hid_t mem_type, hid_t file_type, const void* data,
                  hsize_t rows, hsize_t cols) {
   hsize_t dims[2] = {rows, cols};
@@ -108,12 +116,69 @@ void H5Writer::write_frame(const System& sys) {
     write_array(g, "bond_count", H5T_NATIVE_INT32, H5T_STD_I32LE, count.data(), n, 1);
     has_bonds_ = true;
   }
+  if (!sys.mesh_bodies().empty()) write_meshes(g, sys);
   H5Gclose(g);
   frame_times_.push_back(sys.time());
   frame_counts_.push_back(n);
   frame_bonds_.push_back(nb);
   flush();
   write_xdmf();
+}
+
+// Mesh bodies: connectivity once, then per frame the world vertices and the loads averaged
+// since the previous frame (the first frame holds the loads of its own step).
+void H5Writer::write_meshes(int64_t frame_group, const System& sys) {
+  const auto& bodies = sys.mesh_bodies();
+  if (mesh_sizes_.empty()) {
+    hid_t top = H5Gcreate2(file_, "meshes", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    for (const MeshBody& b : bodies) {
+      hid_t bg = H5Gcreate2(top, b.name().c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      const auto& tris = b.mesh().tris;
+      std::vector<int32_t> idx;
+      std::vector<double> area;
+      for (size_t t = 0; t < tris.size(); ++t) {
+        for (uint32_t v : tris[t]) idx.push_back(static_cast<int32_t>(v));
+        area.push_back(b.area(t));
+      }
+      write_array(bg, "triangles", H5T_NATIVE_INT32, H5T_STD_I32LE, idx.data(), tris.size(), 3);
+      write_array(bg, "area", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, area.data(), tris.size(), 1);
+      H5Gclose(bg);
+      mesh_sizes_.push_back({b.name(), {b.world_vertices().size(), tris.size()}});
+      mesh_marks_.push_back({BodyLoad{}, std::vector<Vec3>(tris.size(), Vec3::Zero()), 0});
+    }
+    H5Gclose(top);
+  }
+  hid_t mg = H5Gcreate2(frame_group, "meshes", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  for (size_t k = 0; k < bodies.size() && k < mesh_marks_.size(); ++k) {
+    const MeshBody& b = bodies[k];
+    MeshMark& mark = mesh_marks_[k];
+    hid_t bg = H5Gcreate2(mg, b.name().c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const auto& W = b.world_vertices();
+    write_array(bg, "vertices", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, W.data(), W.size(), 3);
+    const long steps = b.steps_total - mark.steps;
+    const double inv = steps > 0 ? 1.0 / double(steps) : 0.0;
+    std::vector<Vec3> force(b.triangles());
+    std::vector<double> pressure(b.triangles());
+    for (size_t t = 0; t < force.size(); ++t) {
+      force[t] = steps > 0 ? Vec3((b.tri_force_total[t] - mark.tri[t]) * inv) : b.tri_force[t];
+      pressure[t] = std::fabs(force[t].dot(b.world_normal(t))) / b.area(t);
+    }
+    write_array(bg, "force", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, force.data(), force.size(), 3);
+    write_array(bg, "pressure", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, pressure.data(), pressure.size(), 1);
+    const Vec3 f = steps > 0 ? Vec3((b.load_total.force - mark.load.force) * inv) : b.load.force;
+    const Vec3 tq = steps > 0 ? Vec3((b.load_total.torque - mark.load.torque) * inv) : b.load.torque;
+    const Quat& q = b.orientation();
+    const double quat[4] = {q.w(), q.x(), q.y(), q.z()};
+    attr_vector(bg, "position", b.position().data(), 3);
+    attr_vector(bg, "orientation", quat, 4);
+    attr_vector(bg, "force", f.data(), 3);
+    attr_vector(bg, "torque", tq.data(), 3);
+    H5Gclose(bg);
+    mark.load = b.load_total;
+    mark.tri = b.tri_force_total;
+    mark.steps = b.steps_total;
+  }
+  H5Gclose(mg);
 }
 
 void H5Writer::append_row(const std::string& name, const std::vector<std::string>& columns, double t,
@@ -222,6 +287,29 @@ void H5Writer::write_xdmf() const {
       x << "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"" << n
         << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5 << ":" << g
         << "/position</DataItem></Geometry>\n   </Grid>\n";
+    }
+    x << "  </Grid>\n";
+  }
+  // Each mesh body as a triangle surface over time, with the per-triangle force and pressure.
+  for (const auto& [name, sizes] : mesh_sizes_) {
+    const auto [nv, nt] = sizes;
+    x << "  <Grid Name=\"mesh_" << name << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (size_t k = 0; k < frame_times_.size(); ++k) {
+      char g[32];
+      std::snprintf(g, sizeof g, "/frames/%06zu", k);
+      const std::string base = h5 + ":" + g + "/meshes/" + name;
+      x << "   <Grid Name=\"" << name << k << "\" GridType=\"Uniform\">\n"
+        << "    <Time Value=\"" << frame_times_[k] << "\"/>\n"
+        << "    <Topology TopologyType=\"Triangle\" NumberOfElements=\"" << nt << "\"><DataItem Dimensions=\"" << nt
+        << " 3\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">" << h5 << ":/meshes/" << name
+        << "/triangles</DataItem></Topology>\n"
+        << "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"" << nv
+        << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << base << "/vertices</DataItem></Geometry>\n"
+        << "    <Attribute Name=\"force\" AttributeType=\"Vector\" Center=\"Cell\"><DataItem Dimensions=\"" << nt
+        << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << base << "/force</DataItem></Attribute>\n"
+        << "    <Attribute Name=\"pressure\" AttributeType=\"Scalar\" Center=\"Cell\"><DataItem Dimensions=\"" << nt
+        << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << base << "/pressure</DataItem></Attribute>\n"
+        << "   </Grid>\n";
     }
     x << "  </Grid>\n";
   }

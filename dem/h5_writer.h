@@ -5,6 +5,11 @@
 //          /frames/NNNNNN  position, velocity, angular_velocity (N x 3), radius, id, material;
 //                          attribute time [s]
 //                          with bonds also: bonds (M x 2 row indices), bond_count (N)
+//                          with mesh bodies also: meshes/BODY/{vertices (V x 3, world), force
+//                          (T x 3: force on each triangle averaged since the previous frame),
+//                          pressure (T: |force . normal| / area)}, attributes position,
+//                          orientation (w x y z), force, torque (body, averaged likewise)
+//          /meshes/BODY    triangles (T x 3 vertex indices), area (T), reference_point
 //          /series/NAME    data (rows x columns, appended), attribute columns ("name [unit]");
 //                          broken_bonds: one row per broken bond (time, x, y, z, id_i, id_j, mode)
 // Every frame and every series flush ends with H5Fflush, so the file is readable after a crash.
@@ -50,6 +55,14 @@ class H5Writer {
   std::vector<size_t> frame_counts_;
   std::vector<size_t> frame_bonds_;
   bool has_bonds_ = false;
+  void write_meshes(int64_t frame_group, const System& sys);
+  struct MeshMark {  // a body's load sums at the previous frame (for averages between frames)
+    BodyLoad load;
+    std::vector<Vec3> tri;
+    long steps = 0;
+  };
+  std::vector<MeshMark> mesh_marks_;
+  std::vector<std::pair<std::string, std::pair<size_t, size_t>>> mesh_sizes_;  // name, (vertices, triangles)
   std::map<std::string, Series> series_;
 };
 

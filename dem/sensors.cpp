@@ -176,11 +176,39 @@ class WallLoadSensor final : public Sensor {
   }
 };
 
+// Load on a mesh body: force and torque about its reference point at the sample step, and averaged
+// over the steps since the previous sample (from the body's running sums) [N, N m].
+class BodyLoadSensor final : public Sensor {
+ public:
+  using Sensor::Sensor;
+  std::vector<std::string> columns() const override {
+    return {"fx [N]",        "fy [N]",        "fz [N]",        "tx [N m]",        "ty [N m]",        "tz [N m]",
+            "fx_mean [N]",   "fy_mean [N]",   "fz_mean [N]",   "tx_mean [N m]",   "ty_mean [N m]",   "tz_mean [N m]"};
+  }
+  std::vector<double> sample(const System& sys) override {
+    const MeshBody* b = sys.meshes().find(s_.wall);
+    if (!b) return std::vector<double>(12, 0.0);
+    const long n = b->steps_total - steps_;
+    const Vec3 f = n > 0 ? Vec3((b->load_total.force - mark_.force) / double(n)) : b->load.force;
+    const Vec3 t = n > 0 ? Vec3((b->load_total.torque - mark_.torque) / double(n)) : b->load.torque;
+    mark_ = b->load_total;
+    steps_ = b->steps_total;
+    const BodyLoad& l = b->load;
+    return {l.force.x(), l.force.y(), l.force.z(), l.torque.x(), l.torque.y(), l.torque.z(),
+            f.x(),       f.y(),       f.z(),       t.x(),        t.y(),        t.z()};
+  }
+
+ private:
+  BodyLoad mark_;
+  long steps_ = 0;
+};
+
 }  // namespace
 
 const std::vector<std::string>& sensor_types() {
   static const std::vector<std::string> t{"mass_flow_plane", "mass_flow_box", "velocity_region", "kinetic_energy",
-                                          "coordination",    "bed",           "bonds",           "wall_load"};
+                                          "coordination",    "bed",           "bonds",           "wall_load",
+                                          "body_load"};
   return t;
 }
 
@@ -193,6 +221,7 @@ std::unique_ptr<Sensor> make_sensor(const SensorSpec& s) {
   if (s.type == "bed") return std::make_unique<Bed>(s);
   if (s.type == "bonds") return std::make_unique<Bonds>(s);
   if (s.type == "wall_load") return std::make_unique<WallLoadSensor>(s);
+  if (s.type == "body_load") return std::make_unique<BodyLoadSensor>(s);
   throw std::invalid_argument("unknown sensor type '" + s.type + "'");
 }
 

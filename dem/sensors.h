@@ -17,7 +17,7 @@ struct SensorSpec {
   Vec3 axis_u = Vec3::UnitX();
   double half_u = 0, half_v = 0;   // plane: finite extent (0 = infinite)
   Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // box and region sensors
-  std::string wall;   // wall_load: the wall's name
+  std::string wall;   // wall_load: the wall's name; body_load: the mesh body's name
 };
 
 class Sensor {
