@@ -304,3 +304,72 @@ spacing = 0.002
   H5Fclose(f);
   EXPECT_EQ(summary.rfind("run STOPPED at t = 0.005", 0), 0u) << summary;
 }
+
+// A mesh body in the results: connectivity once, world vertices per frame, per-triangle force
+// and pressure averaged between frames, body loads; the XDMF shows it as a triangle surface.
+TEST(Output, MeshBodiesWithTriangleForcesAndPressure) {
+  const std::string dir = std::filesystem::temp_directory_path() / "dibble_mesh_output";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/case.toml") << kBox << R"([run]
+end_time = 0.2
+frame_interval = 0.05
+progress_interval = 0.0
+[[bodies]]
+name = "tray"
+material = "steel"
+motion = "constant"
+velocity = [0.0, 0.0, 0.01]
+[[meshes]]
+body = "tray"
+type = "plate"
+size = [0.02, 0.02, 0.0]
+edge = 0.005
+translate = [0.0, 0.0, 0.001]
+[[factories]]
+type = "lattice"
+material = "soil"
+region_min = [-0.004, -0.004, 0.0021]
+region_max = [0.004, 0.004, 0.006]
+radius = 0.001
+[[sensors]]
+name = "tray_load"
+type = "body_load"
+body = "tray"
+interval = 0.01
+)";
+  const std::string cmd = std::string(DIBBLE_CLI) + " run " + dir + "/case.toml --out " + dir + "/out > " + dir +
+                          "/log.txt 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  hid_t f = H5Fopen((dir + "/out/results.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  EXPECT_EQ(dims_of(f, "meshes/tray/triangles"), std::make_pair(hsize_t(32), hsize_t(3)));
+  EXPECT_EQ(dims_of(f, "frames/000004/meshes/tray/vertices"), std::make_pair(hsize_t(25), hsize_t(3)));
+  EXPECT_EQ(dims_of(f, "frames/000004/meshes/tray/force").first, 32u);
+  // The tray carries the particles (lifted at 1 cm/s): the averaged triangle forces add up to
+  // their weight, and the pressure is that force over the triangle areas.
+  std::vector<double> force(32 * 3), pressure(32), area(32);
+  auto read = [&](const char* name, std::vector<double>& v) {
+    hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
+    H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Dclose(ds);
+  };
+  read("frames/000004/meshes/tray/force", force);
+  read("frames/000004/meshes/tray/pressure", pressure);
+  read("meshes/tray/area", area);
+  double fz = 0, pa = 0;
+  for (int t = 0; t < 32; ++t) fz += force[3 * t + 2], pa += pressure[t] * area[t];
+  const double n = double(dims_of(f, "frames/000004/radius").first);
+  ASSERT_GT(n, 10);
+  const double weight = n * 1452 * 4.0 / 3.0 * M_PI * 1e-9 * 9.81;  // soil spheres (builtin:seed density), r = 1 mm
+  EXPECT_NEAR(-fz, weight, 1e-4 * weight);  // at rest on the tray by t = 0.15 s
+  EXPECT_NEAR(pa, -fz, 1e-9 * weight);
+  EXPECT_EQ(dims_of(f, "series/tray_load/data").second, 13u);
+  H5Fclose(f);
+  std::ifstream xf(dir + "/out/results.xdmf");
+  std::stringstream xs;
+  xs << xf.rdbuf();
+  EXPECT_NE(xs.str().find("<Grid Name=\"mesh_tray\""), std::string::npos);
+  EXPECT_NE(xs.str().find("TopologyType=\"Triangle\" NumberOfElements=\"32\""), std::string::npos);
+  EXPECT_NE(xs.str().find("results.h5:/frames/000004/meshes/tray/pressure"), std::string::npos);
+}

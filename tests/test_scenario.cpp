@@ -182,3 +182,44 @@ TEST(Scenario, BuiltinsAndExamplesAreValid) {
   EXPECT_NO_THROW(app::load_scenario(DIBBLE_SOURCE_DIR "/examples/settle.toml"));
   EXPECT_NO_THROW(app::load_scenario(DIBBLE_SOURCE_DIR "/examples/bonded_cut.toml"));
 }
+
+namespace {
+const char* kBody = R"([[bodies]]
+name = "blade"
+material = "steel"
+[[meshes]]
+body = "blade"
+type = "plate"
+size = [0.01, 0.01, 0.0]
+)";
+}  // namespace
+
+TEST(Scenario, MeshBodiesAreValidated) {
+  const std::string base = std::string(kBase) + kBody;
+  EXPECT_EQ(error_of(base), "");
+  // A mesh naming a body that does not exist, and a file that does not exist.
+  std::string e = error_of(base + "[[meshes]]\nbody = \"blades\"\ntype = \"box\"\n");
+  EXPECT_NE(e.find("meshes.body = \"blades\" is not a [[bodies]] entry (bodies: blade) (did you mean 'blade'?)"),
+            std::string::npos) << e;
+  e = error_of(base + "[[meshes]]\nname = \"cad\"\nbody = \"blade\"\ntype = \"file\"\nfile = \"nope.stl\"\n");
+  EXPECT_NE(e.find("case.toml:30:8: mesh 'cad': ./nope.stl: mesh file not found"), std::string::npos) << e;
+  // A key of another shape, motion keys that do not apply, malformed table rows.
+  e = error_of(base + "[[meshes]]\nbody = \"blade\"\ntype = \"box\"\nradius = 0.1\n");
+  EXPECT_NE(e.find("meshes[1].radius does not apply to meshes of type 'box' (it applies to: cylinder, funnel)"),
+            std::string::npos) << e;
+  e = error_of(base, {"bodies.blade.velocity=[1.0, 0.0, 0.0]"});
+  EXPECT_NE(e.find("bodies.velocity applies only to motion = \"constant\" (body 'blade' has motion = \"fixed\")"),
+            std::string::npos) << e;
+  e = error_of(base, {"bodies.blade.motion=table", "bodies.blade.table=[[0.0, 0.0, 0.0, 0.0], [1.0, 2.0]]"});
+  EXPECT_NE(e.find("bodies.table row 1 has 2 values; give [t, x, y, z] or [t, x, y, z, rx, ry, rz]"), std::string::npos)
+      << e;
+  e = error_of(base, {"bodies.blade.motion=table", "bodies.blade.table=[[1.0, 0.0, 0.0, 0.0], [0.5, 0.0, 0.0, 0.0]]"});
+  EXPECT_NE(e.find("bodies.table times must increase (row 1: t = 0.5 s after 1 s)"), std::string::npos) << e;
+  e = error_of(std::string(kBase) + "[[bodies]]\nname = \"lonely\"\nmaterial = \"steel\"\n");
+  EXPECT_NE(e.find("body 'lonely' has no [[meshes]]"), std::string::npos) << e;
+  e = error_of(base + "[[sensors]]\nname = \"draft\"\ntype = \"body_load\"\nbody = \"blad\"\n");
+  EXPECT_NE(e.find("sensors.body = \"blad\" is not a mesh body (bodies: blade) (did you mean 'blade'?)"),
+            std::string::npos) << e;
+  e = error_of(base, {"meshes.0.type=sphere"});
+  EXPECT_NE(e.find("is not allowed: choose one of file, plate, box, cylinder, funnel, jaw"), std::string::npos) << e;
+}

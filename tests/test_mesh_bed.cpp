@@ -1,0 +1,109 @@
+// A bed (random fill, identical in both) settled in a closed-bottom box mesh (triangles smaller than the particles, so contacts sit
+// on faces, edges and vertices) matches the same bed in five planar walls: height within 1 %.
+#include <gtest/gtest.h>
+
+#include "scenario.h"
+
+using namespace dibble;
+
+namespace {
+const char* kBed = R"(
+[run]
+end_time = 0.4
+frame_interval = 0.0
+progress_interval = 0.0
+[time]
+dt = 4.0e-5
+impact_speed = 0.5
+min_steps_per_contact = 5.0
+[domain]
+min = [-0.011, -0.011, -0.001]
+max = [0.011, 0.011, 0.06]
+skin = 0.0005
+[[materials]]
+name = "bed"
+density = 1452.0
+youngs_modulus = 2.84e6
+poisson = 0.42
+[[pairs]]
+materials = ["bed", "bed"]
+rolling = "cdt"
+restitution = 0.45
+friction = 0.4
+rolling_friction = 0.3
+[[factories]]
+name = "fill"
+type = "fill"
+material = "bed"
+region_min = [-0.009, -0.009, 0.001]
+region_max = [0.009, 0.009, 0.04]
+radius_min = 0.0009
+radius_max = 0.0011
+packing_fraction = 0.3
+seed = 7
+)";
+
+const char* kPlanar = R"(
+[[walls]]
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "bed"
+[[walls]]
+point = [-0.01, 0.0, 0.0]
+normal = [1.0, 0.0, 0.0]
+material = "bed"
+[[walls]]
+point = [0.01, 0.0, 0.0]
+normal = [-1.0, 0.0, 0.0]
+material = "bed"
+[[walls]]
+point = [0.0, -0.01, 0.0]
+normal = [0.0, 1.0, 0.0]
+material = "bed"
+[[walls]]
+point = [0.0, 0.01, 0.0]
+normal = [0.0, -1.0, 0.0]
+material = "bed"
+)";
+
+const char* kMesh = R"(
+[[bodies]]
+name = "box"
+material = "bed"
+[[meshes]]
+body = "box"
+type = "box"
+size = [0.02, 0.02, 0.05]
+edge = 0.0015
+open_top = true
+translate = [0.0, 0.0, 0.025]
+)";
+
+struct Bed {
+  double mean_z, top;
+  size_t n;
+};
+
+Bed settle(const std::string& walls) {
+  auto sc = app::load_scenario_text(std::string(kBed) + walls, "test");
+  auto sim = app::build_simulation(sc, 1);
+  auto& sys = sim->system();
+  while (sys.time() < sc.run.end_time) sys.step();
+  const auto& p = sys.particles();
+  double z = 0, top = 0;
+  for (size_t i = 0; i < p.size(); ++i) z += p.x[i].z(), top = std::max(top, p.x[i].z() + p.r[i]);
+  return {z / double(p.size()), top, p.size()};
+}
+}  // namespace
+
+TEST(MeshBed, BoxMeshBedMatchesPlanarWalls) {
+  const Bed plane = settle(kPlanar), mesh = settle(kMesh);
+  ASSERT_EQ(plane.n, mesh.n);  // nothing escaped through the mesh
+  std::printf("bed: planar mean z %.5f mm top %.5f mm; mesh mean z %.5f mm top %.5f mm\n", 1e3 * plane.mean_z,
+              1e3 * plane.top, 1e3 * mesh.mean_z, 1e3 * mesh.top);
+  // Bed height from the centroid (h = 2 z_mean for a uniform bed): a bulk measure. The single
+  // highest particle is noisier, so it gets a looser bound.
+  EXPECT_NEAR(2 * mesh.mean_z, 2 * plane.mean_z, 0.01 * 2 * plane.mean_z);
+  EXPECT_NEAR(mesh.top, plane.top, 0.03 * plane.top);
+  EXPECT_LT(plane.top, 0.03);  // it has settled (the random fill reached 40 mm)
+}
