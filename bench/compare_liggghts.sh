@@ -2,9 +2,13 @@
 # Side-by-side benchmark: dibble vs LIGGGHTS 3.8 on the settled-bed case (issue #2, section 8),
 # at 1 and 2 threads (dibble, OpenMP) / ranks (LIGGGHTS, MPI), in one run on this machine.
 # Prints particle-steps per second, their ratio, and each code's final bed height and kinetic energy.
-# Usage: bench/compare_liggghts.sh [WARMUP MEASURED]   (default 4000 10000)
+# Usage: bench/compare_liggghts.sh [--mesh] [WARMUP MEASURED]   (default 4000 10000)
+#   --mesh: the same bed inside an open-top box mesh of 2,496 triangles (issue #3): dibble's mesh
+#           walls vs LIGGGHTS fix mesh/surface + wall/gran on the same STL, which dibble exports.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+CASE=planar
+if [ "${1:-}" = "--mesh" ]; then CASE=mesh; shift; fi
 WARM=${1:-4000}
 MEAS=${2:-10000}
 DIBBLE=./build/app/dibble
@@ -12,19 +16,30 @@ DIBBLE=./build/app/dibble
 command -v liggghts >/dev/null || { echo "liggghts missing: bash scripts/install-deps.sh"; exit 1; }
 work=$(mktemp -d)
 N=10115
+if [ "$CASE" = mesh ]; then
+  SCEN=examples/bench_bed_mesh.toml
+  LIN=bench/liggghts/in.bench_bed_mesh
+  "$DIBBLE" mesh export "$SCEN" --out "$work" > /dev/null   # writes $work/box.stl
+  LVARS=(-var meshfile "$work/box.stl")
+else
+  SCEN=builtin:bench_bed
+  LIN=bench/liggghts/in.bench_bed
+  LVARS=()
+fi
+echo "case: $CASE"
 echo "| code | threads/ranks | particle-steps/s | per core | bed top [mm] | kinetic energy [J] |"
 echo "|---|---|---|---|---|---|"
 declare -A rate
 for n in 1 2; do
-  OMP_NUM_THREADS=$n "$DIBBLE" bench builtin:bench_bed --threads "$n" --warmup "$WARM" --steps "$MEAS" > "$work/d$n.txt"
+  OMP_NUM_THREADS=$n "$DIBBLE" bench "$SCEN" --threads "$n" --warmup "$WARM" --steps "$MEAS" > "$work/d$n.txt"
   r=$(awk '/^particle-steps\/s/ {print $2}' "$work/d$n.txt")
   top=$(awk '/bed top/ {for (i=1;i<=NF;i++) if ($i=="top") print $(i+1)*1000}' "$work/d$n.txt")
   ke=$(awk '/kinetic energy/ {for (i=1;i<=NF;i++) if ($i=="energy") print $(i+1)}' "$work/d$n.txt")
   rate[d$n]=$r
   printf "| dibble | %d | %.4g | %.4g | %.4f | %.4g |\n" "$n" "$r" "$(awk -v a="$r" -v b="$n" 'BEGIN {print a / b}')" "$top" "$ke"
 
-  (cd "$work" && mpirun --allow-run-as-root --oversubscribe -np "$n" liggghts -in "$OLDPWD/bench/liggghts/in.bench_bed" \
-      -var nwarm "$WARM" -var nmeasure "$MEAS" -log "$work/l$n.log" > /dev/null 2>&1)
+  (cd "$work" && mpirun --allow-run-as-root --oversubscribe -np "$n" liggghts -in "$OLDPWD/$LIN" \
+      -var nwarm "$WARM" -var nmeasure "$MEAS" ${LVARS[@]+"${LVARS[@]}"} -log "$work/l$n.log" > /dev/null 2>&1)
   loop=$(grep "^Loop time" "$work/l$n.log" | tail -1 | awk '{print $4}')
   last=$(awk '/^ *Step/ {getline; row=$0} /^ *[0-9]+ +[0-9]+ / {row=$0} END {print row}' "$work/l$n.log")
   lke=$(echo "$last" | awk '{print $3 + $4}')

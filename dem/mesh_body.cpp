@@ -10,7 +10,13 @@ MeshBody::MeshBody(std::string name, TriMesh mesh, int material, const Vec3& ref
       x0_(reference), x_(reference) {
   for (Vec3& v : mesh_.vertices) v -= reference;
   if (mesh_.edge_tri_start.empty()) mesh_.finalize();
-  for (size_t t = 0; t < mesh_.size(); ++t) local_normal_.push_back(mesh_.normal(t)), area_.push_back(mesh_.area(t));
+  for (size_t t = 0; t < mesh_.size(); ++t) {
+    local_normal_.push_back(mesh_.normal(t));
+    area_.push_back(mesh_.area(t));
+    const Vec3 c = (mesh_.corner(t, 0) + mesh_.corner(t, 1) + mesh_.corner(t, 2)) / 3.0;
+    bound_r_.push_back(std::max({(mesh_.corner(t, 0) - c).norm(), (mesh_.corner(t, 1) - c).norm(),
+                                 (mesh_.corner(t, 2) - c).norm()}));
+  }
   if (motion_.kind == MeshMotion::Kind::Table) {
     if (motion_.table.empty()) throw std::invalid_argument("mesh body '" + name_ + "': the motion table is empty");
     for (size_t k = 1; k < motion_.table.size(); ++k)
@@ -77,6 +83,14 @@ void MeshBody::update_world() {
   const Eigen::Matrix3d R = q_.toRotationMatrix();
   world_.resize(mesh_.vertices.size());
   for (size_t k = 0; k < world_.size(); ++k) world_[k] = x_ + R * mesh_.vertices[k];
+  // Per-triangle normal and centroid, for the cheap rejection tests of the contact search.
+  world_normal_.resize(mesh_.size());
+  world_centroid_.resize(mesh_.size());
+  for (size_t t = 0; t < mesh_.size(); ++t) {
+    const auto& tri = mesh_.tris[t];
+    world_normal_[t] = R * local_normal_[t];
+    world_centroid_[t] = (world_[tri[0]] + world_[tri[1]] + world_[tri[2]]) / 3.0;
+  }
 }
 
 }  // namespace dibble::dem

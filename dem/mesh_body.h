@@ -55,7 +55,9 @@ class MeshBody {
   // Rigid-body velocity of the material point at world position p: v + omega x (p - x_ref).
   Vec3 velocity_at(const Vec3& p) const { return v_ + w_.cross(p - x_); }
   const std::vector<Vec3>& world_vertices() const { return world_; }
-  Vec3 world_normal(size_t t) const { return q_ * local_normal_[t]; }
+  const Vec3& world_normal(size_t t) const { return world_normal_[t]; }
+  const Vec3& world_centroid(size_t t) const { return world_centroid_[t]; }
+  double bounding_radius(size_t t) const { return bound_r_[t]; }  // about the centroid
   double area(size_t t) const { return area_[t]; }
 
   // Loads of the last force evaluation, and their running sums over all steps. A consumer that
@@ -76,8 +78,8 @@ class MeshBody {
   Vec3 x0_;
   Vec3 x_, v_ = Vec3::Zero(), w_ = Vec3::Zero();
   Quat q_ = Quat::Identity();
-  std::vector<Vec3> world_, local_normal_;
-  std::vector<double> area_;
+  std::vector<Vec3> world_, local_normal_, world_normal_, world_centroid_;
+  std::vector<double> area_, bound_r_;
 };
 
 }  // namespace dibble::dem

@@ -75,17 +75,23 @@ void save_mesh(const TriMesh& m, const std::string& path, bool binary) {
   aiMesh* am = sc.mMeshes[0];
   am->mMaterialIndex = 0;
   am->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
-  am->mNumVertices = static_cast<unsigned>(m.vertices.size());
+  // One vertex per triangle corner with the face normal (flat shading): STL is a triangle soup
+  // anyway, facet normals come out right in every format, and load_mesh welds the corners again.
+  am->mNumVertices = static_cast<unsigned>(3 * m.tris.size());
   am->mVertices = new aiVector3D[am->mNumVertices];
-  for (size_t v = 0; v < m.vertices.size(); ++v)
-    am->mVertices[v] = aiVector3D(static_cast<ai_real>(m.vertices[v].x()), static_cast<ai_real>(m.vertices[v].y()),
-                                  static_cast<ai_real>(m.vertices[v].z()));
+  am->mNormals = new aiVector3D[am->mNumVertices];
   am->mNumFaces = static_cast<unsigned>(m.tris.size());
   am->mFaces = new aiFace[am->mNumFaces];
+  auto ai = [](const Vec3& v) {
+    return aiVector3D(static_cast<ai_real>(v.x()), static_cast<ai_real>(v.y()), static_cast<ai_real>(v.z()));
+  };
   for (size_t t = 0; t < m.tris.size(); ++t) {
+    const Vec3 n = m.normal(t);
+    for (int k = 0; k < 3; ++k) am->mVertices[3 * t + k] = ai(m.corner(t, k)), am->mNormals[3 * t + k] = ai(n);
     aiFace& f = am->mFaces[t];
     f.mNumIndices = 3;
-    f.mIndices = new unsigned[3]{m.tris[t][0], m.tris[t][1], m.tris[t][2]};
+    const auto v0 = static_cast<unsigned>(3 * t);
+    f.mIndices = new unsigned[3]{v0, v0 + 1, v0 + 2};
   }
   Assimp::Exporter ex;
   if (ex.Export(&sc, fmt, path) != aiReturn_SUCCESS)

@@ -15,6 +15,16 @@ static bool same_grid(const CellGrid& a, const CellGrid& b) {
   return a.h == b.h && a.nx == b.nx && a.ny == b.ny && a.nz == b.nz && a.lo == b.lo;
 }
 
+void MeshWalls::refresh_geometry(size_t b) {
+  const MeshBody& body = bodies_[b];
+  const auto& W = body.world_vertices();
+  for (uint32_t t = 0; t < body.triangles(); ++t) {
+    const auto& tri = body.mesh().tris[t];
+    geom_[body_first_[b] + t] = {W[tri[0]], W[tri[1]], W[tri[2]], body.world_normal(t), body.world_centroid(t),
+                                 body.bounding_radius(t)};
+  }
+}
+
 bool MeshWalls::update(double t, double drift, const CellGrid& grid) {
   bool need = binned_.size() != bodies_.size() || !same_grid(grid, grid_);
   const double lim2 = drift * drift;
@@ -22,6 +32,7 @@ bool MeshWalls::update(double t, double drift, const CellGrid& grid) {
     MeshBody& body = bodies_[b];
     body.move_to(t);
     if (need || body.motion().kind == MeshMotion::Kind::Fixed) continue;
+    refresh_geometry(b);
     const auto& W = body.world_vertices();
     for (size_t k = 0; k < W.size() && !need; ++k) need = (W[k] - binned_[b][k]).squaredNorm() > lim2;
   }
@@ -39,6 +50,8 @@ void MeshWalls::bin(const CellGrid& grid, double margin) {
     for (uint32_t t = 0; t < bodies_[b].triangles(); ++t) tri_body_.push_back(b), tri_local_.push_back(t);
     binned_.push_back(bodies_[b].world_vertices());
   }
+  geom_.resize(tri_body_.size());
+  for (size_t b = 0; b < bodies_.size(); ++b) refresh_geometry(b);
   // A triangle goes to every cell whose centre is within margin + half the cell diagonal of it:
   // then a sphere centre anywhere in the cell within `margin` of the triangle finds it.
   const double reach = margin + 0.5 * std::sqrt(3.0) * grid.h;
@@ -108,18 +121,23 @@ void MeshWalls::particle(size_t i, Particles& p, const models::ContactModel& mod
   const double r = p.r[i];
   const int cell = grid_.cell_of(x);
   const uint32_t k0 = cell_start_[cell], k1 = cell_start_[cell + 1];
-  bool active = false;
-  for (int s = 0; s < kSlots; ++s) active |= slots[s * ss] != 0;
-  if (k0 == k1 && !active) return;
+  if (k0 == k1 && p.mesh_contacts[i] == 0) return;  // nothing near, nothing to forget
 
   acc.cand.clear();
   for (uint32_t k = k0; k < k1; ++k) {
-    const uint32_t g = cell_items_[k], b = tri_body_[g], t = tri_local_[g];
+    const uint32_t g = cell_items_[k];
+    const TriGeom& tg = geom_[g];
+    // Cheap rejections first: the triangle's plane, then its bounding sphere, are out of reach.
+    const Vec3 dc = x - tg.centroid;
+    const double h = dc.dot(tg.n);
+    if (h * h >= r * r) continue;
+    const double reach = r + tg.radius;
+    if (dc.squaredNorm() >= reach * reach) continue;
+    const TriClosest cl = closest_on_triangle(x, tg.a, tg.b, tg.c);
+    if (cl.dist2 >= r * r) continue;
+    const uint32_t b = tri_body_[g], t = tri_local_[g];
     const MeshBody& body = bodies_[b];
     const auto& tri = body.mesh().tris[t];
-    const auto& W = body.world_vertices();
-    const TriClosest cl = closest_on_triangle(x, W[tri[0]], W[tri[1]], W[tri[2]]);
-    if (cl.dist2 >= r * r) continue;
     uint32_t fid = t;
     if (cl.feature == TriFeature::Edge) fid = body.mesh().tri_edges[t][cl.index];
     else if (cl.feature == TriFeature::Vertex) fid = tri[cl.index];
@@ -201,8 +219,12 @@ void MeshWalls::particle(size_t i, Particles& p, const models::ContactModel& mod
       for (uint32_t k = start[c.fid]; k < start[c.fid + 1]; ++k) add(list[k], -share * fi);
     }
   }
-  for (int s = 0; s < kSlots; ++s)  // contacts that ended: forget their springs
+  uint8_t in_use = 0;
+  for (int s = 0; s < kSlots; ++s) {  // contacts that ended: forget their springs
     if (!used[s] && slots[s * ss] != 0) std::fill(slots + s * ss, slots + (s + 1) * ss, 0.0);
+    in_use += used[s];
+  }
+  p.mesh_contacts[i] = in_use;
 }
 
 void MeshWalls::reduce(std::vector<Acc>& accs) {

@@ -73,6 +73,15 @@ class MeshWalls {
 
  private:
   void resolve(Acc& acc, size_t first) const;
+  void refresh_geometry(size_t body);  // world corners, normals, centroids of one body's triangles
+  // Everything the contact search reads about one triangle, contiguous (one cache line pair).
+  struct TriGeom {
+    Vec3 a, b, c;     // world corners
+    Vec3 n;           // unit normal
+    Vec3 centroid;
+    double radius;    // bounding radius about the centroid
+  };
+  std::vector<TriGeom> geom_;                                  // by global triangle
   std::vector<MeshBody> bodies_;
   std::vector<uint32_t> tri_body_, tri_local_, body_first_;  // global triangle -> body, local index
   std::vector<std::vector<Vec3>> binned_;                     // world vertices when binned

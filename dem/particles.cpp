@@ -22,6 +22,7 @@ size_t Particles::add(const Vec3& pos, const Vec3& vel, double radius, int mater
   wall_hist.resize(wall_hist.size() + wall_stride, 0.0);
   wall_mask.push_back(0);
   mesh_hist.resize(mesh_hist.size() + mesh_stride, 0.0);
+  mesh_contacts.push_back(0);
   return x.size() - 1;
 }
 
@@ -34,6 +35,7 @@ void Particles::set_wall_stride(int stride) {
 void Particles::set_mesh_stride(int stride) {
   mesh_stride = stride;
   mesh_hist.assign(size() * stride, 0.0);
+  mesh_contacts.assign(size(), 0);
 }
 
 template <class T>
@@ -65,6 +67,7 @@ void Particles::permute(const std::vector<uint32_t>& order) {
   apply_order(mat, order);
   apply_order(id, order);
   apply_order(wall_mask, order);
+  apply_order(mesh_contacts, order);
   apply_strided(wall_hist, wall_stride, order);
   apply_strided(mesh_hist, mesh_stride, order);
 }

@@ -22,6 +22,7 @@ struct Particles {
   int wall_stride = 0;
   std::vector<double> mesh_hist; // mesh-contact slots (mesh_walls.h), `mesh_stride` doubles per particle
   int mesh_stride = 0;
+  std::vector<uint8_t> mesh_contacts;  // mesh-contact slots in use
   int64_t next_id = 0;
 
   size_t size() const { return x.size(); }
