@@ -65,6 +65,32 @@ long Factory::random(System& sys, long target_count, double target_mass) {
   };
   for (uint32_t i = 0; i < p.size(); ++i)
     if ((p.x[i].array() >= lo.array()).all() && (p.x[i].array() <= hi.array()).all()) add_to_hash(i);
+  // Mesh triangles near the region: no particle is placed overlapping one (a blade or a funnel
+  // inside the fill region would otherwise fling particles out).
+  struct NearTri {
+    Vec3 a, b, c, centroid;
+    double radius;
+  };
+  std::vector<NearTri> tris;
+  for (const MeshBody& body : sys.mesh_bodies()) {
+    const auto& W = body.world_vertices();
+    for (size_t t = 0; t < body.triangles(); ++t) {
+      const Vec3& ct = body.world_centroid(t);
+      const double rb = body.bounding_radius(t);
+      if ((ct.array() + rb >= lo.array()).all() && (ct.array() - rb <= hi.array()).all()) {
+        const auto& tri = body.mesh().tris[t];
+        tris.push_back({W[tri[0]], W[tri[1]], W[tri[2]], ct, rb});
+      }
+    }
+  }
+  auto clear_of_meshes = [&](const Vec3& c, double r) {
+    for (const NearTri& t : tris) {
+      const double reach = r + t.radius;
+      if ((c - t.centroid).squaredNorm() >= reach * reach) continue;
+      if (closest_on_triangle(c, t.a, t.b, t.c).dist2 < r * r) return false;
+    }
+    return true;
+  };
 
   long n = 0;
   double mass = 0;
@@ -90,6 +116,7 @@ long Factory::random(System& sys, long target_count, double target_mass) {
               break;
             }
           }
+    if (free) free = clear_of_meshes(c, r);
     if (!free) {
       if (++misses >= max_misses) break;
       continue;

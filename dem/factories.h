@@ -1,6 +1,6 @@
 #pragma once
 // Particle factories: a lattice, a random fill of a box (target count or packing fraction, no
-// overlaps), and a pour that generates particles at a mass rate over a time window.
+// overlaps with particles or mesh triangles), and a pour that generates particles at a mass rate over a time window.
 #include <cstdint>
 #include <string>
 
