@@ -34,8 +34,9 @@ class System {
   const std::vector<PlaneWall>& walls() const { return walls_; }
   // Rigid triangle-mesh bodies (mesh_walls.h). Add bodies before the first step (or call
   // invalidate() after adding). A body with MeshMotion::Kind::External is driven from outside:
-  // before each step() give it, with set_state(), its pose and velocity at time() + dt, the time
-  // of the force evaluation that step performs.
+  // give it its pose at time() with set_state() and call prepare() (the first force evaluation),
+  // then before each step() its pose and velocity at time() + dt, the time of the force
+  // evaluation that step performs.
   std::vector<MeshBody>& mesh_bodies() { return meshes_.bodies(); }
   const std::vector<MeshBody>& mesh_bodies() const { return meshes_.bodies(); }
   const MeshWalls& meshes() const { return meshes_; }

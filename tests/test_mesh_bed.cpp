@@ -2,6 +2,8 @@
 // on faces, edges and vertices) matches the same bed in five planar walls: height within 1 %.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "scenario.h"
 
 using namespace dibble;
@@ -106,4 +108,24 @@ TEST(MeshBed, BoxMeshBedMatchesPlanarWalls) {
   EXPECT_NEAR(2 * mesh.mean_z, 2 * plane.mean_z, 0.01 * 2 * plane.mean_z);
   EXPECT_NEAR(mesh.top, plane.top, 0.03 * plane.top);
   EXPECT_LT(plane.top, 0.03);  // it has settled (the random fill reached 40 mm)
+}
+
+// Mesh contacts keep the solver deterministic: two runs on 2 threads are bitwise identical.
+TEST(MeshBed, TwoThreadRunsAreBitwiseIdentical) {
+  auto run = [] {
+    auto sc = app::load_scenario_text(std::string(kBed) + kMesh, "test", {"run.end_time=0.08"});
+    auto sim = app::build_simulation(sc, 2);
+    auto& sys = sim->system();
+    while (sys.time() < sc.run.end_time) sys.step();
+    std::vector<double> state;
+    const auto& p = sys.particles();
+    for (size_t i = 0; i < p.size(); ++i)
+      for (int d = 0; d < 3; ++d) state.push_back(p.x[i][d]), state.push_back(p.w[i][d]);
+    const auto& b = sys.mesh_bodies()[0];
+    for (int d = 0; d < 3; ++d) state.push_back(b.load.force[d]), state.push_back(b.load_total.torque[d]);
+    return state;
+  };
+  const auto a = run(), b = run();
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(double)));
 }

@@ -226,3 +226,41 @@ TEST(MeshBody, TableMotionInterpolatesPoseAndVelocity) {
   b.move_to(0.5);
   EXPECT_NEAR(b.velocity_at(b.position() + Vec3(0.01, 0, 0)).y(), M_PI / 2 * 0.01, 1e-14);
 }
+
+// The interface the mechanism coupling drives: a body whose pose and velocity are set from outside
+// before every step gives the same forces as the same motion prescribed in the scenario. The lift
+// (20 mm, 40 Verlet skins) also exercises the re-binning of a moving mesh: a sphere resting on the
+// plate rides up with it.
+TEST(MeshBody, ExternalDrivingMatchesPrescribedMotionAndRebins) {
+  const Vec3 v(0.01, 0.0, 0.05), w(0, 0, 0.5);
+  auto run = [&](bool external) {
+    auto sys = make_system(soil, hm(), law, 2e-6, Vec3(0, 0, -9.81), rigid(), 1, false, 0.1);
+    dem::MeshMotion m;
+    m.kind = external ? dem::MeshMotion::Kind::External : dem::MeshMotion::Kind::Constant;
+    m.velocity = v;
+    m.omega = w;
+    sys->mesh_bodies().push_back(body("lift", shapes::plate(0.04, 0.04, 8, 8), m));
+    sys->particles().add(Vec3(0.003, 0.001, r - 1e-6), Vec3::Zero(), r, 0, soil.density);
+    std::vector<Vec3> f;
+    if (external) {  // the first force evaluation happens at t = 0: set the pose for it, then evaluate
+      sys->mesh_bodies()[0].set_state(Vec3::Zero(), dem::Quat::Identity(), v, w);
+      sys->prepare();
+    }
+    for (int k = 0; k < 200000; ++k) {  // 0.4 s
+      if (external) {
+        // Pose at the time of the coming force evaluation, time() + dt.
+        const double t = sys->time() + sys->settings().dt;
+        sys->mesh_bodies()[0].set_state(v * t, dem::Quat(Eigen::AngleAxisd(w.norm() * t, w.normalized())), v, w);
+      }
+      sys->step();
+      f.push_back(sys->particles().f[0]);
+    }
+    return std::make_pair(f, sys->particles().x[0]);
+  };
+  const auto [fp, xp] = run(false);
+  const auto [fe, xe] = run(true);
+  EXPECT_LT(max_rel_diff(fp, fe), 1e-9);
+  // Carried up 20 mm and round by the spinning plate: still resting on it (overlap ~ 1 um).
+  EXPECT_NEAR(xe.z(), 0.05 * 0.4 + r, 5e-6);
+  EXPECT_GT(std::hypot(xe.x(), xe.y()), 0.002);
+}

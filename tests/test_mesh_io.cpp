@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sys/wait.h>
 
 #include "mesh_io.h"
 #include "mesh_shapes.h"
@@ -133,4 +134,21 @@ TEST(MeshShapes, SizesAndTopology) {
   EXPECT_NEAR(af, ar, 1e-15);
   const double outer = 0.5 * (d.width + d.tip_width) * std::hypot(d.length, d.depth / 2);
   EXPECT_GT(af, outer);
+}
+
+// `dibble mesh export` writes procedural shapes as STL that reads back with the same triangles.
+TEST(MeshIo, CliExportsShapesAsStl) {
+  const std::string dir = tmp("cli");
+  std::filesystem::remove_all(dir);
+  const std::string cmd = std::string(DIBBLE_CLI) + " mesh export --shape jaws --out " + dir + " > " + dir + ".log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const TriMesh expect = shapes::duckbill_jaw(shapes::DuckbillSize{}, +1);
+  MeshLoadReport rep;
+  const TriMesh front = load_mesh(dir + "/jaw_front.stl", {}, &rep);
+  EXPECT_EQ(front.size(), expect.size());
+  EXPECT_NEAR(rep.lo.z(), -0.1, 1e-7);  // float precision of STL
+  EXPECT_EQ(load_mesh(dir + "/jaw_rear.stl").size(), expect.size());
+  const std::string bad = std::string(DIBBLE_CLI) + " mesh export --shape box --set meshes.0.edge=-1 --out " + dir +
+                          " > " + dir + ".log 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);  // a scenario error: the key, value and range
 }
