@@ -1,13 +1,15 @@
 # The scenario layer (schema, validation, building a run) and the dibble CLI.
 file(READ ${CMAKE_SOURCE_DIR}/examples/settle.toml DIBBLE_SETTLE)
 file(READ ${CMAKE_SOURCE_DIR}/examples/bench_bed.toml DIBBLE_BENCH_BED)
+file(READ ${CMAKE_SOURCE_DIR}/examples/planter_mechanism.toml DIBBLE_PLANTER)
 configure_file(builtin_scenarios.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-             ${CMAKE_SOURCE_DIR}/examples/settle.toml ${CMAKE_SOURCE_DIR}/examples/bench_bed.toml)
+             ${CMAKE_SOURCE_DIR}/examples/settle.toml ${CMAKE_SOURCE_DIR}/examples/bench_bed.toml
+             ${CMAKE_SOURCE_DIR}/examples/planter_mechanism.toml)
 
 add_library(dibble_scenario STATIC schema.cpp scenario.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp)
 target_include_directories(dibble_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dibble_scenario PUBLIC dibble_dem tomlplusplus::tomlplusplus)
+target_link_libraries(dibble_scenario PUBLIC dibble_dem dibble_mechanism tomlplusplus::tomlplusplus)
 
-add_executable(dibble main.cpp cmd_run.cpp cmd_info.cpp cmd_bench.cpp cmd_mesh.cpp)
+add_executable(dibble main.cpp cmd_run.cpp cmd_info.cpp cmd_bench.cpp cmd_mesh.cpp cmd_mechanism.cpp)
 target_link_libraries(dibble PRIVATE dibble_scenario CLI11::CLI11)

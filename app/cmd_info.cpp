@@ -3,6 +3,7 @@
 
 #include "commands.h"
 #include "effect.h"
+#include "effects.h"
 #include "schema.h"
 
 namespace dibble::app {
@@ -17,6 +18,10 @@ int cmd_models() {
       std::cout << "    " << p.name << " [" << p.unit << "] default " << p.def << ", range [" << p.min << ", "
                 << p.max << "]: " << p.doc << "\n";
   }
+  std::cout << "\nMechanism effects (switch on in [mechanism] effects = [...]):\n";
+  for (const auto& e : mechanism::mechanism_effects())
+    std::cout << "\n\"" << e.name << "\"   " << e.summary << "\n    " << e.param << " [" << e.unit << "] default 0, range ["
+              << e.min << ", " << e.max << "]\n";
   return 0;
 }
 

@@ -36,4 +36,11 @@ struct MeshExportOptions {
 int cmd_mesh_export(const MeshExportOptions& o);
 int cmd_mesh_info(const std::string& file, double scale);
 
+struct MechanismOptions {
+  std::string scenario = "builtin:planter";
+  std::string out = "out";
+  std::vector<std::string> overrides;
+};
+int cmd_mechanism(const MechanismOptions& o);
+
 }  // namespace dibble::app

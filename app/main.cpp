@@ -58,6 +58,12 @@ int main(int argc, char** argv) {
   minfo->add_option("file", info_file, "mesh file (STL, OBJ, PLY, glTF...)")->required();
   minfo->add_option("--scale", info_scale, "unit scale (0.001 for mm)")->capture_default_str();
 
+  MechanismOptions mo2;
+  auto* mech = app.add_subcommand("mechanism", "run the planter mechanism alone (no soil): kinematics, drive torque, jaw loads");
+  mech->add_option("scenario", mo2.scenario, "scenario with a [mechanism] section")->capture_default_str();
+  mech->add_option("--out", mo2.out, "output directory")->capture_default_str();
+  mech->add_option("--set", mo2.overrides, "override section.key=value (repeatable)");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return cmd_run(ro);
@@ -70,6 +76,7 @@ int main(int argc, char** argv) {
       return cmd_mesh_export(mo);
     }
     if (*minfo) return cmd_mesh_info(info_file, info_scale);
+    if (*mech) return cmd_mechanism(mo2);
   } catch (const ScenarioError& e) {
     std::cerr << "error in scenario:\n" << e.what() << "\n";
     return 2;

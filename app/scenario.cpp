@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "builtin_data.h"
+#include "effects.h"
 #include "mesh_io.h"
 #include "mesh_shapes.h"
 #include "schema.h"
@@ -103,6 +104,15 @@ void check_value(const toml::node& n, const KeySpec& k, const std::string& key, 
     case KeyType::StringList: {
       const toml::array* a = n.as_array();
       if (!a || !std::all_of(a->begin(), a->end(), [](auto& x) { return x.is_string(); })) return bad_type();
+      for (auto& x : *a) {
+        const std::string v = x.value<std::string>().value();
+        if (!k.choices.empty() && std::find(k.choices.begin(), k.choices.end(), v) == k.choices.end()) {
+          std::string c;
+          for (const auto& o : k.choices) c += (c.empty() ? "" : ", ") + o;
+          const std::string near = nearest(v, k.choices);
+          e.push_back(head + ": '" + v + "' is not allowed: choose from " + c + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+        }
+      }
       return;
     }
     case KeyType::Rows: {
@@ -112,6 +122,8 @@ void check_value(const toml::node& n, const KeySpec& k, const std::string& key, 
                                                  [](auto& x) { return x.is_number(); });
           }))
         return bad_type();
+      for (auto& row : *a)
+        for (auto& x : *row.as_array()) check_number(x.value<double>().value(), k, key, n, e);
       return;
     }
   }
@@ -210,7 +222,9 @@ void validate(const toml::table& root, Errors& e) {
       validate_table(*node.as_table(), *s, name, e);
     }
   }
-  if (!root.contains("domain")) e.push_back("scenario: the [domain] section is required (min, max)");
+  // A mechanism-only scenario (no particles) needs no domain.
+  if (!root.contains("domain") && !(root.contains("mechanism") && !root.contains("factories")))
+    e.push_back("scenario: the [domain] section is required (min, max)");
 }
 
 // --- overrides -----------------------------------------------------------------------------------
@@ -562,6 +576,121 @@ void extract_bodies(const toml::table& root, const std::string& base_dir, Scenar
   }
 }
 
+// Mass properties of a mesh: a closed one is a solid, an open one a shell of the given thickness.
+mechanism::MassProps mesh_mass(const dem::TriMesh& m, double density, double thickness) {
+  std::vector<mechanism::Triangle> t;
+  size_t open_edges = 0;
+  for (size_t k = 0; k < m.edges.size(); ++k) open_edges += m.edge_tri_start[k + 1] - m.edge_tri_start[k] == 1;
+  for (size_t k = 0; k < m.size(); ++k) t.push_back({m.corner(k, 0), m.corner(k, 1), m.corner(k, 2)});
+  return mechanism::mass_properties(t, density, open_edges ? thickness : 0.0);
+}
+
+void extract_mechanism(const toml::table& root, const std::string& base_dir, Scenario& sc, Errors& e) {
+  if (!root.contains("mechanism")) return;
+  const Reader m = section(root, "mechanism");
+  MechanismSpec ms;
+  mechanism::PlanterSpec& p = ms.planter;
+  mechanism::DriveInput in;
+  auto opt = [&](const char* key, std::optional<double>& v) {
+    if (m.num(key) > 0) v = m.num(key);
+  };
+  opt("radius", in.radius);
+  opt("omega", in.omega);
+  opt("speed", in.speed);
+  opt("lambda", in.lambda);
+  try {
+    p.drive = mechanism::resolve_drive(in);
+  } catch (const std::invalid_argument& ex) {
+    e.push_back(m.at("lambda") + ": mechanism: " + ex.what());
+    return;
+  }
+  p.cups = static_cast<int>(m.integer("cups"));
+  p.axle_height = m.num("axle_height");
+  p.start_x = m.num("start_x");
+  p.phase0 = m.num("phase") * M_PI / 180;
+  p.cup_length = m.num("cup_length");
+  p.jaw_length = m.num("jaw_length");
+  p.jaw_depth = m.num("jaw_depth");
+  std::vector<mechanism::CamPoint> cam;
+  if (const toml::node* c = m.node("cam")) {
+    for (auto& row : *c->as_array()) {
+      const toml::array& r = *row.as_array();
+      if (r.size() != 2) {
+        e.push_back(m.at("cam") + ": mechanism.cam rows are [phase_deg, opening_deg], not " + std::to_string(r.size()) + " values");
+        return;
+      }
+      cam.push_back({r.get(0)->value<double>().value() * M_PI / 180, r.get(1)->value<double>().value() * M_PI / 180});
+    }
+  }
+  try {
+    p.cam = cam.empty() ? mechanism::Cam::standard() : mechanism::Cam(cam);
+  } catch (const std::invalid_argument& ex) {
+    e.push_back(m.at("cam") + ": mechanism." + ex.what());
+  }
+  p.mode = m.str("jaws") == "compliant" ? mechanism::JawMode::Compliant : mechanism::JawMode::Prescribed;
+  p.spring_stiffness = m.num("spring_stiffness");
+  p.spring_preload = m.num("spring_preload");
+  std::vector<std::string> effects;
+  if (const toml::node* ef = m.node("effects"))
+    for (auto& x : *ef->as_array()) effects.push_back(x.value<std::string>().value());
+  auto on = [&](const char* name) { return std::find(effects.begin(), effects.end(), name) != effects.end(); };
+  for (const auto& ef : mechanism::mechanism_effects())
+    if (m.node(ef.param) && !on(ef.name.c_str()))
+      e.push_back(m.at(ef.param) + ": mechanism." + ef.param + " is a parameter of the effect '" + ef.name +
+                  "', which is not switched on (add it to mechanism.effects)");
+  p.spindle_friction = on("spindle_friction") ? m.num("spindle_friction") : 0.0;
+  p.hinge_friction = on("jaw_hinge_friction") ? m.num("hinge_friction") : 0.0;
+  ms.effects = effects;
+  p.gravity = root.contains("domain") ? section(root, "domain").vec("gravity") : Vec3(0, 0, -9.81);
+  // Geometry: the procedural prism duckbill, or CAD meshes in their hinge frames.
+  const double rho = m.num("density"), th = m.num("shell_thickness");
+  dem::shapes::DuckbillSize d;
+  d.length = p.jaw_length;
+  d.depth = p.jaw_depth;
+  d.width = m.num("jaw_width");
+  d.tip_width = m.num("tip_width");
+  ms.cup_mesh = dem::shapes::box(Vec3(d.depth, d.width, p.cup_length), std::min(d.depth, d.width) / 3, true, true);
+  ms.cup_mesh.transform(1, Vec3::UnitZ(), 0, Vec3(0, 0, -0.5 * p.cup_length));
+  ms.jaw_mesh = dem::shapes::duckbill_jaw(d, +1);
+  ms.jaw_mesh.transform(1, Vec3::UnitZ(), 0, Vec3(-0.5 * d.depth, 0, 0));  // hinge line through the origin
+  for (const auto& [key, mesh] : {std::pair{"cup_mesh", &ms.cup_mesh}, std::pair{"jaw_mesh", &ms.jaw_mesh}}) {
+    const std::string file = m.str(key);
+    if (file.empty()) continue;
+    const std::string path = file.front() == '/' ? file : base_dir + "/" + file;
+    try {
+      dem::MeshPlacement pl;
+      pl.scale = m.num("mesh_scale");
+      *mesh = dem::load_mesh(path, pl);
+      sc.notes.push_back(std::string("mechanism.") + key + ": " + path + ": " + std::to_string(mesh->size()) + " triangles");
+    } catch (const std::runtime_error& ex) {
+      e.push_back(m.at(key) + ": mechanism." + key + ": " + ex.what());
+      return;
+    }
+  }
+  try {
+    p.cup = mesh_mass(ms.cup_mesh, rho, th);
+    p.jaw = mesh_mass(ms.jaw_mesh, rho, th);
+  } catch (const std::invalid_argument& ex) {
+    e.push_back(m.at("shell_thickness") + ": mechanism: " + ex.what());
+    return;
+  }
+  const auto fd = mechanism::default_frame_and_disc(p.drive.radius);
+  p.frame = fd.frame;
+  p.frame.mass = m.num("frame_mass");
+  p.disc = fd.disc;
+  p.disc.inertia *= m.num("disc_mass") / fd.disc.mass;
+  p.disc.mass = m.num("disc_mass");
+  ms.end_time = m.num("end_time") > 0 ? m.num("end_time") : 2 * M_PI / p.drive.omega;
+  ms.dt = m.num("dt");
+  ms.output_interval = m.num("output_interval");
+  std::ostringstream note;
+  note << "mechanism: R = " << p.drive.radius << " m, omega = " << p.drive.omega << " rad/s, v = " << p.drive.speed
+       << " m/s, lambda = " << p.drive.lambda << "; " << p.cups << " cups; cup " << p.cup.mass << " kg, jaw "
+       << p.jaw.mass << " kg";
+  sc.notes.push_back(note.str());
+  sc.mechanism = std::move(ms);
+}
+
 Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e) {
   Scenario sc;
   const Reader run = section(root, "run");
@@ -647,6 +776,7 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
   }
 
   extract_bodies(root, base_dir, sc, e);
+  extract_mechanism(root, base_dir, sc, e);
 
   for (const Reader& f : entries(root, "factories")) {
     dem::FactorySpec fs;
@@ -753,7 +883,7 @@ Scenario load_scenario_text(const std::string& text, const std::string& source, 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
   if (path.rfind("builtin:", 0) == 0) {
     const char* text = builtin_scenario(path.substr(8));
-    if (!text) throw ScenarioError({path + ": no such built-in scenario (known: builtin:settle, builtin:bench_bed)"});
+    if (!text) throw ScenarioError({path + ": no such built-in scenario (known: builtin:settle, builtin:bench_bed, builtin:planter)"});
     return load_scenario_text(text, path, overrides);
   }
   std::ifstream f(path);

@@ -2,6 +2,7 @@
 // Scenario files: load (file or built-in text), apply --set overrides, validate every key against the
 // schema, and turn the result into a runnable Simulation.
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "contact_law.h"
 #include "factories.h"
 #include "mesh_body.h"
+#include "planter.h"
 #include "sensors.h"
 #include "simulation.h"
 #include "timestep.h"
@@ -46,6 +48,13 @@ struct BodySpec {
   dem::TriMesh mesh;                // all its meshes, placed, in world coordinates at t = 0
 };
 
+struct MechanismSpec {
+  mechanism::PlanterSpec planter;
+  std::vector<std::string> effects;   // mechanism effects switched on
+  dem::TriMesh cup_mesh, jaw_mesh;    // in their hinge frames (the front jaw; the rear is its mirror)
+  double end_time = 0, dt = 1e-3, output_interval = 0.005;
+};
+
 struct Scenario {
   std::string source;  // file path, or "builtin:NAME"
   std::string text;    // the effective scenario (after overrides) as TOML, recorded in results
@@ -58,6 +67,7 @@ struct Scenario {
   std::vector<PairSpec> pairs;
   std::vector<WallSpec> walls;
   std::vector<BodySpec> bodies;
+  std::optional<MechanismSpec> mechanism;
   std::vector<std::string> notes;   // what was loaded (mesh triangle counts, bounds) and warnings
   std::vector<dem::FactorySpec> factories;  // material index resolved
   std::vector<dem::SensorSpec> sensors;

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "effect.h"
+#include "effects.h"
 #include "sensors.h"
 
 namespace dibble::app {
@@ -142,6 +143,55 @@ std::vector<SectionSpec> make_schema() {
                 {"funnel", {"radius", "radius_top", "height", "segments"}},
                 {"jaw", {"side", "length", "depth", "width", "tip_width", "divisions"}}};
   s.push_back(me);
+  s.push_back({"mechanism", false,
+               "The rotary duckbill planter (mechanism/planter.h): a frame at forward speed v, a disc turning at "
+               "omega with Z hanging cups at radius R, each with two cam-driven jaws. Give two (or more, consistent) "
+               "of radius, omega, speed and lambda = R omega / v. Cups and jaws are steel shells of the procedural "
+               "prism duckbill (or CAD meshes in their hinge frames) with density-derived mass and inertia. "
+               "`dibble mechanism FILE` runs it alone.",
+               {{"radius", K::Float, "m", "0.0", 0, 10, "R: radius of the cup hinges (0 = derive from the others)"},
+                {"omega", K::Float, "rad/s", "0.0", 0, 1e4, "disc speed (0 = derive); the seed: 1.57"},
+                {"speed", K::Float, "m/s", "0.0", 0, 100, "forward speed v (0 = derive)"},
+                {"lambda", K::Float, "-", "0.0", 0, 100, "kinematic ratio R omega / v (0 = derive); the seed: 1.068"},
+                {"cups", K::Int, "-", "3", 1, 24, "Z: duckbill planters on the disc"},
+                {"axle_height", K::Float, "m", "0.5", -10, 10, "height of the spindle axis at t = 0"},
+                {"start_x", K::Float, "m", "0.0", -1e3, 1e3, "frame position along x at t = 0"},
+                {"phase", K::Float, "deg", "0.0", -360, 360, "disc angle at t = 0 (0: cup 0 at its lowest point)"},
+                {"cup_length", K::Float, "m", "0.12", 1e-3, 10, "cup hinge to jaw hinges"},
+                {"jaw_length", K::Float, "m", "0.1", 1e-3, 10, "jaw hinges to the closed tip"},
+                {"jaw_depth", K::Float, "m", "0.06", 1e-3, 10, "D: beak depth along x; jaw hinges at x = +-D/2"},
+                {"jaw_width", K::Float, "m", "0.05", 1e-3, 10, "beak width along y"},
+                {"tip_width", K::Float, "m", "0.01", 0, 10, "width of the closed tip edge"},
+                {"shell_thickness", K::Float, "m", "0.002", 1e-5, 0.1, "wall thickness of cups and jaws (shells)"},
+                {"density", K::Float, "kg/m^3", "7850.0", 1, 1e5, "density of cups and jaws (20 steel: 7850)"},
+                {"cup_mesh", K::String, "-", "\"\"", -inf, inf,
+                 "CAD mesh of a cup in its hinge frame (hinge at the origin, axis y, hanging along -z); \"\" = "
+                 "procedural; a closed mesh is a solid, an open one a shell"},
+                {"jaw_mesh", K::String, "-", "\"\"", -inf, inf,
+                 "CAD mesh of the front jaw in its hinge frame (hinge line through the origin along y, the jaw at "
+                 "x <= 0 below it); the rear jaw is its mirror image; \"\" = procedural"},
+                {"mesh_scale", K::Float, "-", "1.0", 1e-9, 1e9, "unit scale of cup_mesh and jaw_mesh (0.001: mm)"},
+                {"frame_mass", K::Float, "kg", "10.0", 1e-6, 1e6, "mass of the frame (its inertia does not act)"},
+                {"disc_mass", K::Float, "kg", "4.0", 1e-6, 1e6, "mass of the disc (a uniform disc of radius R)"},
+                {"cam", K::Rows, "deg", "[[-5.0, 0.0], [20.0, 25.0], [50.0, 25.0], [80.0, 0.0]]", -360, 360,
+                 "cam table: rows [cup phase from the lowest point, jaw opening]; 3-4-5 polynomial rises between rows"},
+                {"jaws", K::String, "-", "\"prescribed\"", -inf, inf,
+                 "prescribed: the jaws follow the cam exactly; compliant: the cam only opens them, a preloaded "
+                 "spring closes them (soil can push them open)", {"prescribed", "compliant"}},
+                {"spring_stiffness", K::Float, "N m/rad", "2.0", 0, 1e6, "compliant jaws: closing spring stiffness"},
+                {"spring_preload", K::Float, "N m", "0.5", 0, 1e6, "compliant jaws: closing torque at angle 0"},
+                {"effects", K::StringList, "-", "[]", -inf, inf,
+                 "mechanism effects switched on: spindle_friction (Coulomb torque in the spindle bearing), "
+                 "jaw_hinge_friction (Coulomb torque in every jaw hinge)", [] {
+                   std::vector<std::string> names;
+                   for (const auto& e : mechanism::mechanism_effects()) names.push_back(e.name);
+                   return names;
+                 }()},
+                {"spindle_friction", K::Float, "N m", "0.0", 0, 1e5, "effect spindle_friction: bearing torque"},
+                {"hinge_friction", K::Float, "N m", "0.0", 0, 1e5, "effect jaw_hinge_friction: torque per hinge"},
+                {"end_time", K::Float, "s", "0.0", 0, 1e5, "dibble mechanism: run until (0 = one disc revolution)"},
+                {"dt", K::Float, "s", "0.001", 1e-7, 1, "dibble mechanism: time step"},
+                {"output_interval", K::Float, "s", "0.005", 0, 100, "dibble mechanism: rows written every ..."}}});
   SectionSpec f{"factories", true, "Particle sources, run in order.",
                 {{"name", K::String, "-", "\"factory\"", -inf, inf, "factory name"},
                  {"type", K::String, "-", "", -inf, inf, "lattice: simple-cubic lattice; fill: random, no overlaps; "

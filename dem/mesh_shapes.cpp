@@ -32,12 +32,13 @@ TriMesh plate(double su, double sv, int nu, int nv) {
   return m;
 }
 
-TriMesh box(const Vec3& s, double edge, bool open_top) {
+TriMesh box(const Vec3& s, double edge, bool open_top, bool open_bottom) {
   TriMesh m;
   const Vec3 h = 0.5 * s;
   const int nx = cells(s.x(), edge), ny = cells(s.y(), edge), nz = cells(s.z(), edge);
   // Normals point out of the box.
-  patch(m, {-h.x(), -h.y(), -h.z()}, {-h.x(), h.y(), -h.z()}, {h.x(), h.y(), -h.z()}, {h.x(), -h.y(), -h.z()}, ny, nx);
+  if (!open_bottom)
+    patch(m, {-h.x(), -h.y(), -h.z()}, {-h.x(), h.y(), -h.z()}, {h.x(), h.y(), -h.z()}, {h.x(), -h.y(), -h.z()}, ny, nx);
   if (!open_top)
     patch(m, {-h.x(), -h.y(), h.z()}, {h.x(), -h.y(), h.z()}, {h.x(), h.y(), h.z()}, {-h.x(), h.y(), h.z()}, nx, ny);
   patch(m, {-h.x(), -h.y(), -h.z()}, {h.x(), -h.y(), -h.z()}, {h.x(), -h.y(), h.z()}, {-h.x(), -h.y(), h.z()}, nx, nz);

@@ -8,8 +8,9 @@ namespace dibble::dem::shapes {
 
 // Rectangle size_u x size_v in the z = 0 plane, centred at the origin, normal +z; nu x nv quads.
 TriMesh plate(double size_u, double size_v, int nu, int nv);
-// Closed box [-s/2, s/2] (or open at the top face z = +s.z/2), each face cut into cells of about `edge`.
-TriMesh box(const Vec3& size, double edge, bool open_top = false);
+// Closed box [-s/2, s/2] (or open at the top face z = +s.z/2, and the bottom one: a tube), each face
+// cut into cells of about `edge`.
+TriMesh box(const Vec3& size, double edge, bool open_top = false, bool open_bottom = false);
 // Cylinder wall of radius r from z = 0 to z = h, `segments` around, optional bottom and top discs.
 TriMesh cylinder(double r, double h, int segments, bool bottom, bool top);
 // Cone frustum (open both ends): radius r_bottom at z = 0, r_top at z = h.

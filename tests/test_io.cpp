@@ -373,3 +373,28 @@ interval = 0.01
   EXPECT_NE(xs.str().find("TopologyType=\"Triangle\" NumberOfElements=\"32\""), std::string::npos);
   EXPECT_NE(xs.str().find("results.h5:/frames/000004/meshes/tray/pressure"), std::string::npos);
 }
+
+// `dibble mechanism` writes the kinematics and loads; one revolution of three symmetric cups
+// with spindle friction only costs the friction work 2 pi T_f (gravity's work cancels).
+TEST(Output, MechanismRunWritesSeriesAndSummary) {
+  const std::string dir = std::filesystem::temp_directory_path() / "dibble_mechanism_run";
+  std::filesystem::remove_all(dir);
+  const std::string cmd = std::string(DIBBLE_CLI) + " mechanism --out " + dir + " --set mechanism.dt=0.002 > " + dir +
+                          ".log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  hid_t f = H5Fopen((dir + "/results.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const auto m = dims_of(f, "series/mechanism/data");
+  EXPECT_EQ(m.second, 8u);
+  EXPECT_GT(m.first, 700u);  // every 5 ms over 4 s
+  EXPECT_EQ(dims_of(f, "series/jaws/data").second, 1u + 3 * 2 * 8);
+  EXPECT_EQ(dims_of(f, "series/body_cup0_jaw_front/data").second, 14u);
+  H5Fclose(f);
+  std::ifstream sf(dir + "/summary.txt");
+  std::stringstream ss;
+  ss << sf.rdbuf();
+  const std::string s = ss.str();
+  const auto at = s.find("drive work ");
+  ASSERT_NE(at, std::string::npos) << s;
+  EXPECT_NEAR(std::stod(s.substr(at + 11)), 2 * M_PI * 0.2, 0.002 * 2 * M_PI * 0.2) << s;
+}

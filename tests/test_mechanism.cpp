@@ -26,11 +26,13 @@ PlanterSpec seed_spec(double lambda = 1.068, double omega = 1.57) {
   const auto fd = default_frame_and_disc(s.drive.radius);
   s.frame = fd.frame;
   s.disc = fd.disc;
-  dem::TriMesh cup = dem::shapes::box(Vec3(0.06, 0.05, 0.12), 0.02, true);  // an open square tube
+  dem::TriMesh cup = dem::shapes::box(Vec3(0.06, 0.05, 0.12), 0.02, true, true);  // an open square tube
   cup.transform(1, Vec3::UnitZ(), 0, Vec3(0, 0, -0.06));
   s.cup = shell(cup);
   dem::shapes::DuckbillSize d;
-  s.jaw = shell(dem::shapes::duckbill_jaw(d, +1));
+  dem::TriMesh jaw = dem::shapes::duckbill_jaw(d, +1);
+  jaw.transform(1, Vec3::UnitZ(), 0, Vec3(-0.5 * d.depth, 0, 0));  // hinge line through the origin
+  s.jaw = shell(jaw);
   s.jaw_length = d.length;
   s.jaw_depth = d.depth;
   s.cup_length = 0.12;

@@ -225,3 +225,29 @@ TEST(Scenario, MeshBodiesAreValidated) {
   e = error_of(base, {"meshes.0.type=sphere"});
   EXPECT_NE(e.find("is not allowed: choose one of file, plate, box, cylinder, funnel, jaw"), std::string::npos) << e;
 }
+
+TEST(Scenario, MechanismSectionIsValidated) {
+  const std::string base = "[mechanism]\nlambda = 1.068\nomega = 1.57\nradius = 0.3\n";
+  EXPECT_EQ(error_of(base), "");  // no [domain] needed without particles
+  auto sc = app::load_scenario_text(base, "case.toml");
+  ASSERT_TRUE(sc.mechanism.has_value());
+  EXPECT_NEAR(sc.mechanism->planter.drive.speed, 0.3 * 1.57 / 1.068, 1e-12);
+  EXPECT_NEAR(sc.mechanism->end_time, 2 * M_PI / 1.57, 1e-12);  // one revolution by default
+  std::string e = error_of(base, {"mechanism.speed=0.5"});
+  EXPECT_NE(e.find("mechanism: drive: inconsistent input: lambda = 1.068 but R omega / v gives 0.942"), std::string::npos) << e;
+  e = error_of("[mechanism]\nomega = 1.57\n");
+  EXPECT_NE(e.find("give two of radius R, omega, speed v and lambda"), std::string::npos) << e;
+  e = error_of(base + "hinge_friction = 0.1\n");
+  EXPECT_NE(e.find("mechanism.hinge_friction is a parameter of the effect 'jaw_hinge_friction', which is not switched on"),
+            std::string::npos) << e;
+  e = error_of(base + "effects = [\"spindle_frction\"]\n");
+  EXPECT_NE(e.find("'spindle_frction' is not allowed: choose from spindle_friction, jaw_hinge_friction (did you mean "
+                   "'spindle_friction'?)"), std::string::npos) << e;
+  e = error_of(base + "cam = [[0.0, 0.0], [10.0]]\n");
+  EXPECT_NE(e.find("mechanism.cam rows are [phase_deg, opening_deg], not 1 values"), std::string::npos) << e;
+  e = error_of(base + "cam = [[10.0, 0.0], [5.0, 20.0]]\n");
+  EXPECT_NE(e.find("cam table: disc angles must increase (row 1)"), std::string::npos) << e;
+  e = error_of(base + "jaw_mesh = \"missing.stl\"\n");
+  EXPECT_NE(e.find("mechanism.jaw_mesh: ./missing.stl: mesh file not found"), std::string::npos) << e;
+  EXPECT_NO_THROW(app::load_scenario("builtin:planter"));
+}
