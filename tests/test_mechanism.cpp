@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
+#include "mesh_io.h"
 #include "mesh_shapes.h"
+#include "scenario.h"
 #include "planter.h"
 
 using namespace dibble;
@@ -280,4 +283,24 @@ TEST(Mechanism, AppliedLoadActsForExactlyOneStep) {
   EXPECT_NEAR(p.loads().draft_force - draft0, 50, 1e-6);
   p.step(0.01);
   EXPECT_NEAR(p.loads().draft_force, draft0, 1e-6);
+}
+
+// CAD geometry: a jaw exported as STL and loaded as jaw_mesh gives the procedural jaw's mass,
+// centre of mass and inertia (an open shell: area x thickness x density).
+TEST(Mechanism, CadJawMeshGivesTheProceduralMassProperties) {
+  const std::string dir = std::filesystem::temp_directory_path() / "dibble_mech_cad";
+  std::filesystem::create_directories(dir);
+  const std::string base = "[mechanism]\nlambda = 1.068\nomega = 1.57\nradius = 0.3\n";
+  auto proc = dibble::app::load_scenario_text(base, "p.toml");
+  dem::TriMesh jaw_mm = proc.mechanism->jaw_mesh;
+  jaw_mm.transform(1000, Vec3::UnitZ(), 0, Vec3::Zero());  // as a CAD file in mm
+  dem::save_mesh(jaw_mm, dir + "/jaw.stl", true);
+  auto cad = dibble::app::load_scenario_text(base + "jaw_mesh = \"jaw.stl\"\nmesh_scale = 0.001\n", dir + "/c.toml", {}, dir);
+  const MassProps &a = proc.mechanism->planter.jaw, &b = cad.mechanism->planter.jaw;
+  EXPECT_NEAR(b.mass, a.mass, 1e-6 * a.mass);
+  EXPECT_LT((b.com - a.com).norm(), 1e-8);
+  EXPECT_LT((b.inertia - a.inertia).norm(), 1e-6 * a.inertia.norm());
+  // And the planter built from it has the same drive torque.
+  Planter pa(proc.mechanism->planter), pb(cad.mechanism->planter);
+  EXPECT_NEAR(pb.loads().drive_torque, pa.loads().drive_torque, 1e-6 * std::fabs(pa.loads().drive_torque) + 1e-12);
 }
