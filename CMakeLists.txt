@@ -36,6 +36,7 @@ configure_file(dem/version.h.in ${CMAKE_BINARY_DIR}/generated/dibble_version.h @
 add_subdirectory(models)
 add_subdirectory(dem)
 add_subdirectory(mechanism)
+add_subdirectory(coupling)
 add_subdirectory(app)
 
 if(DIBBLE_BUILD_TESTS)

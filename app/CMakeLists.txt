@@ -9,7 +9,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
 
 add_library(dibble_scenario STATIC schema.cpp scenario.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp)
 target_include_directories(dibble_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dibble_scenario PUBLIC dibble_dem dibble_mechanism tomlplusplus::tomlplusplus)
+target_link_libraries(dibble_scenario PUBLIC dibble_dem dibble_mechanism dibble_coupling tomlplusplus::tomlplusplus)
 
 add_executable(dibble main.cpp cmd_run.cpp cmd_info.cpp cmd_bench.cpp cmd_mesh.cpp cmd_mechanism.cpp)
 target_link_libraries(dibble PRIVATE dibble_scenario CLI11::CLI11)

@@ -50,6 +50,7 @@ void Simulation::write_frame(H5Writer& out) {
                   pending_broken_);
   pending_broken_.clear();
   out.write_frame(*sys_);
+  for (auto* h : hooks_) h->record(out);
 }
 
 static std::string fmt_duration(double s) {
@@ -68,13 +69,16 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
   const auto t0 = clock::now();
   auto last_print = t0;
   double next_frame = sys_->time();
+  for (auto* h : hooks_) h->before_step(*sys_);  // poses for the first force evaluation
   sys_->prepare();
   sample(out);
   if (out) write_frame(*out), next_frame += run_.frame_interval;
   for (long k = 0; k < total; ++k) {
     for (auto& f : factories_)
       if (f.spec().type == "pour") f.insert(*sys_);
+    for (auto* h : hooks_) h->before_step(*sys_);
     sys_->step();
+    for (auto* h : hooks_) h->after_step(*sys_);
     record_broken_bonds();
     for (auto& s : sensors_) s->after_step(*sys_);
     sample(out);
@@ -141,6 +145,7 @@ std::string Simulation::summary(const RunResult& r) const {
     for (size_t c = 0; c < last_[k].size(); ++c) os << (c ? "," : "") << " " << cols[c] << " = " << last_[k][c];
     os << "\n";
   }
+  for (const auto* h : hooks_) os << h->summary();
   return os.str();
 }
 

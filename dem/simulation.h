@@ -29,6 +29,17 @@ struct RunResult {
 // Set by the CLI's SIGINT handler; the run finishes the current step, writes a frame and closes.
 std::atomic<bool>& stop_requested();
 
+// Something that acts around every DEM step (coupling/ drives mesh bodies this way; dem/ knows
+// nothing of what is behind it).
+class StepHook {
+ public:
+  virtual ~StepHook() = default;
+  virtual void before_step(System&) {}  // e.g. set External bodies' poses for the coming step
+  virtual void after_step(System&) {}   // e.g. collect the bodies' loads
+  virtual void record(H5Writer&) {}     // write what it gathered (called with every frame and at the end)
+  virtual std::string summary() const { return ""; }
+};
+
 class Simulation {
  public:
   Simulation(std::unique_ptr<System> sys, std::vector<FactorySpec> factories, std::vector<SensorSpec> sensors,
@@ -38,6 +49,7 @@ class Simulation {
   void setup();
   RunResult run(H5Writer* out, std::ostream& log);
   const std::vector<std::unique_ptr<Sensor>>& sensors() const { return sensors_; }
+  void add_hook(StepHook* h) { hooks_.push_back(h); }  // not owned
   const std::vector<Factory>& factories() const { return factories_; }
   // Last sampled row of each sensor, for the summary.
   const std::vector<std::vector<double>>& last_rows() const { return last_; }
@@ -54,6 +66,7 @@ class Simulation {
   std::vector<std::vector<double>> last_;
   RunSettings run_;
   std::vector<double> pending_broken_;  // broken-bond rows not yet written
+  std::vector<StepHook*> hooks_;
 };
 
 }  // namespace dibble::dem

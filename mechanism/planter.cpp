@@ -242,6 +242,9 @@ PlanterLoads Planter::evaluate() {
   link_kinematics(q_ + h * qd_ + 0.5 * h * h * qdd, qd_ + h * qdd, vp, wp);
   link_kinematics(q_ - h * qd_ + 0.5 * h * h * qdd, qd_ - h * qdd, vm, wm);
   push_state();
+  // The tractor's force on the planter: Newton's second law for all links together.
+  for (int l = 0; l < n; ++l)
+    L.hitch_force += link_[l].mass.mass * ((vp[l] - vm[l]) / (2 * h) - s_.gravity) - load_f_[l];
   for (int k = 0; k < s_.cups; ++k)
     for (int side : {+1, -1}) {
       const int j = jaw_link(k, side);

@@ -74,7 +74,8 @@ struct PlanterSpec {
 struct PlanterLoads {
   std::vector<double> joint_torque;  // generalised force of every joint [N m or N]
   double drive_torque = 0;   // spindle: all rotary joint power / omega (disc, cup gear, cam) [N m]
-  double draft_force = 0;    // force the tractor applies along +x [N]
+  double draft_force = 0;    // force the tractor applies along +x [N] (the frame joint's force)
+  Vec3 hitch_force = Vec3::Zero();  // whole force of the tractor on the planter (x = draft, z = vertical) [N]
   double drive_power = 0;    // drive_torque omega [W]
   double total_power = 0;    // sum of joint torque x joint speed (drive + draft) [W]
   std::vector<double> cam_torque;    // per jaw: the cam's push opening it [N m]

@@ -220,6 +220,11 @@ TEST(Mechanism, StaticsByHand) {
   }
   EXPECT_NEAR(L.drive_torque, -Q, 1e-6 * std::fabs(Q));
   EXPECT_NEAR(L.draft_force, -F.x(), 1e-6 * std::fabs(F.x()));
+  // The hitch carries the weight of the whole planter minus the soil's push.
+  double weight = 0;
+  for (int l = 0; l < p.links(); ++l) weight += p.mass(l) * 9.81;
+  EXPECT_NEAR(L.hitch_force.x(), L.draft_force, 1e-6 * std::fabs(F.x()));
+  EXPECT_NEAR(L.hitch_force.z(), weight - F.z(), 1e-6 * weight);
   std::printf("statics: hinge force %.6f %.6f %.6f N, spindle torque %.6f N m\n", L.hinge_force[0].x(),
               L.hinge_force[0].y(), L.hinge_force[0].z(), L.drive_torque);
 }

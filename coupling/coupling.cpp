@@ -1,0 +1,118 @@
+#include "coupling.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace dibble::coupling {
+
+Coupling::Coupling(dem::System& sys, Driver& driver, CouplingSettings s) : d_(driver), s_(s) {
+  if (s_.substeps < 1) throw std::invalid_argument("coupling: substeps must be at least 1");
+  dt_ = sys.settings().dt;
+  first_ = sys.mesh_bodies().size();
+  const auto bodies = d_.bodies();
+  nb_ = static_cast<int>(bodies.size());
+  for (int b = 0; b < nb_; ++b) {
+    const BodyState st = d_.state(b);
+    dem::TriMesh m = bodies[b].mesh;
+    for (Vec3& v : m.vertices) v += st.x;  // at the reference point, body axes = world axes
+    dem::MeshMotion ext;
+    ext.kind = dem::MeshMotion::Kind::External;
+    sys.mesh_bodies().emplace_back(bodies[b].name, std::move(m), bodies[b].material, st.x, ext);
+    sys.mesh_bodies().back().set_state(st.x, st.q, Vec3::Zero(), Vec3::Zero());
+    s0_.push_back(st);
+    com_off_.push_back(st.q.inverse() * (d_.com(b) - st.x));
+  }
+  s1_ = s0_;
+  sum_.assign(nb_, {});
+  last_.assign(nb_, {});
+  avg_.assign(nb_, {});
+  dem_impulse_.assign(nb_, Vec3::Zero());
+  applied_impulse_.assign(nb_, Vec3::Zero());
+  k_ = s_.substeps;
+  sys.invalidate();
+}
+
+void Coupling::start_interval(dem::System& sys) {
+  const double delta = s_.substeps * dt_;
+  for (int b = 0; b < nb_; ++b) {
+    s0_[b] = d_.state(b);
+    if (started_) {
+      d_.apply_load(b, avg_[b].force, avg_[b].torque);
+      applied_impulse_[b] += avg_[b].force * delta;
+    }
+  }
+  d_.step(delta);
+  for (int b = 0; b < nb_; ++b) s1_[b] = d_.state(b);
+  started_ = true;
+  k_ = 0;
+}
+
+BodyState Coupling::interpolate(int b, double s) const {
+  BodyState r;
+  r.x = (1 - s) * s0_[b].x + s * s1_[b].x;
+  r.q = s0_[b].q.slerp(s, s1_[b].q);
+  r.v = (1 - s) * s0_[b].v + s * s1_[b].v;
+  r.w = (1 - s) * s0_[b].w + s * s1_[b].w;
+  return r;
+}
+
+void Coupling::before_step(dem::System& sys) {
+  // The coming step evaluates forces at time() + dt (the very first call, before prepare(), at time()).
+  const bool running = started_ || sys.time() + 0.5 * dt_ >= s_.start_time;
+  if (!running) {
+    for (int b = 0; b < nb_; ++b) sys.mesh_bodies()[first_ + b].set_state(s0_[b].x, s0_[b].q, Vec3::Zero(), Vec3::Zero());
+    return;
+  }
+  if (k_ == s_.substeps) start_interval(sys);
+  const double s = double(k_ + 1) / s_.substeps;
+  for (int b = 0; b < nb_; ++b) {
+    const BodyState st = interpolate(b, s);
+    sys.mesh_bodies()[first_ + b].set_state(st.x, st.q, st.v, st.w);
+  }
+}
+
+void Coupling::after_step(dem::System& sys) {
+  if (!started_ || k_ >= s_.substeps) return;
+  for (int b = 0; b < nb_; ++b) {
+    const dem::MeshBody& mb = sys.mesh_bodies()[first_ + b];
+    const dem::BodyLoad& L = mb.load;
+    const Vec3 com = mb.position() + mb.orientation() * com_off_[b];
+    dem::BodyLoad c{L.force, L.torque + (mb.position() - com).cross(L.force)};  // about the COM
+    sum_[b].force += c.force, sum_[b].torque += c.torque;
+    last_[b] = c;
+    dem_impulse_[b] += L.force * dt_;
+  }
+  if (++k_ == s_.substeps) {
+    for (int b = 0; b < nb_; ++b) {
+      avg_[b] = s_.instantaneous ? last_[b] : dem::BodyLoad{sum_[b].force / s_.substeps, sum_[b].torque / s_.substeps};
+      sum_[b] = {};
+    }
+    ++intervals_;
+    const double t = sys.time();
+    if (t + 1e-12 >= next_record_) {
+      next_record_ = t + s_.record_interval;
+      rows_.push_back(t);
+      const auto r = d_.row();
+      rows_.insert(rows_.end(), r.begin(), r.end());
+    }
+  }
+}
+
+void Coupling::record(dem::H5Writer& out) {
+  const auto cols = d_.columns();
+  if (!cols.empty() && !rows_.empty()) out.append_rows("mechanism", cols, rows_);
+  rows_.clear();
+}
+
+std::string Coupling::summary() const {
+  std::ostringstream os;
+  Vec3 dem = Vec3::Zero(), applied = Vec3::Zero();
+  for (int b = 0; b < nb_; ++b) dem += dem_impulse_[b], applied += applied_impulse_[b];
+  os << "coupling: " << nb_ << " bodies, " << s_.substeps << " DEM steps per mechanism step (" << s_.substeps * dt_
+     << " s), " << intervals_ << " intervals from t = " << s_.start_time << " s; soil impulse on the bodies ["
+     << dem.x() << ", " << dem.y() << ", " << dem.z() << "] N s, passed to the mechanism [" << applied.x() << ", "
+     << applied.y() << ", " << applied.z() << "] N s (the last interval's loads are still pending)\n";
+  return os.str();
+}
+
+}  // namespace dibble::coupling

@@ -1,0 +1,65 @@
+#pragma once
+// Mechanism-DEM co-simulation (the only module that knows both sides).
+//
+// Staggered explicit scheme, one coupling interval Delta = N DEM steps at a time:
+//   1. the mechanism applies the soil loads of the previous interval and steps once by Delta;
+//   2. the DEM sub-cycles N steps; before each, every coupled mesh body gets its pose and velocity
+//      interpolated between the mechanism's states at the interval's ends (position and velocity
+//      linear, orientation slerp), at the time of that step's force evaluation;
+//   3. each body's force and torque are averaged over the N steps (or the last step's values, when
+//      `instantaneous`) and converted to a torque about the body's centre of mass.
+// The loads therefore act on the mechanism one interval late; results converge as Delta shrinks
+// (tests compare N = 1, 5, 20). Before `start_time` the bodies stay at the mechanism's initial pose.
+#include <memory>
+#include <vector>
+
+#include "driver.h"
+#include "simulation.h"
+
+namespace dibble::coupling {
+
+struct CouplingSettings {
+  int substeps = 10;          // N DEM steps per mechanism step
+  double start_time = 0;      // DEM time at which the mechanism starts moving [s]
+  bool instantaneous = false; // pass the last step's loads instead of the interval average
+  double record_interval = 0.005;  // mechanism rows written every ... [s]
+};
+
+class Coupling : public dem::StepHook {
+ public:
+  // Adds one External mesh body per driver body to the system (call before the first step).
+  Coupling(dem::System& sys, Driver& driver, CouplingSettings s);
+
+  void before_step(dem::System& sys) override;
+  void after_step(dem::System& sys) override;
+  void record(dem::H5Writer& out) override;
+  std::string summary() const override;
+
+  const CouplingSettings& settings() const { return s_; }
+  // Impulse the DEM has given each body so far, and the impulse passed to the mechanism [N s].
+  const std::vector<Vec3>& dem_impulse() const { return dem_impulse_; }
+  const std::vector<Vec3>& applied_impulse() const { return applied_impulse_; }
+  const std::vector<dem::BodyLoad>& interval_loads() const { return avg_; }  // last completed interval
+  size_t body_index(int driver_body) const { return first_ + driver_body; }  // in sys.mesh_bodies()
+
+ private:
+  void start_interval(dem::System& sys);
+  BodyState interpolate(int b, double s) const;
+
+  Driver& d_;
+  CouplingSettings s_;
+  size_t first_ = 0;     // first coupled body in the system's mesh bodies
+  int nb_ = 0;
+  double dt_ = 0;
+  int k_ = 0;            // DEM steps done in the current interval (N = none started yet)
+  bool started_ = false;
+  std::vector<BodyState> s0_, s1_;
+  std::vector<Vec3> com_off_;        // COM - reference point, body frame
+  std::vector<dem::BodyLoad> sum_, last_, avg_;
+  std::vector<Vec3> dem_impulse_, applied_impulse_;
+  std::vector<double> rows_;         // buffered mechanism rows (time first)
+  double next_record_ = 0;
+  long intervals_ = 0;
+};
+
+}  // namespace dibble::coupling
