@@ -59,6 +59,13 @@ BodyState Coupling::interpolate(int b, double s) const {
 void Coupling::before_step(dem::System& sys) {
   // The coming step evaluates forces at time() + dt (the very first call, before prepare(), at time()).
   const bool running = started_ || sys.time() + 0.5 * dt_ >= s_.start_time;
+  if (first_call_ && !sys.steps()) {  // before prepare(): forces at time() itself
+    first_call_ = false;
+    for (int b = 0; b < nb_; ++b)
+      sys.mesh_bodies()[first_ + b].set_state(s0_[b].x, s0_[b].q, running ? s0_[b].v : Vec3::Zero(),
+                                              running ? s0_[b].w : Vec3::Zero());
+    return;
+  }
   if (!running) {
     for (int b = 0; b < nb_; ++b) sys.mesh_bodies()[first_ + b].set_state(s0_[b].x, s0_[b].q, Vec3::Zero(), Vec3::Zero());
     return;

@@ -53,6 +53,7 @@ class Coupling : public dem::StepHook {
   double dt_ = 0;
   int k_ = 0;            // DEM steps done in the current interval (N = none started yet)
   bool started_ = false;
+  bool first_call_ = true;  // the call before prepare(): the pose at time()
   std::vector<BodyState> s0_, s1_;
   std::vector<Vec3> com_off_;        // COM - reference point, body frame
   std::vector<dem::BodyLoad> sum_, last_, avg_;

@@ -1,0 +1,182 @@
+// Mechanism-DEM coupling (coupling/): the coupled path reproduces a DEM-only prescribed motion,
+// Newton's third law holds across it, and results converge as the coupling interval shrinks.
+#include <gtest/gtest.h>
+
+#include "coupling.h"
+#include "helpers.h"
+#include "mesh_shapes.h"
+#include "planter_driver.h"
+
+using namespace dibble;
+using namespace dibble::testing;
+
+namespace {
+const auto soil = material("soil", 2.84e6, 0.42, 1452);
+const models::ParamValues law{{"restitution", 0.45}, {"friction", 0.5}};
+
+// A plate translating at constant velocity, as a mechanism.
+class BladeDriver : public coupling::Driver {
+ public:
+  BladeDriver(Vec3 x0, Vec3 v) : x0_(x0), v_(v) {}
+  std::vector<coupling::CoupledBody> bodies() const override {
+    dem::TriMesh m = dem::shapes::plate(0.02, 0.02, 4, 4);
+    m.transform(1, Vec3::UnitY(), M_PI / 2, Vec3::Zero());  // normal along x
+    return {{"blade", m, 1}};
+  }
+  coupling::BodyState state(int) const override { return {x0_ + v_ * t_, coupling::Quat::Identity(), v_, Vec3::Zero()}; }
+  Vec3 com(int) const override { return x0_ + v_ * t_; }
+  void apply_load(int, const Vec3& f, const Vec3&) override { applied_ += f; }
+  void step(double dt) override { t_ += dt; }
+  double time() const override { return t_; }
+  Vec3 applied_ = Vec3::Zero();
+
+ private:
+  Vec3 x0_, v_;
+  double t_ = 0;
+};
+
+void cloud(dem::System& sys, Vec3 centre, int n, double r) {
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k)
+        sys.particles().add(centre + 2.2 * r * Vec3(i - 0.5 * (n - 1), j - 0.5 * (n - 1), k - 0.5 * (n - 1)), Vec3::Zero(), r,
+                            0, soil.density);
+}
+}  // namespace
+
+// The same blade motion through the coupled path (External body, poses interpolated over N DEM
+// steps) and as a DEM-only constant motion: the same forces on the particles.
+TEST(Coupling, PrescribedBladeMatchesDemOnlyRun) {
+  const Vec3 x0(-0.02, 0, 0), v(0.3, 0, 0.02);
+  auto run_dem = [&] {
+    auto sys = make_system(soil, hm(), law, 2e-6, Vec3::Zero(), rigid(), 1, false, 0.1);
+    dem::TriMesh m = BladeDriver(x0, v).bodies()[0].mesh;
+    for (Vec3& p : m.vertices) p += x0;
+    dem::MeshMotion mo;
+    mo.kind = dem::MeshMotion::Kind::Constant;
+    mo.velocity = v;
+    sys->mesh_bodies().emplace_back("blade", m, 1, x0, mo);
+    cloud(*sys, Vec3(0, 0, 0), 4, 1e-3);
+    std::vector<Vec3> f;
+    sys->prepare();
+    for (int k = 0; k < 60000; ++k) sys->step(), f.push_back(sys->mesh_bodies()[0].load.force);
+    return f;
+  };
+  auto run_coupled = [&](int N) {
+    auto sys = make_system(soil, hm(), law, 2e-6, Vec3::Zero(), rigid(), 1, false, 0.1);
+    BladeDriver d(x0, v);
+    coupling::Coupling c(*sys, d, {N, 0.0, false, 1.0});
+    cloud(*sys, Vec3(0, 0, 0), 4, 1e-3);
+    std::vector<Vec3> f;
+    c.before_step(*sys);
+    sys->prepare();
+    for (int k = 0; k < 60000; ++k) {
+      c.before_step(*sys);
+      sys->step();
+      c.after_step(*sys);
+      f.push_back(sys->mesh_bodies()[0].load.force);
+    }
+    return f;
+  };
+  const auto ref = run_dem();
+  double peak = 0;
+  for (const Vec3& x : ref) peak = std::max(peak, x.norm());
+  ASSERT_GT(peak, 1e-3);  // the blade hit the cloud
+  for (int N : {1, 5}) {
+    const auto f = run_coupled(N);
+    double d = 0;
+    for (size_t k = 0; k < ref.size(); ++k) d = std::max(d, (f[k] - ref[k]).norm());
+    EXPECT_LT(d, 1e-7 * peak) << "N = " << N;  // round-off of interpolated poses, grown by the contact cascade
+  }
+}
+
+namespace {
+dem::TriMesh cup_mesh() {
+  dem::TriMesh m = dem::shapes::box(Vec3(0.06, 0.05, 0.12), 0.02, true, true);
+  m.transform(1, Vec3::UnitZ(), 0, Vec3(0, 0, -0.06));
+  return m;
+}
+dem::TriMesh jaw_mesh() {
+  dem::TriMesh m = dem::shapes::duckbill_jaw(dem::shapes::DuckbillSize{}, +1);
+  m.transform(1, Vec3::UnitZ(), 0, Vec3(-0.03, 0, 0));
+  return m;
+}
+std::vector<mechanism::Triangle> tris(const dem::TriMesh& m) {
+  std::vector<mechanism::Triangle> t;
+  for (size_t k = 0; k < m.size(); ++k) t.push_back({m.corner(k, 0), m.corner(k, 1), m.corner(k, 2)});
+  return t;
+}
+// One cup, R = 0.15 m, the tip lowest at z = 0, starting 14 deg before the lowest point.
+mechanism::PlanterSpec small_planter() {
+  mechanism::PlanterSpec s;
+  s.drive = mechanism::resolve_drive({0.15, 1.57, std::nullopt, 1.068});
+  s.cups = 1;
+  s.axle_height = 0.15 + 0.12 + 0.1;
+  s.phase0 = -0.25;
+  const auto fd = mechanism::default_frame_and_disc(s.drive.radius);
+  s.frame = fd.frame, s.disc = fd.disc;
+  s.cup = mechanism::mass_properties(tris(cup_mesh()), 7850, 0.002);
+  s.jaw = mechanism::mass_properties(tris(jaw_mesh()), 7850, 0.002);
+  s.gravity = Vec3::Zero();
+  return s;
+}
+
+struct PlanterRun {
+  Vec3 particle_momentum, dem_impulse, applied_impulse, pending;
+  Vec3 final_force;      // on the bodies, at the last step
+  double drive_impulse;  // integral of the drive torque over the run [N m s]
+};
+
+// The planter's tip descends into a free cloud of particles (no gravity) and passes its lowest point.
+PlanterRun planter_through_cloud(int N, double end = 0.2) {
+  auto sys = make_system(soil, hm(), law, 1e-5, Vec3::Zero(), rigid(), 1, false, 1.0);
+  mechanism::Planter planter(small_planter());
+  coupling::PlanterDriver driver(planter, cup_mesh(), jaw_mesh(), 1);
+  coupling::Coupling c(*sys, driver, {N, 0.0, false, 1.0});
+  cloud(*sys, Vec3(0.036, 0, -0.006), 5, 1.5e-3);  // under the descending tip
+  c.before_step(*sys);
+  sys->prepare();
+  PlanterRun r{};
+  const int steps = static_cast<int>(end / 1e-5 / N) * N;
+  for (int k = 0; k < steps; ++k) {
+    c.before_step(*sys);
+    sys->step();
+    c.after_step(*sys);
+    if (k % N == 0) r.drive_impulse += planter.loads().drive_torque * N * 1e-5;
+  }
+  const auto& p = sys->particles();
+  r.particle_momentum = Vec3::Zero();
+  for (size_t i = 0; i < p.size(); ++i) r.particle_momentum += p.m[i] * p.v[i];
+  r.dem_impulse = r.applied_impulse = r.pending = r.final_force = Vec3::Zero();
+  for (int b = 0; b < 3; ++b) {
+    r.final_force += sys->mesh_bodies()[c.body_index(b)].load.force;
+    r.dem_impulse += c.dem_impulse()[b];
+    r.applied_impulse += c.applied_impulse()[b];
+    r.pending += c.interval_loads()[b].force * N * 1e-5;
+  }
+  return r;
+}
+}  // namespace
+
+// Newton's third law across the coupling: what the particles gained is minus what the bodies got
+// from the DEM, and that is what was passed to the mechanism (plus the last interval, pending).
+// Velocity Verlet gives the particles p_n = dt sum_1^n F_k - dt/2 F_n (F_0 = 0): the last force
+// counts half.
+TEST(Coupling, ImpulseBalanceAcrossTheCoupling) {
+  const PlanterRun r = planter_through_cloud(5);
+  ASSERT_GT(r.particle_momentum.norm(), 1e-5);  // the jaws hit the cloud
+  const Vec3 expect = -r.dem_impulse + 0.5 * 1e-5 * r.final_force;
+  EXPECT_LT((r.particle_momentum - expect).norm(), 1e-9 * r.particle_momentum.norm());
+  EXPECT_LT((r.applied_impulse + r.pending - r.dem_impulse).norm(), 1e-12 * r.dem_impulse.norm());
+}
+
+// The drive's torque impulse converges as the coupling interval shrinks: N = 5 is closer to
+// N = 1 than N = 20 is.
+TEST(Coupling, ResultsConvergeAsTheIntervalShrinks) {
+  const PlanterRun a = planter_through_cloud(1), b = planter_through_cloud(5), c = planter_through_cloud(20);
+  std::printf("drive torque impulse: N=1 %.6e, N=5 %.6e, N=20 %.6e N m s\n", a.drive_impulse, b.drive_impulse,
+              c.drive_impulse);
+  ASSERT_GT(std::fabs(a.drive_impulse), 0);
+  EXPECT_LT(std::fabs(b.drive_impulse - a.drive_impulse), std::fabs(c.drive_impulse - a.drive_impulse));
+  EXPECT_LT(std::fabs(b.drive_impulse - a.drive_impulse), 0.05 * std::fabs(a.drive_impulse));
+}
