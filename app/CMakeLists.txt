@@ -2,10 +2,11 @@
 file(READ ${CMAKE_SOURCE_DIR}/examples/settle.toml DIBBLE_SETTLE)
 file(READ ${CMAKE_SOURCE_DIR}/examples/bench_bed.toml DIBBLE_BENCH_BED)
 file(READ ${CMAKE_SOURCE_DIR}/examples/planter_mechanism.toml DIBBLE_PLANTER)
+file(READ ${CMAKE_SOURCE_DIR}/examples/planting.toml DIBBLE_PLANTING)
 configure_file(builtin_scenarios.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${CMAKE_SOURCE_DIR}/examples/settle.toml ${CMAKE_SOURCE_DIR}/examples/bench_bed.toml
-             ${CMAKE_SOURCE_DIR}/examples/planter_mechanism.toml)
+             ${CMAKE_SOURCE_DIR}/examples/planter_mechanism.toml ${CMAKE_SOURCE_DIR}/examples/planting.toml)
 
 add_library(dibble_scenario STATIC schema.cpp scenario.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp)
 target_include_directories(dibble_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

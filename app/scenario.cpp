@@ -777,6 +777,17 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
 
   extract_bodies(root, base_dir, sc, e);
   extract_mechanism(root, base_dir, sc, e);
+  if (root.contains("coupling")) {
+    const Reader c = section(root, "coupling");
+    CouplingSpec cs;
+    cs.settings.substeps = static_cast<int>(c.integer("substeps"));
+    cs.settings.start_time = c.num("start_time");
+    cs.settings.instantaneous = c.flag("instantaneous");
+    cs.settings.record_interval = c.num("record_interval");
+    cs.material = material_of(sc, c.str("material"), c.at("material"), "coupling.material", e);
+    if (!sc.mechanism) e.push_back(c.at("substeps") + ": [coupling] needs a [mechanism] section to couple");
+    sc.coupling = cs;
+  }
 
   for (const Reader& f : entries(root, "factories")) {
     dem::FactorySpec fs;
@@ -883,7 +894,7 @@ Scenario load_scenario_text(const std::string& text, const std::string& source, 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
   if (path.rfind("builtin:", 0) == 0) {
     const char* text = builtin_scenario(path.substr(8));
-    if (!text) throw ScenarioError({path + ": no such built-in scenario (known: builtin:settle, builtin:bench_bed, builtin:planter)"});
+    if (!text) throw ScenarioError({path + ": no such built-in scenario (known: builtin:settle, builtin:bench_bed, builtin:planter, builtin:planting)"});
     return load_scenario_text(text, path, overrides);
   }
   std::ifstream f(path);
@@ -911,6 +922,7 @@ models::ContactModel build_contact_model(const Scenario& s) {
   for (const auto& f : s.factories) used_p.push_back(f.material);
   for (const auto& w : s.walls) used_w.push_back(w.wall.material);
   for (const auto& b : s.bodies) used_w.push_back(b.material);
+  if (s.coupling) used_w.push_back(s.coupling->material);
   auto need = [&](int a, int b) {
     if (!cm.law(a, b))
       problems.push_back(s.source + ": no [[pairs]] entry for materials " + s.materials[a].name + "-" +
@@ -949,7 +961,21 @@ std::unique_ptr<dem::Simulation> build_simulation(const Scenario& s, int threads
   auto sys = std::make_unique<dem::System>(st, std::move(cm));
   for (const auto& w : s.walls) sys->walls().push_back(w.wall);
   for (const auto& b : s.bodies) sys->mesh_bodies().emplace_back(b.name, b.mesh, b.material, b.reference, b.motion);
+  // The coupled planter: its cups and jaws join the soil as mesh bodies (before the factories run,
+  // so no particle is placed inside them).
+  std::shared_ptr<CoupledPlanter> planter;
+  if (s.coupling) {
+    planter = std::make_shared<CoupledPlanter>();
+    planter->planter = std::make_unique<mechanism::Planter>(s.mechanism->planter);
+    planter->driver = std::make_unique<coupling::PlanterDriver>(*planter->planter, s.mechanism->cup_mesh,
+                                                                s.mechanism->jaw_mesh, s.coupling->material);
+    planter->coupling = std::make_unique<coupling::Coupling>(*sys, *planter->driver, s.coupling->settings);
+  }
   auto sim = std::make_unique<dem::Simulation>(std::move(sys), s.factories, s.sensors, s.run);
+  if (planter) {
+    sim->add_hook(planter->coupling.get());
+    sim->keep(planter);
+  }
   sim->setup();
   return sim;
 }

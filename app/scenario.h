@@ -12,6 +12,8 @@
 #include "contact_law.h"
 #include "factories.h"
 #include "mesh_body.h"
+#include "coupling.h"
+#include "planter_driver.h"
 #include "planter.h"
 #include "sensors.h"
 #include "simulation.h"
@@ -55,6 +57,11 @@ struct MechanismSpec {
   double end_time = 0, dt = 1e-3, output_interval = 0.005;
 };
 
+struct CouplingSpec {
+  coupling::CouplingSettings settings;
+  int material = -1;  // of cups and jaws
+};
+
 struct Scenario {
   std::string source;  // file path, or "builtin:NAME"
   std::string text;    // the effective scenario (after overrides) as TOML, recorded in results
@@ -68,6 +75,7 @@ struct Scenario {
   std::vector<WallSpec> walls;
   std::vector<BodySpec> bodies;
   std::optional<MechanismSpec> mechanism;
+  std::optional<CouplingSpec> coupling;
   std::vector<std::string> notes;   // what was loaded (mesh triangle counts, bounds) and warnings
   std::vector<dem::FactorySpec> factories;  // material index resolved
   std::vector<dem::SensorSpec> sensors;
@@ -79,6 +87,13 @@ Scenario load_scenario_text(const std::string& text, const std::string& source,
                             const std::vector<std::string>& overrides = {}, const std::string& base_dir = ".");
 // Names of the built-in scenarios and their text ("settle", "bench_bed").
 const char* builtin_scenario(const std::string& name);
+
+// The planter, its driver and the coupling of a coupled run (kept alive by the Simulation).
+struct CoupledPlanter {
+  std::unique_ptr<mechanism::Planter> planter;
+  std::unique_ptr<coupling::PlanterDriver> driver;
+  std::unique_ptr<coupling::Coupling> coupling;
+};
 
 models::ContactModel build_contact_model(const Scenario& s);
 // The time step the scenario asks for, checked (throws std::invalid_argument when unsafe, not forced).

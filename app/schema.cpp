@@ -192,6 +192,17 @@ std::vector<SectionSpec> make_schema() {
                 {"end_time", K::Float, "s", "0.0", 0, 1e5, "dibble mechanism: run until (0 = one disc revolution)"},
                 {"dt", K::Float, "s", "0.001", 1e-7, 1, "dibble mechanism: time step"},
                 {"output_interval", K::Float, "s", "0.005", 0, 100, "dibble mechanism: rows written every ..."}}});
+  s.push_back({"coupling", false,
+               "Mechanism-DEM co-simulation (coupling/coupling.h): the [mechanism]'s cups and jaws become mesh bodies "
+               "of the soil; each coupling interval the mechanism steps once and the DEM sub-cycles `substeps` steps "
+               "with interpolated poses; the soil loads (averaged over the interval) act on the mechanism in the next "
+               "interval. Before start_time the planter stands still at its initial pose.",
+               {{"substeps", K::Int, "-", "10", 1, 100000, "DEM steps per mechanism step (the coupling interval / dt)"},
+                {"start_time", K::Float, "s", "0.0", 0, 1e6, "DEM time at which the planter starts moving"},
+                {"instantaneous", K::Bool, "-", "false", -inf, inf,
+                 "pass the last DEM step's loads instead of the interval average"},
+                {"material", K::String, "-", "\"steel\"", -inf, inf, "material of the cups and jaws"},
+                {"record_interval", K::Float, "s", "0.005", 0, 100, "mechanism rows (/series/mechanism) every ..."}}});
   SectionSpec f{"factories", true, "Particle sources, run in order.",
                 {{"name", K::String, "-", "\"factory\"", -inf, inf, "factory name"},
                  {"type", K::String, "-", "", -inf, inf, "lattice: simple-cubic lattice; fill: random, no overlaps; "

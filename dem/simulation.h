@@ -49,7 +49,8 @@ class Simulation {
   void setup();
   RunResult run(H5Writer* out, std::ostream& log);
   const std::vector<std::unique_ptr<Sensor>>& sensors() const { return sensors_; }
-  void add_hook(StepHook* h) { hooks_.push_back(h); }  // not owned
+  void add_hook(StepHook* h) { hooks_.push_back(h); }  // not owned ...
+  void keep(std::shared_ptr<void> owner) { kept_.push_back(std::move(owner)); }  // ... unless kept here
   const std::vector<Factory>& factories() const { return factories_; }
   // Last sampled row of each sensor, for the summary.
   const std::vector<std::vector<double>>& last_rows() const { return last_; }
@@ -67,6 +68,7 @@ class Simulation {
   RunSettings run_;
   std::vector<double> pending_broken_;  // broken-bond rows not yet written
   std::vector<StepHook*> hooks_;
+  std::vector<std::shared_ptr<void>> kept_;
 };
 
 }  // namespace dibble::dem

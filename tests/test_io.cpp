@@ -398,3 +398,57 @@ TEST(Output, MechanismRunWritesSeriesAndSummary) {
   ASSERT_NE(at, std::string::npos) << s;
   EXPECT_NEAR(std::stod(s.substr(at + 11)), 2 * M_PI * 0.2, 0.002 * 2 * M_PI * 0.2) << s;
 }
+
+// A coupled run through the CLI: the planter's cups and jaws are mesh bodies of the results, the
+// mechanism's loads are written as /series/mechanism, and the summary reports the coupling.
+TEST(Output, CoupledRunWritesTheMechanismSeries) {
+  const std::string dir = std::filesystem::temp_directory_path() / "dibble_coupled_run";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/case.toml") << R"([run]
+end_time = 0.05
+frame_interval = 0.025
+progress_interval = 0.0
+[library]
+materials = "builtin:seed"
+[domain]
+min = [-0.05, -0.05, -0.001]
+max = [0.05, 0.05, 0.3]
+[[walls]]
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "steel"
+[[factories]]
+type = "fill"
+material = "soil"
+region_min = [-0.04, -0.04, 0.001]
+region_max = [0.04, 0.04, 0.03]
+radius = 0.003
+count = 60
+[mechanism]
+lambda = 1.068
+omega = 1.57
+radius = 0.1
+cups = 2
+axle_height = 0.3
+phase = -10.0
+[coupling]
+substeps = 4
+start_time = 0.01
+record_interval = 0.0
+)";
+  const std::string cmd = std::string(DIBBLE_CLI) + " run " + dir + "/case.toml --out " + dir + "/out > " + dir +
+                          "/log.txt 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  hid_t f = H5Fopen((dir + "/out/results.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const auto m = dims_of(f, "series/mechanism/data");
+  EXPECT_EQ(m.second, 1u + 7 + 2 * (2 + 2 * 8));
+  EXPECT_GT(m.first, 5u);
+  EXPECT_EQ(dims_of(f, "meshes/cup1_jaw_rear/triangles").second, 3u);
+  H5Fclose(f);
+  std::ifstream lf(dir + "/log.txt");
+  std::stringstream log;
+  log << lf.rdbuf();
+  EXPECT_NE(log.str().find("coupling: 6 bodies, 4 DEM steps per mechanism step"), std::string::npos) << log.str();
+}

@@ -251,3 +251,12 @@ TEST(Scenario, MechanismSectionIsValidated) {
   EXPECT_NE(e.find("mechanism.jaw_mesh: ./missing.stl: mesh file not found"), std::string::npos) << e;
   EXPECT_NO_THROW(app::load_scenario("builtin:planter"));
 }
+
+TEST(Scenario, CouplingNeedsAMechanismAndAMaterial) {
+  std::string e = error_of(std::string(kBase) + "[coupling]\nsubsteps = 5\n");
+  EXPECT_NE(e.find("[coupling] needs a [mechanism] section to couple"), std::string::npos) << e;
+  e = error_of(std::string(kBase) + "[mechanism]\nlambda = 1.068\nomega = 1.57\nradius = 0.3\n[coupling]\nmaterial = \"stel\"\n");
+  EXPECT_NE(e.find("coupling.material = \"stel\" is not a material"), std::string::npos) << e;
+  EXPECT_NO_THROW(app::load_scenario(DIBBLE_SOURCE_DIR "/examples/planting.toml"));
+  EXPECT_NO_THROW(app::load_scenario("builtin:planting"));
+}
