@@ -5,6 +5,7 @@
 #include "coupling.h"
 #include "helpers.h"
 #include "mesh_shapes.h"
+#include "free_body_driver.h"
 #include "planter_driver.h"
 
 using namespace dibble;
@@ -179,4 +180,46 @@ TEST(Coupling, ResultsConvergeAsTheIntervalShrinks) {
   ASSERT_GT(std::fabs(a.drive_impulse), 0);
   EXPECT_LT(std::fabs(b.drive_impulse - a.drive_impulse), std::fabs(c.drive_impulse - a.drive_impulse));
   EXPECT_LT(std::fabs(b.drive_impulse - a.drive_impulse), 0.05 * std::fabs(a.drive_impulse));
+}
+
+// A free rigid body (a closed 24 mm steel-free "soil-density" cube) dropped onto a particle bed
+// comes to rest, and the bed then carries exactly its weight.
+TEST(Coupling, FreeBodyComesToRestOnTheBed) {
+  auto sys = make_system(soil, hm(), {{"restitution", 0.3}, {"friction", 0.5}}, 2e-5, Vec3(0, 0, -9.81), rigid(), 1,
+                         false, 0.1);
+  // A bed: 3 layers of a 2 mm lattice in a 30 mm box of planar walls.
+  for (const auto& [p, n] : std::vector<std::pair<Vec3, Vec3>>{{Vec3(0, 0, 0), Vec3::UnitZ()},
+                                                               {Vec3(-0.015, 0, 0), Vec3::UnitX()},
+                                                               {Vec3(0.015, 0, 0), -Vec3::UnitX()},
+                                                               {Vec3(0, -0.015, 0), Vec3::UnitY()},
+                                                               {Vec3(0, 0.015, 0), -Vec3::UnitY()}}) {
+    dem::PlaneWall w;
+    w.point = p, w.normal = n, w.material = 1;
+    sys->walls().push_back(w);
+  }
+  for (int i = 0; i < 14; ++i)
+    for (int j = 0; j < 14; ++j)
+      for (int k = 0; k < 3; ++k)
+        sys->particles().add(Vec3(-0.013 + 0.002 * i, -0.013 + 0.002 * j, 0.001 + 0.002 * k), Vec3::Zero(), 0.00099, 0,
+                             soil.density);
+  dem::TriMesh cube = dem::shapes::box(Vec3(0.024, 0.024, 0.012), 0.004);
+  std::vector<mechanism::Triangle> t;
+  for (size_t k = 0; k < cube.size(); ++k) t.push_back({cube.corner(k, 0), cube.corner(k, 1), cube.corner(k, 2)});
+  const mechanism::MassProps mp = mechanism::mass_properties(t, 2000, 0);  // solid, 2000 kg/m^3
+  mechanism::FreeBody body(mp, Vec3(0.0005, 0.0003, 0.006 + 0.006 + 0.003), Vec3(0, 0, -9.81));
+  coupling::FreeBodyDriver driver(body, "cube", cube, 1);
+  coupling::Coupling c(*sys, driver, {5, 0.0, false, 1.0});
+  c.before_step(*sys);
+  sys->prepare();
+  for (int k = 0; k < 30000; ++k) {  // 0.6 s
+    c.before_step(*sys);
+    sys->step();
+    c.after_step(*sys);
+  }
+  const double weight = mp.mass * 9.81;
+  EXPECT_LT(body.velocity().norm(), 1e-3);
+  EXPECT_NEAR(c.interval_loads()[0].force.z(), weight, 0.02 * weight);
+  EXPECT_LT(std::hypot(c.interval_loads()[0].force.x(), c.interval_loads()[0].force.y()), 0.02 * weight);
+  std::printf("free body: support %.6f N, weight %.6f N, speed %.2e m/s, COM z %.5f m\n", c.interval_loads()[0].force.z(),
+              weight, body.velocity().norm(), body.position().z());
 }
