@@ -6,7 +6,7 @@
 namespace dibble::app {
 
 struct RunOptions {
-  std::string scenario = "builtin:settle";
+  std::string scenario = "builtin:planting";
   std::string out = "out";
   int threads = 1;
   std::vector<std::string> overrides;

@@ -13,8 +13,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string(DIBBLE_VERSION " (" DIBBLE_GIT ")"));
 
   RunOptions ro;
-  auto* run = app.add_subcommand("run", "run a scenario (default: the built-in pour-and-settle)");
-  run->add_option("scenario", ro.scenario, "scenario file, or builtin:settle / builtin:bench_bed");
+  auto* run = app.add_subcommand("run", "run a scenario (default: the built-in coupled planting run)");
+  run->add_option("scenario", ro.scenario, "scenario file, or builtin:planting / builtin:settle / builtin:bench_bed / builtin:planter");
   run->add_option("--out", ro.out, "output directory")->capture_default_str();
   run->add_option("--threads", ro.threads, "OpenMP threads")->check(CLI::Range(1, 1024))->capture_default_str();
   run->add_option("--set", ro.overrides, "override section.key=value (repeatable)");
