@@ -5,7 +5,7 @@
 
 namespace dibble::coupling {
 
-Coupling::Coupling(dem::System& sys, Driver& driver, CouplingSettings s) : d_(driver), s_(s) {
+Coupling::Coupling(dem::System& sys, Driver& driver, CouplingSettings s) : d_(driver), s_(s), sys_(&sys) {
   if (s_.substeps < 1) throw std::invalid_argument("coupling: substeps must be at least 1");
   dt_ = sys.settings().dt;
   first_ = sys.mesh_bodies().size();
@@ -34,6 +34,15 @@ Coupling::Coupling(dem::System& sys, Driver& driver, CouplingSettings s) : d_(dr
 
 void Coupling::start_interval(dem::System& sys) {
   const double delta = s_.substeps * dt_;
+  if (!started_) {
+    mech_start_ = sys.time() - d_.time();
+    // The free surface before planting, for the hole left behind (columns one diameter wide).
+    double rmax = 0;
+    for (double r : sys.particles().r) rmax = std::max(rmax, r);
+    surface_before_ = dem::SurfaceMap::of(sys.particles(), sys.settings().domain_lo, sys.settings().domain_hi,
+                                          std::max(2 * rmax, 1e-6));
+  }
+  for (const auto& [name, t] : d_.events(d_.time(), d_.time() + delta)) pending_events_.push_back({name, t + mech_start_});
   for (int b = 0; b < nb_; ++b) {
     s0_[b] = d_.state(b);
     if (started_) {
@@ -89,6 +98,26 @@ void Coupling::after_step(dem::System& sys) {
     last_[b] = c;
     dem_impulse_[b] += L.force * dt_;
   }
+  // Events (a cup's lowest point, maximum opening): the soil's speed around the tip, and a frame.
+  for (auto it = pending_events_.begin(); it != pending_events_.end();) {
+    if (sys.time() + 0.5 * dt_ < it->second) {
+      ++it;
+      continue;
+    }
+    const Vec3 c = d_.focus();
+    double vmax = 0, vsum = 0;
+    long n = 0;
+    const auto& p = sys.particles();
+    for (size_t i = 0; i < p.size(); ++i)
+      if ((p.x[i] - c).norm() < 0.06) vmax = std::max(vmax, p.v[i].norm()), vsum += p.v[i].norm(), ++n;
+    std::ostringstream os;
+    os << it->first << " at t = " << sys.time() << " s: largest particle speed within 60 mm of the tip " << vmax
+       << " m/s (mean " << (n ? vsum / n : 0) << " m/s over " << n << " particles)";
+    event_notes_.push_back(os.str());
+    event_rows_.insert(event_rows_.end(), {sys.time(), it->first == "lowest point" ? 1.0 : 2.0, vmax, n ? vsum / n : 0.0});
+    frame_ = true;
+    it = pending_events_.erase(it);
+  }
   if (++k_ == s_.substeps) {
     for (int b = 0; b < nb_; ++b) {
       avg_[b] = s_.instantaneous ? last_[b] : dem::BodyLoad{sum_[b].force / s_.substeps, sum_[b].torque / s_.substeps};
@@ -109,6 +138,15 @@ void Coupling::record(dem::H5Writer& out) {
   const auto cols = d_.columns();
   if (!cols.empty() && !rows_.empty()) out.append_rows("mechanism", cols, rows_);
   rows_.clear();
+  out.append_rows("events", {"event [1 lowest point, 2 max opening]", "max speed near tip [m/s]", "mean speed [m/s]"},
+                  event_rows_);
+  event_rows_.clear();
+}
+
+bool Coupling::wants_frame() {
+  const bool f = frame_;
+  frame_ = false;
+  return f;
 }
 
 std::string Coupling::summary() const {
@@ -119,6 +157,19 @@ std::string Coupling::summary() const {
      << " s), " << intervals_ << " intervals from t = " << s_.start_time << " s; soil impulse on the bodies ["
      << dem.x() << ", " << dem.y() << ", " << dem.z() << "] N s, passed to the mechanism [" << applied.x() << ", "
      << applied.y() << ", " << applied.z() << "] N s (the last interval's loads are still pending)\n";
+  for (const auto& e : event_notes_) os << "  " << e << "\n";
+  if (started_ && !surface_before_.top.empty()) {
+    const dem::Particles& p = sys_->particles();
+    double rmax = 0;
+    for (double r : p.r) rmax = std::max(rmax, r);
+    const auto after = dem::SurfaceMap::of(p, surface_before_.lo,
+                                           surface_before_.lo + Vec3(surface_before_.nx * surface_before_.h,
+                                                                     surface_before_.ny * surface_before_.h, 0),
+                                           surface_before_.h);
+    const dem::HoleGeometry g = dem::hole_between(surface_before_, after, 2 * rmax);
+    os << "  planting hole (free surface before vs now, columns of " << surface_before_.h * 1e3 << " mm, deeper than "
+       << 2 * rmax * 1e3 << " mm): depth " << g.depth << " m, length " << g.length << " m, width " << g.width << " m\n";
+  }
   return os.str();
 }
 

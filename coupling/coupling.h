@@ -15,6 +15,7 @@
 
 #include "driver.h"
 #include "simulation.h"
+#include "surface_map.h"
 
 namespace dibble::coupling {
 
@@ -34,6 +35,7 @@ class Coupling : public dem::StepHook {
   void after_step(dem::System& sys) override;
   void record(dem::H5Writer& out) override;
   std::string summary() const override;
+  bool wants_frame() override;
 
   const CouplingSettings& settings() const { return s_; }
   // Impulse the DEM has given each body so far, and the impulse passed to the mechanism [N s].
@@ -59,6 +61,13 @@ class Coupling : public dem::StepHook {
   std::vector<dem::BodyLoad> sum_, last_, avg_;
   std::vector<Vec3> dem_impulse_, applied_impulse_;
   std::vector<double> rows_;         // buffered mechanism rows (time first)
+  dem::System* sys_ = nullptr;
+  double mech_start_ = 0;            // DEM time at which the mechanism's clock started
+  std::vector<std::pair<std::string, double>> pending_events_;  // (name, DEM time)
+  std::vector<std::string> event_notes_;
+  std::vector<double> event_rows_;
+  bool frame_ = false;
+  dem::SurfaceMap surface_before_;
   double next_record_ = 0;
   long intervals_ = 0;
 };

@@ -35,6 +35,10 @@ class Driver {
   virtual void apply_load(int body, const Vec3& force, const Vec3& torque_about_com) = 0;
   virtual void step(double dt) = 0;
   virtual double time() const = 0;
+  // Named instants of the motion in (t0, t1] (mechanism time), e.g. a cup's lowest point; the
+  // coupling writes a particle frame and the soil's speed around focus() at each.
+  virtual std::vector<std::pair<std::string, double>> events(double t0, double t1) const { return {}; }
+  virtual Vec3 focus() const { return Vec3::Zero(); }
   // One row of the mechanism's own outputs (drive torque, jaw loads...), with its column names.
   virtual std::vector<std::string> columns() const { return {}; }
   virtual std::vector<double> row() const { return {}; }

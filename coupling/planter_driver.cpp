@@ -1,5 +1,7 @@
 #include "planter_driver.h"
 
+#include <cmath>
+
 namespace dibble::coupling {
 
 PlanterDriver::PlanterDriver(mechanism::Planter& p, const dem::TriMesh& cup, const dem::TriMesh& jaw, int material)
@@ -30,6 +32,25 @@ BodyState PlanterDriver::state(int body) const {
   s.v = p_.point_velocity(l, s.x);
   s.w = p_.angular_velocity(l);
   return s;
+}
+
+std::vector<std::pair<std::string, double>> PlanterDriver::events(double t0, double t1) const {
+  const auto& s = p_.spec();
+  double psi_open = 0, best = -1;
+  for (const auto& c : s.cam.table())
+    if (c.angle > best + 1e-12) best = c.angle, psi_open = c.psi;
+  std::vector<std::pair<std::string, double>> ev;
+  for (const auto& [name, psi] : {std::pair{std::string("lowest point"), 0.0}, std::pair{std::string("max opening"), psi_open}}) {
+    // Times when cup 0's phase omega t + phi0 equals psi + 2 pi n.
+    const double w = s.drive.omega;
+    const double n0 = std::ceil((w * t0 + s.phase0 - psi) / (2 * M_PI) - 1e-12);
+    for (double n = n0;; ++n) {
+      const double t = (psi + 2 * M_PI * n - s.phase0) / w;
+      if (t > t1) break;
+      if (t > t0) ev.push_back({name, t});
+    }
+  }
+  return ev;
 }
 
 std::vector<std::string> PlanterDriver::columns() const {

@@ -19,6 +19,9 @@ class PlanterDriver : public Driver {
   std::vector<std::string> columns() const override;
   std::vector<double> row() const override;
   int link(int body) const { return link_[body]; }
+  // Cup 0's lowest point (phase 0) and the start of its maximum opening (the cam's first maximum).
+  std::vector<std::pair<std::string, double>> events(double t0, double t1) const override;
+  Vec3 focus() const override { return p_.tip(0); }
 
  private:
   mechanism::Planter& p_;

@@ -78,7 +78,11 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
       if (f.spec().type == "pour") f.insert(*sys_);
     for (auto* h : hooks_) h->before_step(*sys_);
     sys_->step();
-    for (auto* h : hooks_) h->after_step(*sys_);
+    bool frame_now = false;
+    for (auto* h : hooks_) {
+      h->after_step(*sys_);
+      frame_now |= h->wants_frame();
+    }
     record_broken_bonds();
     for (auto& s : sensors_) s->after_step(*sys_);
     sample(out);
@@ -86,6 +90,8 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
     if (out && run_.frame_interval > 0 && sys_->time() + 1e-12 >= next_frame && k + 1 < total) {
       write_frame(*out);
       next_frame += run_.frame_interval;
+    } else if (out && frame_now && k + 1 < total) {
+      write_frame(*out);
     }
     if (stop_requested().load()) {
       res.interrupted = true;

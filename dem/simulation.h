@@ -38,6 +38,7 @@ class StepHook {
   virtual void after_step(System&) {}   // e.g. collect the bodies' loads
   virtual void record(H5Writer&) {}     // write what it gathered (called with every frame and at the end)
   virtual std::string summary() const { return ""; }
+  virtual bool wants_frame() { return false; }  // asks for a particle frame now (once per request)
 };
 
 class Simulation {
