@@ -1,5 +1,7 @@
 #include "simulation.h"
 
+#include <stdexcept>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -93,6 +95,20 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
     } else if (out && frame_now && k + 1 < total) {
       write_frame(*out);
     }
+    // Every 500 steps: is the contact network still stable at this step (see contact_omega_dt)?
+    // The Gershgorin bound can overstate, so this warns and records, it does not stop the run.
+    if ((k + 1) % 500 == 0) {
+      const double w = sys_->contact_omega_dt();
+      if (w > max_omega_dt_) max_omega_dt_ = w, max_omega_t_ = sys_->time();
+      const int level = w > 2.0 ? 2 : w > sys_->settings().max_bond_omega_dt ? 1 : 0;
+      if (level > warned_stiff_) {
+        log << "warning: at t = " << sys_->time() << " s the contacts' omega_max dt = " << w
+            << (level == 2 ? " > 2: velocity Verlet is likely unstable (watch for particles gaining speed)"
+                           : " (unstable beyond 2)")
+            << "; consider time.dt <= " << sys_->settings().dt * 1.5 / w << " s" << std::endl;
+        warned_stiff_ = level;
+      }
+    }
     if (stop_requested().load()) {
       res.interrupted = true;
       break;
@@ -136,6 +152,9 @@ std::string Simulation::summary(const RunResult& r) const {
   os << "kinetic energy: " << s.kinetic_energy() << " J; coordination number: " << s.coordination_number()
      << "; bed top: " << top << " m\n";
   os << "neighbour list rebuilds: " << s.rebuilds() << "\n";
+  if (max_omega_dt_ > 0)
+    os << "largest contact omega_max dt (Gershgorin, every 500 steps): " << max_omega_dt_ << " at t = " << max_omega_t_
+       << " s (velocity Verlet is unstable beyond 2)\n";
   if (s.model().has_bonds()) {
     const BondList& b = s.bonds();
     os << "bonds: " << b.formed() << " formed, " << b.size() << " intact, " << b.broken() << " broken ("

@@ -69,6 +69,8 @@ class Simulation {
   RunSettings run_;
   std::vector<double> pending_broken_;  // broken-bond rows not yet written
   std::vector<StepHook*> hooks_;
+  int warned_stiff_ = 0;                 // 1: above the limit, 2: above 2
+  double max_omega_dt_ = 0, max_omega_t_ = 0;
   std::vector<std::shared_ptr<void>> kept_;
 };
 

@@ -331,6 +331,37 @@ double System::kinetic_energy() const {
   return e;
 }
 
+double System::contact_omega_dt() const {
+  const size_t n = p_.size();
+  if (n == 0 || nl_.offsets.size() != n + 1) return 0;
+  // Gershgorin bound of M^-1/2 K M^-1/2 over translation and rotation (6 per particle): a
+  // contact's normal spring k_n = 2 E* sqrt(R* d) and tangential spring k_t = 8 G* sqrt(R* d)
+  // (Mindlin) at lever arms l ~ r. The tangential springs twist the spheres: a sphere's rotational
+  // frequency sqrt(k_t r^2 / (2/5 m r^2)) exceeds the translational one, so it sets the bound.
+  std::vector<double> rt(n, 0.0), rr(n, 0.0);  // translational and rotational row sums
+  for (size_t i = 0; i < n; ++i)
+    for (uint32_t k = nl_.offsets[i]; k < nl_.offsets[i + 1]; ++k) {
+      if (!nl_.touch[k]) continue;
+      const size_t j = nl_.partner[k];
+      const double rs = p_.r[i] + p_.r[j], d = rs - (p_.x[i] - p_.x[j]).norm();
+      if (d <= 0) continue;
+      const models::PairLaw* law = model_.law(p_.mat[i], p_.mat[j]);
+      const double a = std::sqrt(p_.r[i] * p_.r[j] / rs * d);
+      const double kn = 2 * law->e_eff() * a, kt = 8 * law->g_eff() * a;
+      const double mi = p_.m[i], mj = p_.m[j], Ii = 1.0 / p_.inv_i[i], Ij = 1.0 / p_.inv_i[j];
+      const double li = p_.r[i], lj = p_.r[j];
+      const double kk = kn + kt;
+      rt[i] += kk / mi + kk / std::sqrt(mi * mj) + kt * li / std::sqrt(mi * Ii) + kt * lj / std::sqrt(mi * Ij);
+      rt[j] += kk / mj + kk / std::sqrt(mi * mj) + kt * lj / std::sqrt(mj * Ij) + kt * li / std::sqrt(mj * Ii);
+      rr[i] += kt * li * li / Ii + kt * li * lj / std::sqrt(Ii * Ij) + kt * li / std::sqrt(Ii * mi) + kt * li / std::sqrt(Ii * mj);
+      rr[j] += kt * lj * lj / Ij + kt * li * lj / std::sqrt(Ii * Ij) + kt * lj / std::sqrt(Ij * mj) + kt * lj / std::sqrt(Ij * mi);
+    }
+  double w2 = 0;
+  for (size_t i = 0; i < n; ++i)
+    if (p_.inv_m[i] > 0) w2 = std::max({w2, rt[i], rr[i]});
+  return s_.dt * std::sqrt(w2);
+}
+
 double System::coordination_number() const {
   if (p_.size() == 0) return 0;
   return (2.0 * static_cast<double>(nl_.touching()) + static_cast<double>(wall_contacts_)) /

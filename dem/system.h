@@ -67,6 +67,13 @@ class System {
   BondList& bonds() { return bonds_; }
 
   double kinetic_energy() const;       // translational + rotational [J]
+  // Stability of the contact network as it is now: omega_max dt with omega_max a Gershgorin bound
+  // of the highest frequency of the particles (translation and rotation) held by their pair
+  // contacts' Hertz normal springs k_n = dF/dd = 2 E* sqrt(R* d) (Johnson 1985, eq. 4.23
+  // differentiated) and Mindlin tangential springs k_t = 8 G* sqrt(R* d). Velocity Verlet is
+  // unstable beyond 2 (less with damping). A compressed bed (a rigid tool pressing bonded soil) can
+  // pass it although the Rayleigh and impact checks passed at the start.
+  double contact_omega_dt() const;
   double coordination_number() const;  // mean contacts per particle (walls included)
   size_t wall_contacts() const { return wall_contacts_; }  // planar and mesh walls
 
