@@ -43,19 +43,7 @@ int cmd_mechanism(const MechanismOptions& o) {
   std::cout << "dibble mechanism: " << sc.name << " (" << sc.source << ")\n" << describe(ms) << "results: " << h5 << "\n";
   dem::H5Writer out(h5, sc.text, describe(ms), 1);
   const int Z = ms.planter.cups, n = planter.links();
-  std::vector<std::string> main_cols{"frame x [m]",       "disc angle [rad]", "drive torque [N m]", "draft force [N]",
-                                     "drive power [W]",   "total power [W]",  "kinetic energy [J]"};
-  std::vector<std::string> tip_cols, jaw_cols;
-  for (int k = 0; k < Z; ++k) {
-    tip_cols.push_back("cup" + std::to_string(k) + " tip x [m]");
-    tip_cols.push_back("cup" + std::to_string(k) + " tip z [m]");
-    for (const char* side : {"front", "rear"}) {
-      const std::string j = "cup" + std::to_string(k) + " " + side;
-      for (const char* c : {" opening [rad]", " cam torque [N m]", " hinge fx [N]", " hinge fy [N]", " hinge fz [N]",
-                            " hinge mx [N m]", " hinge my [N m]", " hinge mz [N m]"})
-        jaw_cols.push_back(j + c);
-    }
-  }
+  const std::vector<std::string> cols = planter.record_columns();
   const std::vector<std::string> body_cols{"x [m]", "y [m]", "z [m]", "qw", "qx", "qy", "qz", "vx [m/s]", "vy [m/s]",
                                            "vz [m/s]", "wx [rad/s]", "wy [rad/s]", "wz [rad/s]"};
   double peak_torque = 0, energy = 0, max_open = 0, min_tip = 1e300, peak_hinge = 0;
@@ -68,23 +56,7 @@ int cmd_mechanism(const MechanismOptions& o) {
     if (planter.time() + 1e-12 >= next_out || s == steps) {
       next_out += ms.output_interval;
       const double t = planter.time();
-      out.append_row("mechanism", main_cols, t,
-                     {planter.joint_position(0), planter.disc_angle(), L.drive_torque, L.draft_force, L.drive_power,
-                      L.total_power, planter.kinetic_energy()});
-      std::vector<double> tips, jaws;
-      for (int k = 0; k < Z; ++k) {
-        const Vec3 tp = planter.tip(k);
-        tips.push_back(tp.x()), tips.push_back(tp.z());
-        for (int side : {+1, -1}) {
-          const int idx = 2 * k + (side > 0 ? 0 : 1);
-          jaws.push_back(planter.jaw_angle(k, side));
-          jaws.push_back(L.cam_torque[idx]);
-          for (int d = 0; d < 3; ++d) jaws.push_back(L.hinge_force[idx][d]);
-          for (int d = 0; d < 3; ++d) jaws.push_back(L.hinge_moment[idx][d]);
-        }
-      }
-      out.append_row("tips", tip_cols, t, tips);
-      out.append_row("jaws", jaw_cols, t, jaws);
+      out.append_row("mechanism", cols, t, planter.record_row());
       for (int l = 0; l < n; ++l) {
         const Vec3 x = planter.body_position(l), v = planter.com_velocity(l), w = planter.angular_velocity(l);
         const mechanism::Quat q = planter.body_orientation(l);

@@ -53,38 +53,4 @@ std::vector<std::pair<std::string, double>> PlanterDriver::events(double t0, dou
   return ev;
 }
 
-std::vector<std::string> PlanterDriver::columns() const {
-  std::vector<std::string> c{"frame x [m]", "disc angle [rad]", "drive torque [N m]", "draft force [N]",
-                             "vertical force [N]", "drive power [W]", "total power [W]"};
-  for (int k = 0; k < p_.spec().cups; ++k) {
-    c.push_back("cup" + std::to_string(k) + " tip x [m]");
-    c.push_back("cup" + std::to_string(k) + " tip z [m]");
-    for (const char* side : {"front", "rear"}) {
-      const std::string j = "cup" + std::to_string(k) + " " + side;
-      for (const char* x : {" opening [rad]", " cam torque [N m]", " hinge fx [N]", " hinge fy [N]", " hinge fz [N]",
-                            " hinge mx [N m]", " hinge my [N m]", " hinge mz [N m]"})
-        c.push_back(j + x);
-    }
-  }
-  return c;
-}
-
-std::vector<double> PlanterDriver::row() const {
-  const auto& L = p_.loads();
-  std::vector<double> r{p_.joint_position(0), p_.disc_angle(), L.drive_torque, L.draft_force, L.hitch_force.z(),
-                        L.drive_power, L.total_power};
-  for (int k = 0; k < p_.spec().cups; ++k) {
-    const Vec3 tip = p_.tip(k);
-    r.push_back(tip.x()), r.push_back(tip.z());
-    for (int side : {+1, -1}) {
-      const int idx = 2 * k + (side > 0 ? 0 : 1);
-      r.push_back(p_.jaw_angle(k, side));
-      r.push_back(L.cam_torque[idx]);
-      for (int d = 0; d < 3; ++d) r.push_back(L.hinge_force[idx][d]);
-      for (int d = 0; d < 3; ++d) r.push_back(L.hinge_moment[idx][d]);
-    }
-  }
-  return r;
-}
-
 }  // namespace dibble::coupling

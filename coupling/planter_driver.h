@@ -16,8 +16,8 @@ class PlanterDriver : public Driver {
   void apply_load(int body, const Vec3& f, const Vec3& t) override { p_.apply_load(link_[body], f, t); }
   void step(double dt) override { p_.step(dt); }
   double time() const override { return p_.time(); }
-  std::vector<std::string> columns() const override;
-  std::vector<double> row() const override;
+  std::vector<std::string> columns() const override { return p_.record_columns(); }
+  std::vector<double> row() const override { return p_.record_row(); }
   int link(int body) const { return link_[body]; }
   // Cup 0's lowest point (phase 0) and the start of its maximum opening (the cam's first maximum).
   std::vector<std::pair<std::string, double>> events(double t0, double t1) const override;

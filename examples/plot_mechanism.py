@@ -24,13 +24,13 @@ def main():
     path = sys.argv[1] if len(sys.argv) > 1 else "out/results.h5"
     png = sys.argv[2] if len(sys.argv) > 2 else path.rsplit("/", 1)[0] + "/mechanism.png"
     with h5py.File(path, "r") as f:
-        tips, tcols = f["series/tips/data"][:], columns(f, "tips")
-        jaws, jcols = f["series/jaws/data"][:], columns(f, "jaws")
         main_, mcols = f["series/mechanism/data"][:], columns(f, "mechanism")
+    tips = jaws = main_
+    tcols = jcols = mcols
     fig, ax = plt.subplots(1, 3, figsize=(17, 4.6))
-    ncups = (len(tcols) - 1) // 2
+    ncups = sum(1 for c in tcols if c.endswith(" tip x [m]"))
     for k in range(ncups):
-        x, z = tips[:, 1 + 2 * k], tips[:, 2 + 2 * k]
+        x, z = tips[:, tcols.index("cup%d tip x [m]" % k)], tips[:, tcols.index("cup%d tip z [m]" % k)]
         ax[0].plot(x, z, lw=1, label="cup %d tip" % k)
     ax[0].axhline(0, color="saddlebrown", lw=1.5, label="soil surface")
     ax[0].set_xlabel("x (travel) [m]")

@@ -345,6 +345,39 @@ Vec3 Planter::tip(int k) const {
 
 double Planter::mass(int l) const { return link_[l].mass.mass; }
 
+std::vector<std::string> Planter::record_columns() const {
+  std::vector<std::string> c{"frame x [m]",         "disc angle [rad]", "drive torque [N m]", "draft force [N]",
+                             "vertical force [N]",  "drive power [W]",  "total power [W]",    "kinetic energy [J]"};
+  for (int k = 0; k < s_.cups; ++k) {
+    const std::string cup = "cup" + std::to_string(k);
+    c.push_back(cup + " tip x [m]");
+    c.push_back(cup + " tip z [m]");
+    for (const char* side : {" front", " rear"})
+      for (const char* x : {" opening [rad]", " cam torque [N m]", " hinge fx [N]", " hinge fy [N]", " hinge fz [N]",
+                            " hinge mx [N m]", " hinge my [N m]", " hinge mz [N m]"})
+        c.push_back(cup + side + x);
+  }
+  return c;
+}
+
+std::vector<double> Planter::record_row() const {
+  const PlanterLoads& L = loads_;
+  std::vector<double> r{q_[0],         q_[1],         L.drive_torque, L.draft_force, L.hitch_force.z(),
+                        L.drive_power, L.total_power, kinetic_energy()};
+  for (int k = 0; k < s_.cups; ++k) {
+    const Vec3 t = tip(k);
+    r.push_back(t.x()), r.push_back(t.z());
+    for (int side : {+1, -1}) {
+      const int idx = 2 * k + (side > 0 ? 0 : 1);
+      r.push_back(jaw_angle(k, side));
+      r.push_back(L.cam_torque[idx]);
+      for (int d = 0; d < 3; ++d) r.push_back(L.hinge_force[idx][d]);
+      for (int d = 0; d < 3; ++d) r.push_back(L.hinge_moment[idx][d]);
+    }
+  }
+  return r;
+}
+
 double Planter::kinetic_energy() const {
   double e = 0;
   for (int l = 0; l < links(); ++l) {

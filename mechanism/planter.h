@@ -124,6 +124,12 @@ class Planter {
   double kinetic_energy() const;
   double potential_energy() const;  // -sum m g . x_com
   double mass(int link) const;
+  // One output row of the state and the last loads (both `dibble mechanism` and the coupled run
+  // write it as /series/mechanism): frame x, disc angle, drive torque, draft, vertical hitch force,
+  // powers, kinetic energy, then per cup the tip (x, z) and per jaw opening, cam torque, hinge
+  // force and moment.
+  std::vector<std::string> record_columns() const;
+  std::vector<double> record_row() const;
 
  private:
   struct Link;

@@ -385,9 +385,8 @@ TEST(Output, MechanismRunWritesSeriesAndSummary) {
   hid_t f = H5Fopen((dir + "/results.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
   const auto m = dims_of(f, "series/mechanism/data");
-  EXPECT_EQ(m.second, 8u);
-  EXPECT_GT(m.first, 700u);  // every 5 ms over 4 s
-  EXPECT_EQ(dims_of(f, "series/jaws/data").second, 1u + 3 * 2 * 8);
+  EXPECT_EQ(m.second, 1u + 8 + 3 * (2 + 2 * 8));  // time, 8 planter values, per cup tip + 2 jaws
+  EXPECT_GT(m.first, 700u);                       // every 5 ms over 4 s
   EXPECT_EQ(dims_of(f, "series/body_cup0_jaw_front/data").second, 14u);
   H5Fclose(f);
   std::ifstream sf(dir + "/summary.txt");
@@ -443,7 +442,7 @@ record_interval = 0.0
   hid_t f = H5Fopen((dir + "/out/results.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
   const auto m = dims_of(f, "series/mechanism/data");
-  EXPECT_EQ(m.second, 1u + 7 + 2 * (2 + 2 * 8));
+  EXPECT_EQ(m.second, 1u + 8 + 2 * (2 + 2 * 8));  // the same columns as `dibble mechanism` writes
   EXPECT_GT(m.first, 5u);
   EXPECT_EQ(dims_of(f, "meshes/cup1_jaw_rear/triangles").second, 3u);
   H5Fclose(f);
