@@ -40,6 +40,28 @@ static std::pair<hsize_t, hsize_t> dims_of(hid_t f, const std::string& name) {
   return {d[0], d[1]};
 }
 
+// A fresh, empty directory under the system's temp directory.
+static std::string fresh_dir(const std::string& name) {
+  const std::string dir = std::filesystem::temp_directory_path() / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+static std::string read_text(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// Runs the dibble CLI with `args`, output into DIR/log.txt; returns the exit status.
+static int run_cli(const std::string& dir, const std::string& args) {
+  const std::string cmd = std::string(DIBBLE_CLI) + " " + args + " > " + dir + "/log.txt 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
 TEST(Factories, FillReachesCountWithoutOverlap) {
   const std::string t = std::string(kBox) + R"([[factories]]
 type = "fill"
@@ -254,9 +276,7 @@ interval = 0.001
 // allows, omega dt = 1.05, but 18 bonds per particle do not) exits with an error naming the numbers, and its results file stays readable with the frames
 // written so far and the reason it stopped.
 TEST(Output, RunStoppedByAnErrorKeepsItsFramesAndSaysWhy) {
-  const std::string dir = std::filesystem::temp_directory_path() / "dibble_stopped_run";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const std::string dir = fresh_dir("dibble_stopped_run");
   std::ofstream(dir + "/case.toml") << kBox << R"([run]
 end_time = 0.02
 frame_interval = 0.001
@@ -279,14 +299,9 @@ region_max = [0.005, 0.005, 0.007]
 radius = 0.001
 spacing = 0.002
 )";
-  const std::string cmd = std::string(DIBBLE_CLI) + " run " + dir + "/case.toml --out " + dir + "/out > " + dir +
-                          "/log.txt 2>&1";
-  const int status = std::system(cmd.c_str());
-  EXPECT_NE(status, 0);
-  std::ifstream logf(dir + "/log.txt");
-  std::stringstream log;
-  log << logf.rdbuf();
-  EXPECT_NE(log.str().find("unsafe time step for the bonds formed at t = 0.005 s"), std::string::npos) << log.str();
+  EXPECT_NE(run_cli(dir, "run " + dir + "/case.toml --out " + dir + "/out"), 0);
+  const std::string log = read_text(dir + "/log.txt");
+  EXPECT_NE(log.find("unsafe time step for the bonds formed at t = 0.005 s"), std::string::npos) << log;
   hid_t f = H5Fopen((dir + "/out/results.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0) << "results file unreadable after the error";
   hsize_t nframes = 0;
@@ -308,9 +323,7 @@ spacing = 0.002
 // A mesh body in the results: connectivity once, world vertices per frame, per-triangle force
 // and pressure averaged between frames, body loads; the XDMF shows it as a triangle surface.
 TEST(Output, MeshBodiesWithTriangleForcesAndPressure) {
-  const std::string dir = std::filesystem::temp_directory_path() / "dibble_mesh_output";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const std::string dir = fresh_dir("dibble_mesh_output");
   std::ofstream(dir + "/case.toml") << kBox << R"([run]
 end_time = 0.2
 frame_interval = 0.05
@@ -338,9 +351,7 @@ type = "body_load"
 body = "tray"
 interval = 0.01
 )";
-  const std::string cmd = std::string(DIBBLE_CLI) + " run " + dir + "/case.toml --out " + dir + "/out > " + dir +
-                          "/log.txt 2>&1";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  ASSERT_EQ(run_cli(dir, "run " + dir + "/case.toml --out " + dir + "/out"), 0) << read_text(dir + "/log.txt");
   hid_t f = H5Fopen((dir + "/out/results.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
   EXPECT_EQ(dims_of(f, "meshes/tray/triangles"), std::make_pair(hsize_t(32), hsize_t(3)));
@@ -366,22 +377,17 @@ interval = 0.01
   EXPECT_NEAR(pa, -fz, 1e-9 * weight);
   EXPECT_EQ(dims_of(f, "series/tray_load/data").second, 13u);
   H5Fclose(f);
-  std::ifstream xf(dir + "/out/results.xdmf");
-  std::stringstream xs;
-  xs << xf.rdbuf();
-  EXPECT_NE(xs.str().find("<Grid Name=\"mesh_tray\""), std::string::npos);
-  EXPECT_NE(xs.str().find("TopologyType=\"Triangle\" NumberOfElements=\"32\""), std::string::npos);
-  EXPECT_NE(xs.str().find("results.h5:/frames/000004/meshes/tray/pressure"), std::string::npos);
+  const std::string xs = read_text(dir + "/out/results.xdmf");
+  EXPECT_NE(xs.find("<Grid Name=\"mesh_tray\""), std::string::npos);
+  EXPECT_NE(xs.find("TopologyType=\"Triangle\" NumberOfElements=\"32\""), std::string::npos);
+  EXPECT_NE(xs.find("results.h5:/frames/000004/meshes/tray/pressure"), std::string::npos);
 }
 
 // `dibble mechanism` writes the kinematics and loads; one revolution of three symmetric cups
 // with spindle friction only costs the friction work 2 pi T_f (gravity's work cancels).
 TEST(Output, MechanismRunWritesSeriesAndSummary) {
-  const std::string dir = std::filesystem::temp_directory_path() / "dibble_mechanism_run";
-  std::filesystem::remove_all(dir);
-  const std::string cmd = std::string(DIBBLE_CLI) + " mechanism --out " + dir + " --set mechanism.dt=0.002 > " + dir +
-                          ".log 2>&1";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string dir = fresh_dir("dibble_mechanism_run");
+  ASSERT_EQ(run_cli(dir, "mechanism --out " + dir + " --set mechanism.dt=0.002"), 0) << read_text(dir + "/log.txt");
   hid_t f = H5Fopen((dir + "/results.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
   const auto m = dims_of(f, "series/mechanism/data");
@@ -389,10 +395,7 @@ TEST(Output, MechanismRunWritesSeriesAndSummary) {
   EXPECT_GT(m.first, 700u);                       // every 5 ms over 4 s
   EXPECT_EQ(dims_of(f, "series/body_cup0_jaw_front/data").second, 14u);
   H5Fclose(f);
-  std::ifstream sf(dir + "/summary.txt");
-  std::stringstream ss;
-  ss << sf.rdbuf();
-  const std::string s = ss.str();
+  const std::string s = read_text(dir + "/summary.txt");
   const auto at = s.find("drive work ");
   ASSERT_NE(at, std::string::npos) << s;
   EXPECT_NEAR(std::stod(s.substr(at + 11)), 2 * M_PI * 0.2, 0.002 * 2 * M_PI * 0.2) << s;
@@ -401,9 +404,7 @@ TEST(Output, MechanismRunWritesSeriesAndSummary) {
 // A coupled run through the CLI: the planter's cups and jaws are mesh bodies of the results, the
 // mechanism's loads are written as /series/mechanism, and the summary reports the coupling.
 TEST(Output, CoupledRunWritesTheMechanismSeries) {
-  const std::string dir = std::filesystem::temp_directory_path() / "dibble_coupled_run";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const std::string dir = fresh_dir("dibble_coupled_run");
   std::ofstream(dir + "/case.toml") << R"([run]
 end_time = 0.05
 frame_interval = 0.025
@@ -436,18 +437,22 @@ substeps = 4
 start_time = 0.01
 record_interval = 0.0
 )";
-  const std::string cmd = std::string(DIBBLE_CLI) + " run " + dir + "/case.toml --out " + dir + "/out > " + dir +
-                          "/log.txt 2>&1";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  ASSERT_EQ(run_cli(dir, "run " + dir + "/case.toml --out " + dir + "/out"), 0) << read_text(dir + "/log.txt");
   hid_t f = H5Fopen((dir + "/out/results.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
   const auto m = dims_of(f, "series/mechanism/data");
   EXPECT_EQ(m.second, 1u + 8 + 2 * (2 + 2 * 8));  // the same columns as `dibble mechanism` writes
   EXPECT_GT(m.first, 5u);
+  // The frame has moved at v = R omega / lambda since the planter started (t = 0.01 s, to a step).
+  std::vector<double> rows(m.first * m.second);
+  hid_t ds = H5Dopen2(f, "series/mechanism/data", H5P_DEFAULT);
+  H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data());
+  H5Dclose(ds);
+  const double* last = rows.data() + (m.first - 1) * m.second;
+  const double v = 0.1 * 1.57 / 1.068;
+  EXPECT_NEAR(last[1], v * (last[0] - 0.01), v * 2e-4);  // column 1: frame x; dt < 2e-4 s
   EXPECT_EQ(dims_of(f, "meshes/cup1_jaw_rear/triangles").second, 3u);
   H5Fclose(f);
-  std::ifstream lf(dir + "/log.txt");
-  std::stringstream log;
-  log << lf.rdbuf();
-  EXPECT_NE(log.str().find("coupling: 6 bodies, 4 DEM steps per mechanism step"), std::string::npos) << log.str();
+  const std::string log = read_text(dir + "/log.txt");
+  EXPECT_NE(log.find("coupling: 6 bodies, 4 DEM steps per mechanism step"), std::string::npos) << log;
 }

@@ -98,7 +98,7 @@ TEST(Mechanism, LowestPointSpeedTravelInSoilAndSpacing) {
     const double R = s.drive.radius, H = 0.08;
     const double z_surface = p.tip(0).z() + H;
     Planter q(s);
-    double t_prev = 0, z_prev = 0, x_prev = 0, x_in = 0, x_out = 0;
+    double z_prev = 0, x_prev = 0, x_in = 0, x_out = 0;
     const double dt = 1e-4;
     q.set_time(-0.8);
     for (int k = 0; k < 16000; ++k) {
@@ -107,8 +107,8 @@ TEST(Mechanism, LowestPointSpeedTravelInSoilAndSpacing) {
         x_in = x_prev + (tip.x() - x_prev) * (z_prev - z_surface) / (z_prev - tip.z());
       if (k > 0 && z_prev < z_surface && tip.z() >= z_surface)
         x_out = x_prev + (tip.x() - x_prev) * (z_surface - z_prev) / (tip.z() - z_prev);
-      t_prev = q.time(), z_prev = tip.z(), x_prev = tip.x();
-      q.set_time(t_prev + dt);
+      z_prev = tip.z(), x_prev = tip.x();
+      q.set_time(q.time() + dt);
     }
     const double phi0 = std::acos(1 - H / R);
     EXPECT_NEAR(std::fabs(x_out - x_in), 2 * R * std::fabs(std::sin(phi0) - phi0 / lambda), 1e-5) << lambda;

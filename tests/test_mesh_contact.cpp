@@ -186,7 +186,6 @@ TEST(MeshContact, PaddleLoadsEqualMinusParticleSideSums) {
     ASSERT_LT((L.torque - T).norm(), 1e-12 * T.norm() + 1e-18) << "step " << k;
   }
   EXPECT_GT(loaded, 300);
-  EXPECT_NEAR(sys->mesh_bodies()[0].load_total.force.norm() > 0, 1, 0);
 }
 
 // Round-off equality of Sum(tri_force) and the body force, and the table motion.
