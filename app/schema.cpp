@@ -51,7 +51,8 @@ std::vector<SectionSpec> make_schema() {
                 {"max_bond_omega_dt", K::Float, "-", "1.5", 0.01, 2.0,
                  "bonded particles: largest accepted omega_max dt, omega_max a Gershgorin bound of the highest "
                  "frequency of a particle held by its bonds (velocity Verlet is unstable beyond 2); checked "
-                 "when bonds form"},
+                 "when bonds form. Also the level above which `dibble run` warns about the contact network "
+                 "(Hertz and Mindlin springs, checked every 500 steps; a second warning above 2)"},
                 {"force", K::Bool, "-", "false", -inf, inf, "run even when the time step is unsafe"}}});
   s.push_back({"domain", false, "The simulated region. Particles that leave it are removed (and counted).",
                {{"min", K::Vec3, "m", "", -inf, inf, "lower corner", {}, true},

@@ -40,6 +40,7 @@ void MeshBody::move_to(double t) {
     case MeshMotion::Kind::External:
       return;
     case MeshMotion::Kind::Fixed:
+      if (!world_.empty()) return;  // placed once: nothing to recompute each step
       x_ = x0_, q_ = Quat::Identity(), v_.setZero(), w_.setZero();
       break;
     case MeshMotion::Kind::Constant:

@@ -91,10 +91,10 @@ void MeshWalls::reset(Acc& a) const {
   a.contacts = a.overflow = 0;
 }
 
-// Keeps the candidates (from index `first` on) that are real contacts; see the header.
-void MeshWalls::resolve(Acc& acc, size_t first) const {
+// Keeps the candidates that are real contacts; see the header.
+void MeshWalls::resolve(Acc& acc) const {
   acc.accepted.clear();
-  for (size_t a = first; a < acc.cand.size(); ++a) {
+  for (size_t a = 0; a < acc.cand.size(); ++a) {
     const Candidate& c = acc.cand[a];
     if (c.feature == TriFeature::Face) {
       acc.accepted.push_back(static_cast<int>(a));
@@ -107,7 +107,7 @@ void MeshWalls::resolve(Acc& acc, size_t first) const {
     const uint32_t sharing = start[c.fid + 1] - start[c.fid];
     if (c.tri != list[start[c.fid]]) continue;  // reported once, by the first triangle sharing it
     uint32_t agree = 0;
-    for (size_t b = first; b < acc.cand.size(); ++b)
+    for (size_t b = 0; b < acc.cand.size(); ++b)
       agree += acc.cand[b].body == c.body && acc.cand[b].feature == c.feature && acc.cand[b].fid == c.fid;
     if (agree == sharing) acc.accepted.push_back(static_cast<int>(a));
   }
@@ -143,7 +143,7 @@ void MeshWalls::particle(size_t i, Particles& p, const models::ContactModel& mod
     else if (cl.feature == TriFeature::Vertex) fid = tri[cl.index];
     acc.cand.push_back({b, t, cl.q, cl.dist2, cl.feature, fid});
   }
-  resolve(acc, 0);
+  resolve(acc);
 
   bool used[kSlots] = {};
   double spare[64];

@@ -72,7 +72,7 @@ class MeshWalls {
   long slot_overflows() const { return overflow_; }
 
  private:
-  void resolve(Acc& acc, size_t first) const;
+  void resolve(Acc& acc) const;
   void refresh_geometry(size_t body);  // world corners, normals, centroids of one body's triangles
   // Everything the contact search reads about one triangle, contiguous (one cache line pair).
   struct TriGeom {
