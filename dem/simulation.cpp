@@ -75,59 +75,66 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
   sys_->prepare();
   sample(out);
   if (out) write_frame(*out), next_frame += run_.frame_interval;
-  for (long k = 0; k < total; ++k) {
-    for (auto& f : factories_)
-      if (f.spec().type == "pour") f.insert(*sys_);
-    for (auto* h : hooks_) h->before_step(*sys_);
-    sys_->step();
-    bool frame_now = false;
-    for (auto* h : hooks_) {
-      h->after_step(*sys_);
-      frame_now |= h->wants_frame();
-    }
-    record_broken_bonds();
-    for (auto& s : sensors_) s->after_step(*sys_);
-    sample(out);
-    ++res.steps;
-    if (out && run_.frame_interval > 0 && sys_->time() + 1e-12 >= next_frame && k + 1 < total) {
-      write_frame(*out);
-      next_frame += run_.frame_interval;
-    } else if (out && frame_now && k + 1 < total) {
-      write_frame(*out);
-    }
-    // Every 500 steps: is the contact network still stable at this step (see contact_omega_dt)?
-    // The Gershgorin bound can overstate, so this warns and records, it does not stop the run.
-    if ((k + 1) % 500 == 0) {
-      const double w = sys_->contact_omega_dt();
-      if (w > max_omega_dt_) max_omega_dt_ = w, max_omega_t_ = sys_->time();
-      const int level = w > 2.0 ? 2 : w > sys_->settings().max_bond_omega_dt ? 1 : 0;
-      if (level > warned_stiff_) {
-        log << "warning: at t = " << sys_->time() << " s the contacts' omega_max dt = " << w
-            << (level == 2 ? " > 2: velocity Verlet is likely unstable (watch for particles gaining speed)"
-                           : " (unstable beyond 2)")
-            << "; consider time.dt <= " << sys_->settings().dt * 1.5 / w << " s" << std::endl;
-        warned_stiff_ = level;
+  try {
+    for (long k = 0; k < total; ++k) {
+      for (auto& f : factories_)
+        if (f.spec().type == "pour") f.insert(*sys_);
+      for (auto* h : hooks_) h->before_step(*sys_);
+      sys_->step();
+      bool frame_now = false;
+      for (auto* h : hooks_) {
+        h->after_step(*sys_);
+        frame_now |= h->wants_frame();
+      }
+      record_broken_bonds();
+      for (auto& s : sensors_) s->after_step(*sys_);
+      sample(out);
+      ++res.steps;
+      if (out && run_.frame_interval > 0 && sys_->time() + 1e-12 >= next_frame && k + 1 < total) {
+        write_frame(*out);
+        next_frame += run_.frame_interval;
+      } else if (out && frame_now && k + 1 < total) {
+        write_frame(*out);
+      }
+      // Every 500 steps: is the contact network still stable at this step (see contact_omega_dt)?
+      // The Gershgorin bound can overstate, so this warns and records, it does not stop the run.
+      if ((k + 1) % 500 == 0) {
+        const double w = sys_->contact_omega_dt();
+        if (w > max_omega_dt_) max_omega_dt_ = w, max_omega_t_ = sys_->time();
+        const int level = w > 2.0 ? 2 : w > sys_->settings().max_bond_omega_dt ? 1 : 0;
+        if (level > warned_stiff_) {
+          log << "warning: at t = " << sys_->time() << " s the contacts' omega_max dt = " << w
+              << (level == 2 ? " > 2: velocity Verlet is likely unstable (watch for particles gaining speed)"
+                             : " (unstable beyond 2)")
+              << "; consider time.dt <= " << sys_->settings().dt * 1.5 / w << " s" << std::endl;
+          warned_stiff_ = level;
+        }
+      }
+      if (stop_requested().load()) {
+        res.interrupted = true;
+        break;
+      }
+      if (run_.progress_interval > 0) {
+        const auto now = clock::now();
+        const double since = std::chrono::duration<double>(now - last_print).count();
+        if (since >= run_.progress_interval) {
+          const double el = std::chrono::duration<double>(now - t0).count();
+          const double rate = res.steps / el;
+          char b[256];
+          std::snprintf(b, sizeof b, "step %ld/%ld  t = %.4f s  %.0f steps/s  particles %zu  ETA %s", k + 1, total,
+                        sys_->time(), rate, sys_->particles().size(), fmt_duration((total - k - 1) / rate).c_str());
+          log << b;
+          if (sys_->model().has_bonds()) log << "  bonds " << sys_->bonds().size() << " (" << sys_->bonds().broken() << " broken)";
+          log << std::endl;
+          last_print = now;
+        }
       }
     }
-    if (stop_requested().load()) {
-      res.interrupted = true;
-      break;
-    }
-    if (run_.progress_interval > 0) {
-      const auto now = clock::now();
-      const double since = std::chrono::duration<double>(now - last_print).count();
-      if (since >= run_.progress_interval) {
-        const double el = std::chrono::duration<double>(now - t0).count();
-        const double rate = res.steps / el;
-        char b[256];
-        std::snprintf(b, sizeof b, "step %ld/%ld  t = %.4f s  %.0f steps/s  particles %zu  ETA %s", k + 1, total,
-                      sys_->time(), rate, sys_->particles().size(), fmt_duration((total - k - 1) / rate).c_str());
-        log << b;
-        if (sys_->model().has_bonds()) log << "  bonds " << sys_->bonds().size() << " (" << sys_->bonds().broken() << " broken)";
-        log << std::endl;
-        last_print = now;
-      }
-    }
+  } catch (...) {
+    // A run stopped by an error keeps what the hooks gathered since the last frame (the caller
+    // closes the file with the reason).
+    if (out) for (auto* h : hooks_) h->record(*out);
+    throw;
   }
   res.sim_time = sys_->time();
   res.wall_time = std::chrono::duration<double>(clock::now() - t0).count();
