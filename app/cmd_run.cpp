@@ -15,11 +15,28 @@ static void on_sigint(int) { dem::stop_requested().store(true); }
 int cmd_run(const RunOptions& o) {
   Scenario sc = load_scenario(o.scenario, o.overrides);
   dem::TimeStepReport ts;
-  auto sim = build_simulation(sc, o.threads, &ts);
+  std::vector<std::string> changes;
+  if (!o.from.empty()) changes = checkpoint_changes(sc, o.from);  // refuses inconsistent continuations
+  auto sim = build_simulation(sc, o.threads, &ts, o.from.empty());
   std::filesystem::create_directories(o.out);
+  sc.run.checkpoint_dir = o.out;
+  sim->set_run_settings(sc.run);
+  std::vector<std::string> restore_notes;
+  if (!o.from.empty()) {
+    restore_notes = sim->restore(o.from);
+    if (sim->system().time() >= sc.run.end_time - 1e-12)
+      throw std::runtime_error("checkpoint " + o.from + " is at t = " + std::to_string(sim->system().time()) +
+                               " s, not before run.end_time = " + std::to_string(sc.run.end_time) + " s: nothing to run");
+  }
   const std::string h5 = o.out + "/" + sc.output;
   std::cout << "dibble run: " << sc.name << " (" << sc.source << "), " << o.threads << " thread(s)\n";
   for (const auto& n : sc.notes) std::cout << n << "\n";
+  if (!o.from.empty()) {
+    std::cout << "continuing from " << o.from << " at t = " << sim->system().time() << " s"
+              << (changes.empty() ? " (same scenario: the continuation repeats the uninterrupted run)" : "") << "\n";
+    for (const auto& c : changes) std::cout << "  changed " << c << "\n";
+    for (const auto& n : restore_notes) std::cout << "  note: " << n << "\n";
+  }
   std::cout
             << "time step: " << ts.message << (ts.safe ? "" : "  [UNSAFE, forced]") << "\n"
             << "model:\n" << sim->system().model().describe()

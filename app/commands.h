@@ -10,6 +10,7 @@ struct RunOptions {
   std::string out = "out";
   int threads = 1;
   std::vector<std::string> overrides;
+  std::string from;  // a checkpoint to continue from
 };
 
 int cmd_run(const RunOptions& o);

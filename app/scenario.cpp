@@ -698,6 +698,10 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
   sc.run.end_time = run.num("end_time");
   sc.run.frame_interval = run.num("frame_interval");
   sc.run.progress_interval = run.num("progress_interval");
+  if (run.num("checkpoint_at") > 0) sc.run.checkpoint_times.push_back(run.num("checkpoint_at"));
+  if (const double ci = run.num("checkpoint_interval"); ci > 0)
+    for (double t = ci; t < sc.run.end_time - 1e-12; t += ci) sc.run.checkpoint_times.push_back(t);
+  sc.run.checkpoint_end = run.flag("checkpoint_end");
   sc.output = run.str("output");
   if (sc.output.find('/') != std::string::npos)
     e.push_back(run.at("output") + ": run.output = \"" + sc.output + "\" must be a file name (use --out for the directory)");
@@ -949,7 +953,8 @@ dem::TimeStepReport check_time_step(const Scenario& s, const models::ContactMode
   return dem::choose_time_step(s.time, cm, rmin);
 }
 
-std::unique_ptr<dem::Simulation> build_simulation(const Scenario& s, int threads, dem::TimeStepReport* report) {
+std::unique_ptr<dem::Simulation> build_simulation(const Scenario& s, int threads, dem::TimeStepReport* report,
+                                                  bool run_factories) {
   models::ContactModel cm = build_contact_model(s);
   const dem::TimeStepReport ts = check_time_step(s, cm);
   if (report) *report = ts;
@@ -976,7 +981,8 @@ std::unique_ptr<dem::Simulation> build_simulation(const Scenario& s, int threads
     sim->add_hook(planter->coupling.get());
     sim->keep(planter);
   }
-  sim->setup();
+  sim->set_scenario_text(s.text);
+  if (run_factories) sim->setup();
   return sim;
 }
 

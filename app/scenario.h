@@ -100,6 +100,13 @@ models::ContactModel build_contact_model(const Scenario& s);
 dem::TimeStepReport check_time_step(const Scenario& s, const models::ContactModel& cm);
 // Builds the solver, walls, factories and sensors, runs the instant factories, and fixes the time
 // step (throws std::invalid_argument with the numbers when unsafe and not forced).
-std::unique_ptr<dem::Simulation> build_simulation(const Scenario& s, int threads, dem::TimeStepReport* ts = nullptr);
+// run_factories = false leaves the instant factories to a checkpoint (Simulation::restore).
+std::unique_ptr<dem::Simulation> build_simulation(const Scenario& s, int threads, dem::TimeStepReport* ts = nullptr,
+                                                  bool run_factories = true);
+// Before continuing from a checkpoint: the keys whose values differ between the checkpoint's
+// scenario and this one ("mechanism.lambda: 1.068 -> 1.1"), ignoring [run]. Throws naming the
+// checkpoint and the keys when the mechanism or coupling changed although the checkpoint was
+// taken after the mechanism started (such a run cannot continue consistently).
+std::vector<std::string> checkpoint_changes(const Scenario& s, const std::string& checkpoint);
 
 }  // namespace dibble::app

@@ -37,7 +37,14 @@ std::vector<SectionSpec> make_schema() {
                 {"progress_interval", K::Float, "s (wall clock)", "2.0", 0, 3600,
                  "seconds between progress lines (0 = silent)"},
                 {"output", K::String, "-", "\"results.h5\"", -inf, inf,
-                 "results file name inside the output directory (an .xdmf file is written beside it)"}}});
+                 "results file name inside the output directory (an .xdmf file is written beside it)"},
+                {"checkpoint_at", K::Float, "s", "0.0", 0, 1e6,
+                 "write a checkpoint (the whole state: `dibble run --from FILE` continues from it, bit for bit) "
+                 "at this time, as OUT/checkpoint_<t>.h5 (0 = none); e.g. the settled soil before a what-if study"},
+                {"checkpoint_interval", K::Float, "s", "0.0", 0, 1e6,
+                 "also write a checkpoint every ... of simulated time (0 = none)"},
+                {"checkpoint_end", K::Bool, "-", "true", -inf, inf,
+                 "write OUT/checkpoint.h5 at the end of the run, also when it is interrupted (Ctrl-C)"}}});
   s.push_back({"time", false, "The time step and its safety checks.",
                {{"dt", K::Float, "s", "0.0", 0, 1, "time step; 0 = rayleigh_fraction x the Rayleigh time"},
                 {"rayleigh_fraction", K::Float, "-", "0.28", 0.01, 1,

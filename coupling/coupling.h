@@ -36,6 +36,12 @@ class Coupling : public dem::StepHook {
   void record(dem::H5Writer& out) override;
   std::string summary() const override;
   bool wants_frame() override;
+  // Checkpoints: the interval in progress, the mechanism's state, the impulse sums, events and the
+  // surface before planting. Before start_time nothing is stored but that it has not started (a
+  // what-if run may then change the mechanism); after, load() needs the same mechanism.
+  std::string state_key() const override { return "coupling"; }
+  void save(dem::StateArchive& a, const std::string& key) const override;
+  std::vector<std::string> load(const dem::StateArchive& a, const std::string& key) override;
 
   const CouplingSettings& settings() const { return s_; }
   // Impulse the DEM has given each body so far, and the impulse passed to the mechanism [N s].

@@ -42,6 +42,9 @@ class Driver {
   // One row of the mechanism's own outputs (drive torque, jaw loads...), with its column names.
   virtual std::vector<std::string> columns() const { return {}; }
   virtual std::vector<double> row() const { return {}; }
+  // Checkpoints: the mechanism's whole dynamic state as numbers, restored exactly by set_state.
+  virtual std::vector<double> save_state() const = 0;
+  virtual void load_state(const std::vector<double>& s) = 0;
 };
 
 }  // namespace dibble::coupling

@@ -15,6 +15,8 @@ class FreeBodyDriver : public Driver {
   void apply_load(int, const Vec3& f, const Vec3& t) override { b_.apply_load(f, t); }
   void step(double dt) override { b_.step(dt); }
   double time() const override { return b_.time(); }
+  std::vector<double> save_state() const override { return b_.state(); }
+  void load_state(const std::vector<double>& s) override { b_.set_state(s); }
 
  private:
   mechanism::FreeBody& b_;

@@ -19,6 +19,8 @@ class PlanterDriver : public Driver {
   std::vector<std::string> columns() const override { return p_.record_columns(); }
   std::vector<double> row() const override { return p_.record_row(); }
   int link(int body) const { return link_[body]; }
+  std::vector<double> save_state() const override { return p_.state(); }
+  void load_state(const std::vector<double>& s) override { p_.set_state(s); }
   // Cup 0's lowest point (phase 0) and the start of its maximum opening (the cam's first maximum).
   std::vector<std::pair<std::string, double>> events(double t0, double t1) const override;
   Vec3 focus() const override { return p_.tip(0); }

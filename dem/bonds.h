@@ -14,6 +14,8 @@
 
 namespace dibble::dem {
 
+class StateArchive;
+
 struct BrokenBond {
   double time;      // [s]
   Vec3 position;    // bond centre when it broke [m]
@@ -67,6 +69,9 @@ class BondList {
   std::vector<double> state;  // stride() doubles per bond
   std::vector<uint8_t> breaking;  // set by the force loop: models::BondBreak
   int stride() const { return stride_; }
+  // Checkpoints (checkpoint.cpp); laws are stored as material pairs of `model`.
+  void save(StateArchive& a, const std::string& key, const models::ContactModel& model) const;
+  void load(const StateArchive& a, const std::string& key, const models::ContactModel& model);
 
  private:
   void sort_by_slot();

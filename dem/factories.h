@@ -39,9 +39,12 @@ class Factory {
   // Returns the number inserted.
   long insert(System& sys);
   bool finished() const { return done_; }
+  void finish() { done_ = true; }  // inserts nothing more
   long inserted() const { return inserted_; }
   double inserted_mass() const { return inserted_mass_; }
   long failed() const { return failed_; }  // pour: particles that found no free place
+  void save(StateArchive& a, const std::string& key) const;  // checkpoint.cpp
+  void load(const StateArchive& a, const std::string& key);
 
  private:
   long lattice(System& sys);

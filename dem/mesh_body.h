@@ -9,6 +9,8 @@
 
 namespace dibble::dem {
 
+class StateArchive;
+
 using Quat = Eigen::Quaterniond;
 
 struct PoseKey {
@@ -68,6 +70,10 @@ class MeshBody {
   BodyLoad load_total;
   std::vector<Vec3> tri_force_total;
   long steps_total = 0;
+
+  // Checkpoints (checkpoint.cpp): pose, velocity and loads, exactly (no re-normalisation).
+  void save_state(StateArchive& a, const std::string& key) const;
+  void load_state(const StateArchive& a, const std::string& key);
 
  private:
   void update_world();

@@ -70,6 +70,10 @@ class MeshWalls {
   void reduce(std::vector<Acc>& accs);
   size_t contacts() const { return contacts_; }
   long slot_overflows() const { return overflow_; }
+  // Checkpoints (checkpoint.cpp): the bodies and the binning, so a continued run finds the same
+  // candidates in the same order. load() needs the same bodies (names, triangle counts).
+  void save(StateArchive& a, const std::string& key) const;
+  void load(const StateArchive& a, const std::string& key);
 
  private:
   void resolve(Acc& acc) const;

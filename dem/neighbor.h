@@ -10,6 +10,8 @@
 
 namespace dibble::dem {
 
+class StateArchive;
+
 struct CellGrid {
   Vec3 lo = Vec3::Zero();
   double h = 1;      // cell edge [m]
@@ -17,6 +19,8 @@ struct CellGrid {
   void setup(const Vec3& lo, const Vec3& hi, double min_cell, size_t n_particles);
   int cell_of(const Vec3& x) const;
   int ncells() const { return nx * ny * nz; }
+  void save(StateArchive& a, const std::string& key) const;  // checkpoint.cpp
+  void load(const StateArchive& a, const std::string& key);
 };
 
 class NeighborList {
@@ -34,6 +38,8 @@ class NeighborList {
 
   size_t pairs() const { return partner.size(); }
   size_t touching() const;
+  void save(StateArchive& a, const std::string& key) const;  // checkpoint.cpp
+  void load(const StateArchive& a, const std::string& key);
 
  private:
   // Previous list, expressed in stable ids, for carrying history over.

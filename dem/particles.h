@@ -2,11 +2,14 @@
 // Spheres stored as a structure of arrays: one contiguous array per quantity, indexed by the
 // particle's current slot. Slots are re-ordered by spatial sorting; `id` is the stable identity.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "vec.h"
 
 namespace dibble::dem {
+
+class StateArchive;
 
 struct Particles {
   std::vector<Vec3> x, v, w;     // position [m], velocity [m/s], angular velocity [rad/s]
@@ -34,6 +37,8 @@ struct Particles {
   // Removes the slots whose flag is set, keeping the others' relative order.
   void remove(const std::vector<uint8_t>& drop);
   double mass_total() const;
+  void save(StateArchive& a, const std::string& key) const;  // checkpoint.cpp
+  void load(const StateArchive& a, const std::string& key);
 };
 
 }  // namespace dibble::dem

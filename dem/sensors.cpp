@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "state_archive.h"
+
 namespace dibble::dem {
 namespace {
 
@@ -50,6 +52,20 @@ class MassFlowPlane final : public Sensor {
   }
 
  private:
+  void save_extra(StateArchive& a, const std::string& k) const override {
+    a.put(k + "side", std::vector<uint8_t>(side_.begin(), side_.end()));
+    a.put(k + "sums", std::vector<double>{window_, total_, last_t_});
+    a.put_int(k + "crossings", crossings_);
+  }
+  void load_extra(const StateArchive& a, const std::string& k) override {
+    std::vector<uint8_t> s;
+    a.get(k + "side", s);
+    side_.assign(s.begin(), s.end());
+    std::vector<double> v;
+    a.get(k + "sums", v);
+    window_ = v.at(0), total_ = v.at(1), last_t_ = v.at(2);
+    crossings_ = a.get_int(k + "crossings");
+  }
   std::vector<int8_t> side_;  // by particle id: -1 behind, +1 in front, 0 unseen
   double window_ = 0, total_ = 0, last_t_ = 0;
   long crossings_ = 0;
@@ -155,6 +171,8 @@ class Bonds final : public Sensor {
   }
 
  private:
+  void save_extra(StateArchive& a, const std::string& k) const override { a.put_int(k + "last_broken", last_broken_); }
+  void load_extra(const StateArchive& a, const std::string& k) override { last_broken_ = a.get_int(k + "last_broken"); }
   long last_broken_ = 0;
 };
 
@@ -199,6 +217,16 @@ class BodyLoadSensor final : public Sensor {
   }
 
  private:
+  void save_extra(StateArchive& a, const std::string& k) const override {
+    a.put(k + "mark", std::vector<Vec3>{mark_.force, mark_.torque});
+    a.put_int(k + "steps", steps_);
+  }
+  void load_extra(const StateArchive& a, const std::string& k) override {
+    std::vector<Vec3> m;
+    a.get(k + "mark", m);
+    mark_ = {m.at(0), m.at(1)};
+    steps_ = a.get_int(k + "steps");
+  }
   BodyLoad mark_;
   long steps_ = 0;
 };

@@ -29,9 +29,15 @@ class Sensor {
   virtual void after_step(const System&) {}               // every step (flux counting)
   virtual std::vector<double> sample(const System&) = 0;  // one row, at the sample times
   bool due(double t) const { return t + 1e-12 >= next_; }
+  // Checkpoints: the next sample time plus what a sensor accumulates between samples.
+  void save(StateArchive& a, const std::string& key) const;  // checkpoint.cpp
+  void load(const StateArchive& a, const std::string& key);
   void advance() { next_ += s_.interval; }
+  void start_at(double t) { next_ = t; }
 
  protected:
+  virtual void save_extra(StateArchive&, const std::string&) const {}
+  virtual void load_extra(const StateArchive&, const std::string&) {}
   SensorSpec s_;
   double next_ = 0;
 };

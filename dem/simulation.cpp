@@ -1,5 +1,6 @@
 #include "simulation.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include <chrono>
@@ -70,11 +71,22 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
   const long total = std::lround((run_.end_time - sys_->time()) / dt);
   const auto t0 = clock::now();
   auto last_print = t0;
-  double next_frame = sys_->time();
+  // A restored run keeps the checkpoint's frame schedule (and its valid forces: prepare() is then
+  // a no-op, and before_step() sets the same poses the loop's first call sets again).
+  if (!restored_) next_frame_ = sys_->time();
   for (auto* h : hooks_) h->before_step(*sys_);  // poses for the first force evaluation
   sys_->prepare();
   sample(out);
-  if (out) write_frame(*out), next_frame += run_.frame_interval;
+  if (out) {
+    write_frame(*out);
+    if (!restored_) next_frame_ += run_.frame_interval;
+  }
+  const bool checkpoints = !run_.checkpoint_dir.empty();
+  std::vector<double> ck;
+  for (double t : run_.checkpoint_times)
+    if (t > sys_->time() + 0.5 * dt) ck.push_back(t);
+  std::sort(ck.begin(), ck.end());
+  size_t next_ck = 0;
   try {
     for (long k = 0; k < total; ++k) {
       for (auto& f : factories_)
@@ -90,11 +102,22 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
       for (auto& s : sensors_) s->after_step(*sys_);
       sample(out);
       ++res.steps;
-      if (out && run_.frame_interval > 0 && sys_->time() + 1e-12 >= next_frame && k + 1 < total) {
+      if (out && run_.frame_interval > 0 && sys_->time() + 1e-12 >= next_frame_ && k + 1 < total) {
         write_frame(*out);
-        next_frame += run_.frame_interval;
+        next_frame_ += run_.frame_interval;
       } else if (out && frame_now && k + 1 < total) {
         write_frame(*out);
+      }
+      // A checkpoint is a frame (so the results file holds everything up to it: the hooks' rows,
+      // broken bonds) plus the state.
+      if (checkpoints && next_ck < ck.size() && sys_->time() + 0.5 * dt >= ck[next_ck]) {
+        if (out) write_frame(*out);
+        char name[64];
+        std::snprintf(name, sizeof name, "/checkpoint_%.6g.h5", ck[next_ck]);
+        save(run_.checkpoint_dir + name);
+        written_.push_back(run_.checkpoint_dir + name);
+        log << "checkpoint at t = " << sys_->time() << " s: " << written_.back() << std::endl;
+        ++next_ck;
       }
       // Every 500 steps: is the contact network still stable at this step (see contact_omega_dt)?
       // The Gershgorin bound can overstate, so this warns and records, it does not stop the run.
@@ -139,6 +162,10 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
   res.sim_time = sys_->time();
   res.wall_time = std::chrono::duration<double>(clock::now() - t0).count();
   if (out) write_frame(*out);
+  if (checkpoints && run_.checkpoint_end) {
+    save(run_.checkpoint_dir + "/checkpoint.h5");
+    written_.push_back(run_.checkpoint_dir + "/checkpoint.h5");
+  }
   res.summary = summary(res);
   if (out) out->close(res.summary);
   return res;
@@ -178,6 +205,7 @@ std::string Simulation::summary(const RunResult& r) const {
     os << "\n";
   }
   for (const auto* h : hooks_) os << h->summary();
+  for (const auto& c : written_) os << "checkpoint: " << c << "\n";
   return os.str();
 }
 

@@ -17,6 +17,9 @@ struct RunSettings {
   double end_time = 1.0;        // [s]
   double frame_interval = 0.1;  // particle frames every ... [s]; 0 = first and last only
   double progress_interval = 2; // wall-clock seconds between progress lines; 0 = silent
+  std::vector<double> checkpoint_times;  // write a checkpoint at these times [s] ...
+  bool checkpoint_end = true;            // ... and at the end (also when interrupted)
+  std::string checkpoint_dir;            // where (empty: no checkpoints); files checkpoint_<t>.h5, checkpoint.h5
 };
 
 struct RunResult {
@@ -29,6 +32,9 @@ struct RunResult {
 // Set by the CLI's SIGINT handler; the run finishes the current step, writes a frame and closes.
 std::atomic<bool>& stop_requested();
 
+// The scenario text a checkpoint file was written with (throws naming the file if unreadable).
+std::string checkpoint_scenario(const std::string& path);
+
 // Something that acts around every DEM step (coupling/ drives mesh bodies this way; dem/ knows
 // nothing of what is behind it).
 class StepHook {
@@ -39,6 +45,11 @@ class StepHook {
   virtual void record(H5Writer&) {}     // write what it gathered (called with every frame and at the end)
   virtual std::string summary() const { return ""; }
   virtual bool wants_frame() { return false; }  // asks for a particle frame now (once per request)
+  // Checkpoints: a hook with state stores it under its key (empty: nothing to store).
+  virtual std::string state_key() const { return ""; }
+  virtual void save(StateArchive&, const std::string& /*key*/) const {}
+  // Returns notes on what was not carried over.
+  virtual std::vector<std::string> load(const StateArchive&, const std::string& /*key*/) { return {}; }
 };
 
 class Simulation {
@@ -53,6 +64,12 @@ class Simulation {
   void add_hook(StepHook* h) { hooks_.push_back(h); }  // not owned ...
   void keep(std::shared_ptr<void> owner) { kept_.push_back(std::move(owner)); }  // ... unless kept here
   const std::vector<Factory>& factories() const { return factories_; }
+  // Checkpoints (checkpoint_run.cpp): the system, factories, sensors, frame schedule and every
+  // hook with state. restore() replaces setup(): the run continues from the checkpoint's time.
+  // Sensors and factories are matched by name; ones the checkpoint lacks start fresh (noted).
+  void save(const std::string& path) const;
+  std::vector<std::string> restore(const std::string& path);
+  const std::vector<std::string>& checkpoints_written() const { return written_; }
   // Last sampled row of each sensor, for the summary.
   const std::vector<std::vector<double>>& last_rows() const { return last_; }
 
@@ -72,6 +89,13 @@ class Simulation {
   int warned_stiff_ = 0;                 // 1: above the limit, 2: above 2
   double max_omega_dt_ = 0, max_omega_t_ = 0;
   std::vector<std::shared_ptr<void>> kept_;
+  double next_frame_ = 0;
+  bool restored_ = false;
+  std::vector<std::string> written_;
+  std::string scenario_text_;  // stored with checkpoints (what made them)
+ public:
+  void set_scenario_text(std::string t) { scenario_text_ = std::move(t); }
+  void set_run_settings(RunSettings r) { run_ = std::move(r); }
 };
 
 }  // namespace dibble::dem

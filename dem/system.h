@@ -2,6 +2,7 @@
 // The DEM solver: particles, planar walls, the contact model, neighbour search and the
 // velocity-Verlet time integration of translation and rotation.
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "bonds.h"
@@ -12,6 +13,8 @@
 #include "walls.h"
 
 namespace dibble::dem {
+
+class StateArchive;
 
 struct SolverSettings {
   double dt = 1e-5;                 // time step [s]
@@ -76,6 +79,15 @@ class System {
   double contact_omega_dt() const;
   double coordination_number() const;  // mean contacts per particle (walls included)
   size_t wall_contacts() const { return wall_contacts_; }  // planar and mesh walls
+
+  // Checkpoints (checkpoint.cpp): everything the next step reads, so that a run continued from a
+  // checkpoint repeats the uninterrupted one bit for bit. load() needs a system built from the
+  // same scenario (or a what-if of it): the same effects (history layout) and planar walls; mesh
+  // bodies that differ (names, triangle counts) start without contacts. Returns notes on what
+  // could not be carried over.
+  void save(StateArchive& a, const std::string& key) const;
+  std::vector<std::string> load(const StateArchive& a, const std::string& key);
+  std::string mesh_signature() const;  // "name triangles" per mesh body
 
  private:
   void rebuild();

@@ -5,6 +5,8 @@
 // of the angular velocity over the step (Hairer, Lubich & Wanner 2006, ch. VII).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <stdexcept>
+#include <vector>
 
 #include "mass_properties.h"
 
@@ -34,6 +36,16 @@ class FreeBody {
   const Vec3& angular_velocity() const { return w_; }
   double mass() const { return m_.mass; }
   double time() const { return time_; }
+  // Checkpoints: t, x, v, w, q (w x y z), pending f and torque.
+  std::vector<double> state() const {
+    return {time_, x_.x(), x_.y(), x_.z(), v_.x(), v_.y(), v_.z(), w_.x(), w_.y(), w_.z(), q_.w(), q_.x(), q_.y(), q_.z(),
+            f_.x(), f_.y(), f_.z(), t_.x(), t_.y(), t_.z()};
+  }
+  void set_state(const std::vector<double>& s) {
+    if (s.size() != 20) throw std::invalid_argument("free body state needs 20 numbers");
+    time_ = s[0], x_ = Vec3(s[1], s[2], s[3]), v_ = Vec3(s[4], s[5], s[6]), w_ = Vec3(s[7], s[8], s[9]);
+    q_ = Eigen::Quaterniond(s[10], s[11], s[12], s[13]), f_ = Vec3(s[14], s[15], s[16]), t_ = Vec3(s[17], s[18], s[19]);
+  }
 
  private:
   MassProps m_;

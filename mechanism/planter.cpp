@@ -404,3 +404,60 @@ DefaultMasses default_frame_and_disc(double R) {
 }
 
 }  // namespace dibble::mechanism
+
+namespace dibble::mechanism {
+
+// Layout: t, then q, qd, qdd (n each), load_f, load_t (3n each), in_contact (n), then the loads:
+// joint_torque (n), drive_torque, draft_force, hitch_force (3), drive_power, total_power,
+// cam_torque (J), hinge_force and hinge_moment (3J each), J = 2 cups.
+std::vector<double> Planter::state() const {
+  const int n = links();
+  std::vector<double> s{t_};
+  auto vec = [&](const Eigen::VectorXd& v) { s.insert(s.end(), v.data(), v.data() + v.size()); };
+  auto v3 = [&](const Vec3& v) { s.insert(s.end(), {v.x(), v.y(), v.z()}); };
+  vec(q_), vec(qd_), vec(qdd_);
+  for (int l = 0; l < n; ++l) v3(load_f_[l]);
+  for (int l = 0; l < n; ++l) v3(load_t_[l]);
+  for (int l = 0; l < n; ++l) s.push_back(in_contact_[l]);
+  const PlanterLoads& L = loads_;
+  const size_t jaws = 2 * s_.cups;
+  for (int l = 0; l < n; ++l) s.push_back(l < int(L.joint_torque.size()) ? L.joint_torque[l] : 0.0);
+  s.insert(s.end(), {L.drive_torque, L.draft_force});
+  v3(L.hitch_force);
+  s.insert(s.end(), {L.drive_power, L.total_power});
+  for (size_t j = 0; j < jaws; ++j) s.push_back(j < L.cam_torque.size() ? L.cam_torque[j] : 0.0);
+  for (size_t j = 0; j < jaws; ++j) v3(j < L.hinge_force.size() ? L.hinge_force[j] : Vec3::Zero());
+  for (size_t j = 0; j < jaws; ++j) v3(j < L.hinge_moment.size() ? L.hinge_moment[j] : Vec3::Zero());
+  s.push_back(L.hinge_force.empty() ? 0.0 : 1.0);
+  return s;
+}
+
+void Planter::set_state(const std::vector<double>& s) {
+  const int n = links();
+  const size_t jaws = 2 * s_.cups;
+  const size_t expect = 1 + 3 * n + 6 * n + n + n + 2 + 3 + 2 + jaws + 6 * jaws + 1;
+  if (s.size() != expect)
+    throw std::invalid_argument("planter state of " + std::to_string(s.size()) + " numbers, expected " +
+                                std::to_string(expect) + " (another number of cups?)");
+  size_t k = 0;
+  t_ = s[k++];
+  auto vec = [&](Eigen::VectorXd& v) { for (int l = 0; l < n; ++l) v[l] = s[k++]; };
+  auto v3 = [&]() { const Vec3 v(s[k], s[k + 1], s[k + 2]); k += 3; return v; };
+  vec(q_), vec(qd_), vec(qdd_);
+  for (int l = 0; l < n; ++l) load_f_[l] = v3();
+  for (int l = 0; l < n; ++l) load_t_[l] = v3();
+  for (int l = 0; l < n; ++l) in_contact_[l] = static_cast<uint8_t>(s[k++]);
+  PlanterLoads L;
+  L.joint_torque.assign(s.begin() + k, s.begin() + k + n), k += n;
+  L.drive_torque = s[k++], L.draft_force = s[k++];
+  L.hitch_force = v3();
+  L.drive_power = s[k++], L.total_power = s[k++];
+  L.cam_torque.assign(s.begin() + k, s.begin() + k + jaws), k += jaws;
+  for (size_t j = 0; j < jaws; ++j) L.hinge_force.push_back(v3());
+  for (size_t j = 0; j < jaws; ++j) L.hinge_moment.push_back(v3());
+  if (s[k++] == 0.0) L.hinge_force.clear(), L.hinge_moment.clear(), L.joint_torque.clear(), L.cam_torque.clear();
+  loads_ = L;
+  push_state();
+}
+
+}  // namespace dibble::mechanism

@@ -129,6 +129,10 @@ class Planter {
   // powers, kinetic energy, then per cup the tip (x, z) and per jaw opening, cam torque, hinge
   // force and moment.
   std::vector<std::string> record_columns() const;
+  // The whole dynamic state (time, q, qd, qdd, pending loads, cam contacts, last loads) as numbers,
+  // for checkpoints; set_state() restores it exactly (a planter of the same spec).
+  std::vector<double> state() const;
+  void set_state(const std::vector<double>& s);
   std::vector<double> record_row() const;
 
  private:

@@ -29,6 +29,8 @@ class BladeDriver : public coupling::Driver {
   void apply_load(int, const Vec3& f, const Vec3&) override { applied_ += f; }
   void step(double dt) override { t_ += dt; }
   double time() const override { return t_; }
+  std::vector<double> save_state() const override { return {t_, applied_.x(), applied_.y(), applied_.z()}; }
+  void load_state(const std::vector<double>& s) override { t_ = s[0], applied_ = Vec3(s[1], s[2], s[3]); }
   Vec3 applied_ = Vec3::Zero();
 
  private:

@@ -1,0 +1,278 @@
+// Checkpoints of the DEM state: every member that the next step reads, stored exactly (see
+// state_archive.h). Derived data that a step recomputes from these (per-thread buffers, wall
+// planes of the step) is not stored. Keys end in '/' where they are a prefix.
+#include <algorithm>
+#include <stdexcept>
+
+#include "factories.h"
+#include "mesh_walls.h"
+#include "sensors.h"
+#include "state_archive.h"
+#include "system.h"
+
+namespace dibble::dem {
+namespace {
+
+std::runtime_error mismatch(const StateArchive& a, const std::string& what) {
+  return std::runtime_error("checkpoint " + a.source() + ": " + what);
+}
+
+}  // namespace
+
+void Particles::save(StateArchive& a, const std::string& k) const {
+  a.put(k + "x", x), a.put(k + "v", v), a.put(k + "w", w), a.put(k + "f", f), a.put(k + "t", t);
+  a.put(k + "f_ext", f_ext), a.put(k + "r", r), a.put(k + "m", m), a.put(k + "inv_m", inv_m);
+  a.put(k + "inv_i", inv_i), a.put(k + "mat", mat), a.put(k + "id", id), a.put(k + "wall_hist", wall_hist);
+  a.put(k + "wall_mask", wall_mask), a.put(k + "mesh_hist", mesh_hist), a.put(k + "mesh_contacts", mesh_contacts);
+  a.put(k + "strides", std::vector<int64_t>{wall_stride, mesh_stride, next_id});
+}
+
+void Particles::load(const StateArchive& a, const std::string& k) {
+  a.get(k + "x", x), a.get(k + "v", v), a.get(k + "w", w), a.get(k + "f", f), a.get(k + "t", t);
+  a.get(k + "f_ext", f_ext), a.get(k + "r", r), a.get(k + "m", m), a.get(k + "inv_m", inv_m);
+  a.get(k + "inv_i", inv_i), a.get(k + "mat", mat), a.get(k + "id", id), a.get(k + "wall_hist", wall_hist);
+  a.get(k + "wall_mask", wall_mask), a.get(k + "mesh_hist", mesh_hist), a.get(k + "mesh_contacts", mesh_contacts);
+  std::vector<int64_t> s;
+  a.get(k + "strides", s);
+  wall_stride = static_cast<int>(s.at(0)), mesh_stride = static_cast<int>(s.at(1)), next_id = s.at(2);
+}
+
+void CellGrid::save(StateArchive& a, const std::string& k) const {
+  a.put(k + "lo_h", std::vector<double>{lo.x(), lo.y(), lo.z(), h});
+  a.put(k + "n", std::vector<int64_t>{nx, ny, nz});
+}
+
+void CellGrid::load(const StateArchive& a, const std::string& k) {
+  std::vector<double> d;
+  std::vector<int64_t> n;
+  a.get(k + "lo_h", d), a.get(k + "n", n);
+  lo = Vec3(d.at(0), d.at(1), d.at(2)), h = d.at(3);
+  nx = static_cast<int>(n.at(0)), ny = static_cast<int>(n.at(1)), nz = static_cast<int>(n.at(2));
+}
+
+void NeighborList::save(StateArchive& a, const std::string& k) const {
+  a.put(k + "offsets", offsets), a.put(k + "partner", partner), a.put(k + "hist", hist), a.put(k + "touch", touch);
+  a.put(k + "row_id", row_id_), a.put(k + "partner_id", partner_id_), a.put(k + "old_row_of_id", old_row_of_id_);
+  a.put_int(k + "stride", stride);
+}
+
+void NeighborList::load(const StateArchive& a, const std::string& k) {
+  a.get(k + "offsets", offsets), a.get(k + "partner", partner), a.get(k + "hist", hist), a.get(k + "touch", touch);
+  a.get(k + "row_id", row_id_), a.get(k + "partner_id", partner_id_), a.get(k + "old_row_of_id", old_row_of_id_);
+  stride = static_cast<int>(a.get_int(k + "stride"));
+}
+
+// A bond's law is stored as the material pair a * n + b whose law it is.
+static int64_t law_code(const models::PairLaw* law, const models::ContactModel& model) {
+  const int n = static_cast<int>(model.materials().size());
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      if (model.law(i, j) == law) return int64_t(i) * n + j;
+  throw std::logic_error("bond law not in the contact model");
+}
+
+void BondList::save(StateArchive& a, const std::string& k, const models::ContactModel& model) const {
+  a.put(k + "si", si), a.put(k + "sj", sj), a.put(k + "id_i", id_i), a.put(k + "id_j", id_j);
+  a.put(k + "state", state), a.put(k + "breaking", breaking);
+  std::vector<int64_t> codes, done;
+  for (const auto* l : law) codes.push_back(law_code(l, model));
+  for (const auto* l : done_) done.push_back(law_code(l, model));
+  a.put(k + "law", codes), a.put(k + "done", done);
+  a.put(k + "counts", std::vector<int64_t>{stride_, formed_, broken_, broken_tension_, lost_});
+  std::vector<double> ev;
+  for (const auto& e : events_)
+    ev.insert(ev.end(), {e.time, e.position.x(), e.position.y(), e.position.z(), double(e.id_i), double(e.id_j),
+                         double(static_cast<int>(e.mode))});
+  a.put(k + "events", ev);
+}
+
+void BondList::load(const StateArchive& a, const std::string& k, const models::ContactModel& model) {
+  a.get(k + "si", si), a.get(k + "sj", sj), a.get(k + "id_i", id_i), a.get(k + "id_j", id_j);
+  a.get(k + "state", state), a.get(k + "breaking", breaking);
+  std::vector<int64_t> codes, done, c;
+  a.get(k + "law", codes), a.get(k + "done", done), a.get(k + "counts", c);
+  const int n = static_cast<int>(model.materials().size());
+  auto decode = [&](int64_t code) {
+    if (code < 0 || code >= int64_t(n) * n) throw mismatch(a, "bonds of a material pair this scenario does not have");
+    const models::PairLaw* l = model.law(static_cast<int>(code / n), static_cast<int>(code % n));
+    if (!l || !l->bond()) throw mismatch(a, "bonds of a pair whose law has no bond effect in this scenario");
+    return l;
+  };
+  law.clear(), done_.clear();
+  for (int64_t code : codes) law.push_back(decode(code));
+  for (int64_t code : done) done_.push_back(decode(code));
+  stride_ = static_cast<int>(c.at(0)), formed_ = c.at(1), broken_ = c.at(2), broken_tension_ = c.at(3), lost_ = c.at(4);
+  std::vector<double> ev;
+  a.get(k + "events", ev);
+  events_.clear();
+  for (size_t r = 0; r + 7 <= ev.size(); r += 7)
+    events_.push_back({ev[r], Vec3(ev[r + 1], ev[r + 2], ev[r + 3]), int64_t(ev[r + 4]), int64_t(ev[r + 5]),
+                       static_cast<models::BondBreak>(int(ev[r + 6]))});
+}
+
+void MeshBody::save_state(StateArchive& a, const std::string& k) const {
+  a.put(k + "pose", std::vector<double>{x_.x(), x_.y(), x_.z(), q_.w(), q_.x(), q_.y(), q_.z()});
+  a.put(k + "velocity", std::vector<Vec3>{v_, w_});
+  a.put(k + "load", std::vector<Vec3>{load.force, load.torque, load_total.force, load_total.torque});
+  a.put(k + "tri_force", tri_force), a.put(k + "tri_force_total", tri_force_total);
+  a.put_int(k + "steps_total", steps_total);
+  a.put_int(k + "placed", world_.empty() ? 0 : 1);
+}
+
+void MeshBody::load_state(const StateArchive& a, const std::string& k) {
+  std::vector<double> p;
+  std::vector<Vec3> v, l;
+  a.get(k + "pose", p), a.get(k + "velocity", v), a.get(k + "load", l);
+  x_ = Vec3(p.at(0), p.at(1), p.at(2)), q_ = Quat(p.at(3), p.at(4), p.at(5), p.at(6));
+  v_ = v.at(0), w_ = v.at(1);
+  load = {l.at(0), l.at(1)}, load_total = {l.at(2), l.at(3)};
+  a.get(k + "tri_force", tri_force), a.get(k + "tri_force_total", tri_force_total);
+  steps_total = a.get_int(k + "steps_total");
+  if (a.get_int(k + "placed")) update_world();
+  else world_.clear();
+}
+
+void MeshWalls::save(StateArchive& a, const std::string& k) const {
+  std::string names;
+  std::vector<int64_t> tris;
+  for (size_t b = 0; b < bodies_.size(); ++b) {
+    names += bodies_[b].name() + "\n";
+    tris.push_back(static_cast<int64_t>(bodies_[b].triangles()));
+    bodies_[b].save_state(a, k + "body" + std::to_string(b) + "/");
+  }
+  a.put_text(k + "names", names), a.put(k + "triangles", tris);
+  a.put(k + "tri_body", tri_body_), a.put(k + "tri_local", tri_local_), a.put(k + "body_first", body_first_);
+  std::vector<Vec3> binned;
+  std::vector<int64_t> binned_n;
+  for (const auto& b : binned_) binned.insert(binned.end(), b.begin(), b.end()), binned_n.push_back(b.size());
+  a.put(k + "binned", binned), a.put(k + "binned_n", binned_n);
+  a.put(k + "cell_start", cell_start_), a.put(k + "cell_items", cell_items_), a.put(k + "last_touched", last_touched_);
+  grid_.save(a, k + "grid/");
+  std::vector<double> geom;
+  for (const auto& g : geom_)
+    geom.insert(geom.end(), {g.a.x(), g.a.y(), g.a.z(), g.b.x(), g.b.y(), g.b.z(), g.c.x(), g.c.y(), g.c.z(), g.n.x(),
+                             g.n.y(), g.n.z(), g.centroid.x(), g.centroid.y(), g.centroid.z(), g.radius});
+  a.put(k + "geom", geom);
+  a.put(k + "counts", std::vector<int64_t>{static_cast<int64_t>(contacts_), overflow_});
+}
+
+void MeshWalls::load(const StateArchive& a, const std::string& k) {
+  for (size_t b = 0; b < bodies_.size(); ++b) bodies_[b].load_state(a, k + "body" + std::to_string(b) + "/");
+  a.get(k + "tri_body", tri_body_), a.get(k + "tri_local", tri_local_), a.get(k + "body_first", body_first_);
+  std::vector<Vec3> binned;
+  std::vector<int64_t> binned_n;
+  a.get(k + "binned", binned), a.get(k + "binned_n", binned_n);
+  binned_.clear();
+  size_t at = 0;
+  for (int64_t n : binned_n) binned_.emplace_back(binned.begin() + at, binned.begin() + at + n), at += n;
+  a.get(k + "cell_start", cell_start_), a.get(k + "cell_items", cell_items_), a.get(k + "last_touched", last_touched_);
+  grid_.load(a, k + "grid/");
+  std::vector<double> g;
+  a.get(k + "geom", g);
+  geom_.resize(g.size() / 16);
+  for (size_t t = 0; t < geom_.size(); ++t) {
+    const double* d = g.data() + 16 * t;
+    geom_[t] = {Vec3(d[0], d[1], d[2]),    Vec3(d[3], d[4], d[5]),    Vec3(d[6], d[7], d[8]),
+                Vec3(d[9], d[10], d[11]),  Vec3(d[12], d[13], d[14]), d[15]};
+  }
+  std::vector<int64_t> c;
+  a.get(k + "counts", c);
+  contacts_ = static_cast<size_t>(c.at(0)), overflow_ = c.at(1);
+}
+
+std::string System::mesh_signature() const {
+  std::string s;
+  for (const auto& b : meshes_.bodies()) s += b.name() + " " + std::to_string(b.triangles()) + "\n";
+  return s;
+}
+
+void System::save(StateArchive& a, const std::string& k) const {
+  a.put(k + "clock", std::vector<double>{time_, s_.skin, rmax_, s_.dt});
+  a.put(k + "counts", std::vector<int64_t>{steps_, rebuilds_, lost_, need_rebuild_, forces_valid_,
+                                           static_cast<int64_t>(n_forced_), static_cast<int64_t>(wall_contacts_),
+                                           hist_stride_, static_cast<int64_t>(walls_.size())});
+  p_.save(a, k + "particles/");
+  grid_.save(a, k + "grid/");
+  a.put(k + "cell_of_slot", std::vector<int32_t>(cell_of_slot_.begin(), cell_of_slot_.end()));
+  a.put(k + "cell_start", cell_start_);
+  a.put(k + "x_at_build", x_at_build_);
+  std::vector<Vec3> wl;
+  for (const auto& l : wall_loads_) wl.push_back(l.force), wl.push_back(l.torque);
+  a.put(k + "wall_loads", wl);
+  nl_.save(a, k + "neighbors/");
+  bonds_.save(a, k + "bonds/", model_);
+  a.put_text(k + "mesh_signature", mesh_signature());
+  meshes_.save(a, k + "meshes/");
+}
+
+std::vector<std::string> System::load(const StateArchive& a, const std::string& k) {
+  std::vector<std::string> notes;
+  std::vector<double> clock;
+  std::vector<int64_t> c;
+  a.get(k + "clock", clock), a.get(k + "counts", c);
+  if (c.at(7) != hist_stride_)
+    throw mismatch(a, "its contact laws keep " + std::to_string(c.at(7)) + " history values per contact, this "
+                      "scenario's keep " + std::to_string(hist_stride_) +
+                      ": continue only with the same effects (parameter values may differ)");
+  if (c.at(8) != static_cast<int64_t>(walls_.size()))
+    throw mismatch(a, "it has " + std::to_string(c.at(8)) + " planar walls, this scenario " +
+                      std::to_string(walls_.size()));
+  if (clock.at(3) != s_.dt)
+    notes.push_back("time step changed from " + std::to_string(clock[3]) + " s to " + std::to_string(s_.dt) + " s");
+  time_ = clock.at(0), s_.skin = clock.at(1), rmax_ = clock.at(2);
+  steps_ = c.at(0), rebuilds_ = c.at(1), lost_ = c.at(2), need_rebuild_ = c.at(3), forces_valid_ = c.at(4);
+  n_forced_ = static_cast<size_t>(c.at(5)), wall_contacts_ = static_cast<size_t>(c.at(6));
+  p_.load(a, k + "particles/");
+  grid_.load(a, k + "grid/");
+  std::vector<int32_t> cs;
+  a.get(k + "cell_of_slot", cs);
+  cell_of_slot_.assign(cs.begin(), cs.end());
+  a.get(k + "cell_start", cell_start_);
+  a.get(k + "x_at_build", x_at_build_);
+  std::vector<Vec3> wl;
+  a.get(k + "wall_loads", wl);
+  wall_loads_.resize(wl.size() / 2);
+  for (size_t w = 0; w < wall_loads_.size(); ++w) wall_loads_[w] = {wl[2 * w], wl[2 * w + 1]};
+  nl_.load(a, k + "neighbors/");
+  bonds_.load(a, k + "bonds/", model_);
+  if (a.get_text(k + "mesh_signature") == mesh_signature()) {
+    meshes_.load(a, k + "meshes/");
+  } else {
+    // Other mesh bodies (a what-if with another tool): the soil is kept, contacts with the old
+    // bodies are forgotten, and the next step rebuilds the search.
+    p_.set_mesh_stride(p_.mesh_stride);
+    need_rebuild_ = true;
+    forces_valid_ = false;
+    notes.push_back("mesh bodies differ from the checkpoint's (" + a.get_text(k + "mesh_signature") +
+                    "): their contacts start anew");
+  }
+  return notes;
+}
+
+void Factory::save(StateArchive& a, const std::string& k) const {
+  a.put(k + "counts", std::vector<int64_t>{inserted_, failed_, done_, static_cast<int64_t>(rng_.state())});
+  a.put(k + "sums", std::vector<double>{inserted_mass_, next_time_});
+}
+
+void Factory::load(const StateArchive& a, const std::string& k) {
+  std::vector<int64_t> c;
+  std::vector<double> s;
+  a.get(k + "counts", c), a.get(k + "sums", s);
+  inserted_ = c.at(0), failed_ = c.at(1), done_ = c.at(2), rng_.set_state(static_cast<uint64_t>(c.at(3)));
+  inserted_mass_ = s.at(0), next_time_ = s.at(1);
+}
+
+void Sensor::save(StateArchive& a, const std::string& k) const {
+  a.put_double(k + "next", next_);
+  a.put_text(k + "type", s_.type);
+  save_extra(a, k);
+}
+
+void Sensor::load(const StateArchive& a, const std::string& k) {
+  if (a.get_text(k + "type") != s_.type)
+    throw mismatch(a, "sensor '" + s_.name + "' is of type " + a.get_text(k + "type") + " there, " + s_.type + " here");
+  next_ = a.get_double(k + "next");
+  load_extra(a, k);
+}
+
+}  // namespace dibble::dem

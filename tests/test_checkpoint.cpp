@@ -1,0 +1,190 @@
+// Checkpoints: a run continued from a checkpoint repeats the uninterrupted run bit for bit, and
+// what-if runs start from the settled soil.
+#include <gtest/gtest.h>
+
+#include "cli_helpers.h"
+
+namespace {
+
+// Bonded soil in a small bin, a two-cup planter whose jaws enter it, with every kind of state a
+// checkpoint must carry: a pour factory still pouring, sensors between samples, bonds, mesh
+// contacts, the coupling mid-interval and the mechanism.
+const char* kCase = R"([run]
+end_time = 0.08
+frame_interval = 0.02
+progress_interval = 0.0
+[library]
+materials = "builtin:seed"
+[domain]
+min = [-0.051, -0.031, -0.001]
+max = [0.051, 0.031, 0.4]
+[[pairs]]
+materials = ["soil", "soil"]
+normal = "hertz"
+tangential = "mindlin"
+rolling = "cdt"
+bond = "parallel"
+restitution = 0.45
+friction = 0.4
+rolling_friction = 0.3
+bond_time = 0.02
+bond_contact_radius = 0.0045
+bond_disc_radius = 0.003
+[[walls]]
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "steel"
+[[walls]]
+point = [-0.05, 0.0, 0.0]
+normal = [1.0, 0.0, 0.0]
+material = "steel"
+[[walls]]
+point = [0.05, 0.0, 0.0]
+normal = [-1.0, 0.0, 0.0]
+material = "steel"
+[[walls]]
+point = [0.0, -0.03, 0.0]
+normal = [0.0, 1.0, 0.0]
+material = "steel"
+[[walls]]
+point = [0.0, 0.03, 0.0]
+normal = [0.0, -1.0, 0.0]
+material = "steel"
+[[factories]]
+name = "bed"
+type = "fill"
+material = "soil"
+region_min = [-0.047, -0.027, 0.003]
+region_max = [0.047, 0.027, 0.02]
+radius_min = 0.0027
+radius_max = 0.0033
+count = 250
+seed = 7
+[[factories]]
+name = "rain"
+type = "pour"
+material = "soil"
+region_min = [-0.03, -0.02, 0.05]
+region_max = [0.03, 0.02, 0.06]
+radius = 0.003
+mass_rate = 0.05
+start = 0.0
+end = 0.07
+[[sensors]]
+name = "flow"
+type = "mass_flow_plane"
+point = [0.0, 0.0, 0.015]
+normal = [0.0, 0.0, 1.0]
+interval = 0.007
+[[sensors]]
+name = "bonds"
+type = "bonds"
+interval = 0.009
+[mechanism]
+lambda = 1.068
+omega = 1.57
+radius = 0.1
+cups = 2
+axle_height = 0.32
+phase = -10.0
+[coupling]
+substeps = 7
+start_time = 0.03
+material = "steel"
+record_interval = 0.0
+)";
+
+std::vector<double> dataset(const std::string& file, const std::string& name) {
+  hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_GE(f, 0) << file;
+  std::vector<double> v;
+  if (f < 0) return v;
+  hid_t ds = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
+  EXPECT_GE(ds, 0) << file << ": " << name;
+  if (ds >= 0) {
+    hid_t sp = H5Dget_space(ds);
+    v.resize(H5Sget_simple_extent_npoints(sp));
+    H5Sclose(sp);
+    H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Dclose(ds);
+  }
+  H5Fclose(f);
+  return v;
+}
+
+}  // namespace
+
+// Uninterrupted 0 -> 0.08 s (writing a checkpoint at 0.05 s, after the planter started and while
+// the pour still runs) vs continued from that checkpoint: the final states are identical.
+TEST(Checkpoint, ContinuationRepeatsTheUninterruptedRunBitwise) {
+  const std::string dir = fresh_dir("dibble_checkpoint");
+  std::ofstream(dir + "/case.toml") << kCase;
+  ASSERT_EQ(run_cli(dir, "run " + dir + "/case.toml --threads 2 --set run.checkpoint_at=0.05 --out " + dir + "/a"), 0)
+      << read_text(dir + "/log.txt");
+  ASSERT_TRUE(std::filesystem::exists(dir + "/a/checkpoint_0.05.h5"));
+  ASSERT_EQ(run_cli(dir, "run " + dir + "/case.toml --threads 2 --set run.checkpoint_at=0.05 --from " + dir +
+                             "/a/checkpoint_0.05.h5 --out " + dir + "/b"),
+            0)
+      << read_text(dir + "/log.txt");
+  const std::string log = read_text(dir + "/log.txt");
+  EXPECT_NE(log.find("same scenario"), std::string::npos) << log;
+  const std::string a = dir + "/a/checkpoint.h5", b = dir + "/b/checkpoint.h5";
+  for (const char* key : {"dem/particles/x", "dem/particles/v", "dem/particles/w", "dem/particles/mesh_hist",
+                          "dem/neighbors/hist", "dem/bonds/state", "dem/clock", "hooks/coupling/mechanism",
+                          "hooks/coupling/dem_impulse", "run/sensors/flow/last", "run/factories/rain/sums"}) {
+    const auto x = dataset(a, key), y = dataset(b, key);
+    ASSERT_FALSE(x.empty()) << key;
+    EXPECT_EQ(x, y) << key;  // bit for bit
+  }
+  // The test means something: the pour was still pouring, bonds had formed, the soil pushed the jaws.
+  EXPECT_GT(dataset(a, "run/factories/rain/sums")[0], dataset(dir + "/a/checkpoint_0.05.h5", "run/factories/rain/sums")[0]);
+  hid_t f = H5Fopen(a.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  std::vector<int64_t> bonds(5);
+  hid_t ds = H5Dopen2(f, "dem/bonds/counts", H5P_DEFAULT);
+  H5Dread(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, bonds.data());
+  H5Dclose(ds);
+  H5Fclose(f);
+  EXPECT_GT(bonds[1], 100);  // formed
+  const auto imp = dataset(a, "hooks/coupling/dem_impulse");
+  double sum = 0;
+  for (double v : imp) sum += std::abs(v);
+  EXPECT_GT(sum, 1e-4);  // N s: the jaws are in the soil
+  // The continued run's mechanism series equals the uninterrupted one's rows after 0.05 s.
+  const auto ra = dataset(dir + "/a/results.h5", "series/mechanism/data");
+  const auto rb = dataset(dir + "/b/results.h5", "series/mechanism/data");
+  ASSERT_FALSE(rb.empty());
+  ASSERT_LE(rb.size(), ra.size());
+  EXPECT_TRUE(std::equal(rb.begin(), rb.end(), ra.end() - rb.size()));
+}
+
+// A what-if (another lambda) from a checkpoint taken before the planter starts runs and says what
+// changed; the same change from a checkpoint after the start is refused, naming the key.
+TEST(Checkpoint, WhatIfRunsStartFromTheSettledSoil) {
+  const std::string dir = fresh_dir("dibble_checkpoint_whatif");
+  std::ofstream(dir + "/case.toml") << kCase;
+  ASSERT_EQ(run_cli(dir, "run " + dir + "/case.toml --set run.end_time=0.05 --set run.checkpoint_at=0.025 --out " + dir + "/soil"), 0)
+      << read_text(dir + "/log.txt");
+  ASSERT_EQ(run_cli(dir, "run " + dir + "/case.toml --set mechanism.lambda=1.2 --from " + dir +
+                             "/soil/checkpoint_0.025.h5 --out " + dir + "/w"),
+            0)
+      << read_text(dir + "/log.txt");
+  std::string log = read_text(dir + "/log.txt");
+  EXPECT_NE(log.find("changed mechanism.lambda: 1.068 -> 1.2"), std::string::npos) << log;
+  EXPECT_NE(log.find("the mechanism had not started"), std::string::npos) << log;
+  // The frame then moves at the new v = R omega / lambda from t = 0.03 s.
+  const auto rows = dataset(dir + "/w/results.h5", "series/mechanism/data");
+  const size_t cols = 1 + 8 + 2 * (2 + 2 * 8);
+  ASSERT_GE(rows.size(), cols);
+  const double* last = rows.data() + rows.size() - cols;
+  EXPECT_NEAR(last[1], 0.1 * 1.57 / 1.2 * (last[0] - 0.03), 2e-5);
+  EXPECT_NE(run_cli(dir, "run " + dir + "/case.toml --set mechanism.lambda=1.2 --from " + dir + "/soil/checkpoint.h5 --out " +
+                             dir + "/x"),
+            0);
+  log = read_text(dir + "/log.txt");
+  EXPECT_NE(log.find("after the mechanism started"), std::string::npos) << log;
+  EXPECT_NE(log.find("mechanism.lambda: 1.068 -> 1.2"), std::string::npos) << log;
+  // Not a checkpoint: the error names the file.
+  EXPECT_NE(run_cli(dir, "run " + dir + "/case.toml --from " + dir + "/case.toml --out " + dir + "/y"), 0);
+  log = read_text(dir + "/log.txt");
+  EXPECT_NE(log.find("case.toml"), std::string::npos) << log;
+}
