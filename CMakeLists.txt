@@ -37,6 +37,7 @@ add_subdirectory(models)
 add_subdirectory(dem)
 add_subdirectory(mechanism)
 add_subdirectory(coupling)
+add_subdirectory(calibration)
 add_subdirectory(app)
 
 if(DIBBLE_BUILD_TESTS)

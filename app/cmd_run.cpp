@@ -5,7 +5,9 @@
 #include <iostream>
 
 #include "commands.h"
+#include "h5_reader.h"
 #include "h5_writer.h"
+#include "planting_metrics.h"
 #include "scenario.h"
 
 namespace dibble::app {
@@ -54,8 +56,15 @@ int cmd_run(const RunOptions& o) {
     throw;
   }
   std::signal(SIGINT, SIG_DFL);
-  std::cout << r.summary;
-  std::ofstream(o.out + "/summary.txt") << r.summary;
+  std::string summary = r.summary;
+  if (sc.coupling && dem::H5Reader(h5).has("series/mechanism")) {  // (none when it ended before the planter started)
+    // The planting results a sweep compares (and measurements are compared with): OUT/metrics.csv.
+    const auto m = planting_metrics(h5);
+    std::ofstream(o.out + "/metrics.csv") << metrics_csv(m);
+    summary += "planting results (" + o.out + "/metrics.csv):\n" + metrics_text(m);
+  }
+  std::cout << summary;
+  std::ofstream(o.out + "/summary.txt") << summary;
   return r.interrupted ? 130 : 0;
 }
 

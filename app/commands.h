@@ -44,4 +44,14 @@ struct MechanismOptions {
 };
 int cmd_mechanism(const MechanismOptions& o);
 
+struct SweepOptions {
+  std::string scenario = "builtin:planting";
+  std::string out = "sweep";
+  std::string from;                    // checkpoint to start every case from (default: made once in OUT/base)
+  std::vector<std::string> vary;       // KEY=a,b,c or KEY=from:to:count
+  std::vector<std::string> overrides;  // for every case
+  int jobs = 1, threads = 1;
+};
+int cmd_sweep(const SweepOptions& o);
+
 }  // namespace dibble::app

@@ -66,6 +66,18 @@ int main(int argc, char** argv) {
   mech->add_option("--out", mo2.out, "output directory")->capture_default_str();
   mech->add_option("--set", mo2.overrides, "override section.key=value (repeatable)");
 
+  SweepOptions so;
+  auto* sweep = app.add_subcommand("sweep", "what-if study: every combination of the varied keys, from one settled-soil "
+                                            "checkpoint, as parallel processes (resumable); a table and plots of the results");
+  sweep->add_option("scenario", so.scenario, "scenario (default: the built-in planting run)")->capture_default_str();
+  sweep->add_option("--vary", so.vary, "KEY=a,b,c or KEY=from:to:count (repeatable; every combination is run)")->required();
+  sweep->add_option("--from", so.from, "checkpoint every case starts from (default: the scenario up to "
+                                       "coupling.start_time, run once into OUT/base)");
+  sweep->add_option("--out", so.out, "campaign folder (rerun the same command to resume)")->capture_default_str();
+  sweep->add_option("--jobs", so.jobs, "cases run at a time")->check(CLI::Range(1, 256))->capture_default_str();
+  sweep->add_option("--threads", so.threads, "threads per case")->check(CLI::Range(1, 1024))->capture_default_str();
+  sweep->add_option("--set", so.overrides, "override section.key=value for every case (repeatable)");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return cmd_run(ro);
@@ -79,6 +91,7 @@ int main(int argc, char** argv) {
     }
     if (*minfo) return cmd_mesh_info(info_file, info_scale);
     if (*mech) return cmd_mechanism(mo2);
+    if (*sweep) return cmd_sweep(so);
   } catch (const ScenarioError& e) {
     std::cerr << "error in scenario:\n" << e.what() << "\n";
     return 2;

@@ -1,6 +1,7 @@
 #include "coupling.h"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace dibble::coupling {
@@ -40,7 +41,7 @@ void Coupling::start_interval(dem::System& sys) {
     double rmax = 0;
     for (double r : sys.particles().r) rmax = std::max(rmax, r);
     surface_before_ = dem::SurfaceMap::of(sys.particles(), sys.settings().domain_lo, sys.settings().domain_hi,
-                                          std::max(2 * rmax, 1e-6));
+                                          std::max(2 * rmax, 1e-6), true);
   }
   for (const auto& [name, t] : d_.events(d_.time(), d_.time() + delta)) pending_events_.push_back({name, t + mech_start_});
   for (int b = 0; b < nb_; ++b) {
@@ -52,6 +53,13 @@ void Coupling::start_interval(dem::System& sys) {
   }
   d_.step(delta);
   for (int b = 0; b < nb_; ++b) s1_[b] = d_.state(b);
+  // Entry and exit of the focus (cup 0's tip) through the free surface before planting.
+  const Vec3 tip = d_.focus();
+  const double surface = surface_height(tip);
+  if (std::isfinite(surface)) {
+    if (!entered_ && tip.z() < surface) entered_ = true, pending_events_.push_back({"entry", sys.time() + delta});
+    else if (entered_ && !exited_ && tip.z() > surface) exited_ = true, pending_events_.push_back({"exit", sys.time() + delta});
+  }
   started_ = true;
   k_ = 0;
 }
@@ -114,7 +122,7 @@ void Coupling::after_step(dem::System& sys) {
     os << it->first << " at t = " << sys.time() << " s: largest particle speed within 60 mm of the tip " << vmax
        << " m/s (mean " << (n ? vsum / n : 0) << " m/s over " << n << " particles)";
     event_notes_.push_back(os.str());
-    event_rows_.insert(event_rows_.end(), {sys.time(), it->first == "lowest point" ? 1.0 : 2.0, vmax, n ? vsum / n : 0.0});
+    event_rows_.insert(event_rows_.end(), {sys.time(), double(event_code(it->first)), vmax, n ? vsum / n : 0.0});
     frame_ = true;
     it = pending_events_.erase(it);
   }
@@ -138,9 +146,15 @@ void Coupling::record(dem::H5Writer& out) {
   const auto cols = d_.columns();
   if (!cols.empty() && !rows_.empty()) out.append_rows("mechanism", cols, rows_);
   rows_.clear();
-  out.append_rows("events", {"event [1 lowest point, 2 max opening]", "max speed near tip [m/s]", "mean speed [m/s]"},
+  out.append_rows("events", {"event [1 lowest point, 2 max opening, 3 entry, 4 exit]", "max speed near tip [m/s]",
+                             "mean speed [m/s]"},
                   event_rows_);
   event_rows_.clear();
+  if (started_) {
+    const dem::HoleGeometry g = hole_now();
+    out.append_row("hole", {"depth [m]", "length [m]", "width [m]", "columns [-]"}, sys_->time(),
+                   {g.depth, g.length, g.width, double(g.columns)});
+  }
 }
 
 bool Coupling::wants_frame() {
@@ -159,18 +173,35 @@ std::string Coupling::summary() const {
      << applied.y() << ", " << applied.z() << "] N s (the last interval's loads are still pending)\n";
   for (const auto& e : event_notes_) os << "  " << e << "\n";
   if (started_ && !surface_before_.top.empty()) {
-    const dem::Particles& p = sys_->particles();
-    double rmax = 0;
-    for (double r : p.r) rmax = std::max(rmax, r);
-    const auto after = dem::SurfaceMap::of(p, surface_before_.lo,
-                                           surface_before_.lo + Vec3(surface_before_.nx * surface_before_.h,
-                                                                     surface_before_.ny * surface_before_.h, 0),
-                                           surface_before_.h);
-    const dem::HoleGeometry g = dem::hole_between(surface_before_, after, 2 * rmax);
+    const dem::HoleGeometry g = hole_now();
     os << "  planting hole (free surface before vs now, columns of " << surface_before_.h * 1e3 << " mm, deeper than "
-       << 2 * rmax * 1e3 << " mm): depth " << g.depth << " m, length " << g.length << " m, width " << g.width << " m\n";
+       << surface_before_.h * 1e3 << " mm): depth " << g.depth << " m, length " << g.length << " m, width " << g.width
+       << " m\n";
   }
   return os.str();
+}
+
+int Coupling::event_code(const std::string& name) {
+  if (name == "lowest point") return 1;
+  if (name == "max opening") return 2;
+  if (name == "entry") return 3;
+  if (name == "exit") return 4;
+  return 0;
+}
+
+double Coupling::surface_height(const Vec3& x) const {
+  const dem::SurfaceMap& m = surface_before_;
+  const int ix = int(std::floor((x.x() - m.lo.x()) / m.h)), iy = int(std::floor((x.y() - m.lo.y()) / m.h));
+  if (m.top.empty() || ix < 0 || iy < 0 || ix >= m.nx || iy >= m.ny) return -std::numeric_limits<double>::infinity();
+  return m.top[size_t(iy) * m.nx + ix];
+}
+
+// The hole: columns of the free surface (one particle diameter wide) that dropped by more than a
+// diameter since planting started.
+dem::HoleGeometry Coupling::hole_now() const {
+  const dem::SurfaceMap& m = surface_before_;
+  const auto after = dem::SurfaceMap::of(sys_->particles(), m.lo, m.lo + Vec3(m.nx * m.h, m.ny * m.h, 0), m.h, true);
+  return dem::hole_between(m, after, m.h);
 }
 
 }  // namespace dibble::coupling

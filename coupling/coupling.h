@@ -52,6 +52,9 @@ class Coupling : public dem::StepHook {
 
  private:
   void start_interval(dem::System& sys);
+  static int event_code(const std::string& name);  // as in /series/events
+  double surface_height(const Vec3& x) const;       // free surface before planting above x (-inf: none)
+  dem::HoleGeometry hole_now() const;
   BodyState interpolate(int b, double s) const;
 
   Driver& d_;
@@ -76,6 +79,7 @@ class Coupling : public dem::StepHook {
   dem::SurfaceMap surface_before_;
   double next_record_ = 0;
   long intervals_ = 0;
+  bool entered_ = false, exited_ = false;  // the focus crossed the surface downwards / upwards
 };
 
 }  // namespace dibble::coupling

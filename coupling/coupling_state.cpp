@@ -44,7 +44,7 @@ void Coupling::save(dem::StateArchive& a, const std::string& k) const {
   a.put_int(k + "started", started_);
   if (!started_) return;
   a.put(k + "mechanism", d_.save_state());
-  a.put(k + "counts", std::vector<int64_t>{k_, first_call_, frame_, intervals_, nb_});
+  a.put(k + "counts", std::vector<int64_t>{k_, first_call_, frame_, intervals_, nb_, entered_, exited_});
   a.put(k + "clock", std::vector<double>{mech_start_, next_record_});
   a.put(k + "s0", flatten(s0_)), a.put(k + "s1", flatten(s1_));
   a.put(k + "sum", loads(sum_)), a.put(k + "last", loads(last_)), a.put(k + "avg", loads(avg_));
@@ -74,6 +74,7 @@ std::vector<std::string> Coupling::load(const dem::StateArchive& a, const std::s
   a.get(k + "mechanism", mech);
   d_.load_state(mech);
   k_ = static_cast<int>(c[0]), first_call_ = c[1], frame_ = c[2], intervals_ = c[3];
+  entered_ = c.at(5), exited_ = c.at(6);
   started_ = true;
   std::vector<double> clock, v;
   a.get(k + "clock", clock);

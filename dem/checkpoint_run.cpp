@@ -10,10 +10,14 @@
 
 namespace dibble::dem {
 
+// Raised whenever what is stored changes; a checkpoint of another format is refused by name.
+constexpr int64_t kCheckpointFormat = 2;
+
 void Simulation::save(const std::string& path) const {
   StateArchive a;
   a.put_text("meta/program", std::string("dibble " DIBBLE_VERSION " (" DIBBLE_GIT ")"));
   a.put_text("meta/scenario", scenario_text_);
+  a.put_int("meta/format", kCheckpointFormat);
   a.put_double("meta/time", sys_->time());
   a.put_int("meta/threads", sys_->settings().threads);
   sys_->save(a, "dem/");
@@ -33,6 +37,11 @@ void Simulation::save(const std::string& path) const {
 
 std::vector<std::string> Simulation::restore(const std::string& path) {
   const StateArchive a = StateArchive::load(path);
+  const int64_t format = a.has("meta/format") ? a.get_int("meta/format") : 1;
+  if (format != kCheckpointFormat)
+    throw std::runtime_error("checkpoint " + path + " has format " + std::to_string(format) + " (" +
+                             (a.has("meta/program") ? a.get_text("meta/program") : std::string("an older dibble")) +
+                             "); this dibble reads format " + std::to_string(kCheckpointFormat) + ": rerun the run that wrote it");
   std::vector<std::string> notes = sys_->load(a, "dem/");
   std::vector<double> clock;
   a.get("run/clock", clock);

@@ -6,13 +6,14 @@
 
 namespace dibble::dem {
 
-SurfaceMap SurfaceMap::of(const Particles& p, const Vec3& lo, const Vec3& hi, double column) {
+SurfaceMap SurfaceMap::of(const Particles& p, const Vec3& lo, const Vec3& hi, double column, bool skip_on_meshes) {
   SurfaceMap m;
   m.lo = lo, m.h = column;
   m.nx = std::max(1, int(std::ceil((hi.x() - lo.x()) / column)));
   m.ny = std::max(1, int(std::ceil((hi.y() - lo.y()) / column)));
   m.top.assign(size_t(m.nx) * m.ny, -std::numeric_limits<double>::infinity());
   for (size_t i = 0; i < p.size(); ++i) {
+    if (skip_on_meshes && i < p.mesh_contacts.size() && p.mesh_contacts[i]) continue;
     const int ix = int((p.x[i].x() - lo.x()) / column), iy = int((p.x[i].y() - lo.y()) / column);
     if (ix < 0 || iy < 0 || ix >= m.nx || iy >= m.ny) continue;
     double& t = m.top[size_t(iy) * m.nx + ix];
@@ -27,8 +28,11 @@ HoleGeometry hole_between(const SurfaceMap& a, const SurfaceMap& b, double thres
   std::vector<double> drop(a.top.size(), 0.0);
   int deepest = -1;
   for (size_t k = 0; k < drop.size(); ++k) {
-    if (!std::isfinite(a.top[k])) continue;
-    drop[k] = a.top[k] - (std::isfinite(b.top[k]) ? b.top[k] : 0.0);
+    // A column empty afterwards is skipped: at the bin's edges a column holds few particle
+    // centres, and one that moved out would read as a hole down to the floor. (A hole that
+    // reaches the floor shows as its deepest occupied columns.)
+    if (!std::isfinite(a.top[k]) || !std::isfinite(b.top[k])) continue;
+    drop[k] = a.top[k] - b.top[k];
     if (deepest < 0 || drop[k] > drop[deepest]) deepest = int(k);
   }
   if (deepest < 0 || drop[deepest] <= threshold) return g;

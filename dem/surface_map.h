@@ -15,7 +15,9 @@ struct SurfaceMap {
   int nx = 0, ny = 0;
   std::vector<double> top;  // [m]; -inf where a column is empty
 
-  static SurfaceMap of(const Particles& p, const Vec3& lo, const Vec3& hi, double column);
+  // skip_on_meshes: particles touching a mesh body do not count (soil resting on a tool that
+  // hangs over the bed is not the bed's surface).
+  static SurfaceMap of(const Particles& p, const Vec3& lo, const Vec3& hi, double column, bool skip_on_meshes = false);
 };
 
 struct HoleGeometry {

@@ -3,96 +3,10 @@
 #include <gtest/gtest.h>
 
 #include "cli_helpers.h"
+#include "small_planting.h"
 
 namespace {
 
-// Bonded soil in a small bin, a two-cup planter whose jaws enter it, with every kind of state a
-// checkpoint must carry: a pour factory still pouring, sensors between samples, bonds, mesh
-// contacts, the coupling mid-interval and the mechanism.
-const char* kCase = R"([run]
-end_time = 0.08
-frame_interval = 0.02
-progress_interval = 0.0
-[library]
-materials = "builtin:seed"
-[domain]
-min = [-0.051, -0.031, -0.001]
-max = [0.051, 0.031, 0.4]
-[[pairs]]
-materials = ["soil", "soil"]
-normal = "hertz"
-tangential = "mindlin"
-rolling = "cdt"
-bond = "parallel"
-restitution = 0.45
-friction = 0.4
-rolling_friction = 0.3
-bond_time = 0.02
-bond_contact_radius = 0.0045
-bond_disc_radius = 0.003
-[[walls]]
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-material = "steel"
-[[walls]]
-point = [-0.05, 0.0, 0.0]
-normal = [1.0, 0.0, 0.0]
-material = "steel"
-[[walls]]
-point = [0.05, 0.0, 0.0]
-normal = [-1.0, 0.0, 0.0]
-material = "steel"
-[[walls]]
-point = [0.0, -0.03, 0.0]
-normal = [0.0, 1.0, 0.0]
-material = "steel"
-[[walls]]
-point = [0.0, 0.03, 0.0]
-normal = [0.0, -1.0, 0.0]
-material = "steel"
-[[factories]]
-name = "bed"
-type = "fill"
-material = "soil"
-region_min = [-0.047, -0.027, 0.003]
-region_max = [0.047, 0.027, 0.02]
-radius_min = 0.0027
-radius_max = 0.0033
-count = 250
-seed = 7
-[[factories]]
-name = "rain"
-type = "pour"
-material = "soil"
-region_min = [-0.03, -0.02, 0.05]
-region_max = [0.03, 0.02, 0.06]
-radius = 0.003
-mass_rate = 0.05
-start = 0.0
-end = 0.07
-[[sensors]]
-name = "flow"
-type = "mass_flow_plane"
-point = [0.0, 0.0, 0.015]
-normal = [0.0, 0.0, 1.0]
-interval = 0.007
-[[sensors]]
-name = "bonds"
-type = "bonds"
-interval = 0.009
-[mechanism]
-lambda = 1.068
-omega = 1.57
-radius = 0.1
-cups = 2
-axle_height = 0.32
-phase = -10.0
-[coupling]
-substeps = 7
-start_time = 0.03
-material = "steel"
-record_interval = 0.0
-)";
 
 std::vector<double> dataset(const std::string& file, const std::string& name) {
   hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
@@ -118,7 +32,7 @@ std::vector<double> dataset(const std::string& file, const std::string& name) {
 // the pour still runs) vs continued from that checkpoint: the final states are identical.
 TEST(Checkpoint, ContinuationRepeatsTheUninterruptedRunBitwise) {
   const std::string dir = fresh_dir("dibble_checkpoint");
-  std::ofstream(dir + "/case.toml") << kCase;
+  std::ofstream(dir + "/case.toml") << kSmallPlanting;
   ASSERT_EQ(run_cli(dir, "run " + dir + "/case.toml --threads 2 --set run.checkpoint_at=0.05 --out " + dir + "/a"), 0)
       << read_text(dir + "/log.txt");
   ASSERT_TRUE(std::filesystem::exists(dir + "/a/checkpoint_0.05.h5"));
@@ -161,7 +75,7 @@ TEST(Checkpoint, ContinuationRepeatsTheUninterruptedRunBitwise) {
 // changed; the same change from a checkpoint after the start is refused, naming the key.
 TEST(Checkpoint, WhatIfRunsStartFromTheSettledSoil) {
   const std::string dir = fresh_dir("dibble_checkpoint_whatif");
-  std::ofstream(dir + "/case.toml") << kCase;
+  std::ofstream(dir + "/case.toml") << kSmallPlanting;
   ASSERT_EQ(run_cli(dir, "run " + dir + "/case.toml --set run.end_time=0.05 --set run.checkpoint_at=0.025 --out " + dir + "/soil"), 0)
       << read_text(dir + "/log.txt");
   ASSERT_EQ(run_cli(dir, "run " + dir + "/case.toml --set mechanism.lambda=1.2 --from " + dir +

@@ -1,0 +1,179 @@
+#include "campaign.h"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <fcntl.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace dibble::calibration {
+namespace fs = std::filesystem;
+namespace {
+
+std::string csv_line(const CampaignCase& c) {
+  std::string s = c.id;
+  for (const auto& o : c.overrides) s += ",\"" + o + "\"";
+  return s;
+}
+
+// The campaign's definition, written once; an existing folder must hold the same one.
+void check_definition(const CampaignSpec& spec) {
+  const std::string path = spec.dir + "/cases.csv";
+  std::ostringstream def;
+  def << "# dibble campaign: " << spec.program;
+  for (const auto& a : spec.command) def << " " << a;
+  def << "\nid,overrides...\n";
+  for (const auto& c : spec.cases) def << csv_line(c) << "\n";
+  if (fs::exists(path)) {
+    std::ifstream f(path);
+    std::string line;
+    std::vector<std::string> old;
+    while (std::getline(f, line)) old.push_back(line);
+    std::istringstream now(def.str());
+    size_t k = 0;
+    while (std::getline(now, line)) {
+      if (k >= old.size() || old[k] != line)
+        throw std::runtime_error("campaign folder " + spec.dir + " holds another campaign (" + path + ", line " +
+                                 std::to_string(k + 1) + ": '" + (k < old.size() ? old[k] : "") + "' vs '" + line +
+                                 "'); use another output folder or remove it");
+      ++k;
+    }
+    if (k != old.size()) throw std::runtime_error("campaign folder " + spec.dir + " holds a campaign with more cases (" + path + ")");
+    return;
+  }
+  fs::create_directories(spec.dir);
+  std::ofstream(path + ".partial") << def.str();
+  fs::rename(path + ".partial", path);
+}
+
+pid_t launch(const CampaignSpec& spec, const CampaignCase& c, const std::string& dir) {
+  std::vector<std::string> args{spec.program};
+  args.insert(args.end(), spec.command.begin(), spec.command.end());
+  args.insert(args.end(), {"--out", dir, "--threads", std::to_string(spec.threads)});
+  for (const auto& o : c.overrides) args.insert(args.end(), {"--set", o});
+  std::ofstream(dir + "/command.txt") << [&] {
+    std::string s;
+    for (const auto& a : args) s += a + " ";
+    return s + "\n";
+  }();
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("campaign: cannot start a process (fork failed)");
+  if (pid == 0) {
+    const int fd = open((dir + "/log.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) dup2(fd, 1), dup2(fd, 2), close(fd);
+    signal(SIGINT, SIG_DFL);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(spec.program.c_str(), argv.data());
+    std::perror(("campaign: cannot run " + spec.program).c_str());
+    _exit(127);
+  }
+  return pid;
+}
+
+std::string fmt(double s) {
+  char b[32];
+  if (s < 60) std::snprintf(b, sizeof b, "%.0f s", s);
+  else if (s < 3600) std::snprintf(b, sizeof b, "%.0f min %02.0f s", std::floor(s / 60), std::fmod(s, 60));
+  else std::snprintf(b, sizeof b, "%.1f h", s / 3600);
+  return b;
+}
+
+}  // namespace
+
+std::string case_dir(const CampaignSpec& spec, const std::string& id) { return spec.dir + "/cases/" + id; }
+bool case_done(const std::string& dir) { return fs::exists(dir + "/done"); }
+
+std::vector<CaseResult> run_campaign(const CampaignSpec& spec, std::ostream& log, const std::atomic<bool>* stop) {
+  using clock = std::chrono::steady_clock;
+  if (spec.jobs < 1 || spec.threads < 1) throw std::invalid_argument("campaign: jobs and threads must be at least 1");
+  check_definition(spec);
+  std::vector<CaseResult> res(spec.cases.size());
+  std::vector<size_t> todo;
+  for (size_t k = 0; k < spec.cases.size(); ++k) {
+    res[k].id = spec.cases[k].id;
+    res[k].dir = case_dir(spec, res[k].id);
+    if (case_done(res[k].dir)) {
+      res[k].state = CaseResult::State::AlreadyDone;
+      std::ifstream(res[k].dir + "/done") >> res[k].wall_time;
+    } else {
+      todo.push_back(k);
+    }
+  }
+  log << "campaign " << spec.dir << ": " << spec.cases.size() << " cases, " << spec.cases.size() - todo.size()
+      << " done before, " << todo.size() << " to run, " << spec.jobs << " at a time x " << spec.threads << " thread(s)"
+      << std::endl;
+  struct Running {
+    size_t k;
+    clock::time_point start;
+  };
+  std::map<pid_t, Running> running;
+  size_t next = 0, finished = 0;
+  double wall_sum = 0;
+  const auto t0 = clock::now();
+  auto last_print = t0;
+  bool interrupted = false;
+  while (next < todo.size() || !running.empty()) {
+    if (stop && stop->load() && !interrupted) {
+      interrupted = true;
+      log << "campaign: stopping (" << running.size() << " running case(s) interrupted; rerun to resume)" << std::endl;
+      for (auto& [pid, r] : running) kill(pid, SIGINT);
+    }
+    while (!interrupted && next < todo.size() && static_cast<int>(running.size()) < spec.jobs) {
+      const size_t k = todo[next++];
+      const std::string dir = res[k].dir;
+      fs::remove_all(dir);  // a case without `done` starts over
+      fs::create_directories(dir);
+      running[launch(spec, spec.cases[k], dir)] = {k, clock::now()};
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid > 0 && running.count(pid)) {
+      const Running r = running[pid];
+      running.erase(pid);
+      CaseResult& c = res[r.k];
+      c.wall_time = std::chrono::duration<double>(clock::now() - r.start).count();
+      c.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      if (c.exit_code == 0) {
+        std::ofstream(c.dir + "/done.partial") << c.wall_time << "\n";
+        fs::rename(c.dir + "/done.partial", c.dir + "/done");
+        c.state = CaseResult::State::Done;
+        wall_sum += c.wall_time;
+        ++finished;
+      } else {
+        c.state = interrupted || c.exit_code == 130 ? CaseResult::State::Interrupted : CaseResult::State::Failed;
+      }
+      const double el = std::chrono::duration<double>(clock::now() - t0).count();
+      const size_t left = todo.size() - next + running.size();
+      log << "case " << c.id << (c.state == CaseResult::State::Done ? " done" : c.state == CaseResult::State::Failed ? " FAILED" : " interrupted")
+          << " in " << fmt(c.wall_time) << (c.exit_code ? " (exit " + std::to_string(c.exit_code) + ", see " + c.dir + "/log.txt)" : "")
+          << "; " << finished << "/" << todo.size() << " finished, " << running.size() << " running";
+      if (finished && left && !interrupted)
+        log << ", ETA " << fmt(el / finished * left);
+      log << std::endl;
+      continue;
+    }
+    if (spec.progress_interval > 0 && std::chrono::duration<double>(clock::now() - last_print).count() >= spec.progress_interval &&
+        !running.empty()) {
+      last_print = clock::now();
+      log << "campaign: " << finished << "/" << todo.size() << " finished, running";
+      for (const auto& [p, r] : running) log << " " << res[r.k].id;
+      log << " (" << fmt(std::chrono::duration<double>(clock::now() - t0).count()) << " so far)" << std::endl;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return res;
+}
+
+}  // namespace dibble::calibration

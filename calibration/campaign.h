@@ -1,0 +1,50 @@
+#pragma once
+// A campaign: many runs of one scenario that differ in a few keys (the cases of a design of
+// experiments, or of a what-if sweep), run as parallel processes of the dibble program.
+//
+// Layout of the campaign folder DIR:
+//   DIR/cases.csv            id and overrides of every case (the campaign's definition)
+//   DIR/cases/ID/            the case's output (--out), its log.txt, and when it succeeded a
+//                            `done` marker (written by rename after the process exited with 0)
+// Resuming: a case with a `done` marker is never run again; a case without one (killed, failed,
+// or not started) is run from the beginning into a cleaned folder. So killing the campaign at any
+// moment loses no finished case and repeats none. The definition may not change under an
+// existing folder (refused, naming the first case that differs).
+#include <atomic>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace dibble::calibration {
+
+struct CampaignCase {
+  std::string id;                      // folder name, e.g. "003"
+  std::vector<std::string> overrides;  // "section.key=value"
+};
+
+struct CampaignSpec {
+  std::string dir;                     // campaign folder
+  std::string program;                 // the dibble executable
+  std::vector<std::string> command;    // arguments before the case's own: e.g. {"run", "scenario.toml", "--from", "ck.h5"}
+  std::vector<CampaignCase> cases;
+  int jobs = 1;                        // processes at a time
+  int threads = 1;                     // --threads of each process
+  double progress_interval = 10;       // seconds between progress lines (0 = only at case ends)
+};
+
+struct CaseResult {
+  std::string id, dir;
+  enum class State { Done, AlreadyDone, Failed, Interrupted, NotRun } state = State::NotRun;
+  int exit_code = 0;
+  double wall_time = 0;  // [s] of this run (AlreadyDone: of the run that finished it)
+};
+
+// Runs the cases that are not done yet; returns every case's state. `stop` (e.g. set on Ctrl-C)
+// stops launching new cases; running ones receive SIGINT and end as Interrupted.
+std::vector<CaseResult> run_campaign(const CampaignSpec& spec, std::ostream& log, const std::atomic<bool>* stop = nullptr);
+
+// The folder of one case.
+std::string case_dir(const CampaignSpec& spec, const std::string& id);
+bool case_done(const std::string& case_dir);
+
+}  // namespace dibble::calibration
