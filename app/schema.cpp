@@ -240,7 +240,9 @@ std::vector<SectionSpec> make_schema() {
                    "box-averaged flux sum(m v.n)/L; velocity_region: speed statistics; kinetic_energy; "
                    "coordination: mean contacts per particle; bed: highest particle top; bonds: intact and "
                    "broken bonds; wall_load: force and torque on a planar wall; body_load: force and torque on a "
-                   "mesh body, at the sample and averaged since the previous sample",
+                   "mesh body, at the sample and averaged since the previous sample; energy: kinetic, potential, stored, "
+                   "the walls' and bodies' work on the particles, dissipated, and the balance of these since the "
+                   "first sample (see README, Energy bookkeeping)",
                    dem::sensor_types(), true},
                   {"interval", K::Float, "s", "0.01", 1e-7, 1e6, "sampling interval"},
                   {"point", K::Vec3, "m", "[0.0, 0.0, 0.0]", -inf, inf, "a point of the plane"},
@@ -255,7 +257,7 @@ std::vector<SectionSpec> make_schema() {
                 {"mass_flow_box", {"normal", "region_min", "region_max"}},
                 {"velocity_region", {"region_min", "region_max"}},
                 {"kinetic_energy", {}}, {"coordination", {}}, {"bed", {}}, {"bonds", {}}, {"wall_load", {"wall"}},
-                {"body_load", {"body"}}};
+                {"body_load", {"body"}}, {"energy", {}}};
   s.push_back(se);
   return s;
 }

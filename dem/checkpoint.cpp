@@ -201,6 +201,7 @@ void System::save(StateArchive& a, const std::string& k) const {
   a.put(k + "wall_loads", wl);
   nl_.save(a, k + "neighbors/");
   bonds_.save(a, k + "bonds/", model_);
+  a.put(k + "energy", std::vector<double>{energy_.boundary_work, energy_.dissipated, energy_.released, energy_.stored});
   a.put_text(k + "mesh_signature", mesh_signature());
   meshes_.save(a, k + "meshes/");
 }
@@ -235,6 +236,9 @@ std::vector<std::string> System::load(const StateArchive& a, const std::string& 
   for (size_t w = 0; w < wall_loads_.size(); ++w) wall_loads_[w] = {wl[2 * w], wl[2 * w + 1]};
   nl_.load(a, k + "neighbors/");
   bonds_.load(a, k + "bonds/", model_);
+  std::vector<double> e;
+  a.get(k + "energy", e);
+  energy_ = {e.at(0), e.at(1), e.at(2), e.at(3)};
   if (a.get_text(k + "mesh_signature") == mesh_signature()) {
     meshes_.load(a, k + "meshes/");
   } else {

@@ -89,6 +89,7 @@ void MeshWalls::reset(Acc& a) const {
   if (a.tri_f.size() != tri_body_.size()) a.tri_f.assign(tri_body_.size(), Vec3::Zero());
   a.touched.clear();
   a.contacts = a.overflow = 0;
+  a.work = a.dissipated = a.stored = 0;
 }
 
 // Keeps the candidates that are real contacts; see the header.
@@ -194,6 +195,11 @@ void MeshWalls::particle(size_t i, Particles& p, const models::ContactModel& mod
     const Vec3 fi = out.fn * n + out.ft;
     F[i] += fi;
     T[i] += (-dist * n).cross(out.ft) + out.torque;
+    // Energy: the body's work on the particle (force at the contact point's velocity, couple at the
+    // body's rotation), and what the contact stores and dissipates.
+    acc.work += (fi.dot(body.velocity_at(cp)) + out.torque.dot(body.angular_velocity())) * dt;
+    acc.dissipated += out.dissipated;
+    acc.stored += out.stored;
     // Reaction on the body: force, and torque about its reference point including the
     // rolling-resistance couple (Newton's third law for the couple as well).
     BodyLoad& L = acc.load[c.body];
@@ -232,7 +238,9 @@ void MeshWalls::reduce(std::vector<Acc>& accs) {
   last_touched_.clear();
   contacts_ = 0;
   for (auto& b : bodies_) b.load = BodyLoad{};
+  step_work_ = step_dissipated_ = step_stored_ = 0;
   for (auto& a : accs) {
+    step_work_ += a.work, step_dissipated_ += a.dissipated, step_stored_ += a.stored;
     contacts_ += a.contacts;
     overflow_ += static_cast<long>(a.overflow);
     for (size_t b = 0; b < bodies_.size() && b < a.load.size(); ++b)

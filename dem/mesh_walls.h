@@ -61,6 +61,7 @@ class MeshWalls {
     std::vector<Candidate> cand;
     std::vector<int> accepted;
     size_t contacts = 0, overflow = 0;
+    double work = 0, dissipated = 0, stored = 0;  // [J] this step (System::energy)
   };
   void reset(Acc& a) const;
   // All mesh contacts of particle i: forces and torques into F, T; loads into the accumulator.
@@ -69,6 +70,11 @@ class MeshWalls {
   // Sums the thread accumulators (in thread order: deterministic) into the bodies' loads.
   void reduce(std::vector<Acc>& accs);
   size_t contacts() const { return contacts_; }
+  // Energy of the last evaluation [J]: the bodies' work on the particles over the step, what the
+  // contacts dissipated during it, and what their springs store.
+  double step_work() const { return step_work_; }
+  double step_dissipated() const { return step_dissipated_; }
+  double step_stored() const { return step_stored_; }
   long slot_overflows() const { return overflow_; }
   // Checkpoints (checkpoint.cpp): the bodies and the binning, so a continued run finds the same
   // candidates in the same order. load() needs the same bodies (names, triangle counts).
@@ -94,6 +100,7 @@ class MeshWalls {
   std::vector<uint32_t> last_touched_;
   size_t contacts_ = 0;
   long overflow_ = 0;
+  double step_work_ = 0, step_dissipated_ = 0, step_stored_ = 0;
 };
 
 }  // namespace dibble::dem

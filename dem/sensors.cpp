@@ -141,6 +141,34 @@ class Coordination final : public Sensor {
   }
 };
 
+// Energy bookkeeping of the particles (System::energy): kinetic, potential (gravity), stored in
+// contact and bond springs, and the running sums of the boundary work (walls and mesh bodies on
+// the particles) and of the dissipated energy (effects' dashpots, sliding and rolling friction, and
+// broken bonds). "balance" = boundary work - (d kinetic + d potential + d stored + dissipated) since
+// the first sample: zero up to the integration error while no particles are added or lost.
+class Energy final : public Sensor {
+ public:
+  using Sensor::Sensor;
+  std::vector<std::string> columns() const override {
+    return {"kinetic [J]", "potential [J]", "stored [J]", "boundary work [J]", "dissipated [J]", "bonds broken [J]",
+            "balance [J]"};
+  }
+  std::vector<double> sample(const System& sys) override {
+    const auto& e = sys.energy();
+    const std::vector<double> now{sys.kinetic_energy(), sys.potential_energy(), e.stored, e.boundary_work,
+                                  e.dissipated + e.released};
+    if (first_.empty()) first_ = now;
+    const double balance = (now[3] - first_[3]) -
+                           ((now[0] - first_[0]) + (now[1] - first_[1]) + (now[2] - first_[2]) + (now[4] - first_[4]));
+    return {now[0], now[1], now[2], now[3], e.dissipated, e.released, balance};
+  }
+
+ private:
+  void save_extra(StateArchive& a, const std::string& k) const override { a.put(k + "first", first_); }
+  void load_extra(const StateArchive& a, const std::string& k) override { a.get(k + "first", first_); }
+  std::vector<double> first_;
+};
+
 // Bed height: highest particle top (max z + r) and the mean centre height [m].
 class Bed final : public Sensor {
  public:
@@ -236,7 +264,7 @@ class BodyLoadSensor final : public Sensor {
 const std::vector<std::string>& sensor_types() {
   static const std::vector<std::string> t{"mass_flow_plane", "mass_flow_box", "velocity_region", "kinetic_energy",
                                           "coordination",    "bed",           "bonds",           "wall_load",
-                                          "body_load"};
+                                          "body_load",       "energy"};
   return t;
 }
 
@@ -250,6 +278,7 @@ std::unique_ptr<Sensor> make_sensor(const SensorSpec& s) {
   if (s.type == "bonds") return std::make_unique<Bonds>(s);
   if (s.type == "wall_load") return std::make_unique<WallLoadSensor>(s);
   if (s.type == "body_load") return std::make_unique<BodyLoadSensor>(s);
+  if (s.type == "energy") return std::make_unique<Energy>(s);
   throw std::invalid_argument("unknown sensor type '" + s.type + "'");
 }
 

@@ -85,7 +85,7 @@ bool System::displaced_beyond_skin() const {
 // the middle of the overlap). Forces of thread-local pairs go to that thread's buffers F, T.
 // The pair is always evaluated with the lower id as i: history slots (springs of i relative to j)
 // then keep their meaning when a rebuild stores the pair under the other particle's row.
-inline void System::pair_force(size_t i, size_t j, double* hist, uint8_t& touch, Vec3* F, Vec3* T) {
+inline void System::pair_force(size_t i, size_t j, double* hist, uint8_t& touch, Vec3* F, Vec3* T, double* E) {
   if (p_.id[i] > p_.id[j]) std::swap(i, j);
   const Vec3 d = p_.x[i] - p_.x[j];
   const double rs = p_.r[i] + p_.r[j];
@@ -114,6 +114,8 @@ inline void System::pair_force(size_t i, size_t j, double* hist, uint8_t& touch,
   in.dt = s_.dt;
   models::ContactOutput out;
   model_.law(p_.mat[i], p_.mat[j])->apply(in, out, hist);
+  E[kEDiss] += out.dissipated;
+  E[kEStored] += out.stored;
   const Vec3 fi = out.fn * in.n + out.ft;
   F[i] += fi;
   F[j] -= fi;
@@ -122,7 +124,8 @@ inline void System::pair_force(size_t i, size_t j, double* hist, uint8_t& touch,
 }
 
 // One particle-wall contact; the wall is rigid with infinite mass (R* = r_i, m* = m_i).
-inline void System::wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts) {
+inline void System::wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts,
+                               double* E) {
   const PlaneWall& wall = walls_[w];
   double* hist = p_.wall_hist.data() + i * p_.wall_stride + w * hist_stride_;
   const uint32_t bit = 1u << std::min<size_t>(w, 31);
@@ -160,13 +163,16 @@ inline void System::wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T
   const Vec3 fi = out.fn * in.n + out.ft;
   F[i] += fi;
   T[i] += (-li * in.n).cross(out.ft) + out.torque;
+  E[kEDiss] += out.dissipated;
+  E[kEStored] += out.stored;
+  E[kEWork] += fi.dot(wall.velocity) * s_.dt;  // a translating wall's work on the particle
   const Vec3 cp = p_.x[i] - li * in.n;
   load[w].force -= fi;
   load[w].torque += (cp - wp).cross(-fi) - out.torque;
 }
 
 // One bond (models::BondEffect), at the bond centre (bonds.h); the contact effects act separately.
-inline void System::bond_force(size_t b, Vec3* F, Vec3* T) {
+inline void System::bond_force(size_t b, Vec3* F, Vec3* T, double* E) {
   const size_t i = bonds_.si[b], j = bonds_.sj[b];
   const Vec3 d = p_.x[i] - p_.x[j];
   models::BondInput in;
@@ -183,8 +189,10 @@ inline void System::bond_force(size_t b, Vec3* F, Vec3* T) {
       bonds_.law[b]->bond()->step(in, out, bonds_.state.data() + b * bonds_.stride());
   if (br != models::BondBreak::None) {
     bonds_.breaking[b] = static_cast<uint8_t>(br);
+    E[kEReleased] += out.stored;
     return;
   }
+  E[kEStored] += out.stored;
   const Vec3 fi = out.fn * in.n + out.ft;
   F[i] += fi;
   F[j] -= fi;
@@ -211,6 +219,7 @@ void System::compute_forces() {
   const int nt = s_.threads;
   const size_t nw = walls_.size();
   if (static_cast<int>(tf_.size()) != nt) tf_.assign(nt, {}), tt_.assign(nt, {});
+  te_.assign(size_t(nt) * kEStride, 0.0);
   std::vector<std::vector<WallLoad>> loads(nt, std::vector<WallLoad>(nw));
   std::vector<size_t> wc(nt, 0);
   wall_n_.resize(nw);
@@ -243,10 +252,11 @@ void System::compute_forces() {
     }
 #pragma omp barrier
     const double* hist = nl_.hist.data();
+    double* E = te_.data() + size_t(tid) * kEStride;
 #pragma omp for schedule(static, 64) nowait
     for (size_t i = 0; i < n; ++i)
       for (uint32_t k = nl_.offsets[i]; k < nl_.offsets[i + 1]; ++k)
-        pair_force(i, nl_.partner[k], const_cast<double*>(hist) + k * hist_stride_, nl_.touch[k], F, T);
+        pair_force(i, nl_.partner[k], const_cast<double*>(hist) + k * hist_stride_, nl_.touch[k], F, T, E);
     if (nw) {
 #pragma omp for schedule(static, 64) nowait
       for (size_t i = 0; i < n; ++i)
@@ -254,7 +264,7 @@ void System::compute_forces() {
           const double dist = p_.x[i].dot(wall_n_[w]) - wall_d_[w];
           // Far from the wall and no history to reset: nothing to do (the common case).
           if ((dist >= p_.r[i] || dist <= -p_.r[i]) && !(p_.wall_mask[i] & (1u << std::min<size_t>(w, 31)))) continue;
-          wall_force(i, w, dist, F, T, loads[tid].data(), wc[tid]);
+          wall_force(i, w, dist, F, T, loads[tid].data(), wc[tid], E);
         }
     }
     if (meshes) {
@@ -263,7 +273,7 @@ void System::compute_forces() {
     }
     if (nb) {
 #pragma omp for schedule(static, 256) nowait
-      for (size_t b = 0; b < nb; ++b) bond_force(b, F, T);
+      for (size_t b = 0; b < nb; ++b) bond_force(b, F, T, E);
     }
     // Sum the thread buffers in thread order: bitwise identical for a given thread count.
     if (nt > 1) {
@@ -288,6 +298,16 @@ void System::compute_forces() {
   if (meshes) {
     meshes_.reduce(mesh_acc_);
     wall_contacts_ += meshes_.contacts();
+  }
+  // Energy of this evaluation, summed in thread order (deterministic).
+  energy_.stored = meshes ? meshes_.step_stored() : 0.0;
+  if (meshes) energy_.boundary_work += meshes_.step_work(), energy_.dissipated += meshes_.step_dissipated();
+  for (int t = 0; t < nt; ++t) {
+    const double* E = te_.data() + size_t(t) * kEStride;
+    energy_.dissipated += E[kEDiss];
+    energy_.stored += E[kEStored];
+    energy_.boundary_work += E[kEWork];
+    energy_.released += E[kEReleased];
   }
   for (int t = 0; t < nt; ++t) {
     wall_contacts_ += wc[t];
@@ -328,6 +348,12 @@ double System::kinetic_energy() const {
   double e = 0;
   for (size_t i = 0; i < p_.size(); ++i)
     e += 0.5 * p_.m[i] * p_.v[i].squaredNorm() + 0.5 / p_.inv_i[i] * p_.w[i].squaredNorm();
+  return e;
+}
+
+double System::potential_energy() const {
+  double e = 0;
+  for (size_t i = 0; i < p_.size(); ++i) e -= p_.m[i] * s_.gravity.dot(p_.x[i]);
   return e;
 }
 

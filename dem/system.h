@@ -70,6 +70,18 @@ class System {
   BondList& bonds() { return bonds_; }
 
   double kinetic_energy() const;       // translational + rotational [J]
+  double potential_energy() const;     // gravity: -sum m g . x [J]
+  // Energy bookkeeping of the particles. Over any stretch of a run (no particles added or lost):
+  //   boundary work = d(kinetic) + d(potential) + d(stored) + dissipated
+  // boundary work: what walls and mesh bodies did on the particles (contact force . the wall's
+  // velocity at the contact point, couple . its angular velocity, times dt); stored: the contact
+  // and bond springs' elastic energy now; dissipated: dashpots, Coulomb sliding, rolling friction
+  // (each effect reports its own) plus the energy of broken bonds. Running sums since t = 0.
+  struct EnergyBook {
+    double boundary_work = 0, dissipated = 0, released = 0;  // [J], cumulative (released: broken bonds)
+    double stored = 0;                                       // [J], at the last force evaluation
+  };
+  const EnergyBook& energy() const { return energy_; }
   // Stability of the contact network as it is now: omega_max dt with omega_max a Gershgorin bound
   // of the highest frequency of the particles (translation and rotation) held by their pair
   // contacts' Hertz normal springs k_n = dF/dd = 2 E* sqrt(R* d) (Johnson 1985, eq. 4.23
@@ -93,9 +105,11 @@ class System {
   void rebuild();
   void sort_by_cell();
   bool displaced_beyond_skin() const;
-  void pair_force(size_t i, size_t j, double* hist, uint8_t& touch, Vec3* F, Vec3* T);
-  void wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts);
-  void bond_force(size_t b, Vec3* F, Vec3* T);
+  // E: this thread's energy sums of the step (EnergyBook fields, see kE*).
+  void pair_force(size_t i, size_t j, double* hist, uint8_t& touch, Vec3* F, Vec3* T, double* E);
+  void wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts, double* E);
+  void bond_force(size_t b, Vec3* F, Vec3* T, double* E);
+  enum { kEDiss = 0, kEStored, kEWork, kEReleased, kEStride = 8 };  // stride: one cache line per thread
   void check_bond_time_step() const;  // throws std::invalid_argument when unsafe and not forced
 
   SolverSettings s_;
@@ -115,6 +129,8 @@ class System {
   std::vector<Vec3> wall_n_;     // per step: wall normals
   std::vector<double> wall_d_;   // per step: n . point(t)
   std::vector<std::vector<Vec3>> tf_, tt_;  // per-thread force/torque buffers (deterministic sums)
+  std::vector<double> te_;                  // per-thread energy sums, kEStride each
+  EnergyBook energy_;
   int hist_stride_ = 0;
   size_t wall_contacts_ = 0;
   double time_ = 0;

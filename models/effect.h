@@ -51,6 +51,11 @@ struct ContactOutput {
   double kn = 0.0;          // normal contact stiffness dFn/d(delta) [N/m], for later roles
   Vec3 ft = Vec3::Zero();   // tangential force on i, acting at the contact point [N]
   Vec3 torque = Vec3::Zero();  // pure torque on i (j gets -torque) [N m]
+  // Energy bookkeeping (System::energy): each effect adds what its own forces dissipated during
+  // this step (dashpots: c v^2 dt; Coulomb or rolling limits: limit force x slip) and the elastic
+  // energy its springs hold now.
+  double dissipated = 0.0;  // [J]
+  double stored = 0.0;      // [J]
 };
 
 class Effect {
@@ -77,6 +82,7 @@ struct BondOutput {
   double fn = 0.0;             // normal force on i along +n (positive pushes apart) [N]
   Vec3 ft = Vec3::Zero();      // shear force on i, acting at the bond centre (j gets -ft) [N]
   Vec3 torque = Vec3::Zero();  // pure moment on i (j gets -torque) [N m]
+  double stored = 0.0;         // elastic energy of the bond [J]; when it breaks, what it held (released)
 };
 
 struct BondStiffness {

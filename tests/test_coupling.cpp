@@ -128,6 +128,9 @@ struct PlanterRun {
   Vec3 particle_momentum, dem_impulse, applied_impulse, pending;
   Vec3 final_force;      // on the bodies, at the last step
   double drive_impulse;  // integral of the drive torque over the run [N m s]
+  double motor_work = 0;   // integral of the drive and draft power [J]
+  double mech_ke0 = 0, mech_ke1 = 0, soil_ke0 = 0, soil_ke1 = 0;
+  dem::System::EnergyBook soil0, soil1;
 };
 
 // The planter's tip descends into a free cloud of particles (no gravity) and passes its lowest point.
@@ -140,13 +143,21 @@ PlanterRun planter_through_cloud(int N, double end = 0.2) {
   c.before_step(*sys);
   sys->prepare();
   PlanterRun r{};
+  r.mech_ke0 = planter.kinetic_energy(), r.soil_ke0 = sys->kinetic_energy(), r.soil0 = sys->energy();
+  double p_prev = planter.loads().total_power;
   const int steps = static_cast<int>(end / 1e-5 / N) * N;
   for (int k = 0; k < steps; ++k) {
     c.before_step(*sys);
     sys->step();
     c.after_step(*sys);
-    if (k % N == 0) r.drive_impulse += planter.loads().drive_torque * N * 1e-5;
+    if (k % N == 0) {
+      r.drive_impulse += planter.loads().drive_torque * N * 1e-5;
+      r.motor_work += 0.5 * (p_prev + planter.loads().total_power) * N * 1e-5;  // trapezoid between interval starts
+      p_prev = planter.loads().total_power;
+    }
   }
+  r.motor_work += 0.5 * (p_prev + planter.evaluate().total_power) * N * 1e-5;  // up to the final state
+  r.mech_ke1 = planter.kinetic_energy(), r.soil_ke1 = sys->kinetic_energy(), r.soil1 = sys->energy();
   const auto& p = sys->particles();
   r.particle_momentum = Vec3::Zero();
   for (size_t i = 0; i < p.size(); ++i) r.particle_momentum += p.m[i] * p.v[i];
@@ -171,6 +182,34 @@ TEST(Coupling, ImpulseBalanceAcrossTheCoupling) {
   const Vec3 expect = -r.dem_impulse + 0.5 * 1e-5 * r.final_force;
   EXPECT_LT((r.particle_momentum - expect).norm(), 1e-9 * r.particle_momentum.norm());
   EXPECT_LT((r.applied_impulse + r.pending - r.dem_impulse).norm(), 1e-12 * r.dem_impulse.norm());
+}
+
+// Energy across the coupling: the motors' work (spindle drive and draft) equals the change of the
+// planter's and the soil's kinetic energy plus the soil's stored and dissipated energy. The soil's
+// own balance holds to 1 %. The mechanism feels the soil one coupling interval late, so its view
+// of the jaws' work on the soil converges with the interval: measured 1.0 % off at N = 1, 5 % at
+// N = 5, 22 % at N = 20 (asserted: 2 % at N = 1, and N = 5 worse than N = 1).
+TEST(Coupling, MotorWorkIsKineticChangePlusDissipation) {
+  double gap_n5 = 0;
+  for (int n : {5, 1}) {
+    const PlanterRun r = planter_through_cloud(n);
+    const double jaws_on_soil = r.soil1.boundary_work - r.soil0.boundary_work;  // DEM side
+    const double soil_gain = (r.soil_ke1 - r.soil_ke0) + (r.soil1.stored - r.soil0.stored) +
+                             (r.soil1.dissipated - r.soil0.dissipated) + (r.soil1.released - r.soil0.released);
+    const double mech_gain = r.mech_ke1 - r.mech_ke0;
+    const double gap = r.motor_work - (mech_gain + soil_gain);
+    std::printf("N = %d: motor work %.6e J = planter dKE %.6e + soil dKE %.3e + stored %.3e + dissipated %.4e "
+                "%+.3e (jaws on soil %.4e J)\n",
+                n, r.motor_work, mech_gain, r.soil_ke1 - r.soil_ke0, r.soil1.stored - r.soil0.stored,
+                r.soil1.dissipated - r.soil0.dissipated, gap, jaws_on_soil);
+    ASSERT_GT(jaws_on_soil, 1e-5);
+    EXPECT_NEAR(jaws_on_soil, soil_gain, 0.01 * jaws_on_soil);
+    if (n == 5) gap_n5 = gap;
+    else {
+      EXPECT_LT(std::fabs(gap), 0.02 * jaws_on_soil);
+      EXPECT_LT(std::fabs(gap), std::fabs(gap_n5));
+    }
+  }
 }
 
 // The drive's torque impulse converges as the coupling interval shrinks: N = 5 is closer to

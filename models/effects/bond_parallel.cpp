@@ -47,6 +47,7 @@ class ParallelBond final : public BondEffect {
     const Vec3& n = in.n;
     double fn = s[0], mn = s[4];
     Vec3 ft(s[1], s[2], s[3]), mt(s[5], s[6], s[7]);
+    out.stored = energy(fn, ft, mn, mt);  // what a bond that breaks now releases
     rotate_into_plane(ft, n);
     rotate_into_plane(mt, n);
     const double vn = in.v_rel.dot(n), wn = in.w_rel.dot(n);
@@ -64,6 +65,7 @@ class ParallelBond final : public BondEffect {
     out.fn = fn;
     out.ft = ft;
     out.torque = mn * n + mt;
+    out.stored = energy(fn, ft, mn, mt);
     s[0] = fn, s[4] = mn;
     s[1] = ft.x(), s[2] = ft.y(), s[3] = ft.z();
     s[5] = mt.x(), s[6] = mt.y(), s[7] = mt.z();
@@ -71,6 +73,13 @@ class ParallelBond final : public BondEffect {
   }
 
  private:
+  // Elastic energy of the four linear springs, F^2 / (2 k) each: normal k = S_n A, shear S_t A,
+  // torsion S_t J, bending S_n J / 2 (the stiffnesses of the increments above).
+  double energy(double fn, const Vec3& ft, double mn, const Vec3& mt) const {
+    auto e = [](double f2, double k) { return k > 0 ? 0.5 * f2 / k : 0.0; };
+    return e(fn * fn, sn_ * area_) + e(ft.squaredNorm(), st_ * area_) + e(mn * mn, st_ * polar_) +
+           e(mt.squaredNorm(), sn_ * 0.5 * polar_);
+  }
   double sn_, st_, sigma_, tau_, t_form_, rc_, rb_;
   double area_, polar_;
 };

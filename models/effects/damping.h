@@ -1,5 +1,6 @@
 #pragma once
 // Restitution-to-damping mapping shared by the Hertz-Mindlin effects.
+#include <algorithm>
 #include <cmath>
 
 namespace dibble::models {
@@ -15,6 +16,16 @@ inline double restitution_beta(double e) {
 // Damping coefficient c = -2 sqrt(5/6) beta sqrt(S m*) of F_d = -c v (EDEM theory reference guide).
 inline double restitution_damping(double beta, double stiffness, double m_eff) {
   return -2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(stiffness * m_eff);
+}
+
+// Energy a force f opposing a relative velocity v (|f| along -v) removes during one step [J].
+// The force is evaluated with velocity Verlet's half-step velocity v and acts through the two
+// half kicks around it, slowing the relative motion (effective mass m) by f dt/(2 m) each: the mean
+// speed while it acts is |v| - f dt/(2 m), so the work is f dt (|v| - f dt / (2 m)) (0 when the
+// force stops the motion within the step and more would reverse it). Without the correction the
+// estimate f |v| dt is high by f dt/(2 m |v|) (2 % for an impact resolved in 50 steps).
+inline double resisted_work(double f, double v, double m, double dt) {
+  return f * dt * std::max(0.0, v - 0.5 * f * dt / m);
 }
 
 }  // namespace dibble::models

@@ -2,6 +2,8 @@
 //   F_n   = 4/3 E* sqrt(R*) delta^(3/2)             (Hertz 1882; EDEM theory reference guide)
 //   S_n   = 2 E* sqrt(R* delta)                     (normal stiffness dF_n/d delta)
 //   F_n^d = -2 sqrt(5/6) beta sqrt(S_n m*) v_n      (beta from restitution, see damping.h)
+//   energy: stored 8/15 E* sqrt(R*) delta^(5/2) = 2/5 F_e delta; dissipated: the dashpot's work
+//   (resisted_work in damping.h)
 // The sum is not clipped at zero, as in EDEM and LIGGGHTS' default: a slight attraction can
 // appear at the end of a damped contact.
 #include <cmath>
@@ -20,8 +22,11 @@ class Hertz final : public Effect {
     const double sn = 2.0 * in.e_eff * sq;
     const double fe = (2.0 / 3.0) * sn * in.delta;  // = 4/3 E* sqrt(R*) delta^(3/2)
     const double vn = in.v_rel.dot(in.n);
-    out.fn += fe - restitution_damping(beta_, sn, in.m_eff) * vn;
+    const double c = restitution_damping(beta_, sn, in.m_eff);
+    out.fn += fe - c * vn;
     out.kn += sn;
+    out.dissipated += resisted_work(c * std::fabs(vn), std::fabs(vn), in.m_eff, in.dt);  // dashpot work
+    out.stored += 0.4 * fe * in.delta;      // integral of F_e d(delta) = 8/15 E* sqrt(R*) delta^(5/2)
   }
 
  private:

@@ -5,6 +5,8 @@
 //   the force is the sliding force without damping (LIGGGHTS tangential_model_history does the same).
 // The spring xi is kept in the tangent plane: each step it is projected onto the plane normal to the
 // current n and rescaled to its old length (a rigid rotation of the spring with the contact).
+// Energy: stored 1/2 S_t |xi|^2; dissipated c |v_t|^2 dt (sticking) or mu_s |F_n| x slip (sliding).
+// (The change of S_t with the overlap is neither: it shows as the balance's small residual.)
 // History: 3 slots, the spring vector xi [m].
 #include <cmath>
 
@@ -34,10 +36,15 @@ class Mindlin final : public Effect {
     if (f_spring > f_limit) {  // sliding: clip the spring to the Coulomb limit
       if (f_spring > 0.0) xi *= f_limit / f_spring;
       ft = -st * xi;
+      out.dissipated += f_limit * (f_spring - f_limit) / st;  // Coulomb force x slip |xi_trial| - |xi|
     } else {
-      ft = -st * xi + restitution_damping(beta_, st, in.m_eff) * -vt;
+      const double c = restitution_damping(beta_, st, in.m_eff);
+      ft = -st * xi - c * vt;
+      const double v = vt.norm();
+      out.dissipated += resisted_work(c * v, v, in.m_eff, in.dt);
     }
     out.ft += ft;
+    out.stored += 0.5 * st * xi.squaredNorm();
     h[0] = xi.x();
     h[1] = xi.y();
     h[2] = xi.z();

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "../effect.h"
+#include "damping.h"
 
 namespace dibble::models {
 namespace {
@@ -16,13 +17,23 @@ namespace {
 class RollingCdt final : public Effect {
  public:
   explicit RollingCdt(const ParamValues& p) : mu_r_(p.at("rolling_friction")) {}
-  void apply(const ContactInput& in, ContactOutput& out, double*) const override {
+  void apply(const ContactInput& in, ContactOutput& out, double* h) const override {
     const Vec3 wr = in.w_rel - in.w_rel.dot(in.n) * in.n;
+    // Energy: the previous step's torque M worked on the relative rolling between the half-step
+    // velocities around it, -M . (w_before + w_now) / 2 dt (h[3] holds M . w_before). Taken a step
+    // late because in a bed the torque reverses the rolling every step (it chatters about w = 0)
+    // and no estimate from one evaluation captures that.
+    const Vec3 m_prev(h[0], h[1], h[2]);
+    out.dissipated -= 0.5 * (h[3] + m_prev.dot(wr)) * in.dt;
     const double w = wr.norm();
-    if (w <= 0.0) return;
-    const double m_cdt = mu_r_ * in.r_eff * std::fabs(out.fn);
-    const double m_stop = in.roll_inertia * w / in.dt;
-    out.torque -= std::min(m_cdt, m_stop) / w * wr;
+    Vec3 m = Vec3::Zero();
+    if (w > 0.0) {
+      const double m_cdt = mu_r_ * in.r_eff * std::fabs(out.fn);
+      const double m_stop = in.roll_inertia * w / in.dt;
+      m = -std::min(m_cdt, m_stop) / w * wr;
+    }
+    out.torque += m;
+    h[0] = m.x(), h[1] = m.y(), h[2] = m.z(), h[3] = m.dot(wr);
   }
 
  private:
@@ -34,7 +45,7 @@ const Registrar reg({
     "Rolling friction type A: constant directional torque mu_r R* |F_n| against relative rolling",
     "Zhou et al. 1999; Ai, Chen, Rotter & Ooi 2011 (Powder Technol. 206) model A; EDEM",
     {{"rolling_friction", "-", 0.0, 0.0, 1.0, "coefficient of rolling friction mu_r"}},
-    0,
+    4,  // the last torque and its product with the relative rolling then (energy bookkeeping)
     [](const ParamValues& p) { return std::make_unique<RollingCdt>(p); },
 });
 
