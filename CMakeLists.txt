@@ -22,6 +22,8 @@ find_package(assimp REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(GTest REQUIRED)
 find_package(Bullet REQUIRED CONFIGS BulletConfig-float64.cmake)
+find_package(NLopt REQUIRED)            # calibration: optimisation on response surfaces
+find_package(Boost 1.74 REQUIRED)       # calibration: F distribution (Boost.Math, header only)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
