@@ -1,5 +1,6 @@
 #pragma once
 // The dibble subcommands, one function each (main.cpp wires them to CLI11).
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -53,5 +54,17 @@ struct SweepOptions {
   int jobs = 1, threads = 1;
 };
 int cmd_sweep(const SweepOptions& o);
+
+struct CalibrateOptions {
+  std::vector<std::string> factors;  // KEY=LOW:HIGH
+  std::string design = "box-behnken";
+  int centre = 5, levels = 3, runs = 20;
+  uint64_t seed = 1;
+  std::string data, response, model = "quadratic", out = "calibration";
+  bool snap = false, maximise = false, minimise = false, has_target = false;
+  double target = 0;
+};
+int cmd_calibrate_design(const CalibrateOptions& o);
+int cmd_calibrate_fit(const CalibrateOptions& o);
 
 }  // namespace dibble::app

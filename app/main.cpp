@@ -78,7 +78,33 @@ int main(int argc, char** argv) {
   sweep->add_option("--threads", so.threads, "threads per case")->check(CLI::Range(1, 1024))->capture_default_str();
   sweep->add_option("--set", so.overrides, "override section.key=value for every case (repeatable)");
 
+  CalibrateOptions co;
+  auto* cal = app.add_subcommand("calibrate", "designs of experiments, response-surface fits with ANOVA, optimisation");
+  cal->require_subcommand(1);
+  auto* cdes = cal->add_subcommand("design", "write the runs of a design (coded and actual levels) as CSV");
+  cdes->add_option("--factor", co.factors, "KEY=LOW:HIGH (repeatable)")->required();
+  cdes->add_option("--type", co.design, "design")
+      ->check(CLI::IsMember({"box-behnken", "central-composite", "face-centred", "factorial", "latin-hypercube"}))
+      ->capture_default_str();
+  cdes->add_option("--centre", co.centre, "centre points")->capture_default_str();
+  cdes->add_option("--levels", co.levels, "factorial: levels per factor")->capture_default_str();
+  cdes->add_option("--runs", co.runs, "latin-hypercube: runs")->capture_default_str();
+  cdes->add_option("--seed", co.seed, "latin-hypercube: seed")->capture_default_str();
+  cdes->add_option("--out", co.out, "output directory")->capture_default_str();
+  auto* cfit = cal->add_subcommand("fit", "fit a response surface to a CSV of runs: ANOVA, coefficients, diagnostics, optimum");
+  cfit->add_option("data", co.data, "CSV with a header row; # lines are comments")->required();
+  cfit->add_option("--factor", co.factors, "COLUMN=LOW:HIGH, coded -1 .. +1 (repeatable)")->required();
+  cfit->add_option("--response", co.response, "response column")->required();
+  cfit->add_option("--model", co.model, "linear, quadratic, seed-cubic, or extra terms on the quadratic: \"A2B,AB2\"")
+      ->capture_default_str();
+  cfit->add_flag("--snap-levels", co.snap, "round coded values within 0.1 of -1, 0, 1 (levels printed rounded)");
+  auto* tgt = cfit->add_option("--target", co.target, "find factor values that give this response");
+  cfit->add_flag("--maximise", co.maximise, "find the largest response in the bounds");
+  cfit->add_flag("--minimise", co.minimise, "find the smallest response in the bounds");
+  cfit->add_option("--out", co.out, "output directory")->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
+  co.has_target = tgt->count() > 0;
   try {
     if (*run) return cmd_run(ro);
     if (*check) return cmd_check(check_file, check_over);
@@ -92,6 +118,8 @@ int main(int argc, char** argv) {
     if (*minfo) return cmd_mesh_info(info_file, info_scale);
     if (*mech) return cmd_mechanism(mo2);
     if (*sweep) return cmd_sweep(so);
+    if (*cdes) return cmd_calibrate_design(co);
+    if (*cfit) return cmd_calibrate_fit(co);
   } catch (const ScenarioError& e) {
     std::cerr << "error in scenario:\n" << e.what() << "\n";
     return 2;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -228,12 +229,21 @@ Fit fit_response(const std::vector<Factor>& factors, const std::vector<std::vect
   fit.anova.push_back({"Cor total", sst, double(n - 1), sst / (n - 1), 0, 1, false});
   fit.r2 = 1 - sse / sst;
   fit.r2_adj = 1 - (sse / df_e) / (sst / (n - 1));
-  for (size_t r = 0; r < n; ++r) fit.press += std::pow(e[r] / (1 - h[r]), 2);
+  // A run of leverage 1 is interpolated exactly: its residual says nothing (PRESS, the predicted R^2
+  // and its diagnostics are then not available, NaN, as Design-Expert's "N/A").
+  const auto saturated = [&](size_t r) { return h[r] > 1 - 1e-9; };
+  for (size_t r = 0; r < n; ++r)
+    fit.press += saturated(r) ? std::numeric_limits<double>::quiet_NaN() : std::pow(e[r] / (1 - h[r]), 2);
   fit.r2_pred = 1 - fit.press / sst;
   fit.sd = std::sqrt(mse);
   fit.cv_percent = 100 * fit.sd / fit.mean;
   fit.adeq_precision = (yhat.maxCoeff() - yhat.minCoeff()) / std::sqrt(double(p) * mse / n);
   for (size_t r = 0; r < n; ++r) {
+    if (saturated(r)) {
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      fit.runs.push_back({yv[r], yhat[r], e[r], h[r], nan, nan, false});
+      continue;
+    }
     const double s2i = (df_e * mse - e[r] * e[r] / (1 - h[r])) / (df_e - 1);
     RunDiagnostics d{yv[r], yhat[r], e[r], h[r], e[r] / std::sqrt(s2i * (1 - h[r])),
                      e[r] * e[r] * h[r] / (double(p) * mse * std::pow(1 - h[r], 2)), false};

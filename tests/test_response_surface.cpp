@@ -1,10 +1,12 @@
 // Response surfaces, ANOVA and optimisation (calibration/), against hand calculation and the seed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
+#include "cli_helpers.h"
 #include "design.h"
 #include "optimise.h"
 #include "response_surface.h"
@@ -146,6 +148,13 @@ TEST(ResponseSurface, SeedTable4ReproducesTable5) {
   EXPECT_NEAR(row(fit, "Model").p, 0.00093, 2e-5);
   EXPECT_NEAR(row(fit, "A").p, 0.0015, 5e-5);
   EXPECT_NEAR(row(fit, "BD").p, 0.7977, 5e-4);
+  // The seed's measured repose angle, 36.23 deg, as the target: out of the surface's reach inside the
+  // factor ranges; the closest it gets is its maximum.
+  const Optimum o = optimise_target(fit, 36.23);
+  std::printf("%s\n", o.message.c_str());
+  EXPECT_FALSE(o.reachable);
+  EXPECT_NEAR(o.value, o.range_hi, 1e-9);
+  EXPECT_LT(o.range_hi, 36.23);
 }
 
 // The seed's printed eq. (7) against its own printed Table 4: the equation's residuals are 2.00 at
@@ -201,4 +210,26 @@ TEST(ResponseSurface, OptimiserFindsAnalyticOptimum) {
   EXPECT_FALSE(out.reachable);
   EXPECT_NEAR(out.value, top.value, 1e-9);
   EXPECT_NE(out.message.find("outside"), std::string::npos);
+}
+
+// The CLI: a Box-Behnken design file, and a fit of the shipped seed table with the optimum.
+TEST(ResponseSurface, CalibrateCommandsWriteDesignAndFit) {
+  const std::string dir = fresh_dir("dibble_calibrate");
+  ASSERT_EQ(run_cli(dir, "calibrate design --factor a=0:1 --factor b=10:20 --factor c=-1:1 --centre 3 --out " + dir), 0)
+      << read_text(dir + "/log.txt");
+  const std::string design = read_text(dir + "/design.csv");
+  EXPECT_EQ(std::count(design.begin(), design.end(), '\n'), 2 + 12 + 3);  // comment, header, 12 edges + 3 centres
+  EXPECT_NE(design.find("\n13,centre,0,0,0,0.5,15,0\n"), std::string::npos) << design;
+  ASSERT_EQ(run_cli(dir, "calibrate fit " + std::string(DIBBLE_SOURCE_DIR) +
+                             "/calibration/data/seed_table4.csv --factor A=0.15:0.75 --factor B=0.2:0.5 --factor "
+                             "C=0.5:1.2 --factor D=0.05:0.2 --response repose_angle_deg --model seed-cubic "
+                             "--snap-levels --target 36.23 --out " + dir + "/fit"),
+            0)
+      << read_text(dir + "/log.txt");
+  const std::string log = read_text(dir + "/log.txt");
+  EXPECT_NE(log.find("Pure error        0.58772    4"), std::string::npos) << log;
+  EXPECT_NE(log.find("target 36.23 is outside what the surface reaches"), std::string::npos) << log;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/fit/fit.csv"));
+  EXPECT_NE(run_cli(dir, "calibrate fit " + dir + "/design.csv --factor x=0:1 --response y"), 0);
+  EXPECT_NE(read_text(dir + "/log.txt").find("no column 'x'"), std::string::npos);
 }

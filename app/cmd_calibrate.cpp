@@ -1,0 +1,189 @@
+// dibble calibrate: designs of experiments, response-surface fits with ANOVA, and optimisation on
+// them (calibration/). `design` writes a CSV of runs (coded and actual); `fit` reads a CSV of runs
+// with a response column and prints the ANOVA, coefficients, diagnostics and, with --target or
+// --maximise/--minimise, the optimum; it writes OUT/fit.csv (terms and coefficients) for the plots
+// of examples/plot_response_surface.py.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "commands.h"
+#include "design.h"
+#include "optimise.h"
+#include "response_surface.h"
+
+namespace dibble::app {
+namespace {
+
+using calibration::Factor;
+
+// KEY=LOW:HIGH
+Factor parse_factor(const std::string& s) {
+  const auto eq = s.find('='), colon = s.find(':', eq == std::string::npos ? 0 : eq);
+  if (eq == std::string::npos || colon == std::string::npos)
+    throw std::invalid_argument("--factor '" + s + "' is not KEY=LOW:HIGH (e.g. pairs.soil-steel.friction=0.5:1.2)");
+  Factor f{s.substr(0, eq), 0, 0};
+  try {
+    f.low = std::stod(s.substr(eq + 1, colon - eq - 1)), f.high = std::stod(s.substr(colon + 1));
+  } catch (const std::exception&) {
+    throw std::invalid_argument("--factor '" + s + "': LOW and HIGH must be numbers");
+  }
+  if (!(f.high > f.low)) throw std::invalid_argument("--factor '" + s + "': HIGH must exceed LOW");
+  return f;
+}
+
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool quoted = false;
+  for (char c : line) {
+    if (c == '"') quoted = !quoted;
+    else if (c == ',' && !quoted) out.push_back(cur), cur.clear();
+    else cur += c;
+  }
+  out.push_back(cur);
+  return out;
+}
+
+}  // namespace
+
+int cmd_calibrate_design(const CalibrateOptions& o) {
+  std::vector<Factor> f;
+  for (const auto& s : o.factors) f.push_back(parse_factor(s));
+  calibration::Design d;
+  if (o.design == "box-behnken") d = calibration::box_behnken(f, o.centre);
+  else if (o.design == "central-composite") d = calibration::central_composite(f, o.centre, false);
+  else if (o.design == "face-centred") d = calibration::central_composite(f, o.centre, true);
+  else if (o.design == "factorial") d = calibration::full_factorial(f, o.levels);
+  else d = calibration::latin_hypercube(f, o.runs, o.seed);
+  std::filesystem::create_directories(o.out);
+  std::ofstream csv(o.out + "/design.csv");
+  csv << "# " << d.kind << " design, " << d.runs() << " runs; run with: dibble sweep is per key, a design's runs are "
+      << "its cases\nrun,point";
+  for (const auto& x : f) csv << ",coded " << x.key;
+  for (const auto& x : f) csv << "," << x.key;
+  csv << "\n";
+  for (size_t r = 0; r < d.runs(); ++r) {
+    csv << r + 1 << "," << d.point[r];
+    for (double c : d.coded[r]) csv << "," << c;
+    for (double a : d.actual(r)) csv << "," << a;
+    csv << "\n";
+  }
+  std::cout << d.kind << " design: " << d.runs() << " runs of " << f.size() << " factors -> " << o.out << "/design.csv\n";
+  return 0;
+}
+
+int cmd_calibrate_fit(const CalibrateOptions& o) {
+  std::vector<Factor> f;
+  for (const auto& s : o.factors) f.push_back(parse_factor(s));
+  if (f.empty()) throw std::invalid_argument("calibrate fit: give the factors as --factor COLUMN=LOW:HIGH");
+  std::ifstream in(o.data);
+  if (!in) throw std::invalid_argument("calibrate fit: cannot read " + o.data);
+  std::vector<std::string> head;
+  std::vector<std::vector<double>> x;
+  std::vector<double> y;
+  std::string line;
+  int lineno = 0;
+  std::vector<int> col(f.size(), -1);
+  int ycol = -1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line[0] == '#') continue;
+    const auto cells = split_csv(line);
+    if (head.empty()) {
+      head = cells;
+      for (size_t i = 0; i < f.size(); ++i)
+        for (size_t c = 0; c < head.size(); ++c)
+          if (head[c] == f[i].key) col[i] = int(c);
+      for (size_t c = 0; c < head.size(); ++c)
+        if (head[c] == o.response) ycol = int(c);
+      for (size_t i = 0; i < f.size(); ++i)
+        if (col[i] < 0) throw std::invalid_argument(o.data + ": no column '" + f[i].key + "' (the header has: " + line + ")");
+      if (ycol < 0) throw std::invalid_argument(o.data + ": no response column '" + o.response + "' (the header has: " + line + ")");
+      continue;
+    }
+    std::vector<double> c;
+    try {
+      for (size_t i = 0; i < f.size(); ++i) {
+        double v = f[i].coded(std::stod(cells.at(col[i])));
+        if (o.snap && std::fabs(v - std::round(v)) < 0.1) v = std::round(v);  // printed levels rounded
+        c.push_back(v);
+      }
+      y.push_back(std::stod(cells.at(ycol)));
+    } catch (const std::exception&) {
+      throw std::invalid_argument(o.data + ":" + std::to_string(lineno) + ": not a number in '" + line + "'");
+    }
+    x.push_back(c);
+  }
+  std::vector<calibration::Term> terms;
+  if (o.model == "linear") terms = calibration::linear_terms(f.size());
+  else if (o.model == "quadratic") terms = calibration::quadratic_terms(f.size());
+  else if (o.model == "seed-cubic") {
+    if (f.size() != 4) throw std::invalid_argument("--model seed-cubic needs 4 factors");
+    terms = calibration::seed_reduced_cubic();
+  } else {
+    terms = calibration::quadratic_terms(f.size());
+    for (const auto& t : calibration::parse_terms(o.model, f.size())) terms.push_back(t);
+  }
+  const calibration::Fit fit = calibration::fit_response(f, x, y, terms);
+  std::ostringstream os;
+  os << "response " << o.response << " from " << o.data << ": " << y.size() << " runs, " << terms.size() << " terms ("
+     << o.model << "); factors:";
+  const auto L = calibration::letters(f.size());
+  for (size_t i = 0; i < f.size(); ++i) os << " " << L[i] << " = " << f[i].key << " [" << f[i].low << ", " << f[i].high << "]";
+  os << "\n\nANOVA (Type III sums of squares)\n" << fit.anova_table() << "\ncoded: " << fit.equation_coded() << "\n";
+  if (!fit.coef_actual.empty()) {
+    os << "actual: y = ";
+    for (size_t k = 0; k < terms.size(); ++k)
+      os << (k ? (fit.coef_actual[k] < 0 ? " - " : " + ") : "") << (k ? std::fabs(fit.coef_actual[k]) : fit.coef_actual[k])
+         << (k ? " " + calibration::term_name(terms[k], L) : "");
+    os << "\n";
+  }
+  os << "\nrun  actual  predicted  residual  leverage  ext.student  Cook's D\n";
+  for (size_t r = 0; r < fit.runs.size(); ++r) {
+    const auto& d = fit.runs[r];
+    char b[160];
+    std::snprintf(b, sizeof b, "%3zu %8.4g %10.4g %9.3g %9.3f %12.3f %9.3f%s\n", r + 1, d.actual, d.predicted, d.residual,
+                  d.leverage, d.student_ext, d.cooks, d.flagged ? "  <- outlying" : "");
+    os << b;
+  }
+  if (o.has_target) os << "\n" << calibration::optimise_target(fit, o.target).message << "\n";
+  if (o.maximise) os << "\n" << calibration::optimise_extreme(fit, true).message << "\n";
+  if (o.minimise) os << "\n" << calibration::optimise_extreme(fit, false).message << "\n";
+  std::cout << os.str();
+  std::filesystem::create_directories(o.out);
+  std::ofstream(o.out + "/fit.txt") << os.str();
+  std::ofstream c(o.out + "/fit.csv");
+  c << "# response surface of " << o.response << " (coded units); factors";
+  for (size_t i = 0; i < f.size(); ++i) c << " " << L[i] << "=" << f[i].key << ":" << f[i].low << ":" << f[i].high;
+  c << "\nterm";
+  for (const auto& l : L) c << "," << l;
+  c << ",coefficient\n";
+  for (size_t k = 0; k < terms.size(); ++k) {
+    c << calibration::term_name(terms[k], L);
+    for (int e : terms[k]) c << "," << e;
+    char b[32];
+    std::snprintf(b, sizeof b, ",%.12g\n", fit.coef[k]);
+    c << b;
+  }
+  std::ofstream runs(o.out + "/runs.csv");
+  runs << "run";
+  for (const auto& l : L) runs << ",coded " << l;
+  runs << ",actual,predicted,residual,leverage,external studentised,cooks\n";
+  for (size_t r = 0; r < fit.runs.size(); ++r) {
+    runs << r + 1;
+    for (double v : x[r]) runs << "," << v;
+    const auto& d = fit.runs[r];
+    runs << "," << d.actual << "," << d.predicted << "," << d.residual << "," << d.leverage << "," << d.student_ext << ","
+         << d.cooks << "\n";
+  }
+  std::cout << "wrote " << o.out << "/fit.txt, fit.csv, runs.csv (plot: /usr/bin/python3 examples/plot_response_surface.py "
+            << o.out << ")\n";
+  return 0;
+}
+
+}  // namespace dibble::app
