@@ -10,7 +10,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
 
 add_library(dibble_scenario STATIC schema.cpp scenario.cpp checkpoint_changes.cpp planting_metrics.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp)
 target_include_directories(dibble_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dibble_scenario PUBLIC dibble_dem dibble_mechanism dibble_coupling tomlplusplus::tomlplusplus)
+target_link_libraries(dibble_scenario PUBLIC dibble_dem dibble_mechanism dibble_coupling dibble_calibration tomlplusplus::tomlplusplus)
 
 add_executable(dibble main.cpp cmd_run.cpp cmd_info.cpp cmd_bench.cpp cmd_mesh.cpp cmd_mechanism.cpp cmd_sweep.cpp cmd_calibrate.cpp)
 target_link_libraries(dibble PRIVATE dibble_scenario dibble_calibration CLI11::CLI11)

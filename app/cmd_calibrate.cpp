@@ -13,7 +13,10 @@
 
 #include "commands.h"
 #include "design.h"
+#include "h5_writer.h"
 #include "optimise.h"
+#include "repose.h"
+#include "scenario.h"
 #include "response_surface.h"
 
 namespace dibble::app {
@@ -184,6 +187,55 @@ int cmd_calibrate_fit(const CalibrateOptions& o) {
   std::cout << "wrote " << o.out << "/fit.txt, fit.csv, runs.csv (plot: /usr/bin/python3 examples/plot_response_surface.py "
             << o.out << ")\n";
   return 0;
+}
+
+int cmd_calibrate_repose(const CalibrateOptions& o) {
+  calibration::ReposeSpec spec;
+  for (const auto& a : o.params) calibration::set_repose_param(spec, a);
+  std::filesystem::create_directories(o.out);
+  std::ofstream csv(o.out + "/repose.csv");
+  csv << "replicate,seed,angle [deg],spread [deg],particles on chassis";
+  for (int k = 0; k < spec.slices; ++k) csv << ",slice " << k << " [deg]";
+  csv << "\n";
+  double sum = 0;
+  int n = 0;
+  for (int rep = 0; rep < o.replicates; ++rep) {
+    calibration::ReposeSpec s = spec;
+    s.seed = spec.seed + rep;
+    const std::string dir = o.out + "/replicate" + std::to_string(rep);
+    std::filesystem::create_directories(dir);
+    const std::string text = calibration::repose_scenario(s);
+    std::ofstream(dir + "/repose.toml") << text;
+    Scenario sc = load_scenario_text(text, dir + "/repose.toml", o.overrides);
+    auto sim = build_simulation(sc, o.threads);
+    dem::H5Writer out(dir + "/results.h5", sc.text, sim->system().model().describe(), o.threads);
+    std::cout << "repose test, replicate " << rep + 1 << "/" << o.replicates << " (seed " << s.seed << "): D = H = "
+              << s.diameter * 1e3 << " mm, outlet " << s.outlet * 1e3 << " mm, " << s.mass << " kg of soil\n";
+    const dem::RunResult r = sim->run(&out, std::cout);
+    const calibration::ReposeResult m = calibration::measure_repose(sim->system().particles(), s);
+    std::ofstream prof(dir + "/profile.csv");
+    prof << "slice,r [m],z top above chassis [m]\n";
+    for (size_t k = 0; k < m.profile.size(); ++k)
+      for (size_t i = 0; i + 1 < m.profile[k].size(); i += 2) prof << k << "," << m.profile[k][i] << "," << m.profile[k][i + 1] << "\n";
+    std::ofstream fitf(dir + "/slices.csv");
+    fitf << "slice,angle [deg],a [m],slope [-]\n";
+    for (size_t k = 0; k < m.slice_deg.size(); ++k) fitf << k << "," << m.slice_deg[k] << "," << m.fit_a[k] << "," << m.fit_slope[k] << "\n";
+    csv << rep << "," << s.seed << "," << m.angle_deg << "," << m.spread_deg << "," << m.particles_on_chassis;
+    for (double d : m.slice_deg) csv << "," << d;
+    csv << "\n";
+    csv.flush();
+    char b[200];
+    std::snprintf(b, sizeof b, "repose angle %.2f deg (spread %.2f over %d slices, %ld particles on the chassis; %s at t = %.3f s)\n",
+                  m.angle_deg, m.spread_deg, spec.slices, m.particles_on_chassis, r.at_rest ? "at rest" : "ended", r.sim_time);
+    std::cout << b;
+    if (std::isfinite(m.angle_deg)) sum += m.angle_deg, ++n;
+    if (r.interrupted) return 130;
+  }
+  std::cout << "repose angle over " << n << " replicate(s): " << (n ? sum / n : NAN) << " deg -> " << o.out << "/repose.csv\n";
+  const std::string plot = std::string(DIBBLE_SOURCE_DIR) + "/examples/plot_repose.py";
+  if (std::filesystem::exists(plot) && std::filesystem::exists("/usr/bin/python3"))
+    if (std::system(("/usr/bin/python3 " + plot + " " + o.out + "/replicate0").c_str()) != 0) std::cout << "(plot failed)\n";
+  return n ? 0 : 1;
 }
 
 }  // namespace dibble::app

@@ -103,6 +103,15 @@ int main(int argc, char** argv) {
   cfit->add_flag("--minimise", co.minimise, "find the smallest response in the bounds");
   cfit->add_option("--out", co.out, "output directory")->capture_default_str();
 
+  auto* crep = cal->add_subcommand("repose", "the virtual repose-angle test (funnel over a cylinder chassis): the angle "
+                                            "of the heap on 8+ azimuthal slices, PNG of the profile");
+  crep->add_option("--param", co.params, "test parameter NAME=VALUE: diameter, height, outlet, gap, radius, fill_time, "
+                                         "mass, open_time, settle_max, ke_threshold, slices, seed (repeatable)");
+  crep->add_option("--set", co.overrides, "scenario override, e.g. pairs.soil-steel.rolling_friction=0.2 (repeatable)");
+  crep->add_option("--replicates", co.replicates, "repetitions with packing seeds seed, seed+1, ...")->capture_default_str();
+  crep->add_option("--threads", co.threads, "OpenMP threads")->capture_default_str();
+  crep->add_option("--out", co.out, "output directory")->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   co.has_target = tgt->count() > 0;
   try {
@@ -120,6 +129,7 @@ int main(int argc, char** argv) {
     if (*sweep) return cmd_sweep(so);
     if (*cdes) return cmd_calibrate_design(co);
     if (*cfit) return cmd_calibrate_fit(co);
+    if (*crep) return cmd_calibrate_repose(co);
   } catch (const ScenarioError& e) {
     std::cerr << "error in scenario:\n" << e.what() << "\n";
     return 2;

@@ -702,6 +702,8 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
   if (const double ci = run.num("checkpoint_interval"); ci > 0)
     for (double t = ci; t < sc.run.end_time - 1e-12; t += ci) sc.run.checkpoint_times.push_back(t);
   sc.run.checkpoint_end = run.flag("checkpoint_end");
+  sc.run.stop_kinetic_energy = run.num("stop_kinetic_energy");
+  sc.run.stop_not_before = run.num("stop_not_before");
   sc.output = run.str("output");
   if (sc.output.find('/') != std::string::npos)
     e.push_back(run.at("output") + ": run.output = \"" + sc.output + "\" must be a file name (use --out for the directory)");

@@ -43,6 +43,10 @@ std::vector<SectionSpec> make_schema() {
                  "at this time, as OUT/checkpoint_<t>.h5 (0 = none); e.g. the settled soil before a what-if study"},
                 {"checkpoint_interval", K::Float, "s", "0.0", 0, 1e6,
                  "also write a checkpoint every ... of simulated time (0 = none)"},
+                {"stop_kinetic_energy", K::Float, "J", "0.0", 0, 1e6,
+                 "end the run early once the kinetic energy per particle is below this (checked every 200 steps; "
+                 "0 = never): a heap at rest"},
+                {"stop_not_before", K::Float, "s", "0.0", 0, 1e6, "... but not before this time"},
                 {"checkpoint_end", K::Bool, "-", "true", -inf, inf,
                  "write OUT/checkpoint.h5 at the end of the run, also when it is interrupted (Ctrl-C)"}}});
   s.push_back({"time", false, "The time step and its safety checks.",

@@ -137,6 +137,14 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
         res.interrupted = true;
         break;
       }
+      if (run_.stop_kinetic_energy > 0 && (k + 1) % 200 == 0 && sys_->time() >= run_.stop_not_before &&
+          sys_->particles().size() &&
+          sys_->kinetic_energy() < run_.stop_kinetic_energy * double(sys_->particles().size())) {
+        res.at_rest = true;
+        log << "at rest at t = " << sys_->time() << " s (kinetic energy per particle below "
+            << run_.stop_kinetic_energy << " J)" << std::endl;
+        break;
+      }
       if (run_.progress_interval > 0) {
         const auto now = clock::now();
         const double since = std::chrono::duration<double>(now - last_print).count();
@@ -174,7 +182,7 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
 std::string Simulation::summary(const RunResult& r) const {
   std::ostringstream os;
   const System& s = *sys_;
-  os << (r.interrupted ? "run INTERRUPTED at" : "run finished at") << " t = " << r.sim_time << " s after "
+  os << (r.interrupted ? "run INTERRUPTED at" : r.at_rest ? "run at rest (stop_kinetic_energy) at" : "run finished at") << " t = " << r.sim_time << " s after "
      << r.steps << " steps (" << r.wall_time << " s wall, "
      << (r.wall_time > 0 ? r.steps / r.wall_time : 0) << " steps/s, "
      << (r.wall_time > 0 ? r.steps * double(s.particles().size()) / r.wall_time : 0) << " particle-steps/s)\n";

@@ -20,12 +20,15 @@ struct RunSettings {
   std::vector<double> checkpoint_times;  // write a checkpoint at these times [s] ...
   bool checkpoint_end = true;            // ... and at the end (also when interrupted)
   std::string checkpoint_dir;            // where (empty: no checkpoints); files checkpoint_<t>.h5, checkpoint.h5
+  double stop_kinetic_energy = 0;        // end early once the kinetic energy per particle is below [J] ...
+  double stop_not_before = 0;            // ... after this time [s]
 };
 
 struct RunResult {
   long steps = 0;
   double sim_time = 0, wall_time = 0;
   bool interrupted = false;
+  bool at_rest = false;  // ended early by stop_kinetic_energy
   std::string summary;  // multi-line, printed and stored in the results file
 };
 

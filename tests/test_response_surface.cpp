@@ -233,3 +233,27 @@ TEST(ResponseSurface, CalibrateCommandsWriteDesignAndFit) {
   EXPECT_NE(run_cli(dir, "calibrate fit " + dir + "/design.csv --factor x=0:1 --response y"), 0);
   EXPECT_NE(read_text(dir + "/log.txt").find("no column 'x'"), std::string::npos);
 }
+
+// A small real repose-angle test (a 30 mm chassis, 1 mm particles): the heap's angle rises with
+// rolling friction over three values (measured 0.1, 14.7 and 39.0 deg for 0.02, 0.15, 0.5).
+TEST(Repose, AngleRisesWithRollingFriction) {
+  const std::string dir = fresh_dir("dibble_repose");
+  std::vector<double> angle;
+  for (const char* mu : {"0.02", "0.15", "0.5"}) {
+    ASSERT_EQ(run_cli(dir, std::string("calibrate repose --param diameter=0.03 --param height=0.03 --param outlet=0.01 "
+                                       "--param gap=0.01 --param fill_time=0.6 --param settle_max=1.5 --threads 2 "
+                                       "--set run.progress_interval=0 --set pairs.soil-soil.rolling_friction=") +
+                               mu + " --set pairs.soil-steel.rolling_friction=" + mu + " --out " + dir + "/" + mu),
+              0)
+        << read_text(dir + "/log.txt");
+    const std::string csv = read_text(dir + "/" + mu + "/repose.csv");
+    const auto line = csv.substr(csv.find('\n') + 1);
+    angle.push_back(std::stod(line.substr(line.find(',', line.find(',') + 1) + 1)));
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + mu + "/replicate0/repose.png"));
+  }
+  std::printf("repose angle: %.2f, %.2f, %.2f deg\n", angle[0], angle[1], angle[2]);
+  EXPECT_LT(angle[0], angle[1]);
+  EXPECT_LT(angle[1], angle[2]);
+  EXPECT_GT(angle[2], 25.0);  // a real heap, not a few particles
+  EXPECT_LT(angle[2], 60.0);
+}
