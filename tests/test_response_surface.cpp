@@ -8,6 +8,7 @@
 
 #include "cli_helpers.h"
 #include "design.h"
+#include "lab.h"
 #include "optimise.h"
 #include "response_surface.h"
 
@@ -235,7 +236,8 @@ TEST(ResponseSurface, CalibrateCommandsWriteDesignAndFit) {
 }
 
 // A small real repose-angle test (a 30 mm chassis, 1 mm particles): the heap's angle rises with
-// rolling friction over three values (measured 0.1, 14.7 and 39.0 deg for 0.02, 0.15, 0.5).
+// rolling friction over three values (measured on 2 threads: 0.0, 23.2 and 38.1 deg for 0.02,
+// 0.15, 0.5; at 0.02 the spheres roll off the chassis).
 TEST(Repose, AngleRisesWithRollingFriction) {
   const std::string dir = fresh_dir("dibble_repose");
   std::vector<double> angle;
@@ -256,4 +258,21 @@ TEST(Repose, AngleRisesWithRollingFriction) {
   EXPECT_LT(angle[1], angle[2]);
   EXPECT_GT(angle[2], 25.0);  // a real heap, not a few particles
   EXPECT_LT(angle[2], 60.0);
+}
+
+// The seed's lab relations: its measured phi = 15.64 deg gives K0 = 0.7304 (eq. 4) and
+// nu = 0.4221 (eq. 3); G = E / (2 (1 + nu)) (eq. 2); a Coulomb fit through points on the seed's
+// line tau = 20.46 kPa + sigma tan(15.64 deg) returns C and phi.
+TEST(Lab, SeedRelationsAndCoulombFit) {
+  const double k0 = lateral_pressure_coefficient(15.64);
+  EXPECT_NEAR(k0, 1 - std::sin(15.64 * M_PI / 180), 1e-15);
+  EXPECT_NEAR(k0, 0.73041, 1e-5);
+  EXPECT_NEAR(poisson_from_k0(k0), 0.42210, 1e-5);  // the seed's soil Poisson ratio 0.42 (Table 2)
+  EXPECT_NEAR(shear_modulus(2.84e6, 0.42), 1.0e6, 0.001e6);
+  std::vector<double> s{100e3, 200e3, 300e3, 400e3}, t;
+  for (double x : s) t.push_back(20.46e3 + x * std::tan(15.64 * M_PI / 180));
+  const CoulombFit f = coulomb_fit(s, t);
+  EXPECT_NEAR(f.cohesion, 20.46e3, 1e-6);
+  EXPECT_NEAR(f.phi_deg, 15.64, 1e-10);
+  EXPECT_NEAR(f.r2, 1.0, 1e-12);
 }
