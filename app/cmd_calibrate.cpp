@@ -3,6 +3,7 @@
 // with a response column and prints the ANOVA, coefficients, diagnostics and, with --target or
 // --maximise/--minimise, the optimum; it writes OUT/fit.csv (terms and coefficients) for the plots
 // of examples/plot_response_surface.py.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +12,9 @@
 #include <map>
 #include <sstream>
 
+#include <unistd.h>
+
+#include "campaign.h"
 #include "commands.h"
 #include "design.h"
 #include "h5_writer.h"
@@ -236,6 +240,75 @@ int cmd_calibrate_repose(const CalibrateOptions& o) {
   if (std::filesystem::exists(plot) && std::filesystem::exists("/usr/bin/python3"))
     if (std::system(("/usr/bin/python3 " + plot + " " + o.out + "/replicate0").c_str()) != 0) std::cout << "(plot failed)\n";
   return n ? 0 : 1;
+}
+
+// Runs every case of a design CSV (calibrate design) as a campaign of `dibble calibrate repose`
+// processes (resumable, --jobs at a time), then gathers each case's mean angle over its replicates
+// into OUT/responses.csv, ready for `calibrate fit`.
+int cmd_calibrate_run(const CalibrateOptions& o) {
+  std::ifstream in(o.data);
+  if (!in) throw std::invalid_argument("calibrate run: cannot read the design " + o.data);
+  std::vector<std::string> keys, head;
+  std::vector<calibration::CampaignCase> cases;
+  std::vector<std::vector<std::string>> values;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const auto cells = split_csv(line);
+    if (head.empty()) {
+      head = cells;
+      for (const auto& h : head)
+        if (h != "run" && h != "point" && h.rfind("coded ", 0) != 0) keys.push_back(h);
+      if (keys.empty()) throw std::invalid_argument(o.data + ": no factor columns (expected a calibrate design CSV)");
+      continue;
+    }
+    calibration::CampaignCase c;
+    char id[16];
+    std::snprintf(id, sizeof id, "%03zu", cases.size() + 1);
+    c.id = id;
+    std::vector<std::string> v;
+    for (size_t k = 0; k < head.size() && k < cells.size(); ++k)
+      if (std::find(keys.begin(), keys.end(), head[k]) != keys.end()) c.overrides.push_back(head[k] + "=" + cells[k]), v.push_back(cells[k]);
+    cases.push_back(c), values.push_back(v);
+  }
+  char exe[4096];
+  const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n <= 0) throw std::runtime_error("calibrate run: cannot find the dibble program");
+  calibration::CampaignSpec spec;
+  spec.dir = o.out;
+  spec.program = std::string(exe, n);
+  spec.command = {"calibrate", "repose", "--replicates", std::to_string(o.replicates)};
+  for (const auto& p : o.params) spec.command.insert(spec.command.end(), {"--param", p});
+  for (const auto& s : o.overrides) spec.command.insert(spec.command.end(), {"--set", s});
+  spec.cases = cases;
+  spec.jobs = o.jobs, spec.threads = o.threads;
+  const auto res = calibration::run_campaign(spec, std::cout);
+  std::ofstream out(o.out + "/responses.csv");
+  out << "run";
+  for (const auto& k : keys) out << "," << k;
+  out << ",repose_angle_deg,replicates,spread_between_replicates_deg\n";
+  size_t done = 0;
+  for (size_t c = 0; c < res.size(); ++c) {
+    if (res[c].state != calibration::CaseResult::State::Done && res[c].state != calibration::CaseResult::State::AlreadyDone) continue;
+    std::ifstream r(res[c].dir + "/repose.csv");
+    std::string l;
+    std::getline(r, l);
+    std::vector<double> a;
+    while (std::getline(r, l)) {
+      const auto cells = split_csv(l);
+      if (cells.size() > 2) a.push_back(std::stod(cells[2]));
+    }
+    double m = 0, s2 = 0;
+    for (double x : a) m += x / a.size();
+    for (double x : a) s2 += (x - m) * (x - m);
+    out << cases[c].id;
+    for (const auto& v : values[c]) out << "," << v;
+    out << "," << m << "," << a.size() << "," << (a.size() > 1 ? std::sqrt(s2 / (a.size() - 1)) : 0.0) << "\n";
+    ++done;
+  }
+  std::cout << done << "/" << res.size() << " cases -> " << o.out << "/responses.csv (fit it with: dibble calibrate fit "
+            << o.out << "/responses.csv --response repose_angle_deg --factor KEY=LOW:HIGH ...)\n";
+  return done == res.size() ? 0 : 1;
 }
 
 }  // namespace dibble::app

@@ -64,9 +64,10 @@ struct CalibrateOptions {
   bool snap = false, maximise = false, minimise = false, has_target = false;
   double target = 0;
   std::vector<std::string> params, overrides;  // repose: test parameters, scenario overrides
-  int replicates = 1, threads = 1;
+  int replicates = 1, threads = 1, jobs = 1;
 };
 int cmd_calibrate_repose(const CalibrateOptions& o);
+int cmd_calibrate_run(const CalibrateOptions& o);
 int cmd_calibrate_design(const CalibrateOptions& o);
 int cmd_calibrate_fit(const CalibrateOptions& o);
 

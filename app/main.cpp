@@ -112,6 +112,16 @@ int main(int argc, char** argv) {
   crep->add_option("--threads", co.threads, "OpenMP threads")->capture_default_str();
   crep->add_option("--out", co.out, "output directory")->capture_default_str();
 
+  auto* crun = cal->add_subcommand("run", "run every case of a design CSV as repose tests (parallel processes, "
+                                          "resumable) and gather the angles into OUT/responses.csv");
+  crun->add_option("design", co.data, "design CSV (calibrate design)")->required();
+  crun->add_option("--param", co.params, "repose test parameter NAME=VALUE (repeatable)");
+  crun->add_option("--set", co.overrides, "scenario override for every case (repeatable)");
+  crun->add_option("--replicates", co.replicates, "repetitions per case (the seed: 3)")->capture_default_str();
+  crun->add_option("--jobs", co.jobs, "cases at a time")->capture_default_str();
+  crun->add_option("--threads", co.threads, "threads per case")->capture_default_str();
+  crun->add_option("--out", co.out, "campaign folder (rerun to resume)")->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   co.has_target = tgt->count() > 0;
   try {
@@ -130,6 +140,7 @@ int main(int argc, char** argv) {
     if (*cdes) return cmd_calibrate_design(co);
     if (*cfit) return cmd_calibrate_fit(co);
     if (*crep) return cmd_calibrate_repose(co);
+    if (*crun) return cmd_calibrate_run(co);
   } catch (const ScenarioError& e) {
     std::cerr << "error in scenario:\n" << e.what() << "\n";
     return 2;

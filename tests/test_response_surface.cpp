@@ -276,3 +276,27 @@ TEST(Lab, SeedRelationsAndCoulombFit) {
   EXPECT_NEAR(f.phi_deg, 15.64, 1e-10);
   EXPECT_NEAR(f.r2, 1.0, 1e-12);
 }
+
+// A design's cases run as a campaign of repose tests and their angles come back as a responses
+// table that `calibrate fit` reads: two levels of rolling friction, the angle higher at the higher.
+TEST(Repose, DesignCasesRunAsACampaign) {
+  const std::string dir = fresh_dir("dibble_calibrate_run");
+  ASSERT_EQ(run_cli(dir, "calibrate design --type factorial --levels 2 --factor pairs.soil-soil.rolling_friction=0.1:0.5 "
+                         "--out " + dir),
+            0);
+  const std::string small = " --param diameter=0.03 --param height=0.03 --param outlet=0.01 --param gap=0.01 "
+                            "--param fill_time=0.6 --param settle_max=1.5 --set run.progress_interval=0";
+  ASSERT_EQ(run_cli(dir, "calibrate run " + dir + "/design.csv --jobs 2" + small + " --out " + dir + "/c"), 0)
+      << read_text(dir + "/log.txt");
+  const std::string table = read_text(dir + "/c/responses.csv");
+  std::istringstream is(table);
+  std::string head, r1, r2;
+  std::getline(is, head), std::getline(is, r1), std::getline(is, r2);
+  EXPECT_EQ(head, "run,pairs.soil-soil.rolling_friction,repose_angle_deg,replicates,spread_between_replicates_deg");
+  auto angle = [](const std::string& row) { return std::stod(row.substr(row.find(',', row.find(',') + 1) + 1)); };
+  EXPECT_EQ(r1.substr(0, 8), "001,0.1,");
+  EXPECT_LT(angle(r1), angle(r2));
+  // Resumed: nothing runs again.
+  ASSERT_EQ(run_cli(dir, "calibrate run " + dir + "/design.csv --jobs 2" + small + " --out " + dir + "/c"), 0);
+  EXPECT_NE(read_text(dir + "/log.txt").find("2 cases, 2 done before, 0 to run"), std::string::npos);
+}
