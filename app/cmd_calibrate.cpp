@@ -311,4 +311,65 @@ int cmd_calibrate_run(const CalibrateOptions& o) {
   return done == res.size() ? 0 : 1;
 }
 
+// Reads a fit written by `calibrate fit` (OUT/fit.csv) back into a Fit (terms, coefficients,
+// factors) for prediction and optimisation.
+static calibration::Fit read_fit(const std::string& dir) {
+  std::ifstream in(dir + "/fit.csv");
+  if (!in) throw std::invalid_argument("calibrate verify: no " + dir + "/fit.csv (run calibrate fit first)");
+  calibration::Fit fit;
+  std::string line;
+  std::getline(in, line);
+  std::istringstream head(line.substr(line.find("factors") + 7));
+  for (std::string tok; head >> tok;) {
+    const auto eq = tok.find('='), c2 = tok.rfind(':'), c1 = tok.rfind(':', c2 - 1);
+    fit.factors.push_back({tok.substr(eq + 1, c1 - eq - 1), std::stod(tok.substr(c1 + 1, c2 - c1 - 1)), std::stod(tok.substr(c2 + 1))});
+  }
+  const size_t k = fit.factors.size();
+  fit.factor_letters = calibration::letters(k);
+  std::getline(in, line);  // column names
+  while (std::getline(in, line)) {
+    const auto cells = split_csv(line);
+    if (cells.size() < k + 2) continue;
+    calibration::Term t;
+    for (size_t i = 0; i < k; ++i) t.push_back(std::stoi(cells[1 + i]));
+    fit.terms.push_back(t), fit.coef.push_back(std::stod(cells[1 + k]));
+  }
+  if (fit.terms.empty()) throw std::invalid_argument(dir + "/fit.csv has no terms");
+  return fit;
+}
+
+// Verification (the seed: predicted 34.71 deg, measured 36.23 deg): the optimum of a fitted surface
+// for the measured value, then the repose test rerun there with replicates; prints the prediction,
+// the simulations' mean and the measurement side by side.
+int cmd_calibrate_verify(const CalibrateOptions& o) {
+  const calibration::Fit fit = read_fit(o.data);
+  const calibration::Optimum opt = calibration::optimise_target(fit, o.target);
+  std::cout << opt.message << "\n";
+  CalibrateOptions run = o;
+  for (size_t i = 0; i < fit.factors.size(); ++i) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.6g", opt.actual[i]);
+    run.overrides.push_back(fit.factors[i].key + "=" + b);
+  }
+  run.out = o.out + "/verification";
+  const int rc = cmd_calibrate_repose(run);
+  std::ifstream r(run.out + "/repose.csv");
+  std::string l;
+  std::getline(r, l);
+  std::vector<double> a;
+  while (std::getline(r, l)) {
+    const auto c = split_csv(l);
+    if (c.size() > 2) a.push_back(std::stod(c[2]));
+  }
+  double m = 0;
+  for (double x : a) m += x / a.size();
+  char b[256];
+  std::snprintf(b, sizeof b, "verification: predicted %.2f deg, simulated %.2f deg (mean of %zu), measured %.2f deg; "
+                "simulation - prediction %+.2f, simulation - measurement %+.2f\n",
+                opt.value, m, a.size(), o.target, m - opt.value, m - o.target);
+  std::cout << b;
+  std::ofstream(o.out + "/verification.txt") << opt.message << "\n" << b;
+  return rc;
+}
+
 }  // namespace dibble::app

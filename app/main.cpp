@@ -122,6 +122,16 @@ int main(int argc, char** argv) {
   crun->add_option("--threads", co.threads, "threads per case")->capture_default_str();
   crun->add_option("--out", co.out, "campaign folder (rerun to resume)")->capture_default_str();
 
+  auto* cver = cal->add_subcommand("verify", "rerun the repose test at the optimum of a fit for a measured angle, with "
+                                            "replicates; prediction vs simulation vs measurement");
+  cver->add_option("fit", co.data, "folder of a calibrate fit (its fit.csv)")->required();
+  cver->add_option("--measured", co.target, "the measured repose angle [deg] (the seed: 36.23)")->required();
+  cver->add_option("--param", co.params, "repose test parameter NAME=VALUE (repeatable)");
+  cver->add_option("--set", co.overrides, "scenario override (repeatable)");
+  cver->add_option("--replicates", co.replicates, "repetitions (the seed: 3)")->capture_default_str();
+  cver->add_option("--threads", co.threads, "OpenMP threads")->capture_default_str();
+  cver->add_option("--out", co.out, "output directory")->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   co.has_target = tgt->count() > 0;
   try {
@@ -141,6 +151,7 @@ int main(int argc, char** argv) {
     if (*cfit) return cmd_calibrate_fit(co);
     if (*crep) return cmd_calibrate_repose(co);
     if (*crun) return cmd_calibrate_run(co);
+    if (*cver) return cmd_calibrate_verify(co);
   } catch (const ScenarioError& e) {
     std::cerr << "error in scenario:\n" << e.what() << "\n";
     return 2;

@@ -222,8 +222,9 @@ TEST(ResponseSurface, CalibrateCommandsWriteDesignAndFit) {
   EXPECT_EQ(std::count(design.begin(), design.end(), '\n'), 2 + 12 + 3);  // comment, header, 12 edges + 3 centres
   EXPECT_NE(design.find("\n13,centre,0,0,0,0.5,15,0\n"), std::string::npos) << design;
   ASSERT_EQ(run_cli(dir, "calibrate fit " + std::string(DIBBLE_SOURCE_DIR) +
-                             "/calibration/data/seed_table4.csv --factor A=0.15:0.75 --factor B=0.2:0.5 --factor "
-                             "C=0.5:1.2 --factor D=0.05:0.2 --response repose_angle_deg --model seed-cubic "
+                             "/calibration/data/seed_table4.csv --factor pairs.soil-soil.restitution=0.15:0.75 --factor "
+                             "pairs.soil-steel.restitution=0.2:0.5 --factor pairs.soil-steel.friction=0.5:1.2 --factor "
+                             "pairs.soil-steel.rolling_friction=0.05:0.2 --response repose_angle_deg --model seed-cubic "
                              "--snap-levels --target 36.23 --out " + dir + "/fit"),
             0)
       << read_text(dir + "/log.txt");
@@ -231,6 +232,17 @@ TEST(ResponseSurface, CalibrateCommandsWriteDesignAndFit) {
   EXPECT_NE(log.find("Pure error        0.58772    4"), std::string::npos) << log;
   EXPECT_NE(log.find("target 36.23 is outside what the surface reaches"), std::string::npos) << log;
   EXPECT_TRUE(std::filesystem::exists(dir + "/fit/fit.csv"));
+  // Verification at the optimum for the measured 36.23 deg (out of reach: the surface's maximum),
+  // with a small repose test: prediction, simulation and measurement side by side.
+  ASSERT_EQ(run_cli(dir, "calibrate verify " + dir + "/fit --measured 36.23 --param diameter=0.03 --param height=0.03 "
+                         "--param outlet=0.01 --param gap=0.01 --param fill_time=0.6 --param settle_max=1.5 --threads 2 "
+                         "--set run.progress_interval=0 --out " + dir + "/v"),
+            0)
+      << read_text(dir + "/log.txt");
+  const std::string v = read_text(dir + "/v/verification.txt");
+  EXPECT_NE(v.find("verification: predicted 34.6"), std::string::npos) << v;
+  EXPECT_NE(v.find("measured 36.23 deg"), std::string::npos) << v;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/v/verification/repose.csv"));
   EXPECT_NE(run_cli(dir, "calibrate fit " + dir + "/design.csv --factor x=0:1 --response y"), 0);
   EXPECT_NE(read_text(dir + "/log.txt").find("no column 'x'"), std::string::npos);
 }
