@@ -5,8 +5,9 @@
 // and forms a heap; the run stops once the kinetic energy per particle stays below a threshold.
 // The seed gives no dimensions; these defaults (all parameters, `dibble calibrate repose --param`)
 // are scaled on its 1 mm particles: D = H = 40 mm (20 diameters, so the heap's flank spans about 8
-// particle layers), outlet diameter 10 mm (5 diameters: free discharge without arching, Beverloo),
-// funnel 10 mm above the chassis. Soil that falls past the rim leaves the domain.
+// particle layers), outlet diameter 20 mm (10 diameters: with the seed's soil, rolling friction 0.3,
+// outlets of 10 and 16 mm arched and the funnel stopped draining within 0.5 s), funnel 10 mm above
+// the chassis. Soil that falls past the rim leaves the domain.
 //
 // Angle: the heap's free surface on `slices` azimuthal sectors; in each, the highest particle top in
 // radial bins one diameter wide, and a least-squares line z = a - tan(theta) r through the bins
@@ -22,7 +23,7 @@ namespace dibble::calibration {
 struct ReposeSpec {
   double diameter = 0.04;        // D: funnel top and chassis inner diameter [m]
   double height = 0.04;          // H: funnel and chassis height [m]
-  double outlet = 0.01;          // funnel outlet diameter [m]
+  double outlet = 0.02;          // funnel outlet diameter [m]
   double gap = 0.01;             // outlet above the chassis' top [m]
   double radius = 0.001;         // particle radius [m] (+-5 %)
   double fill_time = 2.0;        // particles generated in the funnel for ... [s] (seed: 2 s)
