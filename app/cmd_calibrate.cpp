@@ -19,7 +19,10 @@
 #include "design.h"
 #include "h5_writer.h"
 #include "optimise.h"
+#include "h5_reader.h"
+#include "lab.h"
 #include "repose.h"
+#include "shear.h"
 #include "scenario.h"
 #include "response_surface.h"
 
@@ -309,6 +312,52 @@ int cmd_calibrate_run(const CalibrateOptions& o) {
   std::cout << done << "/" << res.size() << " cases -> " << o.out << "/responses.csv (fit it with: dibble calibrate fit "
             << o.out << "/responses.csv --response repose_angle_deg --factor KEY=LOW:HIGH ...)\n";
   return done == res.size() ? 0 : 1;
+}
+
+// The direct-shear series: one run per normal stress (in this process), the peak shear stress of
+// each, the Coulomb fit over them; OUT/shear.csv, OUT/curves.csv, OUT/shear.png.
+int cmd_calibrate_shear(const CalibrateOptions& o) {
+  calibration::ShearSpec spec;
+  for (const auto& a : o.params) calibration::set_shear_param(spec, a);
+  std::filesystem::create_directories(o.out);
+  std::ofstream table(o.out + "/shear.csv"), curves(o.out + "/curves.csv");
+  table << "normal stress target [Pa],normal stress measured [Pa],peak shear stress [Pa],at displacement [m]\n";
+  curves << "normal stress target [Pa],displacement [m],shear stress [Pa],normal stress [Pa]\n";
+  std::vector<double> sig, tau;
+  for (double sigma : spec.stresses) {
+    const std::string dir = o.out + "/sigma_" + std::to_string(int(std::lround(sigma / 1e3))) + "kPa";
+    std::filesystem::create_directories(dir);
+    const std::string text = calibration::shear_scenario(spec, sigma);
+    std::ofstream(dir + "/shear.toml") << text;
+    Scenario sc = load_scenario_text(text, dir + "/shear.toml", o.overrides);
+    auto sim = build_simulation(sc, o.threads);
+    {
+      dem::H5Writer out(dir + "/results.h5", sc.text, sim->system().model().describe(), o.threads);
+      std::cout << "direct shear at " << sigma / 1e3 << " kPa: " << sim->system().particles().size() << " particles\n";
+      const dem::RunResult r = sim->run(&out, std::cout);
+      if (r.interrupted) return 130;
+    }
+    dem::H5Reader rd(dir + "/results.h5");
+    const calibration::ShearCurve c = calibration::shear_curve(rd.series("upper"), rd.series("lid"), spec);
+    for (size_t i = 0; i < c.tau.size(); ++i) curves << sigma << "," << c.displacement[i] << "," << c.tau[i] << "," << c.sigma[i] << "\n";
+    table << sigma << "," << c.mean_sigma << "," << c.peak_tau << "," << c.peak_at << "\n";
+    char b[200];
+    std::snprintf(b, sizeof b, "  normal stress %.1f kPa (target %.0f), peak shear stress %.2f kPa at %.2f mm\n",
+                  c.mean_sigma / 1e3, sigma / 1e3, c.peak_tau / 1e3, c.peak_at * 1e3);
+    std::cout << b;
+    sig.push_back(c.mean_sigma), tau.push_back(c.peak_tau);
+  }
+  table.close(), curves.close();  // the plot reads them
+  const calibration::CoulombFit f = calibration::coulomb_fit(sig, tau);
+  char b[200];
+  std::snprintf(b, sizeof b, "Coulomb fit (seed eq. 1): C = %.2f kPa, phi = %.2f deg, R2 = %.4f (the seed measured C = 20.46 "
+                "kPa, phi = 15.64 deg)\n", f.cohesion / 1e3, f.phi_deg, f.r2);
+  std::cout << b;
+  std::ofstream(o.out + "/coulomb.txt") << b;
+  const std::string plot = std::string(DIBBLE_SOURCE_DIR) + "/examples/plot_shear.py";
+  if (std::filesystem::exists(plot) && std::filesystem::exists("/usr/bin/python3"))
+    if (std::system(("/usr/bin/python3 " + plot + " " + o.out).c_str()) != 0) std::cout << "(plot failed)\n";
+  return 0;
 }
 
 // Reads a fit written by `calibrate fit` (OUT/fit.csv) back into a Fit (terms, coefficients,

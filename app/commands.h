@@ -69,6 +69,7 @@ struct CalibrateOptions {
 int cmd_calibrate_repose(const CalibrateOptions& o);
 int cmd_calibrate_run(const CalibrateOptions& o);
 int cmd_calibrate_verify(const CalibrateOptions& o);
+int cmd_calibrate_shear(const CalibrateOptions& o);
 int cmd_calibrate_design(const CalibrateOptions& o);
 int cmd_calibrate_fit(const CalibrateOptions& o);
 

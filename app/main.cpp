@@ -132,6 +132,14 @@ int main(int argc, char** argv) {
   cver->add_option("--threads", co.threads, "OpenMP threads")->capture_default_str();
   cver->add_option("--out", co.out, "output directory")->capture_default_str();
 
+  auto* cshe = cal->add_subcommand("shear", "the virtual direct-shear test: peak shear stress at each normal stress, "
+                                            "the Coulomb fit (cohesion, friction angle), PNG");
+  cshe->add_option("--param", co.params, "test parameter NAME=VALUE: box, lower, upper, gap, radius, fill_height, packing, "
+                                         "settle, shear_start, shear_speed, travel, rayleigh_fraction, stresses (a,b,..), seed");
+  cshe->add_option("--set", co.overrides, "scenario override (repeatable)");
+  cshe->add_option("--threads", co.threads, "OpenMP threads")->capture_default_str();
+  cshe->add_option("--out", co.out, "output directory")->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
   co.has_target = tgt->count() > 0;
   try {
@@ -152,6 +160,7 @@ int main(int argc, char** argv) {
     if (*crep) return cmd_calibrate_repose(co);
     if (*crun) return cmd_calibrate_run(co);
     if (*cver) return cmd_calibrate_verify(co);
+    if (*cshe) return cmd_calibrate_shear(co);
   } catch (const ScenarioError& e) {
     std::cerr << "error in scenario:\n" << e.what() << "\n";
     return 2;

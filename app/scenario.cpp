@@ -467,7 +467,19 @@ void extract_bodies(const toml::table& root, const std::string& base_dir, Scenar
     bs.motion.kind = motion == "constant" ? Kind::Constant
                      : motion == "table"  ? Kind::Table
                      : motion == "external" ? Kind::External
+                     : motion == "servo"  ? Kind::Servo
                                           : Kind::Fixed;
+    for (const char* key : {"servo_axis", "servo_force", "servo_gain", "servo_max_speed", "servo_start"})
+      if (b.node(key) && bs.motion.kind != Kind::Servo)
+        e.push_back(b.at(key) + ": bodies." + key + " applies only to motion = \"servo\" (body '" + bs.name + "')");
+    if (bs.motion.kind == Kind::Servo) {
+      bs.motion.servo_axis = b.vec("servo_axis");
+      if (bs.motion.servo_axis.norm() < 1e-12) e.push_back(b.at("servo_axis") + ": bodies.servo_axis must not be zero");
+      bs.motion.servo_force = b.num("servo_force");
+      bs.motion.servo_gain = b.num("servo_gain");
+      bs.motion.servo_max_speed = b.num("servo_max_speed");
+      bs.motion.servo_start = b.num("servo_start");
+    }
     for (const char* key : {"velocity", "omega"})
       if (b.node(key) && bs.motion.kind != Kind::Constant)
         e.push_back(b.at(key) + ": bodies." + key + " applies only to motion = \"constant\" (body '" + bs.name +
@@ -537,7 +549,7 @@ void extract_bodies(const toml::table& root, const std::string& base_dir, Scenar
         const double edge = m.num("edge");
         mesh = dem::shapes::plate(sz.x(), sz.y(), int(std::ceil(sz.x() / edge - 1e-9)), int(std::ceil(sz.y() / edge - 1e-9)));
       } else if (type == "box") {
-        mesh = dem::shapes::box(m.vec("size"), m.num("edge"), m.flag("open_top"));
+        mesh = dem::shapes::box(m.vec("size"), m.num("edge"), m.flag("open_top"), m.flag("open_bottom"));
       } else if (type == "cylinder") {
         mesh = dem::shapes::cylinder(m.num("radius"), m.num("height"), int(m.integer("segments")), m.flag("bottom"),
                                      m.flag("top"));

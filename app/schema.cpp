@@ -112,8 +112,13 @@ std::vector<SectionSpec> make_schema() {
                 {"material", K::String, "-", "", -inf, inf, "material name", {}, true},
                 {"reference_point", K::Vec3, "m", "[0.0, 0.0, 0.0]", -inf, inf,
                  "reference point at t = 0: torques are about it, and a constant-motion body turns about it"},
-                {"motion", K::String, "-", "\"fixed\"", -inf, inf, "how the body moves",
-                 {"fixed", "constant", "table", "external"}},
+                {"motion", K::String, "-", "\"fixed\"", -inf, inf, "how the body moves (servo: a force-controlled press)",
+                 {"fixed", "constant", "table", "external", "servo"}},
+                {"servo_axis", K::Vec3, "-", "[0.0, 0.0, -1.0]", -inf, inf, "servo: the direction it presses in"},
+                {"servo_force", K::Float, "N", "0.0", 0, 1e9, "servo: target force of the particles against it"},
+                {"servo_gain", K::Float, "m/s/N", "1e-4", 0, 1e3, "servo: speed per newton of force error"},
+                {"servo_max_speed", K::Float, "m/s", "0.05", 0, 1e3, "servo: speed limit"},
+                {"servo_start", K::Float, "s", "0.0", 0, 1e6, "servo: it stays where placed before this time"},
                 {"velocity", K::Vec3, "m/s", "[0.0, 0.0, 0.0]", -inf, inf, "constant motion: reference-point velocity"},
                 {"omega", K::Vec3, "rad/s", "[0.0, 0.0, 0.0]", -inf, inf, "constant motion: angular velocity (world frame)"},
                 {"table", K::Rows, "s, m, rad", "[]", -inf, inf, "table motion: rows of time and pose (increasing times)"}}});
@@ -133,6 +138,7 @@ std::vector<SectionSpec> make_schema() {
                   {"size", K::Vec3, "m", "[0.1, 0.1, 0.1]", 0, 1e3, "box: edge lengths; plate: the first two"},
                   {"edge", K::Float, "m", "0.005", 1e-6, 1e3, "largest triangle edge of plates and boxes (pressure-map resolution)"},
                   {"open_top", K::Bool, "-", "false", -inf, inf, "box: leave out the top face (z = +size/2)"},
+                  {"open_bottom", K::Bool, "-", "false", -inf, inf, "box: leave out the bottom face (with open_top: a tube)"},
                   {"radius", K::Float, "m", "0.05", 1e-6, 1e3, "cylinder radius; funnel radius at z = 0"},
                   {"radius_top", K::Float, "m", "0.05", 0, 1e3, "funnel radius at z = height"},
                   {"height", K::Float, "m", "0.1", 1e-6, 1e3, "cylinder or funnel height"},
@@ -150,7 +156,7 @@ std::vector<SectionSpec> make_schema() {
                   {"translate", K::Vec3, "m", "[0.0, 0.0, 0.0]", -inf, inf, "placement translation"}}};
   me.by_type = {{"file", {"file", "scale"}},
                 {"plate", {"size", "edge"}},
-                {"box", {"size", "edge", "open_top"}},
+                {"box", {"size", "edge", "open_top", "open_bottom"}},
                 {"cylinder", {"radius", "height", "segments", "bottom", "top"}},
                 {"funnel", {"radius", "radius_top", "height", "segments"}},
                 {"jaw", {"side", "length", "depth", "width", "tip_width", "divisions"}}};

@@ -117,6 +117,7 @@ void MeshBody::save_state(StateArchive& a, const std::string& k) const {
   a.put(k + "tri_force", tri_force), a.put(k + "tri_force_total", tri_force_total);
   a.put_int(k + "steps_total", steps_total);
   a.put_int(k + "placed", world_.empty() ? 0 : 1);
+  a.put_double(k + "servo_t", servo_t_);
 }
 
 void MeshBody::load_state(const StateArchive& a, const std::string& k) {
@@ -128,6 +129,7 @@ void MeshBody::load_state(const StateArchive& a, const std::string& k) {
   load = {l.at(0), l.at(1)}, load_total = {l.at(2), l.at(3)};
   a.get(k + "tri_force", tri_force), a.get(k + "tri_force_total", tri_force_total);
   steps_total = a.get_int(k + "steps_total");
+  servo_t_ = a.get_double(k + "servo_t");
   if (a.get_int(k + "placed")) update_world();
   else world_.clear();
 }

@@ -11,7 +11,7 @@
 namespace dibble::dem {
 
 // Raised whenever what is stored changes; a checkpoint of another format is refused by name.
-constexpr int64_t kCheckpointFormat = 3;
+constexpr int64_t kCheckpointFormat = 4;
 
 void Simulation::save(const std::string& path) const {
   StateArchive a;

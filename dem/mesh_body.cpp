@@ -39,6 +39,22 @@ void MeshBody::move_to(double t) {
   switch (motion_.kind) {
     case MeshMotion::Kind::External:
       return;
+    case MeshMotion::Kind::Servo: {
+      if (world_.empty()) x_ = x0_, q_ = Quat::Identity();
+      w_.setZero();
+      if (t + 1e-12 < motion_.servo_start) {
+        v_.setZero();
+        break;
+      }
+      const Vec3 a = motion_.servo_axis.normalized();
+      if (servo_t_ >= 0) x_ += v_ * (t - servo_t_);  // the speed set at the previous update
+      const double push = -load.force.dot(a);
+      const double speed = std::clamp(motion_.servo_gain * (motion_.servo_force - push), -motion_.servo_max_speed,
+                                      motion_.servo_max_speed);
+      v_ = speed * a;
+      servo_t_ = t;
+      break;
+    }
     case MeshMotion::Kind::Fixed:
       if (!world_.empty()) return;  // placed once: nothing to recompute each step
       x_ = x0_, q_ = Quat::Identity(), v_.setZero(), w_.setZero();

@@ -20,8 +20,18 @@ struct PoseKey {
 };
 
 struct MeshMotion {
-  enum class Kind { Fixed, Constant, Table, External };
+  enum class Kind { Fixed, Constant, Table, External, Servo };
   Kind kind = Kind::Fixed;
+  // Servo: a force-controlled press (the lid of a shear box). From servo_start the body translates
+  // along `servo_axis` at v = clamp(servo_gain (F_target - N), -servo_max_speed, servo_max_speed),
+  // N = -load . axis the particles' push against the axis at the previous evaluation; before it,
+  // it stays where placed. A first-order controller: the force settles to the target within a
+  // few 1 / (gain k) of the bed's stiffness k.
+  Vec3 servo_axis = -Vec3::UnitZ();
+  double servo_force = 0;        // target [N]
+  double servo_gain = 1e-4;      // [m/s per N]
+  double servo_max_speed = 0.05; // [m/s]
+  double servo_start = 0;        // [s]
   Vec3 velocity = Vec3::Zero();  // Constant: the reference point moves at v [m/s] ...
   Vec3 omega = Vec3::Zero();     // ... and the body turns at omega about it [rad/s]
   std::vector<PoseKey> table;    // Table: position linear, orientation slerp between keys; the
@@ -77,6 +87,7 @@ class MeshBody {
 
  private:
   void update_world();
+  double servo_t_ = -1;  // time of the last servo update (-1: not started)
   std::string name_;
   TriMesh mesh_;
   int material_;
