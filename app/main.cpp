@@ -103,42 +103,35 @@ int main(int argc, char** argv) {
   cfit->add_flag("--minimise", co.minimise, "find the smallest response in the bounds");
   cfit->add_option("--out", co.out, "output directory")->capture_default_str();
 
+  // The options every virtual-test verb shares: test parameters, scenario overrides, threads, output.
+  const auto test_options = [&co](CLI::App* c, const std::string& params) {
+    c->add_option("--param", co.params, "test parameter NAME=VALUE: " + params + " (repeatable)");
+    c->add_option("--set", co.overrides, "scenario override, e.g. pairs.soil-steel.rolling_friction=0.2 (repeatable)");
+    c->add_option("--threads", co.threads, "OpenMP threads (per case)")->capture_default_str();
+    c->add_option("--out", co.out, "output directory (a campaign's: rerun to resume)")->capture_default_str();
+  };
+  const std::string repose_params =
+      "diameter, height, outlet, gap, radius, fill_time, mass, open_time, settle_max, ke_threshold, slices, seed";
   auto* crep = cal->add_subcommand("repose", "the virtual repose-angle test (funnel over a cylinder chassis): the angle "
                                             "of the heap on 8+ azimuthal slices, PNG of the profile");
-  crep->add_option("--param", co.params, "test parameter NAME=VALUE: diameter, height, outlet, gap, radius, fill_time, "
-                                         "mass, open_time, settle_max, ke_threshold, slices, seed (repeatable)");
-  crep->add_option("--set", co.overrides, "scenario override, e.g. pairs.soil-steel.rolling_friction=0.2 (repeatable)");
+  test_options(crep, repose_params);
   crep->add_option("--replicates", co.replicates, "repetitions with packing seeds seed, seed+1, ...")->capture_default_str();
-  crep->add_option("--threads", co.threads, "OpenMP threads")->capture_default_str();
-  crep->add_option("--out", co.out, "output directory")->capture_default_str();
-
   auto* crun = cal->add_subcommand("run", "run every case of a design CSV as repose tests (parallel processes, "
                                           "resumable) and gather the angles into OUT/responses.csv");
   crun->add_option("design", co.data, "design CSV (calibrate design)")->required();
-  crun->add_option("--param", co.params, "repose test parameter NAME=VALUE (repeatable)");
-  crun->add_option("--set", co.overrides, "scenario override for every case (repeatable)");
+  test_options(crun, repose_params);
   crun->add_option("--replicates", co.replicates, "repetitions per case (the seed: 3)")->capture_default_str();
   crun->add_option("--jobs", co.jobs, "cases at a time")->capture_default_str();
-  crun->add_option("--threads", co.threads, "threads per case")->capture_default_str();
-  crun->add_option("--out", co.out, "campaign folder (rerun to resume)")->capture_default_str();
-
   auto* cver = cal->add_subcommand("verify", "rerun the repose test at the optimum of a fit for a measured angle, with "
                                             "replicates; prediction vs simulation vs measurement");
   cver->add_option("fit", co.data, "folder of a calibrate fit (its fit.csv)")->required();
   cver->add_option("--measured", co.target, "the measured repose angle [deg] (the seed: 36.23)")->required();
-  cver->add_option("--param", co.params, "repose test parameter NAME=VALUE (repeatable)");
-  cver->add_option("--set", co.overrides, "scenario override (repeatable)");
+  test_options(cver, repose_params);
   cver->add_option("--replicates", co.replicates, "repetitions (the seed: 3)")->capture_default_str();
-  cver->add_option("--threads", co.threads, "OpenMP threads")->capture_default_str();
-  cver->add_option("--out", co.out, "output directory")->capture_default_str();
-
   auto* cshe = cal->add_subcommand("shear", "the virtual direct-shear test: peak shear stress at each normal stress, "
                                             "the Coulomb fit (cohesion, friction angle), PNG");
-  cshe->add_option("--param", co.params, "test parameter NAME=VALUE: box, lower, upper, gap, radius, fill_height, packing, "
-                                         "settle, shear_start, shear_speed, travel, rayleigh_fraction, stresses (a,b,..), seed");
-  cshe->add_option("--set", co.overrides, "scenario override (repeatable)");
-  cshe->add_option("--threads", co.threads, "OpenMP threads")->capture_default_str();
-  cshe->add_option("--out", co.out, "output directory")->capture_default_str();
+  test_options(cshe, "box, lower, upper, gap, radius, fill_height, packing, settle, shear_start, shear_speed, travel, "
+                     "rayleigh_fraction, stresses (a,b,..), seed");
 
   CLI11_PARSE(app, argc, argv);
   co.has_target = tgt->count() > 0;
