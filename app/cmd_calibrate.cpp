@@ -12,6 +12,7 @@
 #include <map>
 #include <sstream>
 
+#include <hdf5.h>
 #include <unistd.h>
 
 #include "campaign.h"
@@ -57,6 +58,30 @@ std::vector<std::string> split_csv(const std::string& line) {
   }
   out.push_back(cur);
   return out;
+}
+
+// A table as HDF5 (h5py: f["table"][()], f["table"].attrs["columns"]), beside its CSV.
+void write_table_h5(const std::string& path, const std::vector<std::string>& columns, const std::vector<double>& data,
+                    const std::string& source) {
+  hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (f < 0) throw std::runtime_error("cannot write " + path);
+  hsize_t dims[2] = {columns.empty() ? 0 : data.size() / columns.size(), columns.size()};
+  hid_t sp = H5Screate_simple(2, dims, nullptr);
+  hid_t ds = H5Dcreate2(f, "table", H5T_IEEE_F64LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (!data.empty()) H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data());
+  auto attr = [&](const char* name, const std::string& text) {
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, std::max<size_t>(1, text.size()));
+    hid_t s1 = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(ds, name, t, s1, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(a, t, text.empty() ? "" : text.c_str());
+    H5Aclose(a), H5Sclose(s1), H5Tclose(t);
+  };
+  std::string cols;
+  for (size_t c = 0; c < columns.size(); ++c) cols += (c ? ";" : "") + columns[c];
+  attr("columns", cols);
+  attr("design", source);
+  H5Dclose(ds), H5Sclose(sp), H5Fclose(f);
 }
 
 }  // namespace
@@ -280,37 +305,59 @@ int cmd_calibrate_run(const CalibrateOptions& o) {
   calibration::CampaignSpec spec;
   spec.dir = o.out;
   spec.program = std::string(exe, n);
-  spec.command = {"calibrate", "repose", "--replicates", std::to_string(o.replicates)};
+  const bool shear = o.test == "shear";
+  spec.command = {"calibrate", shear ? "shear" : "repose"};
+  if (!shear) spec.command.insert(spec.command.end(), {"--replicates", std::to_string(o.replicates)});
   for (const auto& p : o.params) spec.command.insert(spec.command.end(), {"--param", p});
   for (const auto& s : o.overrides) spec.command.insert(spec.command.end(), {"--set", s});
   spec.cases = cases;
   spec.jobs = o.jobs, spec.threads = o.threads;
   const auto res = calibration::run_campaign(spec, std::cout);
+  const std::vector<std::string> rnames =
+      shear ? std::vector<std::string>{"cohesion_kPa", "phi_deg", "coulomb_r2"}
+            : std::vector<std::string>{"repose_angle_deg", "replicates", "spread_between_replicates_deg"};
+  std::vector<std::string> columns{"run"};
+  columns.insert(columns.end(), keys.begin(), keys.end());
+  columns.insert(columns.end(), rnames.begin(), rnames.end());
   std::ofstream out(o.out + "/responses.csv");
-  out << "run";
-  for (const auto& k : keys) out << "," << k;
-  out << ",repose_angle_deg,replicates,spread_between_replicates_deg\n";
+  for (size_t c = 0; c < columns.size(); ++c) out << (c ? "," : "") << columns[c];
+  out << "\n";
+  std::vector<double> table;  // rows x columns, for responses.h5
   size_t done = 0;
   for (size_t c = 0; c < res.size(); ++c) {
     if (res[c].state != calibration::CaseResult::State::Done && res[c].state != calibration::CaseResult::State::AlreadyDone) continue;
-    std::ifstream r(res[c].dir + "/repose.csv");
+    std::vector<double> resp;
+    std::ifstream r(res[c].dir + (shear ? "/coulomb.csv" : "/repose.csv"));
     std::string l;
     std::getline(r, l);
-    std::vector<double> a;
-    while (std::getline(r, l)) {
-      const auto cells = split_csv(l);
-      if (cells.size() > 2) a.push_back(std::stod(cells[2]));
+    if (shear) {
+      if (std::getline(r, l)) {
+        const auto cells = split_csv(l);
+        resp = {std::stod(cells.at(0)) / 1e3, std::stod(cells.at(1)), std::stod(cells.at(2))};
+      }
+    } else {
+      std::vector<double> a;
+      while (std::getline(r, l)) {
+        const auto cells = split_csv(l);
+        if (cells.size() > 2) a.push_back(std::stod(cells[2]));
+      }
+      double m = 0, s2 = 0;
+      for (double x : a) m += x / a.size();
+      for (double x : a) s2 += (x - m) * (x - m);
+      resp = {m, double(a.size()), a.size() > 1 ? std::sqrt(s2 / (a.size() - 1)) : 0.0};
     }
-    double m = 0, s2 = 0;
-    for (double x : a) m += x / a.size();
-    for (double x : a) s2 += (x - m) * (x - m);
+    if (resp.size() != rnames.size()) continue;
     out << cases[c].id;
-    for (const auto& v : values[c]) out << "," << v;
-    out << "," << m << "," << a.size() << "," << (a.size() > 1 ? std::sqrt(s2 / (a.size() - 1)) : 0.0) << "\n";
+    table.push_back(std::stod(cases[c].id));
+    for (const auto& v : values[c]) out << "," << v, table.push_back(std::stod(v));
+    for (double v : resp) out << "," << v, table.push_back(v);
+    out << "\n";
     ++done;
   }
-  std::cout << done << "/" << res.size() << " cases -> " << o.out << "/responses.csv (fit it with: dibble calibrate fit "
-            << o.out << "/responses.csv --response repose_angle_deg --factor KEY=LOW:HIGH ...)\n";
+  out.close();
+  write_table_h5(o.out + "/responses.h5", columns, table, o.data);
+  std::cout << done << "/" << res.size() << " cases -> " << o.out << "/responses.csv and responses.h5 (fit it with: "
+            << "dibble calibrate fit " << o.out << "/responses.csv --response " << rnames[0] << " --factor KEY=LOW:HIGH ...)\n";
   return done == res.size() ? 0 : 1;
 }
 
@@ -354,6 +401,7 @@ int cmd_calibrate_shear(const CalibrateOptions& o) {
                 "kPa, phi = 15.64 deg)\n", f.cohesion / 1e3, f.phi_deg, f.r2);
   std::cout << b;
   std::ofstream(o.out + "/coulomb.txt") << b;
+  std::ofstream(o.out + "/coulomb.csv") << "cohesion [Pa],phi [deg],r2\n" << f.cohesion << "," << f.phi_deg << "," << f.r2 << "\n";
   const std::string plot = std::string(DIBBLE_SOURCE_DIR) + "/examples/plot_shear.py";
   if (std::filesystem::exists(plot) && std::filesystem::exists("/usr/bin/python3"))
     if (std::system(("/usr/bin/python3 " + plot + " " + o.out).c_str()) != 0) std::cout << "(plot failed)\n";

@@ -65,6 +65,7 @@ struct CalibrateOptions {
   double target = 0;
   std::vector<std::string> params, overrides;  // repose: test parameters, scenario overrides
   int replicates = 1, threads = 1, jobs = 1;
+  std::string test = "repose";  // calibrate run: repose or shear
 };
 int cmd_calibrate_repose(const CalibrateOptions& o);
 int cmd_calibrate_run(const CalibrateOptions& o);

@@ -116,12 +116,16 @@ int main(int argc, char** argv) {
                                             "of the heap on 8+ azimuthal slices, PNG of the profile");
   test_options(crep, repose_params);
   crep->add_option("--replicates", co.replicates, "repetitions with packing seeds seed, seed+1, ...")->capture_default_str();
-  auto* crun = cal->add_subcommand("run", "run every case of a design CSV as repose tests (parallel processes, "
-                                          "resumable) and gather the angles into OUT/responses.csv");
+  auto* crun = cal->add_subcommand("run", "run every case of a design CSV as virtual tests (parallel processes, "
+                                          "resumable) and gather the responses into OUT/responses.csv and .h5");
   crun->add_option("design", co.data, "design CSV (calibrate design)")->required();
   test_options(crun, repose_params);
   crun->add_option("--replicates", co.replicates, "repetitions per case (the seed: 3)")->capture_default_str();
   crun->add_option("--jobs", co.jobs, "cases at a time")->capture_default_str();
+  crun->add_option("--test", co.test, "virtual test per case: repose (angle) or shear (cohesion, friction angle; "
+                                      "--param then takes the shear test's parameters)")
+      ->check(CLI::IsMember({"repose", "shear"}))
+      ->capture_default_str();
   auto* cver = cal->add_subcommand("verify", "rerun the repose test at the optimum of a fit for a measured angle, with "
                                             "replicates; prediction vs simulation vs measurement");
   cver->add_option("fit", co.data, "folder of a calibrate fit (its fit.csv)")->required();

@@ -308,6 +308,11 @@ TEST(Repose, DesignCasesRunAsACampaign) {
   auto angle = [](const std::string& row) { return std::stod(row.substr(row.find(',', row.find(',') + 1) + 1)); };
   EXPECT_EQ(r1.substr(0, 8), "001,0.1,");
   EXPECT_LT(angle(r1), angle(r2));
+  hid_t f = H5Fopen((dir + "/c/responses.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);  // the same table as HDF5
+  ASSERT_GE(f, 0);
+  EXPECT_EQ(dims_of(f, "table"), (std::pair<hsize_t, hsize_t>{2, 5}));
+  EXPECT_NEAR(read_doubles(f, "table")[6], 0.5, 1e-12);  // row 2: run, the rolling friction, ...
+  H5Fclose(f);
   // Resumed: nothing runs again.
   ASSERT_EQ(run_cli(dir, "calibrate run " + dir + "/design.csv --jobs 2" + small + " --out " + dir + "/c"), 0);
   EXPECT_NE(read_text(dir + "/log.txt").find("2 cases, 2 done before, 0 to run"), std::string::npos);
