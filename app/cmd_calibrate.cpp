@@ -435,6 +435,17 @@ static calibration::Fit read_fit(const std::string& dir) {
   return fit;
 }
 
+// Optimisation on a stored fit: a target value, or the largest or smallest response in the bounds.
+int cmd_calibrate_optimise(const CalibrateOptions& o) {
+  const calibration::Fit fit = read_fit(o.data);
+  if (!o.has_target && !o.maximise && !o.minimise)
+    throw std::invalid_argument("calibrate optimise: give --target VALUE, --maximise or --minimise");
+  if (o.has_target) std::cout << calibration::optimise_target(fit, o.target).message << "\n";
+  if (o.maximise) std::cout << calibration::optimise_extreme(fit, true).message << "\n";
+  if (o.minimise) std::cout << calibration::optimise_extreme(fit, false).message << "\n";
+  return 0;
+}
+
 // Verification (the seed: predicted 34.71 deg, measured 36.23 deg): the optimum of a fitted surface
 // for the measured value, then the repose test rerun there with replicates; prints the prediction,
 // the simulations' mean and the measurement side by side.

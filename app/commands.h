@@ -71,6 +71,7 @@ int cmd_calibrate_repose(const CalibrateOptions& o);
 int cmd_calibrate_run(const CalibrateOptions& o);
 int cmd_calibrate_verify(const CalibrateOptions& o);
 int cmd_calibrate_shear(const CalibrateOptions& o);
+int cmd_calibrate_optimise(const CalibrateOptions& o);
 int cmd_calibrate_design(const CalibrateOptions& o);
 int cmd_calibrate_fit(const CalibrateOptions& o);
 

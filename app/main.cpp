@@ -137,8 +137,15 @@ int main(int argc, char** argv) {
   test_options(cshe, "box, lower, upper, gap, radius, fill_height, packing, settle, shear_start, shear_speed, travel, "
                      "rayleigh_fraction, stresses (a,b,..), seed");
 
+  auto* copt = cal->add_subcommand("optimise", "optimise on a stored fit (its fit.csv): a target, the largest or the "
+                                              "smallest response inside the factor bounds, multi-start");
+  copt->add_option("fit", co.data, "folder of a calibrate fit")->required();
+  auto* tgt2 = copt->add_option("--target", co.target, "find factor values that give this response");
+  copt->add_flag("--maximise", co.maximise, "the largest response");
+  copt->add_flag("--minimise", co.minimise, "the smallest response");
+
   CLI11_PARSE(app, argc, argv);
-  co.has_target = tgt->count() > 0;
+  co.has_target = tgt->count() > 0 || tgt2->count() > 0;
   try {
     if (*run) return cmd_run(ro);
     if (*check) return cmd_check(check_file, check_over);
@@ -158,6 +165,7 @@ int main(int argc, char** argv) {
     if (*crun) return cmd_calibrate_run(co);
     if (*cver) return cmd_calibrate_verify(co);
     if (*cshe) return cmd_calibrate_shear(co);
+    if (*copt) return cmd_calibrate_optimise(co);
   } catch (const ScenarioError& e) {
     std::cerr << "error in scenario:\n" << e.what() << "\n";
     return 2;

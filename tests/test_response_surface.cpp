@@ -232,6 +232,9 @@ TEST(ResponseSurface, CalibrateCommandsWriteDesignAndFit) {
   EXPECT_NE(log.find("Pure error        0.58772    4"), std::string::npos) << log;
   EXPECT_NE(log.find("target 36.23 is outside what the surface reaches"), std::string::npos) << log;
   EXPECT_TRUE(std::filesystem::exists(dir + "/fit/fit.csv"));
+  ASSERT_EQ(run_cli(dir, "calibrate optimise " + dir + "/fit --target 30 --maximise"), 0) << read_text(dir + "/log.txt");
+  EXPECT_NE(read_text(dir + "/log.txt").find("target 30 reached (30)"), std::string::npos) << read_text(dir + "/log.txt");
+  EXPECT_NE(read_text(dir + "/log.txt").find("largest response 34.62"), std::string::npos) << read_text(dir + "/log.txt");
   // Verification at the optimum for the measured 36.23 deg (out of reach: the surface's maximum),
   // with a small repose test: prediction, simulation and measurement side by side.
   ASSERT_EQ(run_cli(dir, "calibrate verify " + dir + "/fit --measured 36.23 --param diameter=0.03 --param height=0.03 "
