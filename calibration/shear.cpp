@@ -26,7 +26,7 @@ std::string shear_scenario(const ShearSpec& s, double sigma) {
     << "[[meshes]]\nbody = \"upper\"\ntype = \"box\"\nsize = [" << L << ", " << L << ", " << hu << "]\nedge = " << L / 10
     << "\nopen_top = true\nopen_bottom = true\ntranslate = [0.0, 0.0, " << z_up + 0.5 * hu << "]\n"
     << "[[bodies]]\nname = \"lid\"\nmaterial = \"steel\"\nmotion = \"servo\"\nservo_axis = [0.0, 0.0, -1.0]\nservo_force = "
-    << sigma * L * L << "\nservo_gain = " << 0.05 / (sigma * L * L) << "\nservo_max_speed = 0.1\nservo_start = " << s.settle
+    << sigma * L * L << "\nservo_gain = " << 0.2 / (sigma * L * L) << "\nservo_max_speed = 0.1\nservo_start = " << s.settle
     << "\nreference_point = [0.0, 0.0, " << lid_z << "]\n"
     << "[[meshes]]\nbody = \"lid\"\ntype = \"plate\"\nsize = [" << lid << ", " << lid << ", 0.0]\nedge = " << L / 10
     << "\ntranslate = [0.0, 0.0, " << lid_z << "]\n"

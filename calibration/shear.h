@@ -9,7 +9,7 @@
 // seed's 1 mm particles), halves of 10 and 30 mm with a 0.2 mm gap, filled loosely (solid fraction
 // 0.3) to 38 mm so that the settled sample stands about 19 mm, twice the shear plane's height; the lid
 // 1 mm short of the walls each side, pressing from 0.25 s (at most 0.1 m/s); 4 mm of travel at
-// 20 mm/s from 0.9 s; the seed's stresses 100-400 kPa. At these stresses the
+// 20 mm/s from 1.0 s; the seed's stresses 100-400 kPa. At these stresses the
 // seed's soft soil (G = 1 MPa) overlaps by 15-40 % of a radius (Hertz contact far from small
 // strain): the test reports what the contact law gives, and a time step of 10 % of the Rayleigh
 // time keeps the stiffened contacts stable.
@@ -29,7 +29,7 @@ struct ShearSpec {
   double fill_height = 0.038;   // the random fill reaches ... above the floor [m] (at most the lid's height)
   double packing = 0.3;         // solid fraction of the fill (it settles to about 0.6: half the fill height)
   double settle = 0.25;         // the lid starts pressing at ... [s]
-  double shear_start = 0.9;     // the lower half starts moving at ... [s] (the lid has consolidated the soil)
+  double shear_start = 1.0;     // the lower half starts moving at ... [s] (the lid has consolidated the soil)
   double shear_speed = 0.02;    // [m/s]
   double travel = 0.004;        // shear displacement [m]
   double rayleigh_fraction = 0.1;

@@ -322,9 +322,9 @@ TEST(Repose, DesignCasesRunAsACampaign) {
 }
 
 // A small virtual direct-shear series (a 20 mm box, 1 mm particles, 20 and 40 kPa): the servo lid
-// holds the normal stress (measured 19.4 and 38.1 kPa while shearing), the peak shear stress rises
-// with it (8.5 and 13.2 kPa), and the Coulomb fit gives a friction angle in the range of granular
-// soil (14.1 deg; C = 3.7 kPa of interlocking, the spheres are unbonded).
+// holds the normal stress (measured 19.9 and 39.7 kPa while shearing), the peak shear stress rises
+// with it (8.6 and 16.2 kPa), and the Coulomb fit gives a friction angle in the range of granular
+// soil (21 deg on this small box; C = 0.8 kPa, the spheres are unbonded).
 TEST(Shear, PeakShearStressRisesWithNormalStress) {
   const std::string dir = fresh_dir("dibble_shear");
   ASSERT_EQ(run_cli(dir, "calibrate shear --threads 2 --param stresses=20e3,40e3 --param box=0.02 "
@@ -342,7 +342,7 @@ TEST(Shear, PeakShearStressRisesWithNormalStress) {
     rows.push_back(r);
   }
   ASSERT_EQ(rows.size(), 2u);
-  for (const auto& r : rows) EXPECT_NEAR(r[1], r[0], 0.06 * r[0]);  // measured vs target normal stress
+  for (const auto& r : rows) EXPECT_NEAR(r[1], r[0], 0.03 * r[0]);  // measured vs target normal stress
   EXPECT_GT(rows[1][2], rows[0][2] * 1.2);
   const CoulombFit f = coulomb_fit({rows[0][1], rows[1][1]}, {rows[0][2], rows[1][2]});
   EXPECT_GT(f.phi_deg, 5.0);
