@@ -8,7 +8,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${CMAKE_SOURCE_DIR}/examples/settle.toml ${CMAKE_SOURCE_DIR}/examples/bench_bed.toml
              ${CMAKE_SOURCE_DIR}/examples/planter_mechanism.toml ${CMAKE_SOURCE_DIR}/examples/planting.toml)
 
-add_library(dibble_scenario STATIC schema.cpp scenario.cpp checkpoint_changes.cpp planting_metrics.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp)
+add_library(dibble_scenario STATIC schema.cpp scenario.cpp checkpoint_changes.cpp planting_metrics.cpp measurements.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp)
 target_include_directories(dibble_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dibble_scenario PUBLIC dibble_dem dibble_mechanism dibble_coupling dibble_calibration tomlplusplus::tomlplusplus)
 

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "measurements.h"
 #include "dibble_version.h"
 #include "scenario.h"
 
@@ -77,6 +78,11 @@ int main(int argc, char** argv) {
   sweep->add_option("--jobs", so.jobs, "cases run at a time")->check(CLI::Range(1, 256))->capture_default_str();
   sweep->add_option("--threads", so.threads, "threads per case")->check(CLI::Range(1, 1024))->capture_default_str();
   sweep->add_option("--set", so.overrides, "override section.key=value for every case (repeatable)");
+
+  std::string meas_file;
+  auto* meas = app.add_subcommand("measurements", "check a measurement file (experiments with measured channels) and "
+                                                  "list what it holds; the channels each experiment type has");
+  meas->add_option("file", meas_file, "measurement file (TOML; see examples/measurements_seed.toml)")->required();
 
   CalibrateOptions co;
   auto* cal = app.add_subcommand("calibrate", "designs of experiments, response-surface fits with ANOVA, optimisation");
@@ -165,6 +171,21 @@ int main(int argc, char** argv) {
     if (*crun) return cmd_calibrate_run(co);
     if (*cver) return cmd_calibrate_verify(co);
     if (*cshe) return cmd_calibrate_shear(co);
+    if (*meas) {
+      const auto exps = load_measurements(meas_file);
+      std::cout << meas_file << ": OK, " << exps.size() << " experiment(s)\n";
+      for (const auto& x : exps) {
+        std::cout << "  " << x.name << " (" << x.type << (x.scenario.empty() ? "" : ", " + x.scenario) << ")";
+        for (const auto& c : x.conditions) std::cout << " " << c;
+        std::cout << "\n";
+        for (const auto& s : x.scalars)
+          std::cout << "    " << s.channel << " = " << s.value << " +- " << s.uncertainty << " " << s.unit << "\n";
+        for (const auto& s : x.series)
+          std::cout << "    " << s.channel << ": " << s.t.size() << " points, t = " << s.t.front() << " ... " << s.t.back()
+                    << " s, +- " << s.uncertainty << " " << s.unit << "\n";
+      }
+      return 0;
+    }
     if (*copt) return cmd_calibrate_optimise(co);
   } catch (const ScenarioError& e) {
     std::cerr << "error in scenario:\n" << e.what() << "\n";

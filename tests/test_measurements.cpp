@@ -1,0 +1,83 @@
+// Measurement files (issue #8's input): what a good file holds, and that every kind of mistake is
+// reported with its file, line and what is allowed.
+#include <gtest/gtest.h>
+
+#include "cli_helpers.h"
+#include "measurements.h"
+#include "scenario.h"
+
+using namespace dibble::app;
+
+namespace {
+std::string errors_of(const std::string& dir, const std::string& text) {
+  const std::string p = dir + "/m.toml";
+  std::ofstream(p) << text;
+  try {
+    load_measurements(p);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Measurements, ShippedSeedFileAndSeriesFromACsv) {
+  const auto exps = load_measurements(std::string(DIBBLE_SOURCE_DIR) + "/examples/measurements_seed.toml");
+  ASSERT_EQ(exps.size(), 2u);
+  EXPECT_EQ(exps[0].scalars[0].channel, "repose_angle");
+  EXPECT_EQ(exps[0].scalars[0].value, 36.23);
+  EXPECT_EQ(exps[1].scalars[0].value, 20.46e3);
+  const std::string dir = fresh_dir("dibble_measurements");
+  std::ofstream(dir + "/torque.csv") << "# t [s], torque [N m]\n5.0,0.0\n5.1,1.5\n5.2,3.0\n";
+  std::ofstream(dir + "/m.toml") << R"([[experiments]]
+name = "plant-a"
+type = "planting"
+scenario = "builtin:planting"
+conditions = { "mechanism.lambda" = 1.1 }
+[[experiments.series]]
+channel = "drive_torque"
+unit = "N m"
+uncertainty = 0.2
+file = "torque.csv"
+[[experiments.scalars]]
+channel = "hole_depth"
+value = 0.08
+uncertainty = 0.005
+unit = "m"
+)";
+  const auto p = load_measurements(dir + "/m.toml");
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_EQ(p[0].conditions, (std::vector<std::string>{"mechanism.lambda=1.1"}));
+  EXPECT_EQ(p[0].series[0].t, (std::vector<double>{5.0, 5.1, 5.2}));
+  EXPECT_EQ(p[0].series[0].values, (std::vector<double>{0.0, 1.5, 3.0}));
+  ASSERT_EQ(run_cli(dir, "measurements " + dir + "/m.toml"), 0);
+  EXPECT_NE(read_text(dir + "/log.txt").find("drive_torque: 3 points"), std::string::npos);
+}
+
+TEST(Measurements, MistakesNameFileLineAndWhatIsAllowed) {
+  const std::string dir = fresh_dir("dibble_measurements_bad");
+  std::string e = errors_of(dir, "[[experiments]]\nname = \"a\"\ntype = \"repose\"\nscenaro = \"x\"\n"
+                                 "[[experiments.scalars]]\nchannel = \"repose_angle\"\nvalue = 36.0\nuncertainty = 0.5\nunit = \"deg\"\n");
+  EXPECT_NE(e.find("m.toml:4: unknown key 'scenaro' in [[experiments]] (did you mean 'scenario'?)"), std::string::npos) << e;
+  e = errors_of(dir, "[[experiments]]\nname = \"a\"\ntype = \"repose\"\n[[experiments.scalars]]\nchannel = \"repose_angle\"\n"
+                     "value = 36.0\nuncertainty = 0.5\nunit = \"rad\"\n");
+  EXPECT_NE(e.find("channel 'repose_angle' has unit \"rad\"; it is measured in \"deg\""), std::string::npos) << e;
+  e = errors_of(dir, "[[experiments]]\nname = \"a\"\ntype = \"repos\"\n");
+  EXPECT_NE(e.find("experiments.type = \"repos\" is not one of"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'repose'"), std::string::npos) << e;
+  e = errors_of(dir, "[[experiments]]\nname = \"a\"\ntype = \"shear\"\n[[experiments.scalars]]\nchannel = \"cohesoin\"\n"
+                     "value = 1.0\nunit = \"Pa\"\n");
+  EXPECT_NE(e.find("channel 'cohesoin' is not one of the shear experiment's"), std::string::npos) << e;
+  e = errors_of(dir, "[[experiments]]\nname = \"a\"\ntype = \"shear\"\n[[experiments.scalars]]\nchannel = \"cohesion\"\n"
+                     "value = 1.0\nunit = \"Pa\"\n");
+  EXPECT_NE(e.find("needs an uncertainty > 0"), std::string::npos) << e;
+  e = errors_of(dir, "[[experiments]]\nname = \"a\"\ntype = \"planting\"\nscenario = \"s.toml\"\n[[experiments.series]]\n"
+                     "channel = \"draft\"\nunit = \"N\"\nuncertainty = 1.0\nt = [0.0, 0.2, 0.1]\nvalues = [1.0, 2.0, 3.0]\n");
+  EXPECT_NE(e.find("series 'draft': times must increase"), std::string::npos) << e;
+  e = errors_of(dir, "[[experiments]]\nname = \"a\"\ntype = \"planting\"\n[[experiments.scalars]]\nchannel = \"draft\"\n"
+                     "value = 1.0\nuncertainty = 1.0\nunit = \"N\"\n");
+  EXPECT_NE(e.find("needs a scenario"), std::string::npos) << e;
+  EXPECT_NE(e.find("channel 'draft' is a time series"), std::string::npos) << e;
+  e = errors_of(dir, "[[experiments]\n");
+  EXPECT_NE(e.find("m.toml:1:"), std::string::npos) << e;
+}
