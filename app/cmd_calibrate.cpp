@@ -13,7 +13,6 @@
 #include <sstream>
 
 #include <hdf5.h>
-#include <unistd.h>
 
 #include "campaign.h"
 #include "commands.h"
@@ -58,6 +57,19 @@ std::vector<std::string> split_csv(const std::string& line) {
   }
   out.push_back(cur);
   return out;
+}
+
+// The angle of every replicate in DIR/repose.csv (written by calibrate repose).
+std::vector<double> repose_angles(const std::string& dir) {
+  std::ifstream r(dir + "/repose.csv");
+  std::string l;
+  std::getline(r, l);
+  std::vector<double> a;
+  while (std::getline(r, l)) {
+    const auto c = split_csv(l);
+    if (c.size() > 2) a.push_back(std::stod(c[2]));
+  }
+  return a;
 }
 
 // A table as HDF5 (h5py: f["table"][()], f["table"].attrs["columns"]), beside its CSV.
@@ -299,12 +311,9 @@ int cmd_calibrate_run(const CalibrateOptions& o) {
       if (std::find(keys.begin(), keys.end(), head[k]) != keys.end()) c.overrides.push_back(head[k] + "=" + cells[k]), v.push_back(cells[k]);
     cases.push_back(c), values.push_back(v);
   }
-  char exe[4096];
-  const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
-  if (n <= 0) throw std::runtime_error("calibrate run: cannot find the dibble program");
   calibration::CampaignSpec spec;
   spec.dir = o.out;
-  spec.program = std::string(exe, n);
+  spec.program = calibration::this_program();
   const bool shear = o.test == "shear";
   spec.command = {"calibrate", shear ? "shear" : "repose"};
   if (!shear) spec.command.insert(spec.command.end(), {"--replicates", std::to_string(o.replicates)});
@@ -336,11 +345,7 @@ int cmd_calibrate_run(const CalibrateOptions& o) {
         resp = {std::stod(cells.at(0)) / 1e3, std::stod(cells.at(1)), std::stod(cells.at(2))};
       }
     } else {
-      std::vector<double> a;
-      while (std::getline(r, l)) {
-        const auto cells = split_csv(l);
-        if (cells.size() > 2) a.push_back(std::stod(cells[2]));
-      }
+      const std::vector<double> a = repose_angles(res[c].dir);
       double m = 0, s2 = 0;
       for (double x : a) m += x / a.size();
       for (double x : a) s2 += (x - m) * (x - m);
@@ -461,14 +466,7 @@ int cmd_calibrate_verify(const CalibrateOptions& o) {
   }
   run.out = o.out + "/verification";
   const int rc = cmd_calibrate_repose(run);
-  std::ifstream r(run.out + "/repose.csv");
-  std::string l;
-  std::getline(r, l);
-  std::vector<double> a;
-  while (std::getline(r, l)) {
-    const auto c = split_csv(l);
-    if (c.size() > 2) a.push_back(std::stod(c[2]));
-  }
+  const std::vector<double> a = repose_angles(run.out);
   double m = 0;
   for (double x : a) m += x / a.size();
   char b[256];

@@ -3,7 +3,6 @@
 // names one) and run as parallel processes (calibration/campaign.h: resumable). Then one table
 // of the planting results per case (OUT/sweep.csv) and PNG plots of each result against the
 // varied keys (examples/plot_sweep.py).
-#include <unistd.h>
 
 #include <cmath>
 #include <csignal>
@@ -26,12 +25,6 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_sigint(int) { g_stop.store(true); }
 
-std::string self_exe() {
-  char b[4096];
-  const ssize_t n = readlink("/proc/self/exe", b, sizeof b - 1);
-  if (n <= 0) throw std::runtime_error("sweep: cannot find the dibble program (/proc/self/exe)");
-  return std::string(b, n);
-}
 
 // Keys that change the soil before the planter starts: their cases cannot share a soil checkpoint.
 bool changes_the_soil(const std::string& key) {
@@ -77,7 +70,7 @@ int cmd_sweep(const SweepOptions& o) {
   const Scenario base = load_scenario(o.scenario, o.overrides);
   std::signal(SIGINT, on_sigint);
   std::signal(SIGTERM, on_sigint);
-  const std::string program = self_exe();
+  const std::string program = calibration::this_program();
   std::string from = o.from;
   bool soil_varied = false;
   for (const auto& k : grid.keys) soil_varied |= changes_the_soil(k);

@@ -879,6 +879,7 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
     }
     for (const auto& o : sc.sensors)
       if (o.name == ss.name) e.push_back(s.at("name") + ": sensor name '" + ss.name + "' is used twice");
+    if (ss.type == "energy") sc.solver.track_energy = true;  // the bookkeeping costs; only on demand
     sc.sensors.push_back(ss);
   }
   return sc;

@@ -92,6 +92,13 @@ std::string fmt(double s) {
 
 }  // namespace
 
+std::string this_program() {
+  char b[4096];
+  const ssize_t n = readlink("/proc/self/exe", b, sizeof b - 1);
+  if (n <= 0) throw std::runtime_error("campaign: cannot find the dibble program (/proc/self/exe)");
+  return std::string(b, n);
+}
+
 std::string case_dir(const CampaignSpec& spec, const std::string& id) { return spec.dir + "/cases/" + id; }
 bool case_done(const std::string& dir) { return fs::exists(dir + "/done"); }
 

@@ -43,6 +43,9 @@ struct CaseResult {
 // stops launching new cases; running ones receive SIGINT and end as Interrupted.
 std::vector<CaseResult> run_campaign(const CampaignSpec& spec, std::ostream& log, const std::atomic<bool>* stop = nullptr);
 
+// The path of the running dibble program (/proc/self/exe): what a campaign launches.
+std::string this_program();
+
 // The folder of one case.
 std::string case_dir(const CampaignSpec& spec, const std::string& id);
 bool case_done(const std::string& case_dir);

@@ -190,6 +190,7 @@ void MeshWalls::particle(size_t i, Particles& p, const models::ContactModel& mod
     in.v_rel = p.v[i] + p.w[i].cross(-dist * n) - body.velocity_at(cp);
     in.w_rel = p.w[i] - body.angular_velocity();
     in.dt = dt;
+    in.energy = energy_;
     models::ContactOutput out;
     model.law(p.mat[i], body.material())->apply(in, out, hist);
     const Vec3 fi = out.fn * n + out.ft;
@@ -197,9 +198,11 @@ void MeshWalls::particle(size_t i, Particles& p, const models::ContactModel& mod
     T[i] += (-dist * n).cross(out.ft) + out.torque;
     // Energy: the body's work on the particle (force at the contact point's velocity, couple at the
     // body's rotation), and what the contact stores and dissipates.
-    acc.work += (fi.dot(body.velocity_at(cp)) + out.torque.dot(body.angular_velocity())) * dt;
-    acc.dissipated += out.dissipated;
-    acc.stored += out.stored;
+    if (energy_) {
+      acc.work += (fi.dot(body.velocity_at(cp)) + out.torque.dot(body.angular_velocity())) * dt;
+      acc.dissipated += out.dissipated;
+      acc.stored += out.stored;
+    }
     // Reaction on the body: force, and torque about its reference point including the
     // rolling-resistance couple (Newton's third law for the couple as well).
     BodyLoad& L = acc.load[c.body];

@@ -70,6 +70,7 @@ class MeshWalls {
   // Sums the thread accumulators (in thread order: deterministic) into the bodies' loads.
   void reduce(std::vector<Acc>& accs);
   size_t contacts() const { return contacts_; }
+  void set_energy(bool on) { energy_ = on; }  // energy bookkeeping of the contacts (System::energy)
   // Energy of the last evaluation [J]: the bodies' work on the particles over the step, what the
   // contacts dissipated during it, and what their springs store.
   double step_work() const { return step_work_; }
@@ -101,6 +102,7 @@ class MeshWalls {
   size_t contacts_ = 0;
   long overflow_ = 0;
   double step_work_ = 0, step_dissipated_ = 0, step_stored_ = 0;
+  bool energy_ = false;
 };
 
 }  // namespace dibble::dem

@@ -112,6 +112,7 @@ inline void System::pair_force(size_t i, size_t j, double* hist, uint8_t& touch,
   in.v_rel = (p_.v[i] + p_.w[i].cross(-li * in.n)) - (p_.v[j] + p_.w[j].cross(lj * in.n));
   in.w_rel = p_.w[i] - p_.w[j];
   in.dt = s_.dt;
+  in.energy = s_.track_energy;
   models::ContactOutput out;
   model_.law(p_.mat[i], p_.mat[j])->apply(in, out, hist);
   E[kEDiss] += out.dissipated;
@@ -158,6 +159,7 @@ inline void System::wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T
   in.v_rel = p_.v[i] + p_.w[i].cross(-li * in.n) - wall.velocity;
   in.w_rel = p_.w[i];
   in.dt = s_.dt;
+  in.energy = s_.track_energy;
   models::ContactOutput out;
   model_.law(p_.mat[i], wall.material)->apply(in, out, hist);
   const Vec3 fi = out.fn * in.n + out.ft;
@@ -184,6 +186,7 @@ inline void System::bond_force(size_t b, Vec3* F, Vec3* T, double* E) {
   in.v_rel = (p_.v[i] + p_.w[i].cross(-li * in.n)) - (p_.v[j] + p_.w[j].cross(lj * in.n));
   in.w_rel = p_.w[i] - p_.w[j];
   in.dt = s_.dt;
+  in.energy = s_.track_energy;
   models::BondOutput out;
   const models::BondBreak br =
       bonds_.law[b]->bond()->step(in, out, bonds_.state.data() + b * bonds_.stride());
@@ -227,6 +230,7 @@ void System::compute_forces() {
   for (size_t w = 0; w < nw; ++w) wall_n_[w] = walls_[w].normal, wall_d_[w] = walls_[w].normal.dot(walls_[w].point_at(time_));
   const bool meshes = !meshes_.empty();
   if (meshes) {
+    meshes_.set_energy(s_.track_energy);
     // Triangles may drift half the skin from where they were binned, particles the other half.
     if (meshes_.update(time_, 0.5 * s_.skin, grid_)) meshes_.bin(grid_, rmax_ + s_.skin);
     mesh_acc_.resize(nt);
@@ -252,7 +256,9 @@ void System::compute_forces() {
     }
 #pragma omp barrier
     const double* hist = nl_.hist.data();
-    double* E = te_.data() + size_t(tid) * kEStride;
+    // Energy sums on this thread's own stack (a shared array, even padded, can put two threads'
+    // sums on one cache line: written per contact, that false sharing cost 30 % at 2 threads).
+    double E[kEStride] = {};
 #pragma omp for schedule(static, 64) nowait
     for (size_t i = 0; i < n; ++i)
       for (uint32_t k = nl_.offsets[i]; k < nl_.offsets[i + 1]; ++k)
@@ -275,6 +281,7 @@ void System::compute_forces() {
 #pragma omp for schedule(static, 256) nowait
       for (size_t b = 0; b < nb; ++b) bond_force(b, F, T, E);
     }
+    std::copy(E, E + kEStride, te_.begin() + size_t(tid) * kEStride);
     // Sum the thread buffers in thread order: bitwise identical for a given thread count.
     if (nt > 1) {
 #pragma omp barrier

@@ -25,6 +25,8 @@ struct SolverSettings {
   bool sort = true;                 // spatial sort on every rebuild (cache locality)
   double max_bond_omega_dt = 1.5;   // refuse bonds whose stiffness makes dt unstable (bonds.h) ...
   bool force_time_step = false;     // ... unless forced
+  bool track_energy = false;        // energy bookkeeping (System::energy): on for an energy sensor; it costs
+                                    // about 15 % of the contact loop, so it is off otherwise
 };
 
 class System {
@@ -82,6 +84,7 @@ class System {
     double stored = 0;                                       // [J], at the last force evaluation
   };
   const EnergyBook& energy() const { return energy_; }
+  void set_track_energy(bool on) { s_.track_energy = on; }
   // Stability of the contact network as it is now: omega_max dt with omega_max a Gershgorin bound
   // of the highest frequency of the particles (translation and rotation) held by their pair
   // contacts' Hertz normal springs k_n = dF/dd = 2 E* sqrt(R* d) (Johnson 1985, eq. 4.23
@@ -109,7 +112,7 @@ class System {
   void pair_force(size_t i, size_t j, double* hist, uint8_t& touch, Vec3* F, Vec3* T, double* E);
   void wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts, double* E);
   void bond_force(size_t b, Vec3* F, Vec3* T, double* E);
-  enum { kEDiss = 0, kEStored, kEWork, kEReleased, kEStride = 8 };  // stride: one cache line per thread
+  enum { kEDiss = 0, kEStored, kEWork, kEReleased, kEStride = 4 };
   void check_bond_time_step() const;  // throws std::invalid_argument when unsafe and not forced
 
   SolverSettings s_;

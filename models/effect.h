@@ -43,6 +43,7 @@ struct ContactInput {
   double e_eff;        // E*: 1/E* = (1-nu_i^2)/E_i + (1-nu_j^2)/E_j [Pa]
   double g_eff;        // G*: 1/G* = (2-nu_i)/G_i + (2-nu_j)/G_j [Pa]
   double dt;           // time step [s]
+  bool energy = false; // fill ContactOutput::dissipated and stored (energy bookkeeping is on)
 };
 
 // What the effects produce, accumulated in role order: normal, tangential, rolling, extras.
@@ -51,8 +52,8 @@ struct ContactOutput {
   double kn = 0.0;          // normal contact stiffness dFn/d(delta) [N/m], for later roles
   Vec3 ft = Vec3::Zero();   // tangential force on i, acting at the contact point [N]
   Vec3 torque = Vec3::Zero();  // pure torque on i (j gets -torque) [N m]
-  // Energy bookkeeping (System::energy): each effect adds what its own forces dissipated during
-  // this step (dashpots: c v^2 dt; Coulomb or rolling limits: limit force x slip) and the elastic
+  // Energy bookkeeping (System::energy, only when ContactInput::energy): each effect adds what its
+  // own forces dissipated during this step (dashpots: c v^2 dt; Coulomb or rolling limits: limit force x slip) and the elastic
   // energy its springs hold now.
   double dissipated = 0.0;  // [J]
   double stored = 0.0;      // [J]
@@ -76,6 +77,7 @@ struct BondInput {
   Vec3 v_rel;    // velocity of i relative to j at the bond centre [m/s]
   Vec3 w_rel;    // omega_i - omega_j [rad/s]
   double dt;     // time step [s]
+  bool energy = false;  // fill BondOutput::stored
 };
 
 struct BondOutput {

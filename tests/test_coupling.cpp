@@ -136,6 +136,7 @@ struct PlanterRun {
 // The planter's tip descends into a free cloud of particles (no gravity) and passes its lowest point.
 PlanterRun planter_through_cloud(int N, double end = 0.2) {
   auto sys = make_system(soil, hm(), law, 1e-5, Vec3::Zero(), rigid(), 1, false, 1.0);
+  sys->set_track_energy(true);
   mechanism::Planter planter(small_planter());
   coupling::PlanterDriver driver(planter, cup_mesh(), jaw_mesh(), 1);
   coupling::Coupling c(*sys, driver, {N, 0.0, false, 1.0});

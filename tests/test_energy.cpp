@@ -32,6 +32,7 @@ struct Book {
 // impact energy that restitution e = 0.5 removes.
 TEST(Energy, ImpactLossIsTheReportedDissipation) {
   auto sys = make_system(soil, hm(), {{"restitution", 0.5}, {"friction", 0.5}}, 2e-6);
+  sys->set_track_energy(true);
   sys->walls().push_back(floor_wall());
   sys->particles().add(Vec3(0, 0, 1.05e-3), Vec3(0, 0, -1.0), 1e-3, 0, soil.density);
   sys->prepare();
@@ -58,6 +59,7 @@ TEST(Energy, BladeWorkOnABondedBedIsBalanced) {
                               {"bond_shear_strength", 2e4},   {"bond_time", 0.0},
                               {"bond_contact_radius", 1.05e-3}, {"bond_disc_radius", 5e-4}};
   auto sys = make_system(soil, law, v, 5e-6, Vec3(0, 0, -9.81), rigid(), 2, false, 0.1);
+  sys->set_track_energy(true);
   for (const auto& [p, n] : std::vector<std::pair<Vec3, Vec3>>{{Vec3(0, 0, 0), Vec3::UnitZ()},
                                                                {Vec3(-0.012, 0, 0), Vec3::UnitX()},
                                                                {Vec3(0.012, 0, 0), -Vec3::UnitX()},

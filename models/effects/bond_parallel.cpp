@@ -47,7 +47,7 @@ class ParallelBond final : public BondEffect {
     const Vec3& n = in.n;
     double fn = s[0], mn = s[4];
     Vec3 ft(s[1], s[2], s[3]), mt(s[5], s[6], s[7]);
-    out.stored = energy(fn, ft, mn, mt);  // what a bond that breaks now releases
+    if (in.energy) out.stored = energy(fn, ft, mn, mt);  // what a bond that breaks now releases
     rotate_into_plane(ft, n);
     rotate_into_plane(mt, n);
     const double vn = in.v_rel.dot(n), wn = in.w_rel.dot(n);
@@ -65,7 +65,7 @@ class ParallelBond final : public BondEffect {
     out.fn = fn;
     out.ft = ft;
     out.torque = mn * n + mt;
-    out.stored = energy(fn, ft, mn, mt);
+    if (in.energy) out.stored = energy(fn, ft, mn, mt);
     s[0] = fn, s[4] = mn;
     s[1] = ft.x(), s[2] = ft.y(), s[3] = ft.z();
     s[5] = mt.x(), s[6] = mt.y(), s[7] = mt.z();

@@ -25,8 +25,10 @@ class Hertz final : public Effect {
     const double c = restitution_damping(beta_, sn, in.m_eff);
     out.fn += fe - c * vn;
     out.kn += sn;
-    out.dissipated += resisted_work(c * std::fabs(vn), std::fabs(vn), in.m_eff, in.dt);  // dashpot work
-    out.stored += 0.4 * fe * in.delta;      // integral of F_e d(delta) = 8/15 E* sqrt(R*) delta^(5/2)
+    if (in.energy) {
+      out.dissipated += resisted_work(c * std::fabs(vn), std::fabs(vn), in.m_eff, in.dt);  // dashpot work
+      out.stored += 0.4 * fe * in.delta;
+    }      // integral of F_e d(delta) = 8/15 E* sqrt(R*) delta^(5/2)
   }
 
  private:

@@ -36,15 +36,17 @@ class Mindlin final : public Effect {
     if (f_spring > f_limit) {  // sliding: clip the spring to the Coulomb limit
       if (f_spring > 0.0) xi *= f_limit / f_spring;
       ft = -st * xi;
-      out.dissipated += f_limit * (f_spring - f_limit) / st;  // Coulomb force x slip |xi_trial| - |xi|
+      if (in.energy) out.dissipated += f_limit * (f_spring - f_limit) / st;  // Coulomb force x slip |xi_trial| - |xi|
     } else {
       const double c = restitution_damping(beta_, st, in.m_eff);
       ft = -st * xi - c * vt;
-      const double v = vt.norm();
-      out.dissipated += resisted_work(c * v, v, in.m_eff, in.dt);
+      if (in.energy) {
+        const double v = vt.norm();
+        out.dissipated += resisted_work(c * v, v, in.m_eff, in.dt);
+      }
     }
     out.ft += ft;
-    out.stored += 0.5 * st * xi.squaredNorm();
+    if (in.energy) out.stored += 0.5 * st * xi.squaredNorm();
     h[0] = xi.x();
     h[1] = xi.y();
     h[2] = xi.z();

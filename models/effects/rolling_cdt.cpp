@@ -23,8 +23,7 @@ class RollingCdt final : public Effect {
     // velocities around it, -M . (w_before + w_now) / 2 dt (h[3] holds M . w_before). Taken a step
     // late because in a bed the torque reverses the rolling every step (it chatters about w = 0)
     // and no estimate from one evaluation captures that.
-    const Vec3 m_prev(h[0], h[1], h[2]);
-    out.dissipated -= 0.5 * (h[3] + m_prev.dot(wr)) * in.dt;
+    if (in.energy) out.dissipated -= 0.5 * (h[3] + Vec3(h[0], h[1], h[2]).dot(wr)) * in.dt;
     const double w = wr.norm();
     Vec3 m = Vec3::Zero();
     if (w > 0.0) {
@@ -33,7 +32,7 @@ class RollingCdt final : public Effect {
       m = -std::min(m_cdt, m_stop) / w * wr;
     }
     out.torque += m;
-    h[0] = m.x(), h[1] = m.y(), h[2] = m.z(), h[3] = m.dot(wr);
+    if (in.energy) h[0] = m.x(), h[1] = m.y(), h[2] = m.z(), h[3] = m.dot(wr);
   }
 
  private:

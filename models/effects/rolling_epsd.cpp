@@ -33,11 +33,13 @@ class RollingEpsd final : public Effect {
     if (m > m_max) {
       mk *= m_max / m;
       md *= f_;
-      if (kr > 0) out.dissipated += m_max * (m - m_max) / kr;  // limit torque x plastic rotation
+      if (in.energy && kr > 0) out.dissipated += m_max * (m - m_max) / kr;  // limit torque x plastic rotation
     }
     out.torque += mk + md;
-    out.dissipated += resisted_work(md.norm(), wr.norm(), in.roll_inertia, in.dt);
-    if (kr > 0) out.stored += 0.5 * mk.squaredNorm() / kr;
+    if (in.energy) {
+      out.dissipated += resisted_work(md.norm(), wr.norm(), in.roll_inertia, in.dt);
+      if (kr > 0) out.stored += 0.5 * mk.squaredNorm() / kr;
+    }
     h[0] = mk.x();
     h[1] = mk.y();
     h[2] = mk.z();
