@@ -5,6 +5,8 @@
 #include <unistd.h>
 #include <fcntl.h>
 
+#include <cstdlib>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -72,6 +74,11 @@ pid_t launch(const CampaignSpec& spec, const CampaignCase& c, const std::string&
     const int fd = open((dir + "/log.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) dup2(fd, 1), dup2(fd, 2), close(fd);
     signal(SIGINT, SIG_DFL);
+    // More threads than cores: OpenMP threads that spin at barriers (libgomp's default) steal the
+    // cores the other cases need, measured 5x slower with two cores loaded; sleeping waits cost
+    // little. The user's own OMP_WAIT_POLICY wins.
+    if (static_cast<unsigned>(spec.jobs * spec.threads) > std::thread::hardware_concurrency())
+      setenv("OMP_WAIT_POLICY", "PASSIVE", 0);
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);

@@ -5,4 +5,7 @@ target_link_libraries(dibble_tests PRIVATE dibble_scenario dibble_mechanism dibb
 target_compile_definitions(dibble_tests PRIVATE DIBBLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                            DIBBLE_CLI="$<TARGET_FILE:dibble>")
 add_dependencies(dibble_tests dibble)
-gtest_discover_tests(dibble_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+gtest_discover_tests(dibble_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900
+                     # ctest runs two tests at once on two cores; 2-thread tests whose OpenMP threads
+                     # spin at barriers ran 40x slower on CI (two timed out): waits sleep instead.
+                     ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
