@@ -2,11 +2,13 @@
 // state_archive.h). Derived data that a step recomputes from these (per-thread buffers, wall
 // planes of the step) is not stored. Keys end in '/' where they are a prefix.
 #include <algorithm>
+#include <sstream>
 #include <stdexcept>
 
 #include "factories.h"
 #include "mesh_walls.h"
 #include "sensors.h"
+
 #include "state_archive.h"
 #include "system.h"
 
@@ -15,6 +17,31 @@ namespace {
 
 std::runtime_error mismatch(const StateArchive& a, const std::string& what) {
   return std::runtime_error("checkpoint " + a.source() + ": " + what);
+}
+
+// `blocks` blocks of `from` doubles, each copied to the front of a block of `to` (the rest zero).
+std::vector<double> widen(const std::vector<double>& v, size_t blocks, int from, int to) {
+  std::vector<double> out(blocks * to, 0.0);
+  for (size_t b = 0; b < blocks; ++b) std::copy_n(v.begin() + b * from, from, out.begin() + b * to);
+  return out;
+}
+
+std::vector<std::string> lines(const std::string& s) {
+  std::vector<std::string> v;
+  std::istringstream is(s);
+  for (std::string l; std::getline(is, l);) v.push_back(l);
+  return v;
+}
+
+// A continuation may add effects whose history comes after the existing ones (extras, the last
+// role): every pair's old layout must be the start of its new one ("soil-soil: mindlin:3 cdt:4").
+std::string layout_problem(const std::string& old_layout, const std::string& new_layout) {
+  const auto o = lines(old_layout), n = lines(new_layout);
+  if (o.size() != n.size()) return "the material pairs differ";
+  for (size_t k = 0; k < o.size(); ++k)
+    if (n[k].compare(0, o[k].size(), o[k]) != 0 || (n[k].size() > o[k].size() && n[k][o[k].size()] != ' '))
+      return "pair history '" + o[k] + "' became '" + n[k] + "'";
+  return "";
 }
 
 }  // namespace
@@ -205,6 +232,7 @@ void System::save(StateArchive& a, const std::string& k) const {
   bonds_.save(a, k + "bonds/", model_);
   a.put(k + "energy", std::vector<double>{energy_.boundary_work, energy_.dissipated, energy_.released, energy_.stored});
   a.put_text(k + "mesh_signature", mesh_signature());
+  a.put_text(k + "history_layout", model_.history_layout());
   meshes_.save(a, k + "meshes/");
 }
 
@@ -213,10 +241,17 @@ std::vector<std::string> System::load(const StateArchive& a, const std::string& 
   std::vector<double> clock;
   std::vector<int64_t> c;
   a.get(k + "clock", clock), a.get(k + "counts", c);
-  if (c.at(7) != hist_stride_)
-    throw mismatch(a, "its contact laws keep " + std::to_string(c.at(7)) + " history values per contact, this "
-                      "scenario's keep " + std::to_string(hist_stride_) +
-                      ": continue only with the same effects (parameter values may differ)");
+  const int old_stride = static_cast<int>(c.at(7));
+  if (old_stride != hist_stride_ || (a.has(k + "history_layout") && a.get_text(k + "history_layout") != model_.history_layout())) {
+    const std::string why = a.has(k + "history_layout") && old_stride <= hist_stride_
+                                ? layout_problem(a.get_text(k + "history_layout"), model_.history_layout())
+                                : "its contact laws keep " + std::to_string(old_stride) + " history values per contact, this scenario's keep " +
+                                      std::to_string(hist_stride_);
+    if (!why.empty())
+      throw mismatch(a, why + ": continue only with the same effects, or with extras added (parameter values may differ)");
+    notes.push_back("contact history widened from " + std::to_string(old_stride) + " to " + std::to_string(hist_stride_) +
+                    " values: the added extras start from zero history");
+  }
   if (c.at(8) != static_cast<int64_t>(walls_.size()))
     throw mismatch(a, "it has " + std::to_string(c.at(8)) + " planar walls, this scenario " +
                       std::to_string(walls_.size()));
@@ -237,6 +272,15 @@ std::vector<std::string> System::load(const StateArchive& a, const std::string& 
   wall_loads_.resize(wl.size() / 2);
   for (size_t w = 0; w < wall_loads_.size(); ++w) wall_loads_[w] = {wl[2 * w], wl[2 * w + 1]};
   nl_.load(a, k + "neighbors/");
+  if (old_stride != hist_stride_) {  // layouts checked above: old slots first, the added extras' zero
+    nl_.hist = widen(nl_.hist, nl_.partner.size(), old_stride, hist_stride_);
+    nl_.stride = hist_stride_;
+    p_.wall_hist = widen(p_.wall_hist, p_.size() * walls_.size(), old_stride, hist_stride_);
+    p_.wall_stride = hist_stride_ * static_cast<int>(walls_.size());
+    p_.mesh_hist = widen(p_.mesh_hist, p_.mesh_stride ? p_.mesh_hist.size() / MeshWalls::slot_size(old_stride) : 0,
+                         MeshWalls::slot_size(old_stride), MeshWalls::slot_size(hist_stride_));
+    p_.mesh_stride = meshes_.empty() ? 0 : MeshWalls::stride(hist_stride_);
+  }
   bonds_.load(a, k + "bonds/", model_);
   std::vector<double> e;
   a.get(k + "energy", e);

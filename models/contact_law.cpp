@@ -54,7 +54,16 @@ PairLaw::PairLaw(const Material& a, const Material& b, const std::vector<EffectC
       if (!bond_) throw std::logic_error("bond effect '" + info->name + "' does not implement BondEffect");
       bond_slots_ = info->history_slots;
     } else {
-      contact_.push_back({ce.impl.get(), history_slots_});
+      // History offsets follow role order (extras last, so adding one keeps the others' slots and
+      // a checkpoint stays readable); evaluation puts normal-force modifiers after the normal role.
+      const bool normal_stage = info->role == Role::Normal || info->modifies_normal;
+      const ContactStage st{ce.impl.get(), history_slots_, normal_stage};
+      if (info->modifies_normal) {
+        auto after = std::find_if(contact_.begin(), contact_.end(), [](const ContactStage& x) { return !x.normal_stage; });
+        contact_.insert(after, st);
+      } else {
+        contact_.push_back(st);
+      }
       history_slots_ += info->history_slots;
     }
     effects_.push_back(std::move(ce));
@@ -75,6 +84,13 @@ std::string PairLaw::describe() const {
   }
   if (effects_.empty()) os << "no interaction";
   return os.str();
+}
+
+std::vector<std::string> PairLaw::history_layout() const {
+  std::vector<std::string> v;
+  for (const auto& e : effects_)
+    if (e.info->role != Role::Bond && e.info->history_slots > 0) v.push_back(e.info->name + ":" + std::to_string(e.info->history_slots));
+  return v;
 }
 
 void ContactModel::set_materials(std::vector<Material> mats) {
@@ -114,6 +130,18 @@ std::string ContactModel::missing_pair() const {
     for (int b = a; b < n_; ++b)
       if (!table_[a * n_ + b]) return mats_[a].name + "-" + mats_[b].name;
   return "";
+}
+
+std::string ContactModel::history_layout() const {
+  std::ostringstream os;
+  for (int a = 0; a < n_; ++a)
+    for (int b = a; b < n_; ++b)
+      if (auto* l = law(a, b)) {
+        os << mats_[a].name << "-" << mats_[b].name << ":";
+        for (const auto& x : l->history_layout()) os << " " << x;
+        os << "\n";
+      }
+  return os.str();
 }
 
 std::string ContactModel::describe() const {

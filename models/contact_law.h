@@ -41,11 +41,14 @@ class PairLaw {
   double e_eff() const { return e_eff_; }
   double g_eff() const { return g_eff_; }
   std::string describe() const;  // "hertz(restitution=0.45) + mindlin(friction=0.4, ...)"
+  // The history slots by effect, in offset order: "mindlin:3 cdt:4" (effects without slots left out).
+  std::vector<std::string> history_layout() const;
 
  private:
   struct ContactStage {
     const Effect* effect;
     int history_offset;
+    bool normal_stage;  // the normal effect or one that modifies its force
   };
   std::vector<ComposedEffect> effects_;  // all chosen effects, in role order
   std::vector<ContactStage> contact_;    // those evaluated per touching contact
@@ -71,6 +74,8 @@ class ContactModel {
   bool complete() const;                               // every pair has a law
   std::string missing_pair() const;                    // "soil-steel" of the first missing pair
   std::string describe() const;                        // one line per pair
+  // Per pair "soil-soil: mindlin:3 cdt:4", one line each: what a checkpoint's history arrays hold.
+  std::string history_layout() const;
 
  private:
   std::vector<Material> mats_;

@@ -120,6 +120,12 @@ struct EffectInfo {
   std::vector<ParamSpec> params;
   int history_slots = 0;  // per contact; for a bond effect, state doubles per bond
   std::function<std::unique_ptr<Effect>(const ParamValues&)> make;
+  // The parameter that sets how strong the effect is, 0 = no effect (diagnosis fits it to the
+  // misfit within its range); empty when the effect has no such single knob.
+  std::string strength = {};
+  // An extra effect that changes the normal force (plasticity): evaluated right after the normal
+  // role, so that friction and rolling see the force it makes. Its history slots still come last.
+  bool modifies_normal = false;
 };
 
 class Registry {

@@ -102,3 +102,32 @@ TEST(Checkpoint, WhatIfRunsStartFromTheSettledSoil) {
   log = read_text(dir + "/log.txt");
   EXPECT_NE(log.find("case.toml"), std::string::npos) << log;
 }
+
+// A diagnosis adds an effect to settled soil: extras (their history comes last) may be added when
+// continuing from a checkpoint, the existing contacts keep their springs; any other change of the
+// effects is refused, naming the pair.
+TEST(Checkpoint, ExtrasMayBeAddedToSettledSoil) {
+  const std::string dir = fresh_dir("dibble_checkpoint_extras");
+  std::ofstream(dir + "/case.toml") << kSmallPlanting;
+  ASSERT_EQ(run_cli(dir, "run " + dir + "/case.toml --set run.end_time=0.03 --set run.checkpoint_at=0.025 --out " + dir + "/soil"), 0)
+      << read_text(dir + "/log.txt");
+  const std::string from = " --from " + dir + "/soil/checkpoint_0.025.h5";
+  ASSERT_EQ(run_cli(dir, "run " + dir + "/case.toml --set run.end_time=0.03" + from +
+                             " --set 'pairs.soil-soil.extras=[\"hysteresis\", \"sjkr\"]' --set pairs.soil-soil.plasticity_ratio=0.3"
+                             " --set pairs.soil-soil.cohesion_energy_density=1e4 --out " + dir + "/p"),
+            0)
+      << read_text(dir + "/log.txt");
+  EXPECT_NE(read_text(dir + "/log.txt").find("contact history widened from 7 to 8 values"), std::string::npos)
+      << read_text(dir + "/log.txt");
+  // Without the extras the same continuation is bitwise the uninterrupted run; with them it differs.
+  ASSERT_EQ(run_cli(dir, "run " + dir + "/case.toml --set run.end_time=0.03" + from + " --out " + dir + "/same"), 0);
+  const auto x0 = dataset(dir + "/soil/checkpoint.h5", "dem/particles/x"), x1 = dataset(dir + "/same/checkpoint.h5", "dem/particles/x"),
+             x2 = dataset(dir + "/p/checkpoint.h5", "dem/particles/x");
+  ASSERT_FALSE(x0.empty());
+  EXPECT_EQ(x0, x1);
+  EXPECT_NE(x0, x2);
+  EXPECT_NE(run_cli(dir, "run " + dir + "/case.toml" + from + " --set pairs.soil-soil.rolling=epsd --out " + dir + "/r"), 0);
+  EXPECT_NE(read_text(dir + "/log.txt").find("pair history 'soil-soil: mindlin:3 cdt:4' became 'soil-soil: mindlin:3 epsd:3'"),
+            std::string::npos)
+      << read_text(dir + "/log.txt");
+}
