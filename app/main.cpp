@@ -84,6 +84,45 @@ int main(int argc, char** argv) {
                                                   "list what it holds; the channels each experiment type has");
   meas->add_option("file", meas_file, "measurement file (TOML; see examples/measurements_seed.toml)")->required();
 
+  LoopCliOptions lo;
+  auto loop_common = [&](CLI::App* c, bool model_required) {
+    c->add_option("measurements", lo.measurements, "measurement file (TOML, app/measurements.h)")->required();
+    auto* m = c->add_option("--model", lo.model, "model version file (TOML: name, parent, sets; default: the scenarios as they are)");
+    if (model_required) m->required();
+    c->add_option("--set", lo.sets, "extra section.key=value for every experiment (repeatable)");
+    c->add_option("--out", lo.out, "working folder (runs, reports)");
+    c->add_option("--beds", lo.beds, "folder of settled beds shared by every model version (default OUT/beds)");
+    c->add_option("--ledger", lo.ledger, "model ledger folder: record this version's errors");
+    c->add_option("--jobs", lo.jobs, "runs at a time");
+    c->add_option("--threads", lo.threads, "threads per run");
+    c->add_flag("--from-beds", lo.from_beds, "variants continue from the first model's settled beds (fast; only for effects "
+                                             "that do not change how the soil settles)");
+    c->add_flag("--no-scatter", lo.no_scatter, "do not estimate the model's packing scatter (a replicate run per experiment)");
+  };
+  auto* cmp = app.add_subcommand("compare", "run the model on every experiment of a measurement file: RMSE, NRMSE, bias, chi2, "
+                                            "peak error, lag per channel and phase; overlay plots");
+  loop_common(cmp, false);
+  auto* dia = app.add_subcommand("diagnose", "which effect is missing: perturbation runs of every candidate effect from the settled "
+                                             "beds, strength fitted to the residual, ranked by the misfit removed");
+  loop_common(dia, false);
+  dia->add_option("--range", lo.ranges, "searched strength range of a candidate: EFFECT=0:MAX or EFFECT.PARAM=0:MAX");
+  dia->add_option("--name", lo.name, "name of the model with the best supported effect (default MODEL+EFFECT)");
+  auto* rec = app.add_subcommand("recalibrate", "fit one or two parameters of a model to the measurements (3-level design from "
+                                                "the beds, quadratic surface per sample, a verification run)");
+  loop_common(rec, true);
+  rec->add_option("--fit", lo.fits, "KEY=LOW:HIGH to fit (one or two)")->required();
+  rec->add_option("--name", lo.name, "name of the recalibrated model (default MODEL-recal)");
+  std::string synth_file;
+  uint64_t noise_seed = 1;
+  auto* syn = app.add_subcommand("synthesize", "twin experiment: measurements made by a model (e.g. with a hidden effect) on "
+                                               "a template's experiments, sample times and uncertainties, plus noise");
+  loop_common(syn, true);
+  syn->add_option("--write", synth_file, "the measurement file to write")->required();
+  syn->add_option("--noise-seed", noise_seed, "seed of the Gaussian noise");
+  std::string ledger_dir;
+  auto* his = app.add_subcommand("history", "the model versions of a ledger and their errors, as a table and history.png");
+  his->add_option("ledger", ledger_dir, "ledger folder")->required();
+
   CalibrateOptions co;
   auto* cal = app.add_subcommand("calibrate", "designs of experiments, response-surface fits with ANOVA, optimisation");
   cal->require_subcommand(1);
@@ -187,6 +226,11 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*copt) return cmd_calibrate_optimise(co);
+    if (*cmp) return cmd_compare(lo);
+    if (*dia) return cmd_diagnose(lo);
+    if (*rec) return cmd_recalibrate(lo);
+    if (*his) return cmd_history(ledger_dir);
+    if (*syn) return cmd_synthesize(lo, synth_file, noise_seed);
   } catch (const ScenarioError& e) {
     std::cerr << "error in scenario:\n" << e.what() << "\n";
     return 2;

@@ -115,7 +115,9 @@ std::vector<Experiment> load_measurements(const std::string& path) {
       continue;
     }
     if ((x.type == "planting" || x.type == "penetration" || x.type == "blade") && x.scenario.empty())
-      e.push_back(w + ": experiment '" + x.name + "' of type " + x.type + " needs a scenario");
+      x.scenario = "builtin:" + x.type;  // the shipped test (examples/penetration.toml, blade_test.toml, planting.toml)
+    else if (!x.scenario.empty() && x.scenario.rfind("builtin:", 0) != 0 && std::filesystem::path(x.scenario).is_relative())
+      x.scenario = (std::filesystem::path(path).parent_path() / x.scenario).lexically_normal().string();  // beside the file
     if (const toml::table* c = (*t)["conditions"].as_table())
       for (const auto& [k, v] : *c) {
         std::ostringstream os;
@@ -208,6 +210,43 @@ std::vector<Experiment> load_measurements(const std::string& path) {
   }
   if (!e.empty()) throw ScenarioError(e);
   return out;
+}
+
+std::string measurements_toml(const std::vector<Experiment>& ex, const std::string& header) {
+  std::ostringstream os;
+  os.precision(10);
+  std::istringstream h(header);
+  for (std::string l; std::getline(h, l);) os << "# " << l << "\n";
+  auto array = [&](const std::vector<double>& v) {
+    std::ostringstream a;
+    a.precision(8);
+    a << "[";
+    for (size_t k = 0; k < v.size(); ++k) a << (k ? ", " : "") << v[k];
+    return a.str() + "]";
+  };
+  for (const auto& e : ex) {
+    os << "\n[[experiments]]\nname = \"" << e.name << "\"\ntype = \"" << e.type << "\"\n";
+    if (!e.scenario.empty()) os << "scenario = \"" << e.scenario << "\"\n";
+    if (!e.conditions.empty()) {
+      os << "conditions = { ";
+      for (size_t k = 0; k < e.conditions.size(); ++k) {
+        const auto eq = e.conditions[k].find('=');
+        const std::string v = e.conditions[k].substr(eq + 1);
+        char* end = nullptr;
+        std::strtod(v.c_str(), &end);
+        const bool number = !v.empty() && end && *end == 0;
+        os << (k ? ", " : "") << "\"" << e.conditions[k].substr(0, eq) << "\" = " << (number || v[0] == '[' ? v : "\"" + v + "\"");
+      }
+      os << " }\n";
+    }
+    for (const auto& s : e.scalars)
+      os << "[[experiments.scalars]]\nchannel = \"" << s.channel << "\"\nvalue = " << s.value << "\nuncertainty = " << s.uncertainty
+         << "\nunit = \"" << s.unit << "\"\n";
+    for (const auto& s : e.series)
+      os << "[[experiments.series]]\nchannel = \"" << s.channel << "\"\nunit = \"" << s.unit << "\"\nuncertainty = " << s.uncertainty
+         << "\nt = " << array(s.t) << "\nvalues = " << array(s.values) << "\n";
+  }
+  return os.str();
 }
 
 }  // namespace dibble::app

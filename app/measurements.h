@@ -6,7 +6,8 @@
 //   [[experiments]]
 //   name = "repose-a"                 # unique
 //   type = "repose"                   # repose, shear, planting, penetration, blade
-//   scenario = "builtin:planting"     # planting, penetration, blade: the scenario file
+//   scenario = "builtin:planting"     # planting, penetration, blade: the scenario file (default:
+//                                     # builtin:planting, builtin:penetration, builtin:blade)
 //   conditions = { "pairs.soil-steel.rolling_friction" = 0.13 }   # overrides, as --set
 //   [[experiments.scalars]]
 //   channel = "repose_angle"          # one of the type's channels (below)
@@ -53,5 +54,7 @@ struct ChannelSpec {
 const std::map<std::string, std::vector<ChannelSpec>>& measurement_channels();
 
 std::vector<Experiment> load_measurements(const std::string& path);
+// The file format back (load_measurements reads it): header lines become comments.
+std::string measurements_toml(const std::vector<Experiment>& ex, const std::string& header);
 
 }  // namespace dibble::app

@@ -24,6 +24,7 @@ namespace {
 
 std::string csv_line(const CampaignCase& c) {
   std::string s = c.id;
+  for (const auto& a : c.args) s += ",<" + a + ">";
   for (const auto& o : c.overrides) s += ",\"" + o + "\"";
   return s;
 }
@@ -61,6 +62,7 @@ void check_definition(const CampaignSpec& spec) {
 pid_t launch(const CampaignSpec& spec, const CampaignCase& c, const std::string& dir) {
   std::vector<std::string> args{spec.program};
   args.insert(args.end(), spec.command.begin(), spec.command.end());
+  args.insert(args.end(), c.args.begin(), c.args.end());
   args.insert(args.end(), {"--out", dir, "--threads", std::to_string(spec.threads)});
   for (const auto& o : c.overrides) args.insert(args.end(), {"--set", o});
   std::ofstream(dir + "/command.txt") << [&] {

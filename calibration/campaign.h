@@ -20,6 +20,7 @@ namespace dibble::calibration {
 struct CampaignCase {
   std::string id;                      // folder name, e.g. "003"
   std::vector<std::string> overrides;  // "section.key=value"
+  std::vector<std::string> args = {};  // arguments of this case after the campaign's command (its scenario, --from ...)
 };
 
 struct CampaignSpec {

@@ -126,6 +126,9 @@ struct EffectInfo {
   // An extra effect that changes the normal force (plasticity): evaluated right after the normal
   // role, so that friction and rolling see the force it makes. Its history slots still come last.
   bool modifies_normal = false;
+  // The top of the strength range a diagnosis searches by default: a strong but physical value for
+  // the seed's 1 mm soil (0 = the parameter's own maximum). `dibble diagnose --range` overrides it.
+  double diagnosis_max = 0;
 };
 
 class Registry {

@@ -76,7 +76,6 @@ TEST(Measurements, MistakesNameFileLineAndWhatIsAllowed) {
   EXPECT_NE(e.find("series 'draft': times must increase"), std::string::npos) << e;
   e = errors_of(dir, "[[experiments]]\nname = \"a\"\ntype = \"planting\"\n[[experiments.scalars]]\nchannel = \"draft\"\n"
                      "value = 1.0\nuncertainty = 1.0\nunit = \"N\"\n");
-  EXPECT_NE(e.find("needs a scenario"), std::string::npos) << e;
   EXPECT_NE(e.find("channel 'draft' is a time series"), std::string::npos) << e;
   e = errors_of(dir, "[[experiments]\n");
   EXPECT_NE(e.find("m.toml:1:"), std::string::npos) << e;

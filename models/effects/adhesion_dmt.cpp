@@ -33,6 +33,8 @@ const Registrar reg({
     0,
     [](const ParamValues& p) { return std::make_unique<AdhesionDmt>(p); },
     "adhesion_work",
+    false,
+    0.1,  // diagnosis range: a pull-off of ten particle weights
 });
 
 }  // namespace

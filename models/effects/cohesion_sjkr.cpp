@@ -36,6 +36,8 @@ const Registrar reg({
     0,
     [](const ParamValues& p) { return std::make_unique<CohesionSjkr>(p); },
     "cohesion_energy_density",
+    false,
+    5.0e4,  // diagnosis range: up to a cohesion of a few particle weights per contact
 });
 
 }  // namespace

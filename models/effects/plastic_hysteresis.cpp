@@ -4,9 +4,9 @@
 //   loading (delta >= delta_max):  F = F_H(delta) = 4/3 E* sqrt(R*) delta^(3/2)   (the hertz effect)
 //   unloading:  delta_0 = phi delta_max,  s = (delta - delta_0) / (delta_max - delta_0)
 //               F = F_H(delta_max) max(s, 0)^(3/2)
-// phi in [0, 0.75] is the plasticity ratio (0 = elastic). The unloading stiffness at delta_max is
+// phi in [0, 0.5] is the plasticity ratio (0 = elastic). The unloading stiffness at delta_max is
 // S_n / (1 - phi): the contact's highest frequency rises by 1/sqrt(1 - phi), which the time step
-// must allow (phi <= 0.75: a factor 2 at most; the Rayleigh fraction 0.28 of the seed leaves it).
+// must allow (phi <= 0.5: a factor 1.41 at most; the penetration and blade tests use a Rayleigh fraction of 0.15 for it).
 // Energy: per load cycle to delta_max, 2/5 phi F_H(delta_max) delta_max is lost (the area between
 // the branches), booked as the loading pushes delta_max up; stored is the unloading branch's
 // integral, 2/5 F_max (delta_max - delta_0) s^(5/2).
@@ -51,7 +51,7 @@ const Registrar reg({
     "hysteresis", Role::Extra,
     "Plastic Hertz contact: stiffer unloading branch from delta_max leaving a permanent overlap phi delta_max",
     "Walton & Braun 1986 (J. Rheol. 30); Thornton & Ning 1998 (Powder Technol. 99)",
-    {{"plasticity_ratio", "-", 0.0, 0.0, 0.75, "plasticity ratio phi: permanent overlap / largest overlap"}},
+    {{"plasticity_ratio", "-", 0.0, 0.0, 0.5, "plasticity ratio phi: permanent overlap / largest overlap"}},
     1,
     [](const ParamValues& p) { return std::make_unique<PlasticHysteresis>(p); },
     "plasticity_ratio",

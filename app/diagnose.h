@@ -1,0 +1,54 @@
+#pragma once
+// Which effect is missing? (issue #8) For every effect of the library that the model lacks or has
+// switched off (an extra with a strength parameter, on every pair that involves the soil; effects
+// a user adds in models/effects/ are found the same way), two perturbation runs continue from the
+// same settled beds at half and full strength of the searched range. Per measured sample the model
+// is interpolated quadratically in the strength, the strength minimising chi-square is found within
+// the range, and the candidate is scored by the chi-square it removes, less a BIC penalty of ln N
+// for its one parameter (Schwarz 1978). A candidate is supported when its likelihood-ratio test
+// (delta chi2 against chi-square with 1 dof) gives p < 0.001 and its score is positive; when none
+// is, the residual is reported as what it is (noise at the stated uncertainty, or a misfit no
+// candidate explains).
+#include <iosfwd>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "model_loop.h"
+
+namespace dibble::app {
+
+struct Candidate {
+  std::string effect, pair, param, unit;
+  double hi = 0;                           // searched range [0, hi]
+  std::vector<std::string> existing;       // the pair's extras already there
+  std::vector<std::string> sets(double strength) const;
+  std::string label() const;               // "sjkr on soil-soil"
+};
+
+// ranges: "effect.param=0:hi" or "effect=0:hi" overrides of the searched range.
+std::vector<Candidate> find_candidates(const std::vector<PairInfo>& pairs, const std::map<std::string, double>& ranges);
+
+struct CandidateScore {
+  Candidate c;
+  double strength = 0, chi2 = 0, delta_chi2 = 0, score = 0, p_value = 1;
+  bool supported = false;
+  std::vector<std::pair<std::string, double>> explained;  // "experiment/channel/phase" -> chi2 removed there
+  std::vector<double> signature;                          // model change at the fitted strength, per sample
+};
+
+struct Diagnosis {
+  double chi2_base = 0, p_base = 1;
+  size_t samples = 0;
+  std::vector<CandidateScore> ranked;  // best first
+  std::string verdict;
+};
+
+Diagnosis diagnose(const std::vector<Experiment>& ex, const ModelVersion& m, const LoopOptions& o,
+                   const std::map<std::string, double>& ranges, std::ostream& log, Response* base_out = nullptr);
+
+std::string diagnosis_text(const Diagnosis& d);
+std::string diagnosis_csv(const Diagnosis& d);
+std::string signatures_csv(const Diagnosis& d, const Response& base);
+
+}  // namespace dibble::app

@@ -1,0 +1,329 @@
+#include "model_loop.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <ostream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <toml++/toml.h>
+
+#include "campaign.h"
+#include "scenario.h"
+
+namespace dibble::app {
+namespace fs = std::filesystem;
+
+ModelVersion load_model(const std::string& path) {
+  toml::table t;
+  try {
+    t = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw std::runtime_error(path + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+  }
+  ModelVersion m;
+  for (auto&& [k, v] : t) {
+    const std::string key(k.str());
+    const std::string at = path + ":" + std::to_string(v.source().begin.line) + ": ";
+    if (key == "sets") {
+      const toml::array* a = v.as_array();
+      if (!a) throw std::runtime_error(at + "sets must be an array of \"section.key=value\" strings");
+      for (auto& x : *a) {
+        if (!x.is_string() || x.value<std::string>()->find('=') == std::string::npos)
+          throw std::runtime_error(at + "every entry of sets must be a \"section.key=value\" string");
+        m.sets.push_back(*x.value<std::string>());
+      }
+    } else if (key == "name" || key == "parent" || key == "fitted_to" || key == "note") {
+      if (!v.is_string()) throw std::runtime_error(at + key + " must be a string");
+      std::string s = *v.value<std::string>();
+      (key == "name" ? m.name : key == "parent" ? m.parent : key == "fitted_to" ? m.fitted_to : m.note) = s;
+    } else {
+      throw std::runtime_error(at + "unknown key '" + key + "' in a model file (allowed: name, parent, fitted_to, note, sets)");
+    }
+  }
+  if (m.name.empty()) throw std::runtime_error(path + ": the model needs a name");
+  return m;
+}
+
+void save_model(const ModelVersion& m, const std::string& path) {
+  toml::table t{{"name", m.name}};
+  if (!m.parent.empty()) t.insert("parent", m.parent);
+  if (!m.fitted_to.empty()) t.insert("fitted_to", m.fitted_to);
+  if (!m.note.empty()) t.insert("note", m.note);
+  toml::array sets;
+  for (const auto& s : m.sets) sets.push_back(s);
+  t.insert("sets", sets);
+  std::ofstream(path + ".partial") << "# dibble model version (dibble compare --model this file)\n" << t << "\n";
+  fs::rename(path + ".partial", path);
+}
+
+namespace {
+
+std::vector<std::string> joined(std::initializer_list<const std::vector<std::string>*> parts) {
+  std::vector<std::string> v;
+  for (auto* p : parts) v.insert(v.end(), p->begin(), p->end());
+  return v;
+}
+
+const std::vector<std::string> kQuiet{"run.progress_interval=0"};
+
+std::string beds_dir(const LoopOptions& o) { return o.beds.empty() ? o.out + "/beds" : o.beds; }
+
+std::string bed_checkpoint(const LoopOptions& o, const Experiment& e) {
+  const std::string dir = beds_dir(o) + "/cases/" + e.name;
+  std::vector<std::string> found;
+  for (const auto& f : fs::directory_iterator(dir))
+    if (f.path().filename().string().rfind("checkpoint_", 0) == 0 && f.path().extension() == ".h5") found.push_back(f.path().string());
+  if (found.empty())
+    throw std::runtime_error("experiment '" + e.name + "': its scenario " + e.scenario + " wrote no checkpoint before the test "
+                             "(in " + dir + "); set run.checkpoint_at to the end of settling");
+  std::sort(found.begin(), found.end());
+  return found.front();
+}
+
+std::vector<std::string> test_args(const Experiment& e) {
+  if (e.type == "repose") return {"calibrate", "repose"};
+  if (e.type == "shear") return {"calibrate", "shear"};
+  return {"run", e.scenario};
+}
+
+void run_cases(const std::string& dir, const std::vector<calibration::CampaignCase>& cases, const LoopOptions& o,
+               std::ostream& log) {
+  calibration::CampaignSpec spec;
+  spec.dir = dir;
+  spec.program = calibration::this_program();
+  spec.cases = cases;
+  spec.jobs = o.jobs;
+  spec.threads = o.threads;
+  spec.progress_interval = 30;
+  for (const auto& r : calibration::run_campaign(spec, log))
+    if (r.state == calibration::CaseResult::State::Failed || r.state == calibration::CaseResult::State::Interrupted)
+      throw std::runtime_error("run " + r.id + " did not finish (exit code " + std::to_string(r.exit_code) + "); see " + r.dir +
+                               "/log.txt. Rerun the same command to resume: finished runs are kept.");
+}
+
+std::string bed_key(const std::vector<std::string>& overrides) {
+  std::string k;
+  for (const auto& x : overrides) k += x + "\n";
+  return k;
+}
+
+// The bed run is this model's own run when the same overrides made it.
+bool bed_is_model_run(const LoopOptions& o, const Experiment& e, const ModelVersion& m) {
+  std::ifstream f(beds_dir(o) + "/cases/" + e.name + "/bed_model.txt");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return f && ss.str() == bed_key(joined({&e.conditions, &m.sets, &kQuiet}));
+}
+
+void make_beds(const std::vector<Experiment>& ex, const ModelVersion& m, const LoopOptions& o, std::ostream& log) {
+  std::vector<calibration::CampaignCase> cases;
+  bool missing = false;
+  for (const auto& e : ex) {
+    if (!has_bed(e.type)) continue;
+    cases.push_back({e.name, joined({&e.conditions, &m.sets, &kQuiet}), {"run", e.scenario}});
+    missing |= !calibration::case_done(beds_dir(o) + "/cases/" + e.name);
+  }
+  if (!missing) return;
+  log << "settling the beds (model " << m.name << ") in " << beds_dir(o) << "\n";
+  run_cases(beds_dir(o), cases, o, log);
+  for (const auto& c : cases) std::ofstream(beds_dir(o) + "/cases/" + c.id + "/bed_model.txt") << bed_key(c.overrides);
+}
+
+}  // namespace
+
+std::vector<Response> run_variants(const std::vector<Experiment>& ex, const ModelVersion& m, const std::vector<Variant>& v,
+                                   const LoopOptions& o, const std::string& batch, std::ostream& log) {
+  make_beds(ex, m, o, log);
+  std::vector<calibration::CampaignCase> cases;
+  auto from_bed = [&](const Experiment& e, const Variant& x) {
+    return x.id == "base" && has_bed(e.type) && bed_is_model_run(o, e, m);
+  };
+  auto run_dir = [&](const Experiment& e, const Variant& x) {
+    if (from_bed(e, x)) return beds_dir(o) + "/cases/" + e.name;
+    return o.out + "/runs/" + batch + "/cases/" + e.name + "." + x.id;
+  };
+  for (const auto& x : v)
+    for (const auto& e : ex) {
+      if (from_bed(e, x)) continue;
+      std::vector<std::string> args = test_args(e);
+      if (has_bed(e.type) && o.from_beds) args.insert(args.end(), {"--from", bed_checkpoint(o, e)});
+      cases.push_back({e.name + "." + x.id, joined({&e.conditions, &m.sets, &x.sets, &kQuiet}), args});
+    }
+  if (!cases.empty()) {
+    log << batch << ": " << cases.size() << " runs in " << o.out << "/runs/" << batch << "\n";
+    run_cases(o.out + "/runs/" + batch, cases, o, log);
+  }
+  std::vector<Response> out;
+  for (const auto& x : v) {
+    Response r;
+    for (const auto& e : ex) {
+      auto c = read_channels(e, run_dir(e, x));
+      r.insert(r.end(), c.begin(), c.end());
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::vector<double> model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, const Response& base,
+                                  const LoopOptions& o, std::ostream& log) {
+  if (!o.scatter) return {};
+  // Kept with the beds: every model version compared on them is judged with the same uncertainty.
+  const std::string cache = beds_dir(o) + "/scatter.csv";
+  std::map<std::string, double> known;
+  {
+    std::ifstream f(cache);
+    std::string line;
+    std::getline(f, line);
+    while (std::getline(f, line)) {
+      const auto comma = line.rfind(',');
+      if (comma != std::string::npos) known[line.substr(0, comma)] = std::stod(line.substr(comma + 1));
+    }
+  }
+  std::vector<double> s(base.size(), 0.0);
+  bool all = true;
+  for (size_t k = 0; k < base.size(); ++k) {
+    auto it = known.find(base[k].experiment + "," + base[k].channel);
+    if (it == known.end()) all = false;
+    else s[k] = it->second;
+  }
+  if (all) {
+    log << "model scatter: from " << cache << "\n";
+    return s;
+  }
+  std::vector<calibration::CampaignCase> cases;
+  for (const auto& e : ex) {
+    if (!has_bed(e.type)) continue;
+    std::vector<std::string> seeds;
+    for (const auto& f : load_scenario(e.scenario, joined({&e.conditions, &m.sets})).factories)
+      seeds.push_back("factories." + f.name + ".seed=" + std::to_string(f.seed + 1000));
+    cases.push_back({e.name, joined({&e.conditions, &m.sets, &seeds, &kQuiet}), {"run", e.scenario}});
+  }
+  log << "model scatter: " << cases.size() << " replicate packing(s) (factory seeds + 1000), model " << m.name << "\n";
+  const std::string dir = beds_dir(o) + "/replicates";
+  if (!cases.empty()) run_cases(dir, cases, o, log);
+  size_t k = 0;
+  std::ostringstream out;
+  out.precision(10);
+  out << "experiment,channel,scatter\n";
+  for (const auto& e : ex) {
+    const size_t channels = e.scalars.size() + e.series.size();
+    if (has_bed(e.type)) {
+      const auto rep = read_channels(e, dir + "/cases/" + e.name);
+      for (size_t c = 0; c < channels; ++c) {
+        double sq = 0;
+        int n = 0;
+        for (size_t i = 0; i < rep[c].model.size(); ++i)
+          if (std::isfinite(rep[c].model[i]) && std::isfinite(base[k + c].model[i]))
+            sq += std::pow(rep[c].model[i] - base[k + c].model[i], 2), ++n;
+        s[k + c] = n ? std::sqrt(sq / n / 2) : 0.0;
+      }
+    }
+    for (size_t c = 0; c < channels; ++c) out << base[k + c].experiment << "," << base[k + c].channel << "," << s[k + c] << "\n";
+    k += channels;
+  }
+  std::ofstream(cache + ".partial") << out.str();
+  fs::rename(cache + ".partial", cache);
+  return s;
+}
+
+void add_scatter(Response& r, const std::vector<double>& s) {
+  if (s.empty()) return;
+  for (size_t k = 0; k < r.size(); ++k)
+    for (double& x : r[k].sigma) x = std::sqrt(x * x + s[k] * s[k]);
+}
+
+std::vector<MisfitRow> misfit_table(const Response& r) {
+  std::vector<MisfitRow> rows;
+  for (const auto& c : r) {
+    rows.push_back({c.experiment, c.channel, "all", c.unit, calibration::misfit(c.t, c.measured, c.model, c.sigma)});
+    if (!c.series || c.phases.size() < 2) continue;
+    for (const auto& p : c.phases) {
+      ChannelResult s;
+      for (size_t i = 0; i < c.t.size(); ++i)
+        if (c.t[i] >= p.from && c.t[i] < p.to)
+          s.t.push_back(c.t[i]), s.measured.push_back(c.measured[i]), s.model.push_back(c.model[i]), s.sigma.push_back(c.sigma[i]);
+      if (s.t.empty()) continue;
+      rows.push_back({c.experiment, c.channel, p.name, c.unit, calibration::misfit(s.t, s.measured, s.model, s.sigma)});
+    }
+  }
+  return rows;
+}
+
+double total_chi2(const Response& r, size_t* samples) {
+  double chi2 = 0;
+  size_t n = 0;
+  for (const auto& c : r) {
+    const auto m = calibration::misfit(c.t, c.measured, c.model, c.sigma);
+    chi2 += m.chi2, n += m.n;
+  }
+  if (samples) *samples = n;
+  return chi2;
+}
+
+std::string misfit_csv(const std::vector<MisfitRow>& rows) {
+  std::ostringstream os;
+  os.precision(6);
+  os << "experiment,channel,phase,unit,samples,rmse,nrmse,bias,chi2,chi2_per_sample,peak_error,lag [s]\n";
+  for (const auto& r : rows)
+    os << r.experiment << "," << r.channel << "," << r.phase << "," << r.unit << "," << r.m.n << "," << r.m.rmse << "," << r.m.nrmse
+       << "," << r.m.bias << "," << r.m.chi2 << "," << (r.m.n ? r.m.chi2 / r.m.n : NAN) << "," << r.m.peak_error << "," << r.m.lag << "\n";
+  return os.str();
+}
+
+std::string misfit_text(const std::vector<MisfitRow>& rows) {
+  std::ostringstream os;
+  char b[400];
+  std::snprintf(b, sizeof b, "%-18s %-14s %-28s %5s %11s %7s %11s %9s %11s %8s\n", "experiment", "channel", "phase", "n", "RMSE",
+                "NRMSE", "bias", "chi2/n", "peak err", "lag [s]");
+  os << b;
+  for (const auto& r : rows) {
+    std::snprintf(b, sizeof b, "%-18s %-14s %-28s %5zu %11.4g %7.3f %11.4g %9.3g %11.4g %8.4f  [%s]\n", r.experiment.c_str(),
+                  r.channel.c_str(), r.phase == "all" ? "all" : ("  " + r.phase).c_str(), r.m.n, r.m.rmse, r.m.nrmse, r.m.bias,
+                  r.m.n ? r.m.chi2 / r.m.n : NAN, r.m.peak_error, r.m.lag, r.unit.c_str());
+    os << b;
+  }
+  return os.str();
+}
+
+std::string overlay_csv(const Response& r) {
+  std::ostringstream os;
+  os.precision(8);
+  os << "experiment,channel,unit,phase,t [s],measured,model,sigma\n";
+  for (const auto& c : r)
+    for (size_t i = 0; i < c.t.size(); ++i) {
+      std::string phase = "all";
+      for (const auto& p : c.phases)
+        if (c.t[i] >= p.from && c.t[i] < p.to) phase = p.name;
+      os << c.experiment << "," << c.channel << "," << c.unit << "," << phase << "," << c.t[i] << "," << c.measured[i] << ","
+         << c.model[i] << "," << c.sigma[i] << "\n";
+    }
+  return os.str();
+}
+
+std::vector<PairInfo> soil_pairs(const std::vector<Experiment>& ex, const ModelVersion& m) {
+  std::vector<PairInfo> out;
+  std::set<std::string> seen;
+  for (const auto& e : ex) {
+    if (!has_bed(e.type)) continue;
+    const Scenario sc = load_scenario(e.scenario, joined({&e.conditions, &m.sets}));
+    std::set<std::string> soil;
+    for (const auto& f : sc.factories) soil.insert(sc.materials[f.material].name);
+    for (const auto& p : sc.pairs) {
+      if (!soil.count(p.a) && !soil.count(p.b)) continue;
+      PairInfo info{p.a + "-" + p.b, {}, {}};
+      if (!seen.insert(info.name).second) continue;
+      for (const auto& c : p.choices)
+        if (c.role == models::Role::Extra) info.extras.push_back(c.name);
+      for (const auto& [k, v] : p.values) info.values.push_back({k, v});
+      out.push_back(info);
+    }
+  }
+  return out;
+}
+
+}  // namespace dibble::app

@@ -1,0 +1,81 @@
+#pragma once
+// The model-vs-measurement loop (issue #8): model versions, running a model on every experiment of
+// a measurement file (each experiment continuing from its settled bed), and the misfit tables.
+//
+// A model version is a TOML file:
+//   name = "v2-cohesion"                       # unique in a ledger
+//   parent = "baseline"                        # the version it was derived from (optional)
+//   fitted_to = "measurements.toml"            # the data its new values were fitted to (optional)
+//   note = "diagnose: sjkr on soil-soil"       # optional
+//   sets = ['pairs.soil-soil.extras=["sjkr"]', "pairs.soil-soil.cohesion_energy_density=2.1e4"]
+// `sets` are --set overrides applied to every experiment's scenario (after its conditions).
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "experiment_channels.h"
+#include "measurements.h"
+#include "misfit.h"
+
+namespace dibble::app {
+
+struct ModelVersion {
+  std::string name = "baseline", parent, fitted_to, note;
+  std::vector<std::string> sets;
+};
+ModelVersion load_model(const std::string& path);  // errors name the file and key
+void save_model(const ModelVersion& m, const std::string& path);
+
+struct LoopOptions {
+  std::string out = "loop";  // working folder
+  std::string beds;          // settled beds (default OUT/beds): made once by the first model run on it
+  int jobs = 2, threads = 1;
+  bool scatter = true;       // estimate the model's own scatter from a replicate packing
+  // Variants continue from the beds settled by the first model (fast: only the test itself runs).
+  // Off by default: a soil effect acts while the soil settles too (cohesion leaves a looser bed),
+  // so every variant runs from t = 0 with the same packing seed (common random numbers).
+  bool from_beds = false;
+};
+
+// A variation of the model: extra overrides on top of the model version's.
+struct Variant {
+  std::string id;
+  std::vector<std::string> sets;
+};
+
+using Response = std::vector<ChannelResult>;  // every experiment's every channel, in file order
+
+// Runs every variant on every experiment (variant "base" = the model itself: the bed run when the
+// bed is this model's), as one
+// resumable campaign of parallel processes under OUT/runs/BATCH; returns one response per variant.
+std::vector<Response> run_variants(const std::vector<Experiment>& ex, const ModelVersion& m, const std::vector<Variant>& v,
+                                   const LoopOptions& o, const std::string& batch, std::ostream& log);
+
+// The model's own scatter per channel (one value for all of a channel's samples): the RMS difference
+// between the model on its bed and on a replicate packing (other factory seeds), / sqrt(2).
+// Combined with the stated uncertainty in quadrature. Empty when o.scatter is off.
+std::vector<double> model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, const Response& base,
+                                  const LoopOptions& o, std::ostream& log);
+void add_scatter(Response& r, const std::vector<double>& scatter);
+
+struct MisfitRow {
+  std::string experiment, channel, phase, unit;
+  calibration::Misfit m;
+};
+// Per channel (phase "all") and per phase of every series channel.
+std::vector<MisfitRow> misfit_table(const Response& r);
+double total_chi2(const Response& r, size_t* samples = nullptr);
+std::string misfit_csv(const std::vector<MisfitRow>& rows);
+std::string misfit_text(const std::vector<MisfitRow>& rows);
+// measured, model and sigma per sample, for the overlay plots (OUT/overlay.csv)
+std::string overlay_csv(const Response& r);
+
+// The materials used by particles (factories) of the experiment scenarios, and the pairs' effects.
+struct PairInfo {
+  std::string name;                 // "soil-steel"
+  std::vector<std::string> extras;  // the extras it already has
+  std::vector<std::pair<std::string, double>> values;  // its parameter values
+};
+std::vector<PairInfo> soil_pairs(const std::vector<Experiment>& ex, const ModelVersion& m);
+
+}  // namespace dibble::app
