@@ -5,11 +5,13 @@ file(READ ${CMAKE_SOURCE_DIR}/examples/planter_mechanism.toml DIBBLE_PLANTER)
 file(READ ${CMAKE_SOURCE_DIR}/examples/planting.toml DIBBLE_PLANTING)
 file(READ ${CMAKE_SOURCE_DIR}/examples/penetration.toml DIBBLE_PENETRATION)
 file(READ ${CMAKE_SOURCE_DIR}/examples/blade_test.toml DIBBLE_BLADE)
+file(READ ${CMAKE_SOURCE_DIR}/examples/planting_test.toml DIBBLE_PLANTING_TEST)
 configure_file(builtin_scenarios.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${CMAKE_SOURCE_DIR}/examples/settle.toml ${CMAKE_SOURCE_DIR}/examples/bench_bed.toml
              ${CMAKE_SOURCE_DIR}/examples/planter_mechanism.toml ${CMAKE_SOURCE_DIR}/examples/planting.toml
-             ${CMAKE_SOURCE_DIR}/examples/penetration.toml ${CMAKE_SOURCE_DIR}/examples/blade_test.toml)
+             ${CMAKE_SOURCE_DIR}/examples/penetration.toml ${CMAKE_SOURCE_DIR}/examples/blade_test.toml
+             ${CMAKE_SOURCE_DIR}/examples/planting_test.toml)
 
 add_library(dibble_scenario STATIC schema.cpp scenario.cpp checkpoint_changes.cpp planting_metrics.cpp measurements.cpp model_loop.cpp experiment_channels.cpp ledger.cpp diagnose.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp)
 target_include_directories(dibble_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -7,6 +7,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "campaign.h"
 #include "commands.h"
 #include "diagnose.h"
 #include "ledger.h"
@@ -34,8 +35,7 @@ ModelVersion model_of(const LoopCliOptions& c) {
 void check_scenarios(const std::vector<Experiment>& ex, const ModelVersion& m, const std::string& file) {
   for (const auto& e : ex) {
     if (!has_bed(e.type)) continue;
-    std::vector<std::string> o = e.conditions;
-    o.insert(o.end(), m.sets.begin(), m.sets.end());
+    const std::vector<std::string> o = m.overrides_for(e);
     try {
       load_scenario(e.scenario, o);
     } catch (const ScenarioError& err) {
@@ -53,9 +53,7 @@ void plot(const std::string& script, const std::string& arg) {
 std::string describe(const std::vector<Experiment>& ex, const ModelVersion& m) {
   for (const auto& e : ex)
     if (has_bed(e.type)) {
-      std::vector<std::string> o = e.conditions;
-      o.insert(o.end(), m.sets.begin(), m.sets.end());
-      return build_contact_model(load_scenario(e.scenario, o)).describe();
+      return build_contact_model(load_scenario(e.scenario, m.overrides_for(e))).describe();
     }
   return "";
 }
@@ -125,7 +123,9 @@ int cmd_diagnose(const LoopCliOptions& c) {
     next.name = c.name.empty() ? m.name + "+" + t.c.effect : c.name;
     next.fitted_to = c.measurements;
     next.note = "dibble diagnose: " + t.c.label() + ", " + t.c.param + " fitted within [0, " + std::to_string(t.c.hi) + "]";
-    for (const auto& s : t.c.sets(t.strength)) next.sets.push_back(s);
+    // A planter effect goes to the planting experiments only (the other tests have no mechanism).
+    auto& to = t.c.pair == "mechanism" ? next.by_type["planting"] : next.sets;
+    for (const auto& s : t.c.sets(t.strength)) to.push_back(s);
     save_model(next, dir + "/next_model.toml");
     std::cout << "the model with it: " << dir << "/next_model.toml (compare it, or refine with dibble recalibrate)\n";
   }
@@ -258,26 +258,45 @@ int cmd_synthesize(const LoopCliOptions& c, const std::string& file, uint64_t no
   const ModelVersion truth = model_of(c);
   check_scenarios(ex, truth, c.measurements);
   LoopOptions o = loop_options(c);
-  o.beds = c.out + "/truth-" + truth.name, o.scatter = false;
+  o.beds = c.out + "/" + calibration::content_id("truth-" + truth.name, {}, [&] {
+    std::vector<std::string> all = truth.sets;
+    for (const auto& [type, list] : truth.by_type)
+      for (const auto& x : list) all.push_back(type + ":" + x);
+    return all;
+  }());
+  o.scatter = true;
   const Response r = run_variants(ex, truth, {{"base", {}}}, o, "truth-" + truth.name, std::cout).front();
+  // A lab states the repeatability of its test: the instrument's noise (the template's uncertainty,
+  // added as Gaussian noise) and the soil's own test-to-test scatter, here that of the truth model
+  // over its replicate packings (RMS over the channel).
+  const Scatter soil = model_scatter(ex, truth, r, o, std::cout);
   std::mt19937_64 rng(noise_seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   size_t k = 0;
   for (auto& e : ex) {
-    for (auto& s : e.scalars) s.value = r[k++].model[0] + s.uncertainty * gauss(rng);
+    for (auto& s : e.scalars) {
+      s.value = r[k].model[0] + s.uncertainty * gauss(rng);
+      s.uncertainty = std::sqrt(s.uncertainty * s.uncertainty + soil[k][0] * soil[k][0]);
+      ++k;
+    }
     for (auto& s : e.series) {
+      double ms = 0;
+      for (double x : soil[k]) ms += x * x / soil[k].size();
+      const double instrument = s.uncertainty;
+      s.uncertainty = std::sqrt(instrument * instrument + ms);
       for (size_t i = 0; i < s.t.size(); ++i) {
         if (!std::isfinite(r[k].model[i]))
           throw std::runtime_error("synthesize: experiment '" + e.name + "' channel " + s.channel + ": the model has no value at t = " +
                                    std::to_string(s.t[i]) + " s");
-        s.values[i] = r[k].model[i] + s.uncertainty * gauss(rng);
+        s.values[i] = r[k].model[i] + instrument * gauss(rng);
       }
       ++k;
     }
   }
   std::ofstream(file + ".partial") << measurements_toml(
       ex, "Synthetic measurements (dibble synthesize): the model in " + c.model + " run on the experiments of " + c.measurements +
-              ",\nwith Gaussian noise of each channel's stated uncertainty (noise seed " + std::to_string(noise_seed) + ").");
+              ",\nwith Gaussian instrument noise of the template's uncertainty (noise seed " + std::to_string(noise_seed) +
+              "); the uncertainties stated here add the soil's test-to-test scatter (the model over replicate packings).");
   fs::rename(file + ".partial", file);
   load_measurements(file);  // it reads back
   std::cout << "wrote " << file << "\n";

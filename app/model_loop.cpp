@@ -36,12 +36,24 @@ ModelVersion load_model(const std::string& path) {
           throw std::runtime_error(at + "every entry of sets must be a \"section.key=value\" string");
         m.sets.push_back(*x.value<std::string>());
       }
+    } else if (key == "by_type") {
+      const toml::table* bt = v.as_table();
+      if (!bt) throw std::runtime_error(at + "by_type must be a table: TYPE = [\"section.key=value\", ...]");
+      for (auto&& [type, list] : *bt) {
+        const toml::array* a = list.as_array();
+        if (!a) throw std::runtime_error(at + "by_type." + std::string(type.str()) + " must be an array of \"section.key=value\" strings");
+        for (auto& x : *a) {
+          if (!x.is_string() || x.value<std::string>()->find('=') == std::string::npos)
+            throw std::runtime_error(at + "every entry of by_type." + std::string(type.str()) + " must be a \"section.key=value\" string");
+          m.by_type[std::string(type.str())].push_back(*x.value<std::string>());
+        }
+      }
     } else if (key == "name" || key == "parent" || key == "fitted_to" || key == "note") {
       if (!v.is_string()) throw std::runtime_error(at + key + " must be a string");
       std::string s = *v.value<std::string>();
       (key == "name" ? m.name : key == "parent" ? m.parent : key == "fitted_to" ? m.fitted_to : m.note) = s;
     } else {
-      throw std::runtime_error(at + "unknown key '" + key + "' in a model file (allowed: name, parent, fitted_to, note, sets)");
+      throw std::runtime_error(at + "unknown key '" + key + "' in a model file (allowed: name, parent, fitted_to, note, sets, by_type)");
     }
   }
   if (m.name.empty()) throw std::runtime_error(path + ": the model needs a name");
@@ -56,19 +68,37 @@ void save_model(const ModelVersion& m, const std::string& path) {
   toml::array sets;
   for (const auto& s : m.sets) sets.push_back(s);
   t.insert("sets", sets);
+  if (!m.by_type.empty()) {
+    toml::table bt;
+    for (const auto& [type, list] : m.by_type) {
+      toml::array a;
+      for (const auto& x : list) a.push_back(x);
+      bt.insert(type, a);
+    }
+    t.insert("by_type", bt);
+  }
   std::ofstream(path + ".partial") << "# dibble model version (dibble compare --model this file)\n" << t << "\n";
   fs::rename(path + ".partial", path);
 }
 
+std::vector<std::string> ModelVersion::overrides_for(const Experiment& e) const {
+  std::vector<std::string> v = e.conditions;
+  v.insert(v.end(), sets.begin(), sets.end());
+  if (auto it = by_type.find(e.type); it != by_type.end()) v.insert(v.end(), it->second.begin(), it->second.end());
+  return v;
+}
+
 namespace {
 
-std::vector<std::string> joined(std::initializer_list<const std::vector<std::string>*> parts) {
+std::vector<std::string> joined(std::initializer_list<std::vector<std::string>> parts) {
   std::vector<std::string> v;
-  for (auto* p : parts) v.insert(v.end(), p->begin(), p->end());
+  for (const auto& p : parts) v.insert(v.end(), p.begin(), p.end());
   return v;
 }
 
 const std::vector<std::string> kQuiet{"run.progress_interval=0"};
+constexpr int kReplicates = 2;  // replicate packings of the scatter estimate
+constexpr size_t kWindow = 8;   // samples either side of the local scatter
 
 std::string beds_dir(const LoopOptions& o) { return o.beds.empty() ? o.out + "/beds" : o.beds; }
 
@@ -91,8 +121,9 @@ std::vector<std::string> test_args(const Experiment& e) {
 }
 
 void run_cases(const std::string& dir, const std::vector<calibration::CampaignCase>& cases, const LoopOptions& o,
-               std::ostream& log) {
+               std::ostream& log, bool pool = false) {
   calibration::CampaignSpec spec;
+  spec.keyed_by_content = pool;
   spec.dir = dir;
   spec.program = calibration::this_program();
   spec.cases = cases;
@@ -116,7 +147,7 @@ bool bed_is_model_run(const LoopOptions& o, const Experiment& e, const ModelVers
   std::ifstream f(beds_dir(o) + "/cases/" + e.name + "/bed_model.txt");
   std::stringstream ss;
   ss << f.rdbuf();
-  return f && ss.str() == bed_key(joined({&e.conditions, &m.sets, &kQuiet}));
+  return f && ss.str() == bed_key(joined({m.overrides_for(e), kQuiet}));
 }
 
 void make_beds(const std::vector<Experiment>& ex, const ModelVersion& m, const LoopOptions& o, std::ostream& log) {
@@ -124,7 +155,7 @@ void make_beds(const std::vector<Experiment>& ex, const ModelVersion& m, const L
   bool missing = false;
   for (const auto& e : ex) {
     if (!has_bed(e.type)) continue;
-    cases.push_back({e.name, joined({&e.conditions, &m.sets, &kQuiet}), {"run", e.scenario}});
+    cases.push_back({e.name, joined({m.overrides_for(e), kQuiet}), {"run", e.scenario}});
     missing |= !calibration::case_done(beds_dir(o) + "/cases/" + e.name);
   }
   if (!missing) return;
@@ -142,21 +173,40 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
   auto from_bed = [&](const Experiment& e, const Variant& x) {
     return x.id == "base" && has_bed(e.type) && bed_is_model_run(o, e, m);
   };
-  auto run_dir = [&](const Experiment& e, const Variant& x) {
-    if (from_bed(e, x)) return beds_dir(o) + "/cases/" + e.name;
-    return o.out + "/runs/" + batch + "/cases/" + e.name + "." + x.id;
-  };
+  // Every run lives in the pool OUT/runs under an id naming its content: a run that another
+  // command (or another diagnosis) already made is reused, never repeated.
+  std::map<std::pair<std::string, std::string>, std::string> dir_of;  // (experiment, variant) -> run folder
   for (const auto& x : v)
     for (const auto& e : ex) {
-      if (from_bed(e, x)) continue;
+      if (from_bed(e, x)) {
+        dir_of[{e.name, x.id}] = beds_dir(o) + "/cases/" + e.name;
+        continue;
+      }
+      if (!x.only_types.empty() && std::find(x.only_types.begin(), x.only_types.end(), e.type) == x.only_types.end()) {
+        dir_of[{e.name, x.id}] = "";  // the model's own run (resolved below)
+        continue;
+      }
       std::vector<std::string> args = test_args(e);
       if (has_bed(e.type) && o.from_beds) args.insert(args.end(), {"--from", bed_checkpoint(o, e)});
-      cases.push_back({e.name + "." + x.id, joined({&e.conditions, &m.sets, &x.sets, &kQuiet}), args});
+      const auto over = joined({m.overrides_for(e), x.sets, kQuiet});
+      const std::string id = calibration::content_id(e.name + "." + x.id, args, over);
+      dir_of[{e.name, x.id}] = o.out + "/runs/cases/" + id;
+      cases.push_back({id, over, args});
     }
   if (!cases.empty()) {
-    log << batch << ": " << cases.size() << " runs in " << o.out << "/runs/" << batch << "\n";
-    run_cases(o.out + "/runs/" + batch, cases, o, log);
+    log << batch << ": " << cases.size() << " runs (pool " << o.out << "/runs)\n";
+    run_cases(o.out + "/runs", cases, o, log, true);
   }
+  auto run_dir = [&](const Experiment& e, const Variant& x) {
+    const std::string d = dir_of.at({e.name, x.id});
+    if (!d.empty()) return d;
+    const Variant self{"base", {}};  // the variant does not act on this experiment type
+    if (from_bed(e, self)) return beds_dir(o) + "/cases/" + e.name;
+    const auto over = joined({m.overrides_for(e), kQuiet});
+    const std::string id = calibration::content_id(e.name + ".base", test_args(e), over);
+    if (!calibration::case_done(o.out + "/runs/cases/" + id)) run_cases(o.out + "/runs", {{id, over, test_args(e)}}, o, log, true);
+    return o.out + "/runs/cases/" + id;
+  };
   std::vector<Response> out;
   for (const auto& x : v) {
     Response r;
@@ -169,26 +219,26 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
   return out;
 }
 
-std::vector<double> model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, const Response& base,
-                                  const LoopOptions& o, std::ostream& log) {
+Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, const Response& base, const LoopOptions& o,
+                      std::ostream& log) {
   if (!o.scatter) return {};
   // Kept with the beds: every model version compared on them is judged with the same uncertainty.
   const std::string cache = beds_dir(o) + "/scatter.csv";
-  std::map<std::string, double> known;
+  std::map<std::string, std::vector<double>> known;  // "experiment,channel" -> per sample
   {
     std::ifstream f(cache);
     std::string line;
     std::getline(f, line);
     while (std::getline(f, line)) {
-      const auto comma = line.rfind(',');
-      if (comma != std::string::npos) known[line.substr(0, comma)] = std::stod(line.substr(comma + 1));
+      const auto c2 = line.rfind(','), c1 = line.rfind(',', c2 - 1);
+      if (c1 != std::string::npos) known[line.substr(0, c1)].push_back(std::stod(line.substr(c2 + 1)));
     }
   }
-  std::vector<double> s(base.size(), 0.0);
+  Scatter s(base.size());
   bool all = true;
   for (size_t k = 0; k < base.size(); ++k) {
     auto it = known.find(base[k].experiment + "," + base[k].channel);
-    if (it == known.end()) all = false;
+    if (it == known.end() || it->second.size() != base[k].t.size()) all = false;
     else s[k] = it->second;
   }
   if (all) {
@@ -196,34 +246,50 @@ std::vector<double> model_scatter(const std::vector<Experiment>& ex, const Model
     return s;
   }
   std::vector<calibration::CampaignCase> cases;
-  for (const auto& e : ex) {
-    if (!has_bed(e.type)) continue;
-    std::vector<std::string> seeds;
-    for (const auto& f : load_scenario(e.scenario, joined({&e.conditions, &m.sets})).factories)
-      seeds.push_back("factories." + f.name + ".seed=" + std::to_string(f.seed + 1000));
-    cases.push_back({e.name, joined({&e.conditions, &m.sets, &seeds, &kQuiet}), {"run", e.scenario}});
-  }
-  log << "model scatter: " << cases.size() << " replicate packing(s) (factory seeds + 1000), model " << m.name << "\n";
+  for (int r = 1; r <= kReplicates; ++r)
+    for (const auto& e : ex) {
+      if (!has_bed(e.type)) continue;
+      std::vector<std::string> seeds;
+      for (const auto& f : load_scenario(e.scenario, m.overrides_for(e)).factories)
+        seeds.push_back("factories." + f.name + ".seed=" + std::to_string(f.seed + 1000 * r));
+      cases.push_back({e.name + "." + std::to_string(r), joined({m.overrides_for(e), seeds, kQuiet}), {"run", e.scenario}});
+    }
+  log << "model scatter: " << cases.size() << " replicate packings (factory seeds + 1000, + 2000), model " << m.name << "\n";
   const std::string dir = beds_dir(o) + "/replicates";
   if (!cases.empty()) run_cases(dir, cases, o, log);
   size_t k = 0;
   std::ostringstream out;
-  out.precision(10);
-  out << "experiment,channel,scatter\n";
+  out.precision(17);  // read back exactly: a cached scatter gives the same fits as a fresh one
+  out << "experiment,channel,sample,scatter\n";
   for (const auto& e : ex) {
     const size_t channels = e.scalars.size() + e.series.size();
-    if (has_bed(e.type)) {
-      const auto rep = read_channels(e, dir + "/cases/" + e.name);
-      for (size_t c = 0; c < channels; ++c) {
-        double sq = 0;
-        int n = 0;
-        for (size_t i = 0; i < rep[c].model.size(); ++i)
-          if (std::isfinite(rep[c].model[i]) && std::isfinite(base[k + c].model[i]))
-            sq += std::pow(rep[c].model[i] - base[k + c].model[i], 2), ++n;
-        s[k + c] = n ? std::sqrt(sq / n / 2) : 0.0;
+    std::vector<std::vector<ChannelResult>> reps;
+    if (has_bed(e.type))
+      for (int r = 1; r <= kReplicates; ++r) reps.push_back(read_channels(e, dir + "/cases/" + e.name + "." + std::to_string(r)));
+    for (size_t c = 0; c < channels; ++c) {
+      const auto& y = base[k + c].model;
+      s[k + c].assign(y.size(), 0.0);
+      // Per sample the variance of the realisations (base and replicates, n - 1 dof), averaged over
+      // +-kWindow samples: the local noise level.
+      std::vector<double> var(y.size(), NAN);
+      for (size_t i = 0; i < y.size() && !reps.empty(); ++i) {
+        std::vector<double> v{y[i]};
+        for (const auto& rep : reps) v.push_back(rep[c].model[i]);
+        double mean = 0, sq = 0;
+        bool finite = true;
+        for (double x : v) finite &= std::isfinite(x), mean += x / v.size();
+        for (double x : v) sq += (x - mean) * (x - mean);
+        if (finite) var[i] = sq / (v.size() - 1);
       }
+      for (size_t i = 0; i < y.size() && !reps.empty(); ++i) {
+        double sum = 0;
+        int n = 0;
+        for (size_t j = i > kWindow ? i - kWindow : 0; j <= i + kWindow && j < y.size(); ++j)
+          if (std::isfinite(var[j])) sum += var[j], ++n;
+        s[k + c][i] = n ? std::sqrt(sum / n) : 0.0;
+      }
+      for (size_t i = 0; i < y.size(); ++i) out << base[k + c].experiment << "," << base[k + c].channel << "," << i << "," << s[k + c][i] << "\n";
     }
-    for (size_t c = 0; c < channels; ++c) out << base[k + c].experiment << "," << base[k + c].channel << "," << s[k + c] << "\n";
     k += channels;
   }
   std::ofstream(cache + ".partial") << out.str();
@@ -231,10 +297,20 @@ std::vector<double> model_scatter(const std::vector<Experiment>& ex, const Model
   return s;
 }
 
-void add_scatter(Response& r, const std::vector<double>& s) {
+Response replicate_response(const std::vector<Experiment>& ex, const LoopOptions& o) {
+  Response r;
+  for (const auto& e : ex) {
+    if (!has_bed(e.type)) return {};
+    auto c = read_channels(e, beds_dir(o) + "/replicates/cases/" + e.name + ".1");
+    r.insert(r.end(), c.begin(), c.end());
+  }
+  return r;
+}
+
+void add_scatter(Response& r, const Scatter& s) {
   if (s.empty()) return;
   for (size_t k = 0; k < r.size(); ++k)
-    for (double& x : r[k].sigma) x = std::sqrt(x * x + s[k] * s[k]);
+    for (size_t i = 0; i < r[k].sigma.size(); ++i) r[k].sigma[i] = std::sqrt(r[k].sigma[i] * r[k].sigma[i] + s[k][i] * s[k][i]);
 }
 
 std::vector<MisfitRow> misfit_table(const Response& r) {
@@ -310,12 +386,12 @@ std::vector<PairInfo> soil_pairs(const std::vector<Experiment>& ex, const ModelV
   std::set<std::string> seen;
   for (const auto& e : ex) {
     if (!has_bed(e.type)) continue;
-    const Scenario sc = load_scenario(e.scenario, joined({&e.conditions, &m.sets}));
+    const Scenario sc = load_scenario(e.scenario, m.overrides_for(e));
     std::set<std::string> soil;
     for (const auto& f : sc.factories) soil.insert(sc.materials[f.material].name);
     for (const auto& p : sc.pairs) {
       if (!soil.count(p.a) && !soil.count(p.b)) continue;
-      PairInfo info{p.a + "-" + p.b, {}, {}};
+      PairInfo info{p.a + "-" + p.b, soil.count(p.a) && soil.count(p.b), {}, {}};
       if (!seen.insert(info.name).second) continue;
       for (const auto& c : p.choices)
         if (c.role == models::Role::Extra) info.extras.push_back(c.name);
@@ -324,6 +400,23 @@ std::vector<PairInfo> soil_pairs(const std::vector<Experiment>& ex, const ModelV
     }
   }
   return out;
+}
+
+MechanismInfo mechanism_info(const std::vector<Experiment>& ex, const ModelVersion& m) {
+  MechanismInfo info;
+  for (const auto& e : ex) {
+    if (e.type != "planting") continue;
+    const Scenario sc = load_scenario(e.scenario, m.overrides_for(e));
+    const toml::table t = toml::parse(sc.text, sc.source);
+    info.present = true;
+    if (const toml::array* a = t["mechanism"]["effects"].as_array())
+      for (auto& x : *a) info.effects.push_back(x.value<std::string>().value_or(""));
+    if (const toml::table* mt = t["mechanism"].as_table())
+      for (auto&& [k, v] : *mt)
+        if (v.is_number()) info.values.push_back({std::string(k.str()), v.value<double>().value()});
+    return info;
+  }
+  return info;
 }
 
 }  // namespace dibble::app

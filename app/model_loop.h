@@ -8,8 +8,11 @@
 //   fitted_to = "measurements.toml"            # the data its new values were fitted to (optional)
 //   note = "diagnose: sjkr on soil-soil"       # optional
 //   sets = ['pairs.soil-soil.extras=["sjkr"]', "pairs.soil-soil.cohesion_energy_density=2.1e4"]
+//   [by_type]                                  # optional: per experiment type, after sets
+//   penetration = ["factories.soil.radius_min=0.00088"]
 // `sets` are --set overrides applied to every experiment's scenario (after its conditions).
 #include <iosfwd>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -22,6 +25,11 @@ namespace dibble::app {
 struct ModelVersion {
   std::string name = "baseline", parent, fitted_to, note;
   std::vector<std::string> sets;
+  // Overrides for one experiment type only, after `sets` ([by_type] penetration = [...]): e.g. the
+  // particle sizes of a test's own soil sample.
+  std::map<std::string, std::vector<std::string>> by_type;
+  // What applies to experiment `e`: its conditions, then sets, then by_type[e.type].
+  std::vector<std::string> overrides_for(const Experiment& e) const;
 };
 ModelVersion load_model(const std::string& path);  // errors name the file and key
 void save_model(const ModelVersion& m, const std::string& path);
@@ -41,6 +49,7 @@ struct LoopOptions {
 struct Variant {
   std::string id;
   std::vector<std::string> sets;
+  std::vector<std::string> only_types = {};  // when set: other experiment types take the model's own run
 };
 
 using Response = std::vector<ChannelResult>;  // every experiment's every channel, in file order
@@ -51,12 +60,16 @@ using Response = std::vector<ChannelResult>;  // every experiment's every channe
 std::vector<Response> run_variants(const std::vector<Experiment>& ex, const ModelVersion& m, const std::vector<Variant>& v,
                                    const LoopOptions& o, const std::string& batch, std::ostream& log);
 
-// The model's own scatter per channel (one value for all of a channel's samples): the RMS difference
-// between the model on its bed and on a replicate packing (other factory seeds), / sqrt(2).
-// Combined with the stated uncertainty in quadrature. Empty when o.scatter is off.
-std::vector<double> model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, const Response& base,
-                                  const LoopOptions& o, std::ostream& log);
-void add_scatter(Response& r, const std::vector<double>& scatter);
+// The model's own scatter, per channel and sample: the standard deviation of the model over its
+// own packing and two replicate packings (other factory seeds), its variance averaged over +-8
+// samples. Local, because the noise is not stationary (none before the tool meets the soil). Combined with the
+// stated uncertainty in quadrature. Empty when o.scatter is off.
+using Scatter = std::vector<std::vector<double>>;
+Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, const Response& base, const LoopOptions& o,
+                      std::ostream& log);
+void add_scatter(Response& r, const Scatter& scatter);
+// The replicate packing's response (after model_scatter ran it): the noise reference of a diagnosis.
+Response replicate_response(const std::vector<Experiment>& ex, const LoopOptions& o);
 
 struct MisfitRow {
   std::string experiment, channel, phase, unit;
@@ -73,9 +86,18 @@ std::string overlay_csv(const Response& r);
 // The materials used by particles (factories) of the experiment scenarios, and the pairs' effects.
 struct PairInfo {
   std::string name;                 // "soil-steel"
+  bool particle_particle = false;   // both materials are particles' (else one is a wall's)
   std::vector<std::string> extras;  // the extras it already has
   std::vector<std::pair<std::string, double>> values;  // its parameter values
 };
 std::vector<PairInfo> soil_pairs(const std::vector<Experiment>& ex, const ModelVersion& m);
+// The planter's mechanism effects switched on, with their values, in the first planting experiment
+// (none: no planting experiment, so no mechanism candidates).
+struct MechanismInfo {
+  bool present = false;
+  std::vector<std::string> effects;
+  std::vector<std::pair<std::string, double>> values;
+};
+MechanismInfo mechanism_info(const std::vector<Experiment>& ex, const ModelVersion& m);
 
 }  // namespace dibble::app

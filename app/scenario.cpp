@@ -913,7 +913,7 @@ Scenario load_scenario_text(const std::string& text, const std::string& source, 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
   if (path.rfind("builtin:", 0) == 0) {
     const char* text = builtin_scenario(path.substr(8));
-    if (!text) throw ScenarioError({path + ": no such built-in scenario (known: builtin:settle, builtin:bench_bed, builtin:planter, builtin:planting, builtin:penetration, builtin:blade)"});
+    if (!text) throw ScenarioError({path + ": no such built-in scenario (known: builtin:settle, builtin:bench_bed, builtin:planter, builtin:planting, builtin:penetration, builtin:blade, builtin:planting_test)"});
     return load_scenario_text(text, path, overrides);
   }
   std::ifstream f(path);

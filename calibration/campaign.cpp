@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
@@ -37,6 +38,15 @@ void check_definition(const CampaignSpec& spec) {
   for (const auto& a : spec.command) def << " " << a;
   def << "\nid,overrides...\n";
   for (const auto& c : spec.cases) def << csv_line(c) << "\n";
+  if (fs::exists(path) && spec.keyed_by_content) {  // a pool: add the cases it does not list yet
+    std::ifstream f(path);
+    std::set<std::string> have;
+    for (std::string line; std::getline(f, line);) have.insert(line);
+    std::ofstream out(path, std::ios::app);
+    for (const auto& c : spec.cases)
+      if (!have.count(csv_line(c))) out << csv_line(c) << "\n";
+    return;
+  }
   if (fs::exists(path)) {
     std::ifstream f(path);
     std::string line;
@@ -106,6 +116,20 @@ std::string this_program() {
   const ssize_t n = readlink("/proc/self/exe", b, sizeof b - 1);
   if (n <= 0) throw std::runtime_error("campaign: cannot find the dibble program (/proc/self/exe)");
   return std::string(b, n);
+}
+
+std::string content_id(const std::string& prefix, const std::vector<std::string>& args, const std::vector<std::string>& overrides) {
+  uint64_t h = 1469598103934665603ull;  // FNV-1a, 64 bit
+  auto add = [&](const std::string& s) {
+    for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+    h = (h ^ 0xff) * 1099511628211ull;  // separator
+  };
+  for (const auto& a : args) add(a);
+  add("--");
+  for (const auto& o : overrides) add(o);
+  char b[20];
+  std::snprintf(b, sizeof b, "%08llx", static_cast<unsigned long long>(h >> 32));
+  return prefix + "-" + b;
 }
 
 std::string case_dir(const CampaignSpec& spec, const std::string& id) { return spec.dir + "/cases/" + id; }

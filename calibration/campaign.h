@@ -31,7 +31,13 @@ struct CampaignSpec {
   int jobs = 1;                        // processes at a time
   int threads = 1;                     // --threads of each process
   double progress_interval = 10;       // seconds between progress lines (0 = only at case ends)
+  // Case ids name their content (a hash of arguments and overrides): the folder is a pool that
+  // campaigns add cases to, and a case already done in it is reused by any campaign that needs it.
+  bool keyed_by_content = false;
 };
+
+// An id for a case that names its content: PREFIX-xxxxxxxx (FNV-1a of its arguments and overrides).
+std::string content_id(const std::string& prefix, const std::vector<std::string>& args, const std::vector<std::string>& overrides);
 
 struct CaseResult {
   std::string id, dir;

@@ -13,15 +13,16 @@ struct MechanismEffect {
   std::string unit;
   double min, max;
   std::string summary;
+  double diagnosis_max;  // top of the range a diagnosis searches (dibble diagnose --range overrides it)
 };
 
 inline const std::vector<MechanismEffect>& mechanism_effects() {
   static const std::vector<MechanismEffect> e{
       {"spindle_friction", "spindle_friction", "N m", 0, 1e5,
-       "Coulomb friction torque in the spindle bearing, opposing the disc's rotation (adds to the drive torque)"},
+       "Coulomb friction torque in the spindle bearing, opposing the disc's rotation (adds to the drive torque)", 5.0},
       {"jaw_hinge_friction", "hinge_friction", "N m", 0, 1e5,
        "Coulomb friction torque in every jaw hinge, opposing the jaw's rotation (prescribed: adds to the cam "
-       "torque; compliant: resists opening and closing)"}};
+       "torque; compliant: resists opening and closing)", 5.0}};
   return e;
 }
 

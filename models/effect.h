@@ -129,6 +129,9 @@ struct EffectInfo {
   // The top of the strength range a diagnosis searches by default: a strong but physical value for
   // the seed's 1 mm soil (0 = the parameter's own maximum). `dibble diagnose --range` overrides it.
   double diagnosis_max = 0;
+  // Where a diagnosis proposes it: "particle-particle" (soil cohesion, soil plasticity),
+  // "particle-wall" (soil-tool adhesion) or "any". A scenario may still put it on any pair.
+  std::string diagnosis_pairs = "any";
 };
 
 class Registry {

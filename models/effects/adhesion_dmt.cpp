@@ -34,7 +34,8 @@ const Registrar reg({
     [](const ParamValues& p) { return std::make_unique<AdhesionDmt>(p); },
     "adhesion_work",
     false,
-    0.1,  // diagnosis range: a pull-off of ten particle weights
+    1.0,  // diagnosis range: a pull-off of a hundred particle weights (wet clay on steel: kPa of adhesion stress)
+    "particle-wall",
 });
 
 }  // namespace

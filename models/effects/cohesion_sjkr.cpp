@@ -38,6 +38,7 @@ const Registrar reg({
     "cohesion_energy_density",
     false,
     5.0e4,  // diagnosis range: up to a cohesion of a few particle weights per contact
+    "particle-particle",
 });
 
 }  // namespace

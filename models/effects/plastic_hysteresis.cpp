@@ -56,6 +56,8 @@ const Registrar reg({
     [](const ParamValues& p) { return std::make_unique<PlasticHysteresis>(p); },
     "plasticity_ratio",
     true,
+    0,  // diagnosis range: the parameter's own (0 to 0.5)
+    "particle-particle",
 });
 
 }  // namespace
