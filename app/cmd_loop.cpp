@@ -88,8 +88,7 @@ int cmd_compare(const LoopCliOptions& c) {
   const ModelVersion m = model_of(c);
   check_scenarios(ex, m, c.measurements);
   const LoopOptions o = loop_options(c);
-  Response r = run_variants(ex, m, {{"base", {}}}, o, "compare-" + m.name, std::cout).front();
-  add_scatter(r, model_scatter(ex, m, r, o, std::cout));
+  const Response r = ensemble_response(ex, m, {}, o, "compare-" + m.name, std::cout);
   report(r, m, c, ex, c.out + "/compare-" + m.name);
   std::cout << "wrote " << c.out << "/compare-" << m.name << "/compare.csv, compare.txt, overlay.csv, compare.png\n";
   return 0;
@@ -232,8 +231,7 @@ int cmd_recalibrate(const LoopCliOptions& c) {
       }
   }
   const double predicted = chi2_at(best);
-  Response fitted = run_variants(ex, m, {{"fit", sets_at(best)}}, o, "recalibrate-" + tag + "-verify", std::cout).front();
-  add_scatter(fitted, scatter);
+  const Response fitted = ensemble_response(ex, m, sets_at(best), o, "recalibrate-" + tag + "-verify", std::cout);
   ModelVersion next = m;
   next.parent = m.name, next.name = tag, next.fitted_to = c.measurements;
   next.note = "dibble recalibrate:";

@@ -69,8 +69,8 @@ std::vector<Phase> phases_of(const Experiment& e, const MeasuredSeries& m, const
     const size_t k = std::max_element(m.values.begin(), m.values.end()) - m.values.begin();
     return {{"loading", lo, m.t[k] + 1e-9}, {"withdrawal", m.t[k] + 1e-9, hi}};
   }
-  if (e.type == "blade") {
-    const double t0 = onset(m.t, m.values), t1 = t0 + 0.25 * (m.t.back() - t0);
+  if (e.type == "blade") {  // the first quarter of the measured span: the blade and the soil ahead of it get going
+    const double t1 = lo + 0.25 * (m.t.back() - lo);
     return {{"start-up", lo, t1}, {"steady", t1, hi}};
   }
   if (e.type == "planting") {
@@ -137,7 +137,7 @@ double model_scalar(const Experiment& e, const std::string& channel, const std::
   }
   if (e.type == "blade" && channel == "mean_draft") {
     const Series s = body_load(results, "fx_mean", -1.0);
-    const double t0 = onset(s.t, s.v), t1 = t0 + 0.25 * (s.t.back() - t0);
+    const double t0 = onset(s.t, s.v), t1 = t0 + 0.25 * (s.t.back() - t0);  // after the draft rises
     double sum = 0;
     int n = 0;
     for (size_t k = 0; k < s.t.size(); ++k)

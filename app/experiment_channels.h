@@ -24,7 +24,7 @@ struct ChannelResult {
 // The run's output folder `run_dir` of experiment `e` (results.h5; repose.csv or coulomb.csv for
 // those tests), read on every measured channel. Throws naming the file and what is missing.
 // Phases: penetration: loading (to the measured peak force), withdrawal; blade: start-up (the first
-// quarter after the draft rises), steady; planting: before entry, entry to lowest point, lowest point
+// quarter of the measured span), steady; planting: before entry, entry to lowest point, lowest point
 // to maximum opening, maximum opening to exit, after exit (the run's events).
 std::vector<ChannelResult> read_channels(const Experiment& e, const std::string& run_dir);
 

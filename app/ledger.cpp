@@ -32,9 +32,11 @@ std::vector<std::string> cells(const std::string& line) {
   return v;
 }
 
-std::string quote(std::string s) {
+std::string quote(std::string s) {  // one CSV cell: no quotes or line breaks inside
+  while (!s.empty() && s.back() == '\n') s.pop_back();
   for (auto& c : s)
     if (c == '"') c = '\'';
+    else if (c == '\n') c = '|';
   return "\"" + s + "\"";
 }
 

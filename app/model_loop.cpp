@@ -188,7 +188,8 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
       }
       std::vector<std::string> args = test_args(e);
       if (has_bed(e.type) && o.from_beds) args.insert(args.end(), {"--from", bed_checkpoint(o, e)});
-      const auto over = joined({m.overrides_for(e), x.sets, kQuiet});
+      const auto more = x.by_experiment.count(e.name) ? x.by_experiment.at(e.name) : std::vector<std::string>{};
+      const auto over = joined({m.overrides_for(e), x.sets, more, kQuiet});
       const std::string id = calibration::content_id(e.name + "." + x.id, args, over);
       dir_of[{e.name, x.id}] = o.out + "/runs/cases/" + id;
       cases.push_back({id, over, args});
@@ -295,6 +296,63 @@ Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, 
   std::ofstream(cache + ".partial") << out.str();
   fs::rename(cache + ".partial", cache);
   return s;
+}
+
+namespace {
+// Local standard deviation over realisations: per sample the variance (n - 1 dof), averaged over
+// +-kWindow samples.
+std::vector<double> local_spread(const std::vector<const std::vector<double>*>& runs) {
+  const size_t n = runs.front()->size();
+  std::vector<double> var(n, NAN), out(n, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    double mean = 0, sq = 0;
+    bool finite = true;
+    for (auto* r : runs) finite &= std::isfinite((*r)[i]), mean += (*r)[i] / runs.size();
+    for (auto* r : runs) sq += ((*r)[i] - mean) * ((*r)[i] - mean);
+    if (finite) var[i] = sq / (runs.size() - 1);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    double sum = 0;
+    int k = 0;
+    for (size_t j = i > kWindow ? i - kWindow : 0; j <= i + kWindow && j < n; ++j)
+      if (std::isfinite(var[j])) sum += var[j], ++k;
+    out[i] = k ? std::sqrt(sum / k) : 0.0;
+  }
+  return out;
+}
+}  // namespace
+
+Response ensemble_response(const std::vector<Experiment>& ex, const ModelVersion& m, const std::vector<std::string>& extra_sets,
+                           const LoopOptions& o, const std::string& batch, std::ostream& log, int replicates) {
+  std::vector<Variant> v{{extra_sets.empty() ? "base" : "fit", extra_sets}};
+  if (o.scatter)
+    for (int r = 1; r <= replicates; ++r) {
+      Variant x{"rep" + std::to_string(r), extra_sets};
+      for (const auto& e : ex)
+        if (has_bed(e.type))
+          for (const auto& f : load_scenario(e.scenario, m.overrides_for(e)).factories)
+            x.by_experiment[e.name].push_back("factories." + f.name + ".seed=" + std::to_string(f.seed + 1000 * r));
+      v.push_back(x);
+    }
+  auto resp = run_variants(ex, m, v, o, batch, log);
+  Response out = resp.front();
+  if (resp.size() == 1) {
+    add_scatter(out, model_scatter(ex, m, out, o, log));
+    return out;
+  }
+  for (size_t c = 0; c < out.size(); ++c) {
+    std::vector<const std::vector<double>*> runs;
+    for (const auto& r : resp) runs.push_back(&r[c].model);
+    const auto s = local_spread(runs);
+    for (size_t i = 0; i < out[c].model.size(); ++i) {
+      double mean = 0;
+      for (auto* r : runs) mean += (*r)[i] / runs.size();
+      out[c].model[i] = mean;
+      out[c].sigma[i] = std::sqrt(out[c].sigma[i] * out[c].sigma[i] + s[i] * s[i] / runs.size());
+    }
+  }
+  log << "model: the mean over " << resp.size() << " packings\n";
+  return out;
 }
 
 Response replicate_response(const std::vector<Experiment>& ex, const LoopOptions& o) {

@@ -50,6 +50,7 @@ struct Variant {
   std::string id;
   std::vector<std::string> sets;
   std::vector<std::string> only_types = {};  // when set: other experiment types take the model's own run
+  std::map<std::string, std::vector<std::string>> by_experiment = {};  // further overrides per experiment name
 };
 
 using Response = std::vector<ChannelResult>;  // every experiment's every channel, in file order
@@ -68,6 +69,13 @@ using Scatter = std::vector<std::vector<double>>;
 Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, const Response& base, const LoopOptions& o,
                       std::ostream& log);
 void add_scatter(Response& r, const Scatter& scatter);
+
+// The model as the mean over its own packing and `replicates` others (factory seeds + 1000 k):
+// what a model predicts for a test, without one packing's particle-scale noise. Each sample's
+// uncertainty becomes sqrt(stated^2 + s^2 / n), s the realisations' local standard deviation.
+// With replicates = 0 (or o.scatter off) the single run with the scatter of model_scatter.
+Response ensemble_response(const std::vector<Experiment>& ex, const ModelVersion& m, const std::vector<std::string>& extra_sets,
+                           const LoopOptions& o, const std::string& batch, std::ostream& log, int replicates = 2);
 // The replicate packing's response (after model_scatter ran it): the noise reference of a diagnosis.
 Response replicate_response(const std::vector<Experiment>& ex, const LoopOptions& o);
 

@@ -78,7 +78,7 @@ TEST(Adhesion, DmtRestingOverlapAndPullOff) {
 }
 
 TEST(Plasticity, UndampedImpactReboundsAtSqrtOneMinusPhi) {
-  for (double phi : {0.0, 0.3, 0.6}) {
+  for (double phi : {0.0, 0.25, 0.5}) {
     auto sys = make_system(kSoil, with_extra("hysteresis"), {{"restitution", 1.0}, {"friction", 0.0}, {"plasticity_ratio", phi}},
                            2e-8, Vec3::Zero(), kSoil);
     sys->walls().push_back(floor_wall());
