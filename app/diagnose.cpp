@@ -152,8 +152,10 @@ Diagnosis diagnose(const std::vector<Experiment>& ex, const ModelVersion& m, con
   for (size_t k = 0; k < cands.size(); ++k) {
     // A mechanism effect acts on planting experiments only; the others keep the model's own run.
     const std::vector<std::string> only = cands[k].pair == "mechanism" ? std::vector<std::string>{"planting"} : std::vector<std::string>{};
-    vars.push_back({"c" + std::to_string(k) + "-half", cands[k].sets(0.5 * cands[k].hi), only});
-    vars.push_back({"c" + std::to_string(k) + "-full", cands[k].sets(cands[k].hi), only});
+    // It also leaves the settled soil as it is: its runs continue from the beds' checkpoints.
+    const bool bed = cands[k].pair == "mechanism";
+    vars.push_back({"c" + std::to_string(k) + "-half", cands[k].sets(0.5 * cands[k].hi), only, {}, bed});
+    vars.push_back({"c" + std::to_string(k) + "-full", cands[k].sets(cands[k].hi), only, {}, bed});
   }
   log << "diagnosis: " << cands.size() << " candidate effects, " << vars.size() << " perturbation runs per experiment from the beds\n";
   const auto resp = run_variants(ex, m, vars, o, "diagnose-" + m.name, log);

@@ -1,8 +1,10 @@
 #pragma once
 // Which effect is missing? (issue #8) For every effect of the library that the model lacks or has
-// switched off (an extra with a strength parameter, on every pair that involves the soil; effects
-// a user adds in models/effects/ are found the same way), two perturbation runs continue from the
-// same settled beds at half and full strength of the searched range. Per measured sample the model
+// switched off (an extra with a strength parameter, on the pairs its diagnosis_pairs names: soil-soil
+// for cohesion and plasticity, soil-steel for adhesion; effects a user adds in models/effects/ are
+// found the same way; and, with a planting experiment, the planter's mechanism effects), two
+// perturbation runs at half and full strength of the searched range share the baseline's packing
+// seed (from t = 0, or from the settled beds with --from-beds). Per measured sample the model
 // is interpolated quadratically in the strength, the strength minimising chi-square is found within
 // the range, and the candidate is scored by the chi-square it removes, less a BIC penalty of ln N
 // for its one parameter (Schwarz 1978). The best candidate is supported when it removes more than

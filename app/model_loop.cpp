@@ -187,7 +187,7 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
         continue;
       }
       std::vector<std::string> args = test_args(e);
-      if (has_bed(e.type) && o.from_beds) args.insert(args.end(), {"--from", bed_checkpoint(o, e)});
+      if (has_bed(e.type) && (o.from_beds || (x.from_bed && bed_is_model_run(o, e, m)))) args.insert(args.end(), {"--from", bed_checkpoint(o, e)});
       const auto more = x.by_experiment.count(e.name) ? x.by_experiment.at(e.name) : std::vector<std::string>{};
       const auto over = joined({m.overrides_for(e), x.sets, more, kQuiet});
       const std::string id = calibration::content_id(e.name + "." + x.id, args, over);

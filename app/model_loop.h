@@ -51,6 +51,9 @@ struct Variant {
   std::vector<std::string> sets;
   std::vector<std::string> only_types = {};  // when set: other experiment types take the model's own run
   std::map<std::string, std::vector<std::string>> by_experiment = {};  // further overrides per experiment name
+  // Continue from the settled beds even without --from-beds: the variant does not change how the
+  // soil settles (a mechanism effect acts from the planter's start, after the bed's checkpoint).
+  bool from_bed = false;
 };
 
 using Response = std::vector<ChannelResult>;  // every experiment's every channel, in file order
