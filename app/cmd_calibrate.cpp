@@ -16,6 +16,7 @@
 
 #include "campaign.h"
 #include "commands.h"
+#include "csv.h"
 #include "design.h"
 #include "h5_writer.h"
 #include "optimise.h"
@@ -44,19 +45,6 @@ Factor parse_factor(const std::string& s) {
   }
   if (!(f.high > f.low)) throw std::invalid_argument("--factor '" + s + "': HIGH must exceed LOW");
   return f;
-}
-
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool quoted = false;
-  for (char c : line) {
-    if (c == '"') quoted = !quoted;
-    else if (c == ',' && !quoted) out.push_back(cur), cur.clear();
-    else cur += c;
-  }
-  out.push_back(cur);
-  return out;
 }
 
 // The angle of every replicate in DIR/repose.csv (written by calibrate repose).

@@ -9,6 +9,7 @@
 
 #include "campaign.h"
 #include "commands.h"
+#include "csv.h"
 #include "diagnose.h"
 #include "ledger.h"
 #include "misfit.h"
@@ -34,6 +35,7 @@ ModelVersion model_of(const LoopCliOptions& c) {
 // Every experiment's scenario must load with the model's overrides before anything runs.
 void check_scenarios(const std::vector<Experiment>& ex, const ModelVersion& m, const std::string& file) {
   for (const auto& e : ex) {
+    check_channels(e, file);
     if (!has_bed(e.type)) continue;
     const std::vector<std::string> o = m.overrides_for(e);
     try {
@@ -103,7 +105,7 @@ int cmd_diagnose(const LoopCliOptions& c) {
     const auto eq = r.find('='), colon = r.find(':', eq);
     if (eq == std::string::npos || colon == std::string::npos)
       throw std::invalid_argument("--range " + r + ": expected EFFECT=0:MAX or EFFECT.PARAM=0:MAX");
-    ranges[r.substr(0, eq)] = std::stod(r.substr(colon + 1));
+    ranges[r.substr(0, eq)] = parse_number(r.substr(colon + 1), "--range " + r + ": MAX");
   }
   const LoopOptions o = loop_options(c);
   Response base;
@@ -145,7 +147,8 @@ int cmd_recalibrate(const LoopCliOptions& c) {
   for (const auto& f : c.fits) {
     const auto eq = f.find('='), colon = f.find(':', eq);
     if (eq == std::string::npos || colon == std::string::npos) throw std::invalid_argument("--fit " + f + ": expected KEY=LOW:HIGH");
-    fits.push_back({f.substr(0, eq), std::stod(f.substr(eq + 1, colon - eq - 1)), std::stod(f.substr(colon + 1))});
+    fits.push_back({f.substr(0, eq), parse_number(f.substr(eq + 1, colon - eq - 1), "--fit " + f + ": LOW"),
+                    parse_number(f.substr(colon + 1), "--fit " + f + ": HIGH")});
     if (!(fits.back().hi > fits.back().lo)) throw std::invalid_argument("--fit " + f + ": HIGH must exceed LOW");
   }
   auto sets_at = [&](const std::vector<double>& x) {
@@ -157,6 +160,16 @@ int cmd_recalibrate(const LoopCliOptions& c) {
     }
     return s;
   };
+  {  // the fitted keys must be scenario keys (and the range inside what they allow) before anything runs
+    ModelVersion probe = m;
+    for (const double end : {0.0, 1.0}) {
+      std::vector<double> x;
+      for (const auto& f : fits) x.push_back(f.lo + end * (f.hi - f.lo));
+      probe.sets = m.sets;
+      for (const auto& s : sets_at(x)) probe.sets.push_back(s);
+      check_scenarios(ex, probe, c.measurements);
+    }
+  }
   // A 3-level full factorial from the beds; per sample a quadratic surface in the fitted values.
   std::vector<std::vector<double>> pts;
   for (int i = 0; i < 3; ++i)

@@ -64,6 +64,15 @@ std::vector<Candidate> find_candidates(const std::vector<PairInfo>& pairs, const
       out.push_back(c);
     }
   }
+  // A --range that names no candidate is a typo, not a wish: say which ones there are.
+  for (const auto& [key, hi] : ranges) {
+    const bool used = std::any_of(out.begin(), out.end(), [&](const Candidate& c) { return key == c.effect || key == c.effect + "." + c.param; });
+    if (!used) {
+      std::string known;
+      for (const auto& c : out) known += (known.empty() ? "" : ", ") + c.effect + "." + c.param;
+      throw std::invalid_argument("--range " + key + ": no candidate effect of that name (candidates: " + known + ")");
+    }
+  }
   return out;
 }
 
@@ -162,7 +171,7 @@ Diagnosis diagnose(const std::vector<Experiment>& ex, const ModelVersion& m, con
   Flat b = flatten(base);
   for (size_t c = 0, i = 0; c < base.size() && !scatter.empty(); ++c)
     for (size_t k = 0; k < base[c].t.size(); ++k, ++i) b.sc[i] = scatter[c][k];
-  const Response rep = replicate_response(ex, o);
+  const Response rep = replicate_response(ex, m, o, log);
   correlation_weights(b, rep.empty() ? nullptr : &rep);
   Diagnosis d;
   for (size_t i = 0; i < b.d.size(); ++i)

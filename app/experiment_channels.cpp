@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "csv.h"
 #include "h5_reader.h"
 #include "misfit.h"
 #include "planting_metrics.h"
@@ -115,11 +116,11 @@ double csv_value(const std::string& path, int column, bool mean_over_rows) {
   std::getline(f, line);
   double sum = 0;
   int n = 0;
-  while (std::getline(f, line)) {
-    std::stringstream ss(line);
-    std::string cell;
-    for (int c = 0; c <= column && std::getline(ss, cell, ','); ++c)
-      if (c == column && std::isfinite(std::stod(cell))) sum += std::stod(cell), ++n;
+  for (int row = 2; std::getline(f, line); ++row) {
+    const auto cells = split_csv(line);
+    if (static_cast<int>(cells.size()) <= column) continue;
+    const double v = parse_number(cells[column], path + ":" + std::to_string(row));
+    if (std::isfinite(v)) sum += v, ++n;
     if (!mean_over_rows) break;
   }
   if (!n) throw std::runtime_error(path + ": no value in column " + std::to_string(column + 1));
@@ -151,6 +152,13 @@ double model_scalar(const Experiment& e, const std::string& channel, const std::
 }
 
 }  // namespace
+
+void check_channels(const Experiment& e, const std::string& file) {
+  for (const auto& c : e.scalars)
+    if (e.type == "shear" && c.channel == "peak_shear_stress")
+      throw std::invalid_argument(file + ": experiment '" + e.name + "': channel peak_shear_stress is not compared yet "
+                                  "(compare the shear test by cohesion and friction_angle)");
+}
 
 bool has_bed(const std::string& type) { return type == "penetration" || type == "blade" || type == "planting"; }
 

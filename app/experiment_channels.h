@@ -28,6 +28,11 @@ struct ChannelResult {
 // to maximum opening, maximum opening to exit, after exit (the run's events).
 std::vector<ChannelResult> read_channels(const Experiment& e, const std::string& run_dir);
 
+// Throws, naming the experiment and channel, when the model cannot be read on one of its channels
+// (the shear test's peak_shear_stress at one normal stress is not compared yet): checked before
+// anything runs.
+void check_channels(const Experiment& e, const std::string& file);
+
 // Every experiment type that has a settled bed to continue from (its scenario writes a checkpoint).
 bool has_bed(const std::string& type);
 

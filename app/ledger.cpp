@@ -1,5 +1,7 @@
 #include "ledger.h"
 
+#include "csv.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -19,17 +21,13 @@ std::vector<std::string> read_lines(const std::string& path) {
   return v;
 }
 
-std::vector<std::string> cells(const std::string& line) {
-  std::vector<std::string> v;
-  std::string cur;
-  bool quoted = false;
-  for (char c : line) {
-    if (c == '"') quoted = !quoted;
-    else if (c == ',' && !quoted) v.push_back(cur), cur.clear();
-    else cur += c;
-  }
-  v.push_back(cur);
-  return v;
+// A ledger row's cells; an error names the file and line when it is not one of ours.
+std::vector<std::string> cells(const std::string& line, const std::string& path, size_t k, size_t need) {
+  auto c = split_csv(line);
+  if (c.size() < need)
+    throw std::runtime_error(path + ":" + std::to_string(k + 1) + ": " + std::to_string(c.size()) + " cells, a ledger row has " +
+                             std::to_string(need) + " (is this a dibble ledger?)");
+  return c;
 }
 
 std::string quote(std::string s) {  // one CSV cell: no quotes or line breaks inside
@@ -46,19 +44,22 @@ void replace_rows(const std::string& path, const std::string& header, const std:
   std::ostringstream os;
   os << header << "\n";
   for (size_t k = 1; k < lines.size(); ++k)
-    if (!lines[k].empty() && cells(lines[k]).at(1) != name) os << lines[k] << "\n";
+    if (!lines[k].empty() && cells(lines[k], path, k, 2).at(1) != name) os << lines[k] << "\n";
   for (const auto& r : rows) os << r << "\n";
   std::ofstream(path + ".partial") << os.str();
   fs::rename(path + ".partial", path);
 }
 
 int version_of(const std::string& dir, const std::string& name) {
-  const auto lines = read_lines(dir + "/models.csv");
+  const std::string path = dir + "/models.csv";
+  const auto lines = read_lines(path);
   int last = 0;
   for (size_t k = 1; k < lines.size(); ++k) {
-    const auto c = cells(lines[k]);
-    if (c.size() > 1 && c[1] == name) return std::stoi(c[0]);
-    if (!c.empty() && !c[0].empty()) last = std::max(last, std::stoi(c[0]));
+    if (lines[k].empty()) continue;
+    const auto c = cells(lines[k], path, k, 2);
+    const int v = static_cast<int>(parse_number(c[0], path + ":" + std::to_string(k + 1) + ": version"));
+    if (c[1] == name) return v;
+    last = std::max(last, v);
   }
   return last + 1;
 }
@@ -94,11 +95,12 @@ std::string history_text(const std::string& dir) {
   std::vector<std::string> channels;
   std::map<std::pair<std::string, std::string>, double> nrmse;  // (model, experiment/channel) -> NRMSE
   for (size_t k = 1; k < errors.size(); ++k) {
-    const auto c = cells(errors[k]);
-    if (c.size() < 9 || c[4] != "all") continue;
+    if (errors[k].empty()) continue;
+    const auto c = cells(errors[k], dir + "/errors.csv", k, 13);
+    if (c[4] != "all") continue;
     const std::string ch = c[2] + "/" + c[3];
     if (std::find(channels.begin(), channels.end(), ch) == channels.end()) channels.push_back(ch);
-    nrmse[{c[1], ch}] = std::stod(c[8]);
+    nrmse[{c[1], ch}] = parse_number(c[8], dir + "/errors.csv:" + std::to_string(k + 1) + ": nrmse");
   }
   std::ostringstream os;
   char b[200];
@@ -107,8 +109,10 @@ std::string history_text(const std::string& dir) {
   for (const auto& ch : channels) os << "  " << ch << " NRMSE";
   os << "\n";
   for (size_t k = 1; k < models.size(); ++k) {
-    const auto c = cells(models[k]);
-    std::snprintf(b, sizeof b, "%-3s %-22s %-18s %12.4g", c[0].c_str(), c[1].c_str(), c[2].c_str(), std::stod(c[7]));
+    if (models[k].empty()) continue;
+    const auto c = cells(models[k], dir + "/models.csv", k, 11);
+    std::snprintf(b, sizeof b, "%-3s %-22s %-18s %12.4g", c[0].c_str(), c[1].c_str(), c[2].c_str(),
+                  parse_number(c[7], dir + "/models.csv:" + std::to_string(k + 1) + ": chi2_per_sample"));
     os << b;
     for (const auto& ch : channels) {
       auto it = nrmse.find({c[1], ch});

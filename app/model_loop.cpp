@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include "campaign.h"
+#include "csv.h"
 #include "scenario.h"
 
 namespace dibble::app {
@@ -187,7 +188,7 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
         continue;
       }
       std::vector<std::string> args = test_args(e);
-      if (has_bed(e.type) && (o.from_beds || (x.from_bed && bed_is_model_run(o, e, m)))) args.insert(args.end(), {"--from", bed_checkpoint(o, e)});
+      if (has_bed(e.type) && !x.fresh_packing && (o.from_beds || (x.from_bed && bed_is_model_run(o, e, m)))) args.insert(args.end(), {"--from", bed_checkpoint(o, e)});
       const auto more = x.by_experiment.count(e.name) ? x.by_experiment.at(e.name) : std::vector<std::string>{};
       const auto over = joined({m.overrides_for(e), x.sets, more, kQuiet});
       const std::string id = calibration::content_id(e.name + "." + x.id, args, over);
@@ -220,85 +221,8 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
   return out;
 }
 
-Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, const Response& base, const LoopOptions& o,
-                      std::ostream& log) {
-  if (!o.scatter) return {};
-  // Kept with the beds: every model version compared on them is judged with the same uncertainty.
-  const std::string cache = beds_dir(o) + "/scatter.csv";
-  std::map<std::string, std::vector<double>> known;  // "experiment,channel" -> per sample
-  {
-    std::ifstream f(cache);
-    std::string line;
-    std::getline(f, line);
-    while (std::getline(f, line)) {
-      const auto c2 = line.rfind(','), c1 = line.rfind(',', c2 - 1);
-      if (c1 != std::string::npos) known[line.substr(0, c1)].push_back(std::stod(line.substr(c2 + 1)));
-    }
-  }
-  Scatter s(base.size());
-  bool all = true;
-  for (size_t k = 0; k < base.size(); ++k) {
-    auto it = known.find(base[k].experiment + "," + base[k].channel);
-    if (it == known.end() || it->second.size() != base[k].t.size()) all = false;
-    else s[k] = it->second;
-  }
-  if (all) {
-    log << "model scatter: from " << cache << "\n";
-    return s;
-  }
-  std::vector<calibration::CampaignCase> cases;
-  for (int r = 1; r <= kReplicates; ++r)
-    for (const auto& e : ex) {
-      if (!has_bed(e.type)) continue;
-      std::vector<std::string> seeds;
-      for (const auto& f : load_scenario(e.scenario, m.overrides_for(e)).factories)
-        seeds.push_back("factories." + f.name + ".seed=" + std::to_string(f.seed + 1000 * r));
-      cases.push_back({e.name + "." + std::to_string(r), joined({m.overrides_for(e), seeds, kQuiet}), {"run", e.scenario}});
-    }
-  log << "model scatter: " << cases.size() << " replicate packings (factory seeds + 1000, + 2000), model " << m.name << "\n";
-  const std::string dir = beds_dir(o) + "/replicates";
-  if (!cases.empty()) run_cases(dir, cases, o, log);
-  size_t k = 0;
-  std::ostringstream out;
-  out.precision(17);  // read back exactly: a cached scatter gives the same fits as a fresh one
-  out << "experiment,channel,sample,scatter\n";
-  for (const auto& e : ex) {
-    const size_t channels = e.scalars.size() + e.series.size();
-    std::vector<std::vector<ChannelResult>> reps;
-    if (has_bed(e.type))
-      for (int r = 1; r <= kReplicates; ++r) reps.push_back(read_channels(e, dir + "/cases/" + e.name + "." + std::to_string(r)));
-    for (size_t c = 0; c < channels; ++c) {
-      const auto& y = base[k + c].model;
-      s[k + c].assign(y.size(), 0.0);
-      // Per sample the variance of the realisations (base and replicates, n - 1 dof), averaged over
-      // +-kWindow samples: the local noise level.
-      std::vector<double> var(y.size(), NAN);
-      for (size_t i = 0; i < y.size() && !reps.empty(); ++i) {
-        std::vector<double> v{y[i]};
-        for (const auto& rep : reps) v.push_back(rep[c].model[i]);
-        double mean = 0, sq = 0;
-        bool finite = true;
-        for (double x : v) finite &= std::isfinite(x), mean += x / v.size();
-        for (double x : v) sq += (x - mean) * (x - mean);
-        if (finite) var[i] = sq / (v.size() - 1);
-      }
-      for (size_t i = 0; i < y.size() && !reps.empty(); ++i) {
-        double sum = 0;
-        int n = 0;
-        for (size_t j = i > kWindow ? i - kWindow : 0; j <= i + kWindow && j < y.size(); ++j)
-          if (std::isfinite(var[j])) sum += var[j], ++n;
-        s[k + c][i] = n ? std::sqrt(sum / n) : 0.0;
-      }
-      for (size_t i = 0; i < y.size(); ++i) out << base[k + c].experiment << "," << base[k + c].channel << "," << i << "," << s[k + c][i] << "\n";
-    }
-    k += channels;
-  }
-  std::ofstream(cache + ".partial") << out.str();
-  fs::rename(cache + ".partial", cache);
-  return s;
-}
-
 namespace {
+
 // Local standard deviation over realisations: per sample the variance (n - 1 dof), averaged over
 // +-kWindow samples.
 std::vector<double> local_spread(const std::vector<const std::vector<double>*>& runs) {
@@ -320,20 +244,82 @@ std::vector<double> local_spread(const std::vector<const std::vector<double>*>& 
   }
   return out;
 }
+
+// The model on other packings: replicate r has every factory's seed + 1000 r, from t = 0 (never
+// from a bed: a new packing is the point). One set of runs for the scatter of a diagnosis, the
+// noise reference and the ensemble of compare: the same ids in the pool, made once.
+std::vector<Variant> replicate_variants(const std::vector<Experiment>& ex, const ModelVersion& m,
+                                        const std::vector<std::string>& extra_sets, int replicates) {
+  std::vector<Variant> v;
+  std::vector<std::string> types;
+  for (const auto& e : ex)
+    if (has_bed(e.type)) types.push_back(e.type);
+  if (types.empty()) return v;  // repose and shear tests only: their packings are their own
+  for (int r = 1; r <= replicates; ++r) {
+    // Tests without a bed (repose, shear: their own seeds) take the model's own run, which is the
+    // right one only without extra sets; with them they run again (the same run: no spread).
+    Variant x{"rep" + std::to_string(r), extra_sets, extra_sets.empty() ? types : std::vector<std::string>{}};
+    x.fresh_packing = true;
+    for (const auto& e : ex)
+      if (has_bed(e.type))
+        for (const auto& f : load_scenario(e.scenario, m.overrides_for(e)).factories)
+          x.by_experiment[e.name].push_back("factories." + f.name + ".seed=" + std::to_string(f.seed + 1000 * r));
+    v.push_back(x);
+  }
+  return v;
+}
+
 }  // namespace
+
+Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, const Response& base, const LoopOptions& o,
+                      std::ostream& log) {
+  if (!o.scatter) return {};
+  // Kept with the beds: every model version compared on them is judged with the same uncertainty.
+  const std::string cache = beds_dir(o) + "/scatter.csv";
+  std::map<std::string, std::vector<double>> known;  // "experiment,channel" -> per sample
+  {
+    std::ifstream f(cache);
+    std::string line;
+    std::getline(f, line);
+    for (int row = 2; std::getline(f, line); ++row) {
+      const auto c = split_csv(line);
+      if (c.size() == 4) known[c[0] + "," + c[1]].push_back(parse_number(c[3], cache + ":" + std::to_string(row)));
+    }
+  }
+  Scatter s(base.size());
+  bool all = true;
+  for (size_t k = 0; k < base.size(); ++k) {
+    auto it = known.find(base[k].experiment + "," + base[k].channel);
+    if (it == known.end() || it->second.size() != base[k].t.size()) all = false;
+    else s[k] = it->second;
+  }
+  if (all) {
+    log << "model scatter: from " << cache << "\n";
+    return s;
+  }
+  log << "model scatter: " << kReplicates << " replicate packings (factory seeds + 1000, + 2000), model " << m.name << "\n";
+  const auto variants = replicate_variants(ex, m, {}, kReplicates);
+  if (variants.empty()) return Scatter();  // nothing to replicate: the stated uncertainty alone
+  const auto reps = run_variants(ex, m, variants, o, "replicates", log);
+  std::ostringstream out;
+  out.precision(17);  // read back exactly: a cached scatter gives the same fits as a fresh one
+  out << "experiment,channel,sample,scatter\n";
+  for (size_t c = 0; c < base.size(); ++c) {
+    std::vector<const std::vector<double>*> runs{&base[c].model};
+    for (const auto& r : reps) runs.push_back(&r[c].model);
+    s[c] = local_spread(runs);
+    for (size_t i = 0; i < s[c].size(); ++i) out << base[c].experiment << "," << base[c].channel << "," << i << "," << s[c][i] << "\n";
+  }
+  std::ofstream(cache + ".partial") << out.str();
+  fs::rename(cache + ".partial", cache);
+  return s;
+}
 
 Response ensemble_response(const std::vector<Experiment>& ex, const ModelVersion& m, const std::vector<std::string>& extra_sets,
                            const LoopOptions& o, const std::string& batch, std::ostream& log, int replicates) {
   std::vector<Variant> v{{extra_sets.empty() ? "base" : "fit", extra_sets}};
   if (o.scatter)
-    for (int r = 1; r <= replicates; ++r) {
-      Variant x{"rep" + std::to_string(r), extra_sets};
-      for (const auto& e : ex)
-        if (has_bed(e.type))
-          for (const auto& f : load_scenario(e.scenario, m.overrides_for(e)).factories)
-            x.by_experiment[e.name].push_back("factories." + f.name + ".seed=" + std::to_string(f.seed + 1000 * r));
-      v.push_back(x);
-    }
+    for (auto& x : replicate_variants(ex, m, extra_sets, replicates)) v.push_back(x);
   auto resp = run_variants(ex, m, v, o, batch, log);
   Response out = resp.front();
   if (resp.size() == 1) {
@@ -355,14 +341,10 @@ Response ensemble_response(const std::vector<Experiment>& ex, const ModelVersion
   return out;
 }
 
-Response replicate_response(const std::vector<Experiment>& ex, const LoopOptions& o) {
-  Response r;
-  for (const auto& e : ex) {
+Response replicate_response(const std::vector<Experiment>& ex, const ModelVersion& m, const LoopOptions& o, std::ostream& log) {
+  for (const auto& e : ex)
     if (!has_bed(e.type)) return {};
-    auto c = read_channels(e, beds_dir(o) + "/replicates/cases/" + e.name + ".1");
-    r.insert(r.end(), c.begin(), c.end());
-  }
-  return r;
+  return run_variants(ex, m, replicate_variants(ex, m, {}, 1), o, "replicates", log).front();
 }
 
 void add_scatter(Response& r, const Scatter& s) {

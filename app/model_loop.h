@@ -54,6 +54,7 @@ struct Variant {
   // Continue from the settled beds even without --from-beds: the variant does not change how the
   // soil settles (a mechanism effect acts from the planter's start, after the bed's checkpoint).
   bool from_bed = false;
+  bool fresh_packing = false;  // never from a bed (a replicate packing)
 };
 
 using Response = std::vector<ChannelResult>;  // every experiment's every channel, in file order
@@ -79,8 +80,9 @@ void add_scatter(Response& r, const Scatter& scatter);
 // With replicates = 0 (or o.scatter off) the single run with the scatter of model_scatter.
 Response ensemble_response(const std::vector<Experiment>& ex, const ModelVersion& m, const std::vector<std::string>& extra_sets,
                            const LoopOptions& o, const std::string& batch, std::ostream& log, int replicates = 2);
-// The replicate packing's response (after model_scatter ran it): the noise reference of a diagnosis.
-Response replicate_response(const std::vector<Experiment>& ex, const LoopOptions& o);
+// The first replicate packing's response (the runs model_scatter and ensemble_response make too):
+// the noise reference of a diagnosis. Empty when an experiment has no bed (repose, shear).
+Response replicate_response(const std::vector<Experiment>& ex, const ModelVersion& m, const LoopOptions& o, std::ostream& log);
 
 struct MisfitRow {
   std::string experiment, channel, phase, unit;

@@ -62,9 +62,10 @@ Misfit misfit(const std::vector<double>& t, const std::vector<double>& d, const 
   r.nrmse = span > 0 ? r.rmse / span : NAN;
   r.peak_error = mmax - dmax;
   if (t.size() > 2) {
-    // The shift minimising the squared difference; the model at t + lag matches the measurement at t.
+    // The shift minimising the squared difference: the model at t + lag matches the measurement at
+    // t, so a positive lag is a model late by that much.
     const double range = 0.2 * (t.back() - t.front());
-    r.lag = -minimise_1d([&](double s) { return shifted_msd(t, d, m, s); }, -range, range, 81);
+    r.lag = minimise_1d([&](double s) { return shifted_msd(t, d, m, s); }, -range, range, 81);
   }
   return r;
 }
