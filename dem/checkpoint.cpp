@@ -282,6 +282,8 @@ std::vector<std::string> System::load(const StateArchive& a, const std::string& 
     p_.mesh_stride = meshes_.empty() ? 0 : MeshWalls::stride(hist_stride_);
   }
   bonds_.load(a, k + "bonds/", model_);
+  find_wall_candidates(false);  // from x_at_build, as the build made them
+  blocks_for_ = 0;              // thread blocks from the loaded list
   std::vector<double> e;
   a.get(k + "energy", e);
   energy_ = {e.at(0), e.at(1), e.at(2), e.at(3)};

@@ -67,61 +67,144 @@ void System::rebuild() {
   bonds_.remap(p_);
   nl_.build(p_, grid_, cell_of_slot_, cell_start_, s_.skin, hist_stride_, s_.threads);
   x_at_build_ = p_.x;
+  find_wall_candidates(true);
+  make_blocks();
   need_rebuild_ = false;
   ++rebuilds_;
 }
 
-bool System::displaced_beyond_skin() const {
-  const double lim2 = 0.25 * s_.skin * s_.skin;
-  const size_t n = p_.size();
-  if (need_rebuild_ || x_at_build_.size() != n) return true;  // particles added or removed
-  bool moved = false;
-#pragma omp parallel for num_threads(s_.threads) schedule(static) reduction(|| : moved)
-  for (size_t i = 0; i < n; ++i) moved = moved || (p_.x[i] - x_at_build_[i]).squaredNorm() > lim2;
-  return moved;
+void System::find_wall_candidates(bool reset_far) {
+  const size_t nw = walls_.size(), n = x_at_build_.size();
+  wall_near_.assign(nw, {});
+  wall_listed_.assign(nw, 0);
+  for (size_t w = 0; w < nw; ++w) {
+    const PlaneWall& wall = walls_[w];
+    if (wall.velocity.dot(wall.normal) != 0.0) continue;  // its distances change: scanned in full
+    wall_listed_[w] = 1;
+    const double d0 = wall.normal.dot(wall.point);
+    const uint32_t bit = 1u << std::min<size_t>(w, 31);
+    for (size_t i = 0; i < n; ++i) {
+      const double dist = std::fabs(x_at_build_[i].dot(wall.normal) - d0), reach = p_.r[i] + s_.skin;
+      if (dist < reach) {
+        wall_near_[w].push_back(static_cast<uint32_t>(i));
+      } else if (reset_far && w < 31 && (p_.wall_mask[i] & bit)) {
+        std::fill_n(p_.wall_hist.data() + i * p_.wall_stride + w * hist_stride_, hist_stride_, 0.0);
+        p_.wall_mask[i] &= ~bit;
+      }
+    }
+  }
 }
 
-// One particle-particle contact. n points from j to i; lever arms r - delta/2 (contact point at
-// the middle of the overlap). Forces of thread-local pairs go to that thread's buffers F, T.
-// The pair is always evaluated with the lower id as i: history slots (springs of i relative to j)
-// then keep their meaning when a rebuild stores the pair under the other particle's row.
-inline void System::pair_force(size_t i, size_t j, double* hist, uint8_t& touch, Vec3* F, Vec3* T, double* E) {
-  if (p_.id[i] > p_.id[j]) std::swap(i, j);
-  const Vec3 d = p_.x[i] - p_.x[j];
+void System::make_blocks() {
+  const size_t n = p_.size(), nt = static_cast<size_t>(s_.threads);
+  block_.assign(nt + 1, n);
+  reach_.assign(nt, n);
+  block_[0] = 0;
+  // Work up to slot i ~ pairs in rows before i plus i (a kick or drift weighs about one pair).
+  const double total = static_cast<double>(nl_.offsets[n]) + static_cast<double>(n);
+  for (size_t t = 1; t < nt; ++t) {
+    const double target = total * static_cast<double>(t) / static_cast<double>(nt);
+    size_t lo = block_[t - 1], hi = n;  // first i with offsets[i] + i >= target
+    while (lo < hi) {
+      const size_t mid = lo + (hi - lo) / 2;
+      if (static_cast<double>(nl_.offsets[mid]) + static_cast<double>(mid) < target) lo = mid + 1; else hi = mid;
+    }
+    block_[t] = lo;
+  }
+  for (size_t t = 0; t < nt; ++t) {
+    size_t r = block_[t + 1];
+    for (uint32_t k = nl_.offsets[block_[t]]; k < nl_.offsets[block_[t + 1]]; ++k) r = std::max<size_t>(r, nl_.partner[k] + 1);
+    reach_[t] = r;
+  }
+  blocks_for_ = n;
+}
+
+std::pair<size_t, size_t> System::block(int tid, size_t n) const {
+  if (blocks_for_ == n && block_.size() == static_cast<size_t>(s_.threads) + 1) return {block_[tid], block_[tid + 1]};
+  const size_t nt = static_cast<size_t>(s_.threads);  // particles added since the build: an even split
+  return {n * tid / nt, n * (tid + 1) / nt};
+}
+
+// Touching pairs wait in a batch and their contact law is evaluated for the whole batch in one call
+// (PairLaw::apply_batch): the law's chain of square roots and divisions then overlaps from one
+// contact to the next. Forces are added in the order the pairs came, so the sums are the same.
+struct System::PairBatch {
+  static constexpr int kSize = 16;
+  struct Pending {
+    uint32_t i, j;
+    double li, lj;  // lever arms
+    Vec3 *Fi, *Ti, *Fj, *Tj;
+  };
+  const models::PairLaw* law = nullptr;
+  int n = 0;
+  models::ContactInput in[kSize];
+  models::ContactOutput out[kSize];
+  double* hist[kSize];
+  Pending pending[kSize];
+};
+
+// One particle-particle pair of the list. n points from j to i; lever arms r - delta/2 (contact
+// point at the middle of the overlap). i's force and torque go to Fi, Ti, j's to Fj, Tj
+// (compute_forces). The pair is always evaluated with the lower id as i: history slots (springs of
+// i relative to j) then keep their meaning when a rebuild stores the pair under the other
+// particle's row.
+[[gnu::always_inline]] inline void System::pair_contact(size_t i, size_t j, double* hist, uint8_t& touch, PairBatch& b, Vec3* Fi, Vec3* Ti,
+                                 Vec3* Fj, Vec3* Tj, double* E) {
+  Vec3 d = p_.x[i] - p_.x[j];
   const double rs = p_.r[i] + p_.r[j];
   const double dist2 = d.squaredNorm();
-  if (dist2 >= rs * rs) {
+  if (dist2 >= rs * rs) {  // most listed pairs: decided without reading more of j
     if (touch) {
       touch = 0;
       std::fill(hist, hist + hist_stride_, 0.0);
     }
     return;
   }
+  if (p_.id[i] > p_.id[j]) std::swap(i, j), std::swap(Fi, Fj), std::swap(Ti, Tj), d = -d;  // -(a - b) is (b - a) exactly
   touch = 1;
+  const models::PairLaw* law = model_.law(p_.mat[i], p_.mat[j]);
+  if (b.n == PairBatch::kSize || (b.n > 0 && law != b.law)) flush(b, E);
+  b.law = law;
+  const int k = b.n++;
   const double dist = std::sqrt(dist2);
-  models::ContactInput in;
-  in.n = d / dist;
+  models::ContactInput& in = b.in[k];
+  in.n = d * (1.0 / dist);
   in.delta = rs - dist;
   const double ri = p_.r[i], rj = p_.r[j];
   const double mi = p_.m[i], mj = p_.m[j];
-  in.r_eff = ri * rj / rs;
-  in.m_eff = mi * mj / (mi + mj);
   const double Ii = 0.4 * mi * ri * ri + mi * ri * ri, Ij = 0.4 * mj * rj * rj + mj * rj * rj;
-  in.roll_inertia = Ii * Ij / (Ii + Ij);
+  // R* = ri rj / (ri + rj), m* and I_r alike, with one division for the three (divisions and square
+  // roots are the costly part of a contact).
+  const double sm = mi + mj, si = Ii + Ij, q = 1.0 / (rs * sm * si);
+  in.r_eff = ri * rj * (sm * si * q);
+  in.m_eff = mi * mj * (rs * si * q);
+  in.roll_inertia = Ii * Ij * (rs * sm * q);
   const double li = ri - 0.5 * in.delta, lj = rj - 0.5 * in.delta;
   in.v_rel = (p_.v[i] + p_.w[i].cross(-li * in.n)) - (p_.v[j] + p_.w[j].cross(lj * in.n));
   in.w_rel = p_.w[i] - p_.w[j];
   in.dt = s_.dt;
   in.energy = s_.track_energy;
-  models::ContactOutput out;
-  model_.law(p_.mat[i], p_.mat[j])->apply(in, out, hist);
-  E[kEDiss] += out.dissipated;
-  E[kEStored] += out.stored;
-  const Vec3 fi = out.fn * in.n + out.ft;
-  F[i] += fi;
-  F[j] -= fi;
-  T[i] += (-li * in.n).cross(out.ft) + out.torque;
-  T[j] += (lj * in.n).cross(-out.ft) - out.torque;
+  b.out[k] = models::ContactOutput{};
+  b.hist[k] = hist;
+  b.pending[k] = {static_cast<uint32_t>(i), static_cast<uint32_t>(j), li, lj, Fi, Ti, Fj, Tj};
+}
+
+void System::flush(PairBatch& b, double* E) {
+  if (b.n == 0) return;
+  b.law->apply_batch(b.in, b.out, b.hist, b.n);
+  for (int k = 0; k < b.n; ++k) {
+    const PairBatch::Pending& c = b.pending[k];
+    const models::ContactInput& in = b.in[k];
+    const models::ContactOutput& out = b.out[k];
+    E[kEDiss] += out.dissipated;
+    E[kEStored] += out.stored;
+    const Vec3 fi = out.fn * in.n + out.ft;
+    c.Fi[c.i] += fi;
+    c.Fj[c.j] -= fi;
+    c.Ti[c.i] += (-c.li * in.n).cross(out.ft) + out.torque;
+    c.Tj[c.j] += (c.lj * in.n).cross(-out.ft) - out.torque;
+  }
+  b.n = 0;
 }
 
 // One particle-wall contact; the wall is rigid with infinite mass (R* = r_i, m* = m_i).
@@ -217,6 +300,7 @@ void System::check_bond_time_step() const {
 
 void System::compute_forces() {
   if (need_rebuild_) rebuild();
+  if (wall_listed_.size() != walls_.size()) find_wall_candidates(false);  // walls added since the build
   const size_t nb = bonds_.size();
   const size_t n = p_.size();
   const int nt = s_.threads;
@@ -237,57 +321,78 @@ void System::compute_forces() {
     for (auto& a : mesh_acc_) meshes_.reset(a);
   }
 
+  if (blocks_for_ != n || block_.size() != static_cast<size_t>(nt) + 1) make_blocks();
+  // Where each thread's forces go, deterministically for a thread count:
+  //  - own blocks (no mesh bodies, no bonds): a thread writes its block's slots straight into
+  //    p_.f / p_.t; what its pairs give partners in later blocks (j > i) goes into its spill buffer
+  //    over [block end, reach), which the owners add after a barrier, in thread order;
+  //  - scattered (the mesh and bond loops write any slot): thread 0 writes into p_.f / p_.t, thread
+  //    t > 0 into its buffer over all slots, summed in thread order.
+  const bool scattered = meshes || nb > 0;
+  std::vector<size_t> lo(nt), hi(nt);  // the slots of thread t's buffer that it writes
+  for (int t = 0; t < nt; ++t)
+    if (scattered) lo[t] = 0, hi[t] = t > 0 ? n : 0;
+    else lo[t] = block_[t + 1], hi[t] = reach_[t];
+  for (int t = 0; t < nt; ++t)
+    if (hi[t] > lo[t] && tf_[t].size() != n) tf_[t].resize(n), tt_[t].resize(n);
+
 #pragma omp parallel num_threads(nt)
   {
     const int tid = omp_get_thread_num();
-    Vec3* F;
-    Vec3* T;
-    if (tid == 0) {
-      F = p_.f.data();
-      T = p_.t.data();
-#pragma omp simd
-      for (size_t i = 0; i < n; ++i) p_.f[i] = p_.m[i] * s_.gravity + p_.f_ext[i], p_.t[i].setZero();
-    } else {
-      if (tf_[tid].size() != n) tf_[tid].resize(n), tt_[tid].resize(n);
-      std::fill(tf_[tid].begin(), tf_[tid].end(), Vec3::Zero());
-      std::fill(tt_[tid].begin(), tt_[tid].end(), Vec3::Zero());
-      F = tf_[tid].data();
-      T = tt_[tid].data();
-    }
+    const auto [b, e] = block(tid, n);
+    for (size_t i = b; i < e; ++i) p_.f[i] = p_.m[i] * s_.gravity + p_.f_ext[i], p_.t[i].setZero();
+    std::fill(tf_[tid].begin() + lo[tid], tf_[tid].begin() + hi[tid], Vec3::Zero());
+    std::fill(tt_[tid].begin() + lo[tid], tt_[tid].begin() + hi[tid], Vec3::Zero());
+    Vec3 *F = p_.f.data(), *T = p_.t.data();  // this thread's own slots
+    Vec3 *FS = F, *TS = T;                       // the partners beyond them
+    if (scattered && tid > 0) F = FS = tf_[tid].data(), T = TS = tt_[tid].data();
+    if (!scattered && nt > 1) FS = tf_[tid].data(), TS = tt_[tid].data();
+    if (scattered) {
 #pragma omp barrier
-    const double* hist = nl_.hist.data();
+    }
+    double* hist = nl_.hist.data();
     // Energy sums on this thread's own stack (a shared array, even padded, can put two threads'
     // sums on one cache line: written per contact, that false sharing cost 30 % at 2 threads).
     double E[kEStride] = {};
-#pragma omp for schedule(static, 64) nowait
-    for (size_t i = 0; i < n; ++i)
-      for (uint32_t k = nl_.offsets[i]; k < nl_.offsets[i + 1]; ++k)
-        pair_force(i, nl_.partner[k], const_cast<double*>(hist) + k * hist_stride_, nl_.touch[k], F, T, E);
-    if (nw) {
-#pragma omp for schedule(static, 64) nowait
-      for (size_t i = 0; i < n; ++i)
-        for (size_t w = 0; w < nw; ++w) {
-          const double dist = p_.x[i].dot(wall_n_[w]) - wall_d_[w];
-          // Far from the wall and no history to reset: nothing to do (the common case).
-          if ((dist >= p_.r[i] || dist <= -p_.r[i]) && !(p_.wall_mask[i] & (1u << std::min<size_t>(w, 31)))) continue;
-          wall_force(i, w, dist, F, T, loads[tid].data(), wc[tid], E);
-        }
+    PairBatch batch;
+    for (size_t i = b; i < e; ++i)
+      for (uint32_t k = nl_.offsets[i]; k < nl_.offsets[i + 1]; ++k) {
+        const uint32_t j = nl_.partner[k];
+        const bool own = j < e;
+        pair_contact(i, j, hist + k * hist_stride_, nl_.touch[k], batch, F, T, own ? F : FS, own ? T : TS, E);
+      }
+    flush(batch, E);
+    for (size_t w = 0; w < nw; ++w) {
+      const uint32_t bit = 1u << std::min<size_t>(w, 31);
+      auto visit = [&](size_t i) {
+        const double dist = p_.x[i].dot(wall_n_[w]) - wall_d_[w];
+        // Far from the wall and no history to reset: nothing to do (the common case).
+        if ((dist >= p_.r[i] || dist <= -p_.r[i]) && !(p_.wall_mask[i] & bit)) return;
+        wall_force(i, w, dist, F, T, loads[tid].data(), wc[tid], E);
+      };
+      if (wall_listed_[w]) {  // the block's part of the (slot-ordered) candidate list
+        const std::vector<uint32_t>& near = wall_near_[w];
+        for (auto it = std::lower_bound(near.begin(), near.end(), b); it != near.end() && *it < e; ++it) visit(*it);
+      } else {
+        for (size_t i = b; i < e; ++i) visit(i);
+      }
     }
-    if (meshes) {
+    if (meshes) {  // mesh contacts crowd near the tool: interleaved chunks balance them
 #pragma omp for schedule(static, 64) nowait
       for (size_t i = 0; i < n; ++i) meshes_.particle(i, p_, model_, hist_stride_, s_.dt, F, T, mesh_acc_[tid]);
     }
     if (nb) {
 #pragma omp for schedule(static, 256) nowait
-      for (size_t b = 0; b < nb; ++b) bond_force(b, F, T, E);
+      for (size_t bd = 0; bd < nb; ++bd) bond_force(bd, F, T, E);
     }
     std::copy(E, E + kEStride, te_.begin() + size_t(tid) * kEStride);
-    // Sum the thread buffers in thread order: bitwise identical for a given thread count.
+    // Add the buffers that hold this block's slots, in thread order.
     if (nt > 1) {
 #pragma omp barrier
-#pragma omp for schedule(static)
-      for (size_t i = 0; i < n; ++i)
-        for (int t = 1; t < nt; ++t) p_.f[i] += tf_[t][i], p_.t[i] += tt_[t][i];
+      for (int t = 0; t < nt; ++t) {  // (a thread's spill buffer never covers its own block)
+        const size_t from = std::max(b, lo[t]), to = std::min(e, hi[t]);
+        for (size_t i = from; i < to; ++i) p_.f[i] += tf_[t][i], p_.t[i] += tt_[t][i];
+      }
     }
   }
   if (nb && std::any_of(bonds_.breaking.begin(), bonds_.breaking.end(), [](uint8_t x) { return x != 0; }))
@@ -333,20 +438,32 @@ void System::step() {
   const size_t n = p_.size();
   for (size_t i = n_forced_; i < n; ++i) p_.f[i] = p_.m[i] * s_.gravity + p_.f_ext[i], p_.t[i].setZero();
   const double dt = s_.dt, h = 0.5 * dt;
-#pragma omp parallel for num_threads(s_.threads) schedule(static)
-  for (size_t i = 0; i < n; ++i) {
-    p_.v[i] += h * p_.inv_m[i] * p_.f[i];
-    p_.w[i] += h * p_.inv_i[i] * p_.t[i];
-    p_.x[i] += dt * p_.v[i];
+  // Kick, drift, and whether a particle moved more than half the skin since the build (then the
+  // neighbour list is rebuilt before the forces).
+  const double lim2 = 0.25 * s_.skin * s_.skin;
+  bool moved = need_rebuild_ || x_at_build_.size() != n;  // particles added or removed
+  const bool check = !moved;
+#pragma omp parallel num_threads(s_.threads) reduction(|| : moved)
+  {
+    const auto [b, e] = block(omp_get_thread_num(), n);
+    for (size_t i = b; i < e; ++i) {
+      p_.v[i] += h * p_.inv_m[i] * p_.f[i];
+      p_.w[i] += h * p_.inv_i[i] * p_.t[i];
+      p_.x[i] += dt * p_.v[i];
+      if (check && (p_.x[i] - x_at_build_[i]).squaredNorm() > lim2) moved = true;
+    }
   }
   time_ += dt;
-  if (displaced_beyond_skin()) need_rebuild_ = true;
+  if (moved) need_rebuild_ = true;
   compute_forces();
   const size_t m = p_.size();
-#pragma omp parallel for num_threads(s_.threads) schedule(static)
-  for (size_t i = 0; i < m; ++i) {
-    p_.v[i] += h * p_.inv_m[i] * p_.f[i];
-    p_.w[i] += h * p_.inv_i[i] * p_.t[i];
+#pragma omp parallel num_threads(s_.threads)
+  {
+    const auto [b, e] = block(omp_get_thread_num(), m);
+    for (size_t i = b; i < e; ++i) {
+      p_.v[i] += h * p_.inv_m[i] * p_.f[i];
+      p_.w[i] += h * p_.inv_i[i] * p_.t[i];
+    }
   }
   ++steps_;
 }

@@ -107,9 +107,23 @@ class System {
  private:
   void rebuild();
   void sort_by_cell();
-  bool displaced_beyond_skin() const;
+  // Each thread owns one contiguous block of slots in every loop of a step (kick and drift, pair
+  // forces, walls, the sum of the thread buffers): a particle's data then stays in one core's cache.
+  // (Interleaved chunks moved every force and position line between the cores each step: two
+  // threads were no faster than one.) Blocks balance pairs + particles; made after each rebuild.
+  void make_blocks();
+  std::pair<size_t, size_t> block(int tid, size_t n) const;
+  // Particles near each planar wall whose plane does not move along its normal, from the positions
+  // at the last build (they stay within skin/2 of those until the next rebuild): the wall loop then
+  // visits a few hundred particles per wall instead of all. reset_far: clear the contact of a listed
+  // particle that is no longer near (a jump of more than skin/2 in one step; after a checkpoint load
+  // the build already did it).
+  void find_wall_candidates(bool reset_far);
   // E: this thread's energy sums of the step (EnergyBook fields, see kE*).
-  void pair_force(size_t i, size_t j, double* hist, uint8_t& touch, Vec3* F, Vec3* T, double* E);
+  struct PairBatch;
+  void pair_contact(size_t i, size_t j, double* hist, uint8_t& touch, PairBatch& b, Vec3* Fi, Vec3* Ti, Vec3* Fj,
+                    Vec3* Tj, double* E);
+  void flush(PairBatch& b, double* E);  // evaluates the batch's contact law and adds its forces
   void wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts, double* E);
   void bond_force(size_t b, Vec3* F, Vec3* T, double* E);
   enum { kEDiss = 0, kEStored, kEWork, kEReleased, kEStride = 4 };
@@ -131,7 +145,12 @@ class System {
   std::vector<WallLoad> wall_loads_;
   std::vector<Vec3> wall_n_;     // per step: wall normals
   std::vector<double> wall_d_;   // per step: n . point(t)
+  std::vector<std::vector<uint32_t>> wall_near_;  // per wall: candidate slots (find_wall_candidates)
+  std::vector<uint8_t> wall_listed_;              // per wall: 1 when wall_near_ is its candidate list
   std::vector<std::vector<Vec3>> tf_, tt_;  // per-thread force/torque buffers (deterministic sums)
+  std::vector<size_t> block_;  // nt + 1 slot boundaries (make_blocks)
+  std::vector<size_t> reach_;  // per thread: one past the highest slot its block's pairs write
+  size_t blocks_for_ = 0;      // particle count block_ was made for; 0: to be made
   std::vector<double> te_;                  // per-thread energy sums, kEStride each
   EnergyBook energy_;
   int hist_stride_ = 0;

@@ -1,5 +1,7 @@
 #include "contact_law.h"
 
+#include "kernel_effect.h"
+
 #include <algorithm>
 #include <sstream>
 #include <stdexcept>
@@ -29,7 +31,7 @@ std::vector<ParamSpec> params_for(const std::vector<EffectChoice>& choices) {
 }
 
 PairLaw::PairLaw(const Material& a, const Material& b, const std::vector<EffectChoice>& choices,
-                 const ParamValues& values)
+                 const ParamValues& values, bool allow_fusion)
     : e_eff_(effective_youngs(a, b)), g_eff_(effective_shear(a, b)) {
   std::vector<EffectChoice> ordered = choices;
   std::stable_sort(ordered.begin(), ordered.end(), [](auto& x, auto& y) { return x.role < y.role; });
@@ -49,6 +51,7 @@ PairLaw::PairLaw(const Material& a, const Material& b, const std::vector<EffectC
       v[p.name] = x;
     }
     ComposedEffect ce{info, v, history_slots_, info->make(v)};
+    ce.impl->bind(e_eff_, g_eff_);
     if (info->role == Role::Bond) {
       bond_ = dynamic_cast<const BondEffect*>(ce.impl.get());
       if (!bond_) throw std::logic_error("bond effect '" + info->name + "' does not implement BondEffect");
@@ -57,7 +60,7 @@ PairLaw::PairLaw(const Material& a, const Material& b, const std::vector<EffectC
       // History offsets follow role order (extras last, so adding one keeps the others' slots and
       // a checkpoint stays readable); evaluation puts normal-force modifiers after the normal role.
       const bool normal_stage = info->role == Role::Normal || info->modifies_normal;
-      const ContactStage st{ce.impl.get(), history_slots_, normal_stage};
+      const ContactStage st{ce.impl.get(), info, history_slots_, normal_stage};
       if (info->modifies_normal) {
         auto after = std::find_if(contact_.begin(), contact_.end(), [](const ContactStage& x) { return !x.normal_stage; });
         contact_.insert(after, st);
@@ -68,6 +71,12 @@ PairLaw::PairLaw(const Material& a, const Material& b, const std::vector<EffectC
     }
     effects_.push_back(std::move(ce));
   }
+  if (!allow_fusion) return;
+  std::vector<std::string> names;
+  std::vector<const Effect*> parts;
+  std::vector<int> offsets;
+  for (const auto& st : contact_) names.push_back(st.info->name), parts.push_back(st.effect), offsets.push_back(st.history_offset);
+  if (const FusionInfo* f = Fusions::instance().find(names)) fused_ = f->make(parts, offsets);
 }
 
 std::string PairLaw::describe() const {

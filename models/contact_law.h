@@ -1,6 +1,7 @@
 #pragma once
 // A material pair's contact law: the chosen effects in role order, each with its parameter values
 // and its slice of the contact's history. Built once from the scenario; evaluated per contact.
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -25,14 +26,31 @@ struct ComposedEffect {
 class PairLaw {
  public:
   // Throws std::invalid_argument naming the unknown effect or the out-of-range parameter.
+  // allow_fusion: use a registered fusion of the contact effects when one matches (kernel_effect.h;
+  // the same results, faster); false calls them one by one.
   PairLaw(const Material& a, const Material& b, const std::vector<EffectChoice>& choices,
-          const ParamValues& values);
+          const ParamValues& values, bool allow_fusion = true);
 
   void apply(ContactInput& in, ContactOutput& out, double* hist) const {
     in.e_eff = e_eff_;
     in.g_eff = g_eff_;
+    in.a = std::sqrt(in.r_eff * in.delta);
+    in.sqrt_am = std::sqrt(in.a * in.m_eff);
+    if (fused_) return fused_->apply(in, out, hist);
     for (const auto& c : contact_) c.effect->apply(in, out, hist + c.history_offset);
   }
+  // n contacts at once (contact k's history at hist[k]); the same results as apply() on each.
+  void apply_batch(ContactInput* in, ContactOutput* out, double* const* hist, int n) const {
+    for (int k = 0; k < n; ++k) {
+      in[k].e_eff = e_eff_;
+      in[k].g_eff = g_eff_;
+      in[k].a = std::sqrt(in[k].r_eff * in[k].delta);
+      in[k].sqrt_am = std::sqrt(in[k].a * in[k].m_eff);
+    }
+    if (fused_) return fused_->apply_batch(in, out, hist, 0, n);
+    for (const auto& c : contact_) c.effect->apply_batch(in, out, hist, c.history_offset, n);
+  }
+  bool fused() const { return fused_ != nullptr; }
   // The pair's bond effect, or nullptr when the pair does not bond.
   const BondEffect* bond() const { return bond_; }
   int bond_slots() const { return bond_slots_; }  // state doubles per bond
@@ -47,11 +65,13 @@ class PairLaw {
  private:
   struct ContactStage {
     const Effect* effect;
+    const EffectInfo* info;
     int history_offset;
     bool normal_stage;  // the normal effect or one that modifies its force
   };
   std::vector<ComposedEffect> effects_;  // all chosen effects, in role order
   std::vector<ContactStage> contact_;    // those evaluated per touching contact
+  std::unique_ptr<Effect> fused_;        // all of contact_ in one call, when a fusion matches
   const BondEffect* bond_ = nullptr;
   int bond_slots_ = 0;
   int history_slots_ = 0;

@@ -2,6 +2,7 @@
 #include <stdexcept>
 
 #include "effect.h"
+#include "kernel_effect.h"
 
 namespace dibble::models {
 
@@ -19,6 +20,11 @@ const char* role_name(Role r) {
 Registry& Registry::instance() {
   static Registry r;
   return r;
+}
+
+Fusions& Fusions::instance() {
+  static Fusions f;
+  return f;
 }
 
 void Registry::add(EffectInfo info) {

@@ -101,3 +101,54 @@ TEST(Effects, MaterialMixingAndSeedHelpers) {
   EXPECT_NEAR(k0, 0.73040, 1e-4);
   EXPECT_NEAR(models::poisson_from_k0(k0), 0.42210, 1e-4);
 }
+
+// A fused law (kernel_effect.h) and the same effects called one by one give the same bits: forces,
+// torques, energies and history, over a sequence of contacts that load, slide, roll and unload
+// (random but reproducible inputs), through apply() and through apply_batch().
+TEST(Effects, FusedLawEqualsItsEffectsOneByOne) {
+  models::Material soil = models::complete_material({"soil", 1452, 1e6, 0, 0.42});
+  const models::ParamValues v{{"restitution", 0.45}, {"friction", 0.4}, {"rolling_friction", 0.3}};
+  using models::Role;
+  for (const auto& choice : {std::vector<models::EffectChoice>{{Role::Normal, "hertz"}, {Role::Tangential, "mindlin"}, {Role::Rolling, "cdt"}},
+                             std::vector<models::EffectChoice>{{Role::Normal, "hertz"}, {Role::Tangential, "mindlin"}}}) {
+    const models::PairLaw fused(soil, soil, choice, v), plain(soil, soil, choice, v, false);
+    ASSERT_TRUE(fused.fused());
+    ASSERT_FALSE(plain.fused());
+    const int hs = fused.history_slots();
+    std::vector<double> h1(hs, 0.0), h2(hs, 0.0), h3(hs, 0.0);
+    uint64_t seed = 12345;
+    auto rnd = [&seed] {  // uniform in [-1, 1), a fixed sequence
+      seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+      return static_cast<double>(seed >> 11) / 4503599627370496.0 - 1.0;
+    };
+    int slides = 0;
+    for (int step = 0; step < 400; ++step) {
+      models::ContactInput in;
+      in.n = Vec3(0.1 * rnd(), 0.1 * rnd(), 1.0).normalized();
+      in.delta = 1e-6 * (1.0 + 0.9 * std::sin(0.05 * step));
+      in.r_eff = 5e-4, in.m_eff = 3e-6, in.roll_inertia = 1.2e-12;
+      in.v_rel = Vec3(1e-3 + 2e-3 * rnd(), 2e-3 * rnd(), 0.01 * rnd());
+      in.w_rel = Vec3(20 * rnd(), 20 * rnd(), 5 * rnd());
+      in.dt = 5e-5;
+      in.energy = step % 2 == 0;
+      models::ContactInput in2 = in, in3 = in;
+      models::ContactOutput o1, o2, o3;
+      fused.apply(in, o1, h1.data());
+      plain.apply(in2, o2, h2.data());
+      double* hp = h3.data();
+      plain.apply_batch(&in3, &o3, &hp, 1);
+      for (const auto* o : {&o2, &o3}) {
+        ASSERT_EQ(o1.fn, o->fn) << step;
+        ASSERT_EQ(o1.ft, o->ft) << step;
+        ASSERT_EQ(o1.torque, o->torque) << step;
+        ASSERT_EQ(o1.dissipated, o->dissipated) << step;
+        ASSERT_EQ(o1.stored, o->stored) << step;
+      }
+      ASSERT_EQ(h1, h2) << step;
+      ASSERT_EQ(h1, h3) << step;
+      if (o1.ft.norm() >= 0.4 * std::fabs(o1.fn) * (1 - 1e-12)) ++slides;
+    }
+    EXPECT_GT(slides, 20);  // the Coulomb limit was reached: both branches compared
+    EXPECT_LT(slides, 380);
+  }
+}

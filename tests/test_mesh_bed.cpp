@@ -2,7 +2,9 @@
 // on faces, edges and vertices) matches the same bed in five planar walls: height within 1 %.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
+#include <vector>
 
 #include "scenario.h"
 
@@ -92,9 +94,13 @@ Bed settle(const std::string& walls) {
   auto& sys = sim->system();
   while (sys.time() < sc.run.end_time) sys.step();
   const auto& p = sys.particles();
-  double z = 0, top = 0;
-  for (size_t i = 0; i < p.size(); ++i) z += p.x[i].z(), top = std::max(top, p.x[i].z() + p.r[i]);
-  return {z / double(p.size()), top, p.size()};
+  double z = 0;
+  std::vector<double> tops;
+  for (size_t i = 0; i < p.size(); ++i) z += p.x[i].z(), tops.push_back(p.x[i].z() + p.r[i]);
+  // The surface: the 95th percentile of the particle tops (the single highest particle is one grain
+  // perched or still rolling, half a diameter up or down with the packing's chance).
+  std::sort(tops.begin(), tops.end());
+  return {z / double(p.size()), tops[tops.size() * 95 / 100], p.size()};
 }
 }  // namespace
 
@@ -103,8 +109,8 @@ TEST(MeshBed, BoxMeshBedMatchesPlanarWalls) {
   ASSERT_EQ(plane.n, mesh.n);  // nothing escaped through the mesh
   std::printf("bed: planar mean z %.5f mm top %.5f mm; mesh mean z %.5f mm top %.5f mm\n", 1e3 * plane.mean_z,
               1e3 * plane.top, 1e3 * mesh.mean_z, 1e3 * mesh.top);
-  // Bed height from the centroid (h = 2 z_mean for a uniform bed): a bulk measure. The single
-  // highest particle is noisier, so it gets a looser bound.
+  // Bed height from the centroid (h = 2 z_mean for a uniform bed): a bulk measure. The surface is
+  // rough on the grain scale, so it gets a looser bound.
   EXPECT_NEAR(2 * mesh.mean_z, 2 * plane.mean_z, 0.01 * 2 * plane.mean_z);
   EXPECT_NEAR(mesh.top, plane.top, 0.03 * plane.top);
   EXPECT_LT(plane.top, 0.03);  // it has settled (the random fill reached 40 mm)

@@ -43,9 +43,11 @@ const char* kHeap = R"(
 materials = "builtin:seed"
 [time]
 impact_speed = 0.5
+# The domain reaches well past the heap: a particle leaving it is removed at the next rebuild, and
+# a forced rebuild would remove it sooner (from among its neighbours' contacts) than the other run.
 [domain]
-min = [-0.011, -0.011, -0.011]
-max = [0.011, 0.011, 0.05]
+min = [-0.03, -0.03, -0.03]
+max = [0.03, 0.03, 0.05]
 [[walls]]
 name = "floor"
 point = [0.0, 0.0, 0.0]
@@ -107,6 +109,7 @@ TEST(Solver, ContactHistorySurvivesRebuildsAndResorting) {
     }
   }
   EXPECT_EQ(b->system().rebuilds() - rebuilds_before, 5);
+  EXPECT_EQ(a->system().lost(), b->system().lost());  // the same particles compared
   EXPECT_LT(worst / scale, 1e-9);  // summation order differs; no spring lost
   EXPECT_GT(a->system().neighbors().touching(), 400u);  // springs loaded
 }

@@ -1,0 +1,37 @@
+#pragma once
+// Hertz normal force with restitution damping, as in EDEM's "Hertz-Mindlin (no slip)".
+//   F_n   = 4/3 E* sqrt(R*) delta^(3/2)             (Hertz 1882; EDEM theory reference guide)
+//   S_n   = 2 E* sqrt(R* delta)                     (normal stiffness dF_n/d delta)
+//   F_n^d = -2 sqrt(5/6) beta sqrt(S_n m*) v_n      (beta from restitution, see damping.h)
+//   energy: stored 8/15 E* sqrt(R*) delta^(5/2) = 2/5 F_e delta; dissipated: the dashpot's work
+//   (resisted_work in damping.h)
+// The sum is not clipped at zero, as in EDEM and LIGGGHTS' default: a slight attraction can
+// appear at the end of a damped contact.
+// A kernel (kernel_effect.h); registered in hertz.cpp.
+#include <cmath>
+
+#include "../effect.h"
+#include "damping.h"
+
+namespace dibble::models {
+
+struct HertzKernel {
+  explicit HertzKernel(const ParamValues& p) : beta(restitution_beta(p.at("restitution"))) {}
+  void bind(double e_eff, double) { c0 = damping_factor(beta, 2.0 * e_eff); }
+  [[gnu::always_inline]] void apply(const ContactInput& in, ContactOutput& out, double*) const {
+    const double sn = 2.0 * in.e_eff * in.a;        // a = sqrt(R* delta)
+    const double fe = (2.0 / 3.0) * sn * in.delta;  // = 4/3 E* sqrt(R*) delta^(3/2)
+    const double vn = in.v_rel.dot(in.n);
+    const double c = c0 * in.sqrt_am;               // = restitution_damping(beta, S_n, m*)
+    out.fn += fe - c * vn;
+    out.kn += sn;
+    if (in.energy) {
+      out.dissipated += resisted_work(c * std::fabs(vn), std::fabs(vn), in.m_eff, in.dt);  // dashpot work
+      out.stored += 0.4 * fe * in.delta;  // integral of F_e d(delta) = 8/15 E* sqrt(R*) delta^(5/2)
+    }
+  }
+  double beta;
+  double c0 = 0;  // damping_factor(beta, 2 E*)
+};
+
+}  // namespace dibble::models

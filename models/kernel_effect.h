@@ -1,0 +1,102 @@
+#pragma once
+// Effects written as kernels, and their fusion into one call.
+//
+// A kernel is a plain struct with the effect's physics inline:
+//   explicit K(const ParamValues&);                 // its parameter values
+//   void bind(double e_eff, double g_eff);          // pair constants (Effect::bind)
+//   void apply(const ContactInput&, ContactOutput&, double* hist) const;
+// KernelEffect<K> makes it an Effect the registry can hand out. Fused<K...> evaluates several kernels
+// in one call, inlined into each other. A contact law is a chain of square roots and divisions that
+// the processor can overlap only with work it sees nearby: the solver therefore hands a pair law
+// batches of touching contacts (Effect::apply_batch), and a fused law runs each batch as one inlined
+// loop (measured on the settled bed: the contact loop 13 % faster; the same bits).
+// A PairLaw uses a fusion when its contact effects, in evaluation order, are exactly a registered
+// fusion's (FusionRegistrar, models/effects/fusions.cpp); otherwise it calls them one by one.
+#include <array>
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "effect.h"
+
+namespace dibble::models {
+
+template <class K>
+class KernelEffect final : public Effect {
+ public:
+  explicit KernelEffect(const ParamValues& p) : k_(p) {}
+  void bind(double e_eff, double g_eff) override { k_.bind(e_eff, g_eff); }
+  void apply(const ContactInput& in, ContactOutput& out, double* hist) const override { k_.apply(in, out, hist); }
+  void apply_batch(const ContactInput* in, ContactOutput* out, double* const* hist, int offset, int n) const override {
+    for (int k = 0; k < n; ++k) k_.apply(in[k], out[k], hist[k] + offset);
+  }
+  const K& kernel() const { return k_; }
+
+ private:
+  K k_;
+};
+
+template <class... K>
+class Fused final : public Effect {
+ public:
+  // parts: the pair law's bound KernelEffect<K>..., in order; offsets: their history offsets.
+  Fused(const std::vector<const Effect*>& parts, const std::vector<int>& offsets)
+      : k_(copy(parts, std::index_sequence_for<K...>{})) {
+    for (size_t i = 0; i < sizeof...(K); ++i) off_[i] = offsets.at(i);
+  }
+  void apply(const ContactInput& in, ContactOutput& out, double* hist) const override {
+    apply_all(in, out, hist, std::index_sequence_for<K...>{});
+  }
+  void apply_batch(const ContactInput* in, ContactOutput* out, double* const* hist, int offset, int n) const override {
+    for (int k = 0; k < n; ++k) apply_all(in[k], out[k], hist[k] + offset, std::index_sequence_for<K...>{});
+  }
+
+ private:
+  template <size_t... I>
+  static std::tuple<K...> copy(const std::vector<const Effect*>& parts, std::index_sequence<I...>) {
+    return {dynamic_cast<const KernelEffect<K>&>(*parts.at(I)).kernel()...};  // std::bad_cast if mis-registered
+  }
+  template <size_t... I>
+  [[gnu::always_inline]] void apply_all(const ContactInput& in, ContactOutput& out, double* hist,
+                                        std::index_sequence<I...>) const {
+    (std::get<I>(k_).apply(in, out, hist + off_[I]), ...);
+  }
+  std::tuple<K...> k_;
+  std::array<int, sizeof...(K)> off_{};
+};
+
+// A registered fusion: the effect names in evaluation order, and how to build it from the bound
+// parts (KernelEffect<K> of exactly those kernels) and their history offsets.
+struct FusionInfo {
+  std::vector<std::string> names;
+  std::function<std::unique_ptr<Effect>(const std::vector<const Effect*>&, const std::vector<int>&)> make;
+};
+
+class Fusions {
+ public:
+  static Fusions& instance();
+  void add(FusionInfo f) { all_.push_back(std::move(f)); }
+  const FusionInfo* find(const std::vector<std::string>& names) const {
+    for (const auto& f : all_)
+      if (f.names == names) return &f;
+    return nullptr;
+  }
+
+ private:
+  std::vector<FusionInfo> all_;
+};
+
+template <class... K>
+struct FusionRegistrar {
+  explicit FusionRegistrar(std::vector<std::string> names) {
+    Fusions::instance().add({std::move(names), [](const std::vector<const Effect*>& parts, const std::vector<int>& offsets) {
+                               return std::unique_ptr<Effect>(std::make_unique<Fused<K...>>(parts, offsets));
+                             }});
+  }
+};
+
+}  // namespace dibble::models
