@@ -51,7 +51,6 @@ PairLaw::PairLaw(const Material& a, const Material& b, const std::vector<EffectC
       v[p.name] = x;
     }
     ComposedEffect ce{info, v, history_slots_, info->make(v)};
-    ce.impl->bind(e_eff_, g_eff_);
     if (info->role == Role::Bond) {
       bond_ = dynamic_cast<const BondEffect*>(ce.impl.get());
       if (!bond_) throw std::logic_error("bond effect '" + info->name + "' does not implement BondEffect");
@@ -75,7 +74,8 @@ PairLaw::PairLaw(const Material& a, const Material& b, const std::vector<EffectC
   std::vector<std::string> names;
   std::vector<const Effect*> parts;
   std::vector<int> offsets;
-  for (const auto& st : contact_) names.push_back(st.info->name), parts.push_back(st.effect), offsets.push_back(st.history_offset);
+  for (const auto& st : contact_)
+    names.push_back(st.info->name), parts.push_back(st.effect), offsets.push_back(st.history_offset);
   if (const FusionInfo* f = Fusions::instance().find(names)) fused_ = f->make(parts, offsets);
 }
 

@@ -35,7 +35,6 @@ class PairLaw {
     in.e_eff = e_eff_;
     in.g_eff = g_eff_;
     in.a = std::sqrt(in.r_eff * in.delta);
-    in.sqrt_am = std::sqrt(in.a * in.m_eff);
     if (fused_) return fused_->apply(in, out, hist);
     for (const auto& c : contact_) c.effect->apply(in, out, hist + c.history_offset);
   }
@@ -45,7 +44,6 @@ class PairLaw {
       in[k].e_eff = e_eff_;
       in[k].g_eff = g_eff_;
       in[k].a = std::sqrt(in[k].r_eff * in[k].delta);
-      in[k].sqrt_am = std::sqrt(in[k].a * in[k].m_eff);
     }
     if (fused_) return fused_->apply_batch(in, out, hist, 0, n);
     for (const auto& c : contact_) c.effect->apply_batch(in, out, hist, c.history_offset, n);

@@ -44,9 +44,7 @@ struct ContactInput {
   double g_eff;        // G*: 1/G* = (2-nu_i)/G_i + (2-nu_j)/G_j [Pa]
   double dt;           // time step [s]
   bool energy = false; // fill ContactOutput::dissipated and stored (energy bookkeeping is on)
-  // Derived once per contact by PairLaw::apply (square roots are the costly part of a contact):
-  double a;            // sqrt(R* delta) [m]: Hertz and Mindlin stiffnesses are 2 E* a and 8 G* a
-  double sqrt_am;      // sqrt(a m*) [sqrt(m kg)]: a dashpot sqrt(S m*) with S = k a is sqrt(k) sqrt_am
+  double a;            // sqrt(R* delta) [m], set by PairLaw: Hertz and Mindlin stiffnesses are 2 E* a and 8 G* a
 };
 
 // What the effects produce, accumulated in role order: normal, tangential, rolling, extras.
@@ -72,9 +70,6 @@ class Effect {
   virtual void apply_batch(const ContactInput* in, ContactOutput* out, double* const* hist, int offset, int n) const {
     for (int k = 0; k < n; ++k) apply(in[k], out[k], hist[k] + offset);
   }
-  // Called once when the effect joins a material pair's law, with the pair's E* and G* [Pa]
-  // (ContactInput::e_eff, g_eff): an effect may precompute what depends only on them.
-  virtual void bind(double /*e_eff*/, double /*g_eff*/) {}
 };
 
 // --- bonds ---------------------------------------------------------------------------------------

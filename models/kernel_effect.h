@@ -3,7 +3,6 @@
 //
 // A kernel is a plain struct with the effect's physics inline:
 //   explicit K(const ParamValues&);                 // its parameter values
-//   void bind(double e_eff, double g_eff);          // pair constants (Effect::bind)
 //   void apply(const ContactInput&, ContactOutput&, double* hist) const;
 // KernelEffect<K> makes it an Effect the registry can hand out. Fused<K...> evaluates several kernels
 // in one call, inlined into each other. A contact law is a chain of square roots and divisions that
@@ -29,7 +28,6 @@ template <class K>
 class KernelEffect final : public Effect {
  public:
   explicit KernelEffect(const ParamValues& p) : k_(p) {}
-  void bind(double e_eff, double g_eff) override { k_.bind(e_eff, g_eff); }
   void apply(const ContactInput& in, ContactOutput& out, double* hist) const override { k_.apply(in, out, hist); }
   void apply_batch(const ContactInput* in, ContactOutput* out, double* const* hist, int offset, int n) const override {
     for (int k = 0; k < n; ++k) k_.apply(in[k], out[k], hist[k] + offset);
@@ -93,9 +91,10 @@ class Fusions {
 template <class... K>
 struct FusionRegistrar {
   explicit FusionRegistrar(std::vector<std::string> names) {
-    Fusions::instance().add({std::move(names), [](const std::vector<const Effect*>& parts, const std::vector<int>& offsets) {
-                               return std::unique_ptr<Effect>(std::make_unique<Fused<K...>>(parts, offsets));
-                             }});
+    auto make = [](const std::vector<const Effect*>& parts, const std::vector<int>& offsets) {
+      return std::unique_ptr<Effect>(std::make_unique<Fused<K...>>(parts, offsets));
+    };
+    Fusions::instance().add({std::move(names), make});
   }
 };
 

@@ -109,8 +109,10 @@ TEST(Effects, FusedLawEqualsItsEffectsOneByOne) {
   models::Material soil = models::complete_material({"soil", 1452, 1e6, 0, 0.42});
   const models::ParamValues v{{"restitution", 0.45}, {"friction", 0.4}, {"rolling_friction", 0.3}};
   using models::Role;
-  for (const auto& choice : {std::vector<models::EffectChoice>{{Role::Normal, "hertz"}, {Role::Tangential, "mindlin"}, {Role::Rolling, "cdt"}},
-                             std::vector<models::EffectChoice>{{Role::Normal, "hertz"}, {Role::Tangential, "mindlin"}}}) {
+  using Choices = std::vector<models::EffectChoice>;
+  const Choices hmc{{Role::Normal, "hertz"}, {Role::Tangential, "mindlin"}, {Role::Rolling, "cdt"}};
+  const Choices hm{{Role::Normal, "hertz"}, {Role::Tangential, "mindlin"}};
+  for (const auto& choice : {hmc, hm}) {
     const models::PairLaw fused(soil, soil, choice, v), plain(soil, soil, choice, v, false);
     ASSERT_TRUE(fused.fused());
     ASSERT_FALSE(plain.fused());

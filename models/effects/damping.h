@@ -18,10 +18,6 @@ inline double restitution_damping(double beta, double stiffness, double m_eff) {
   return -2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(stiffness * m_eff);
 }
 
-// The same with S = k a (a = sqrt(R* delta), ContactInput::a): c = damping_factor(beta, k) x sqrt(a m*),
-// the factor fixed per pair (Effect::bind), sqrt(a m*) given per contact (ContactInput::sqrt_am).
-inline double damping_factor(double beta, double k) { return -2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(k); }
-
 // Energy a force f opposing a relative velocity v (|f| along -v) removes during one step [J].
 // The force is evaluated with velocity Verlet's half-step velocity v and acts through the two
 // half kicks around it, slowing the relative motion (effective mass m) by f dt/(2 m) each: the mean

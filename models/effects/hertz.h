@@ -17,12 +17,11 @@ namespace dibble::models {
 
 struct HertzKernel {
   explicit HertzKernel(const ParamValues& p) : beta(restitution_beta(p.at("restitution"))) {}
-  void bind(double e_eff, double) { c0 = damping_factor(beta, 2.0 * e_eff); }
   [[gnu::always_inline]] void apply(const ContactInput& in, ContactOutput& out, double*) const {
     const double sn = 2.0 * in.e_eff * in.a;        // a = sqrt(R* delta)
     const double fe = (2.0 / 3.0) * sn * in.delta;  // = 4/3 E* sqrt(R*) delta^(3/2)
     const double vn = in.v_rel.dot(in.n);
-    const double c = c0 * in.sqrt_am;               // = restitution_damping(beta, S_n, m*)
+    const double c = restitution_damping(beta, sn, in.m_eff);
     out.fn += fe - c * vn;
     out.kn += sn;
     if (in.energy) {
@@ -31,7 +30,6 @@ struct HertzKernel {
     }
   }
   double beta;
-  double c0 = 0;  // damping_factor(beta, 2 E*)
 };
 
 }  // namespace dibble::models

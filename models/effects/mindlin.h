@@ -20,7 +20,6 @@ namespace dibble::models {
 struct MindlinKernel {
   explicit MindlinKernel(const ParamValues& p)
       : beta(restitution_beta(p.at("restitution"))), mu(p.at("friction")) {}
-  void bind(double, double g_eff) { c0 = damping_factor(beta, 8.0 * g_eff); }
 
   [[gnu::always_inline]] void apply(const ContactInput& in, ContactOutput& out, double* h) const {
     const Vec3& n = in.n;
@@ -38,7 +37,7 @@ struct MindlinKernel {
       ft = -st * xi;
       if (in.energy) out.dissipated += f_limit * (f_spring - f_limit) / st;  // Coulomb force x slip |xi_trial| - |xi|
     } else {
-      const double c = c0 * in.sqrt_am;  // = restitution_damping(beta, S_t, m*)
+      const double c = restitution_damping(beta, st, in.m_eff);
       ft = -st * xi - c * vt;
       if (in.energy) {
         const double v = vt.norm();
@@ -53,7 +52,6 @@ struct MindlinKernel {
   }
 
   double beta, mu;
-  double c0 = 0;  // damping_factor(beta, 8 G*)
 };
 
 }  // namespace dibble::models

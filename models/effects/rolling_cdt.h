@@ -8,6 +8,7 @@
 // so a sphere at rest stays at rest; the torque is unchanged while it rolls.
 // History: 4 slots, for the energy bookkeeping only (see apply). A kernel (kernel_effect.h);
 // registered in rolling_cdt.cpp.
+#include <algorithm>
 #include <cmath>
 
 #include "../effect.h"
@@ -16,7 +17,6 @@ namespace dibble::models {
 
 struct CdtKernel {
   explicit CdtKernel(const ParamValues& p) : mu_r(p.at("rolling_friction")) {}
-  void bind(double, double) {}
   [[gnu::always_inline]] void apply(const ContactInput& in, ContactOutput& out, double* h) const {
     const Vec3 wr = in.w_rel - in.w_rel.dot(in.n) * in.n;
     // Energy: the previous step's torque M worked on the relative rolling between the half-step
@@ -24,15 +24,12 @@ struct CdtKernel {
     // late because in a bed the torque reverses the rolling every step (it chatters about w = 0)
     // and no estimate from one evaluation captures that.
     if (in.energy) out.dissipated -= 0.5 * (h[3] + Vec3(h[0], h[1], h[2]).dot(wr)) * in.dt;
-    const double w2 = wr.squaredNorm();
+    const double w = wr.norm();
     Vec3 m = Vec3::Zero();
-    if (w2 > 0.0) {
+    if (w > 0.0) {
       const double m_cdt = mu_r * in.r_eff * std::fabs(out.fn);
-      const double k_stop = in.roll_inertia / in.dt;  // the stopping torque is k_stop |w_r|
-      if (m_cdt * m_cdt < k_stop * k_stop * w2)
-        m = -(m_cdt / std::sqrt(w2)) * wr;  // rolling: the constant torque
-      else
-        m = -k_stop * wr;  // would reverse the rolling within the step: stop it
+      const double m_stop = in.roll_inertia * w / in.dt;
+      m = -std::min(m_cdt, m_stop) / w * wr;
     }
     out.torque += m;
     if (in.energy) h[0] = m.x(), h[1] = m.y(), h[2] = m.z(), h[3] = m.dot(wr);
