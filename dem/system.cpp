@@ -100,19 +100,18 @@ void System::make_blocks() {
   block_.assign(nt + 1, n);
   reach_.assign(nt, n);
   block_[0] = 0;
-  // Work up to slot i ~ pairs in rows before i plus i (a kick or drift weighs about one pair).
-  const double total = static_cast<double>(nl_.offsets[n]) + static_cast<double>(n);
+  // The work of slot i's row, roughly: 1 for its kick and drift, 1 per listed pair (a distance
+  // test), 5 per touching pair (a contact law). Blocks split the sum evenly.
+  std::vector<double> work(n + 1, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    double w = 1.0;
+    for (uint32_t k = nl_.offsets[i]; k < nl_.offsets[i + 1]; ++k) w += nl_.touch[k] ? 5.0 : 1.0;
+    work[i + 1] = work[i] + w;
+  }
   for (size_t t = 1; t < nt; ++t) {
-    const double target = total * static_cast<double>(t) / static_cast<double>(nt);
-    size_t lo = block_[t - 1], hi = n;  // first i with offsets[i] + i >= target
-    while (lo < hi) {
-      const size_t mid = lo + (hi - lo) / 2;
-      if (static_cast<double>(nl_.offsets[mid]) + static_cast<double>(mid) < target)
-        lo = mid + 1;
-      else
-        hi = mid;
-    }
-    block_[t] = lo;
+    const double target = work[n] * static_cast<double>(t) / static_cast<double>(nt);
+    const auto it = std::lower_bound(work.begin() + block_[t - 1], work.end() - 1, target);
+    block_[t] = static_cast<size_t>(it - work.begin());
   }
   for (size_t t = 0; t < nt; ++t) {
     size_t r = block_[t + 1];
@@ -302,7 +301,9 @@ void System::check_bond_time_step() const {
   throw std::invalid_argument(buf);
 }
 
-void System::compute_forces() {
+void System::compute_forces() { forces_and_kick(0.0); }
+
+void System::forces_and_kick(double h) {
   if (need_rebuild_) rebuild();
   if (wall_listed_.size() != walls_.size()) find_wall_candidates(false);  // walls added since the build
   const size_t nb = bonds_.size();
@@ -398,6 +399,11 @@ void System::compute_forces() {
         for (size_t i = from; i < to; ++i) p_.f[i] += tf_[t][i], p_.t[i] += tt_[t][i];
       }
     }
+    if (h != 0.0)  // the block's forces are complete: velocity Verlet's second half kick
+      for (size_t i = b; i < e; ++i) {
+        p_.v[i] += h * p_.inv_m[i] * p_.f[i];
+        p_.w[i] += h * p_.inv_i[i] * p_.t[i];
+      }
   }
   if (nb && std::any_of(bonds_.breaking.begin(), bonds_.breaking.end(), [](uint8_t x) { return x != 0; }))
     bonds_.remove_broken(p_, time_);
@@ -459,16 +465,7 @@ void System::step() {
   }
   time_ += dt;
   if (moved) need_rebuild_ = true;
-  compute_forces();
-  const size_t m = p_.size();
-#pragma omp parallel num_threads(s_.threads)
-  {
-    const auto [b, e] = block(omp_get_thread_num(), m);
-    for (size_t i = b; i < e; ++i) {
-      p_.v[i] += h * p_.inv_m[i] * p_.f[i];
-      p_.w[i] += h * p_.inv_i[i] * p_.t[i];
-    }
-  }
+  forces_and_kick(h);
   ++steps_;
 }
 

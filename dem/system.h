@@ -120,6 +120,9 @@ class System {
   // the build already did it).
   void find_wall_candidates(bool reset_far);
   // E: this thread's energy sums of the step (EnergyBook fields, see kE*).
+  // compute_forces(), then (h != 0) the second half kick v += h F / m, w += h T / I of each thread's
+  // block in the same parallel region (one fork-join less per step).
+  void forces_and_kick(double h);
   struct PairBatch;
   void pair_contact(size_t i, size_t j, double* hist, uint8_t& touch, PairBatch& b, Vec3* Fi, Vec3* Ti, Vec3* Fj,
                     Vec3* Tj, double* E);
