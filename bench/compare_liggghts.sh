@@ -2,7 +2,9 @@
 # Side-by-side benchmark: dibble vs LIGGGHTS 3.8 on the settled-bed case (issue #2, section 8),
 # at 1 and 2 threads (dibble, OpenMP) / ranks (LIGGGHTS, MPI), in one run on this machine.
 # Prints particle-steps per second, their ratio, and each code's final bed height and kinetic energy.
-# Usage: bench/compare_liggghts.sh [--mesh] [WARMUP MEASURED]   (default 4000 10000)
+# This machine's speed comes and goes (shared cores): each code runs REPEAT times (default 3),
+# alternating with the other, and the table gives each code's median rate; the ratio is of medians.
+# Usage: bench/compare_liggghts.sh [--mesh] [WARMUP MEASURED]   (default 4000 10000; REPEAT=n in the environment)
 #   --mesh: the same bed inside an open-top box mesh of 2,496 triangles (issue #3): dibble's mesh
 #           walls vs LIGGGHTS fix mesh/surface + wall/gran on the same STL, which dibble exports.
 set -euo pipefail
@@ -11,6 +13,7 @@ CASE=planar
 if [ "${1:-}" = "--mesh" ]; then CASE=mesh; shift; fi
 WARM=${1:-4000}
 MEAS=${2:-10000}
+REPEAT=${REPEAT:-3}
 DIBBLE=./build/app/dibble
 [ -x "$DIBBLE" ] || { echo "build dibble first (bash scripts/build.sh)"; exit 1; }
 command -v liggghts >/dev/null || { echo "liggghts missing: bash scripts/install-deps.sh"; exit 1; }
@@ -30,25 +33,32 @@ echo "case: $CASE"
 echo "| code | threads/ranks | particle-steps/s | per core | bed top [mm] | kinetic energy [J] |"
 echo "|---|---|---|---|---|---|"
 declare -A rate
+median() { printf "%s\n" "$@" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 for n in 1 2; do
-  OMP_NUM_THREADS=$n "$DIBBLE" bench "$SCEN" --threads "$n" --warmup "$WARM" --steps "$MEAS" > "$work/d$n.txt"
-  r=$(awk '/^particle-steps\/s/ {print $2}' "$work/d$n.txt")
+  dr=(); lr=()
+  for rep in $(seq "$REPEAT"); do
+    OMP_NUM_THREADS=$n "$DIBBLE" bench "$SCEN" --threads "$n" --warmup "$WARM" --steps "$MEAS" > "$work/d$n.txt"
+    dr+=("$(awk '/^particle-steps\/s/ {print $2}' "$work/d$n.txt")")
+    (cd "$work" && mpirun --allow-run-as-root --oversubscribe -np "$n" liggghts -in "$OLDPWD/$LIN" \
+        -var nwarm "$WARM" -var nmeasure "$MEAS" ${LVARS[@]+"${LVARS[@]}"} -log "$work/l$n.log" > /dev/null 2>&1)
+    loop=$(grep "^Loop time" "$work/l$n.log" | tail -1 | awk '{print $4}')
+    lr+=("$(awk -v n="$N" -v m="$MEAS" -v t="$loop" 'BEGIN {print n * m / t}')")
+  done
+  echo "runs at $n: dibble ${dr[*]}; LIGGGHTS ${lr[*]}" >> "$work/runs.txt"
+  r=$(median "${dr[@]}")
   top=$(awk '/bed top/ {for (i=1;i<=NF;i++) if ($i=="top") print $(i+1)*1000}' "$work/d$n.txt")
   ke=$(awk '/kinetic energy/ {for (i=1;i<=NF;i++) if ($i=="energy") print $(i+1)}' "$work/d$n.txt")
   rate[d$n]=$r
   printf "| dibble | %d | %.4g | %.4g | %.4f | %.4g |\n" "$n" "$r" "$(awk -v a="$r" -v b="$n" 'BEGIN {print a / b}')" "$top" "$ke"
-
-  (cd "$work" && mpirun --allow-run-as-root --oversubscribe -np "$n" liggghts -in "$OLDPWD/$LIN" \
-      -var nwarm "$WARM" -var nmeasure "$MEAS" ${LVARS[@]+"${LVARS[@]}"} -log "$work/l$n.log" > /dev/null 2>&1)
-  loop=$(grep "^Loop time" "$work/l$n.log" | tail -1 | awk '{print $4}')
   last=$(awk '/^ *Step/ {getline; row=$0} /^ *[0-9]+ +[0-9]+ / {row=$0} END {print row}' "$work/l$n.log")
   lke=$(echo "$last" | awk '{print $3 + $4}')
   ltop=$(echo "$last" | awk '{print $5 * 1000}')
-  lr=$(awk -v n="$N" -v m="$MEAS" -v t="$loop" 'BEGIN {print n * m / t}')
-  rate[l$n]=$lr
-  printf "| LIGGGHTS 3.8 | %d | %.4g | %.4g | %.4f | %.4g |\n" "$n" "$lr" "$(awk -v a="$lr" -v b="$n" 'BEGIN {print a / b}')" "$ltop" "$lke"
+  l=$(median "${lr[@]}")
+  rate[l$n]=$l
+  printf "| LIGGGHTS 3.8 | %d | %.4g | %.4g | %.4f | %.4g |\n" "$n" "$l" "$(awk -v a="$l" -v b="$n" 'BEGIN {print a / b}')" "$ltop" "$lke"
 done
 echo
+cat "$work/runs.txt"
 for n in 1 2; do
   printf "ratio dibble / LIGGGHTS at %d: %.2f\n" "$n" "$(awk -v a="${rate[d$n]}" -v b="${rate[l$n]}" 'BEGIN {print a / b}')"
 done

@@ -328,12 +328,12 @@ void System::forces_and_kick(double h) {
 
   if (blocks_for_ != n || block_.size() != static_cast<size_t>(nt) + 1) make_blocks();
   // Where each thread's forces go, deterministically for a thread count:
-  //  - own blocks (no mesh bodies, no bonds): a thread writes its block's slots straight into
-  //    p_.f / p_.t; what its pairs give partners in later blocks (j > i) goes into its spill buffer
-  //    over [block end, reach), which the owners add after a barrier, in thread order;
-  //  - scattered (the mesh and bond loops write any slot): thread 0 writes into p_.f / p_.t, thread
-  //    t > 0 into its buffer over all slots, summed in thread order.
-  const bool scattered = meshes || nb > 0;
+  //  - own blocks (no bonds): a thread writes its block's slots straight into p_.f / p_.t; what
+  //    its pairs give partners in later blocks (j > i) goes into its spill buffer over
+  //    [block end, reach), which the owners add after a barrier, in thread order;
+  //  - scattered (the bond loop writes any slot): thread 0 writes into p_.f / p_.t, thread t > 0
+  //    into its buffer over all slots, summed in thread order.
+  const bool scattered = nb > 0;
   std::vector<size_t> lo(nt), hi(nt);  // the slots of thread t's buffer that it writes
   for (int t = 0; t < nt; ++t)
     if (scattered) lo[t] = 0, hi[t] = t > 0 ? n : 0;
@@ -382,10 +382,8 @@ void System::forces_and_kick(double h) {
         for (size_t i = b; i < e; ++i) visit(i);
       }
     }
-    if (meshes) {  // mesh contacts crowd near the tool: interleaved chunks balance them
-#pragma omp for schedule(static, 64) nowait
-      for (size_t i = 0; i < n; ++i) meshes_.particle(i, p_, model_, hist_stride_, s_.dt, F, T, mesh_acc_[tid]);
-    }
+    if (meshes)
+      for (size_t i = b; i < e; ++i) meshes_.particle(i, p_, model_, hist_stride_, s_.dt, F, T, mesh_acc_[tid]);
     if (nb) {
 #pragma omp for schedule(static, 256) nowait
       for (size_t bd = 0; bd < nb; ++bd) bond_force(bd, F, T, E);
