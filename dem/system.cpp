@@ -346,8 +346,10 @@ void System::forces_and_kick(double h) {
     const int tid = omp_get_thread_num();
     const auto [b, e] = block(tid, n);
     for (size_t i = b; i < e; ++i) p_.f[i] = p_.m[i] * s_.gravity + p_.f_ext[i], p_.t[i].setZero();
-    std::fill(tf_[tid].begin() + lo[tid], tf_[tid].begin() + hi[tid], Vec3::Zero());
-    std::fill(tt_[tid].begin() + lo[tid], tt_[tid].begin() + hi[tid], Vec3::Zero());
+    if (hi[tid] > lo[tid]) {
+      std::fill(tf_[tid].begin() + lo[tid], tf_[tid].begin() + hi[tid], Vec3::Zero());
+      std::fill(tt_[tid].begin() + lo[tid], tt_[tid].begin() + hi[tid], Vec3::Zero());
+    }
     Vec3 *F = p_.f.data(), *T = p_.t.data();  // this thread's own slots
     Vec3 *FS = F, *TS = T;                       // the partners beyond them
     if (scattered && tid > 0) F = FS = tf_[tid].data(), T = TS = tt_[tid].data();
