@@ -8,7 +8,8 @@
 // in one call, inlined into each other. A contact law is a chain of square roots and divisions that
 // the processor can overlap only with work it sees nearby: the solver therefore hands a pair law
 // batches of touching contacts (Effect::apply_batch), and a fused law runs each batch as one inlined
-// loop (measured on the settled bed: the contact loop 13 % faster; the same bits).
+// loop (measured on the settled-bed benchmark: batching +7 %, the fused kernels inlined +4 % of the
+// whole step; the same bits).
 // A PairLaw uses a fusion when its contact effects, in evaluation order, are exactly a registered
 // fusion's (FusionRegistrar, models/effects/fusions.cpp); otherwise it calls them one by one.
 #include <array>
