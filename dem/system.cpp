@@ -377,7 +377,8 @@ void System::forces_and_kick(double h) {
         if ((dist >= p_.r[i] || dist <= -p_.r[i]) && !(p_.wall_mask[i] & bit)) return;
         wall_force(i, w, dist, F, T, loads[tid].data(), wc[tid], E);
       };
-      if (wall_listed_[w]) {  // the block's part of the (slot-ordered) candidate list
+      // A listed wall that has since been set moving along its normal is scanned in full.
+      if (wall_listed_[w] && walls_[w].velocity.dot(walls_[w].normal) == 0.0) {  // the block's part of the list
         const std::vector<uint32_t>& near = wall_near_[w];
         for (auto it = std::lower_bound(near.begin(), near.end(), b); it != near.end() && *it < e; ++it) visit(*it);
       } else {

@@ -31,13 +31,7 @@ class PairLaw {
   PairLaw(const Material& a, const Material& b, const std::vector<EffectChoice>& choices,
           const ParamValues& values, bool allow_fusion = true);
 
-  void apply(ContactInput& in, ContactOutput& out, double* hist) const {
-    in.e_eff = e_eff_;
-    in.g_eff = g_eff_;
-    in.a = std::sqrt(in.r_eff * in.delta);
-    if (fused_) return fused_->apply(in, out, hist);
-    for (const auto& c : contact_) c.effect->apply(in, out, hist + c.history_offset);
-  }
+  void apply(ContactInput& in, ContactOutput& out, double* hist) const { apply_batch(&in, &out, &hist, 1); }
   // n contacts at once (contact k's history at hist[k]); the same results as apply() on each.
   void apply_batch(ContactInput* in, ContactOutput* out, double* const* hist, int n) const {
     for (int k = 0; k < n; ++k) {
