@@ -22,8 +22,8 @@
 #include "optimise.h"
 #include "h5_reader.h"
 #include "lab.h"
-#include "repose.h"
-#include "shear.h"
+#include "run_reader.h"
+#include "virtual_tests.h"
 #include "scenario.h"
 #include "response_surface.h"
 
@@ -45,19 +45,6 @@ Factor parse_factor(const std::string& s) {
   }
   if (!(f.high > f.low)) throw std::invalid_argument("--factor '" + s + "': HIGH must exceed LOW");
   return f;
-}
-
-// The angle of every replicate in DIR/repose.csv (written by calibrate repose).
-std::vector<double> repose_angles(const std::string& dir) {
-  std::ifstream r(dir + "/repose.csv");
-  std::string l;
-  std::getline(r, l);
-  std::vector<double> a;
-  while (std::getline(r, l)) {
-    const auto c = split_csv(l);
-    if (c.size() > 2) a.push_back(std::stod(c[2]));
-  }
-  return a;
 }
 
 // A table as HDF5 (h5py: f["table"][()], f["table"].attrs["columns"]), beside its CSV.
@@ -221,54 +208,11 @@ int cmd_calibrate_fit(const CalibrateOptions& o) {
   return 0;
 }
 
-int cmd_calibrate_repose(const CalibrateOptions& o) {
-  calibration::ReposeSpec spec;
-  for (const auto& a : o.params) calibration::set_repose_param(spec, a);
-  std::filesystem::create_directories(o.out);
-  std::ofstream csv(o.out + "/repose.csv");
-  csv << "replicate,seed,angle [deg],spread [deg],particles on chassis";
-  for (int k = 0; k < spec.slices; ++k) csv << ",slice " << k << " [deg]";
-  csv << "\n";
-  double sum = 0;
-  int n = 0;
-  for (int rep = 0; rep < o.replicates; ++rep) {
-    calibration::ReposeSpec s = spec;
-    s.seed = spec.seed + rep;
-    const std::string dir = o.out + "/replicate" + std::to_string(rep);
-    std::filesystem::create_directories(dir);
-    const std::string text = calibration::repose_scenario(s);
-    std::ofstream(dir + "/repose.toml") << text;
-    Scenario sc = load_scenario_text(text, dir + "/repose.toml", o.overrides);
-    auto sim = build_simulation(sc, o.threads);
-    dem::H5Writer out(dir + "/results.h5", sc.text, sim->system().model().describe(), o.threads);
-    std::cout << "repose test, replicate " << rep + 1 << "/" << o.replicates << " (seed " << s.seed << "): D = H = "
-              << s.diameter * 1e3 << " mm, outlet " << s.outlet * 1e3 << " mm, " << s.mass << " kg of soil\n";
-    const dem::RunResult r = sim->run(&out, std::cout);
-    const calibration::ReposeResult m = calibration::measure_repose(sim->system().particles(), s);
-    std::ofstream prof(dir + "/profile.csv");
-    prof << "slice,r [m],z top above chassis [m]\n";
-    for (size_t k = 0; k < m.profile.size(); ++k)
-      for (size_t i = 0; i + 1 < m.profile[k].size(); i += 2) prof << k << "," << m.profile[k][i] << "," << m.profile[k][i + 1] << "\n";
-    std::ofstream fitf(dir + "/slices.csv");
-    fitf << "slice,angle [deg],a [m],slope [-]\n";
-    for (size_t k = 0; k < m.slice_deg.size(); ++k) fitf << k << "," << m.slice_deg[k] << "," << m.fit_a[k] << "," << m.fit_slope[k] << "\n";
-    csv << rep << "," << s.seed << "," << m.angle_deg << "," << m.spread_deg << "," << m.particles_on_chassis;
-    for (double d : m.slice_deg) csv << "," << d;
-    csv << "\n";
-    csv.flush();
-    char b[200];
-    std::snprintf(b, sizeof b, "repose angle %.2f deg (spread %.2f over %d slices, %ld particles on the chassis; %s at t = %.3f s)\n",
-                  m.angle_deg, m.spread_deg, spec.slices, m.particles_on_chassis, r.at_rest ? "at rest" : "ended", r.sim_time);
-    std::cout << b;
-    if (std::isfinite(m.angle_deg)) sum += m.angle_deg, ++n;
-    if (r.interrupted) return 130;
-  }
-  std::cout << "repose angle over " << n << " replicate(s): " << (n ? sum / n : NAN) << " deg -> " << o.out << "/repose.csv\n";
-  const std::string plot = std::string(DIBBLE_SOURCE_DIR) + "/examples/plot_repose.py";
-  if (std::filesystem::exists(plot) && std::filesystem::exists("/usr/bin/python3"))
-    if (std::system(("/usr/bin/python3 " + plot + " " + o.out + "/replicate0").c_str()) != 0) std::cout << "(plot failed)\n";
-  return n ? 0 : 1;
+experiments::VirtualTestOptions virtual_test(const CalibrateOptions& o) {
+  return {o.params, o.overrides, o.out, o.threads, o.replicates};
 }
+
+int cmd_calibrate_repose(const CalibrateOptions& o) { return experiments::run_repose_test(virtual_test(o), std::cout); }
 
 // Runs every case of a design CSV (calibrate design) as a campaign of `dibble calibrate repose`
 // processes (resumable, --jobs at a time), then gathers each case's mean angle over its replicates
@@ -324,20 +268,21 @@ int cmd_calibrate_run(const CalibrateOptions& o) {
   for (size_t c = 0; c < res.size(); ++c) {
     if (res[c].state != calibration::CaseResult::State::Done && res[c].state != calibration::CaseResult::State::AlreadyDone) continue;
     std::vector<double> resp;
-    std::ifstream r(res[c].dir + (shear ? "/coulomb.csv" : "/repose.csv"));
-    std::string l;
-    std::getline(r, l);
-    if (shear) {
-      if (std::getline(r, l)) {
-        const auto cells = split_csv(l);
-        resp = {std::stod(cells.at(0)) / 1e3, std::stod(cells.at(1)), std::stod(cells.at(2))};
+    try {
+      if (shear) {
+        const std::string f = res[c].dir + "/coulomb.csv";
+        resp = {experiments::csv_column(f, "cohesion", false) / 1e3, experiments::csv_column(f, "phi", false),
+                experiments::csv_column(f, "r2", false)};
+      } else {
+        const std::vector<double> a = experiments::repose_angles(res[c].dir);
+        double m = 0, s2 = 0;
+        for (double x : a) m += x / a.size();
+        for (double x : a) s2 += (x - m) * (x - m);
+        resp = {m, double(a.size()), a.size() > 1 ? std::sqrt(s2 / (a.size() - 1)) : 0.0};
       }
-    } else {
-      const std::vector<double> a = repose_angles(res[c].dir);
-      double m = 0, s2 = 0;
-      for (double x : a) m += x / a.size();
-      for (double x : a) s2 += (x - m) * (x - m);
-      resp = {m, double(a.size()), a.size() > 1 ? std::sqrt(s2 / (a.size() - 1)) : 0.0};
+    } catch (const std::exception& err) {
+      std::cout << "case " << cases[c].id << ": " << err.what() << "\n";
+      continue;
     }
     if (resp.size() != rnames.size()) continue;
     out << cases[c].id;
@@ -356,50 +301,7 @@ int cmd_calibrate_run(const CalibrateOptions& o) {
 
 // The direct-shear series: one run per normal stress (in this process), the peak shear stress of
 // each, the Coulomb fit over them; OUT/shear.csv, OUT/curves.csv, OUT/shear.png.
-int cmd_calibrate_shear(const CalibrateOptions& o) {
-  calibration::ShearSpec spec;
-  for (const auto& a : o.params) calibration::set_shear_param(spec, a);
-  std::filesystem::create_directories(o.out);
-  std::ofstream table(o.out + "/shear.csv"), curves(o.out + "/curves.csv");
-  table << "normal stress target [Pa],normal stress measured [Pa],peak shear stress [Pa],at displacement [m]\n";
-  curves << "normal stress target [Pa],displacement [m],shear stress [Pa],normal stress [Pa]\n";
-  std::vector<double> sig, tau;
-  for (double sigma : spec.stresses) {
-    const std::string dir = o.out + "/sigma_" + std::to_string(int(std::lround(sigma / 1e3))) + "kPa";
-    std::filesystem::create_directories(dir);
-    const std::string text = calibration::shear_scenario(spec, sigma);
-    std::ofstream(dir + "/shear.toml") << text;
-    Scenario sc = load_scenario_text(text, dir + "/shear.toml", o.overrides);
-    auto sim = build_simulation(sc, o.threads);
-    {
-      dem::H5Writer out(dir + "/results.h5", sc.text, sim->system().model().describe(), o.threads);
-      std::cout << "direct shear at " << sigma / 1e3 << " kPa: " << sim->system().particles().size() << " particles\n";
-      const dem::RunResult r = sim->run(&out, std::cout);
-      if (r.interrupted) return 130;
-    }
-    dem::H5Reader rd(dir + "/results.h5");
-    const calibration::ShearCurve c = calibration::shear_curve(rd.series("upper"), rd.series("lid"), spec);
-    for (size_t i = 0; i < c.tau.size(); ++i) curves << sigma << "," << c.displacement[i] << "," << c.tau[i] << "," << c.sigma[i] << "\n";
-    table << sigma << "," << c.mean_sigma << "," << c.peak_tau << "," << c.peak_at << "\n";
-    char b[200];
-    std::snprintf(b, sizeof b, "  normal stress %.1f kPa (target %.0f), peak shear stress %.2f kPa at %.2f mm\n",
-                  c.mean_sigma / 1e3, sigma / 1e3, c.peak_tau / 1e3, c.peak_at * 1e3);
-    std::cout << b;
-    sig.push_back(c.mean_sigma), tau.push_back(c.peak_tau);
-  }
-  table.close(), curves.close();  // the plot reads them
-  const calibration::CoulombFit f = calibration::coulomb_fit(sig, tau);
-  char b[200];
-  std::snprintf(b, sizeof b, "Coulomb fit (seed eq. 1): C = %.2f kPa, phi = %.2f deg, R2 = %.4f (the seed measured C = 20.46 "
-                "kPa, phi = 15.64 deg)\n", f.cohesion / 1e3, f.phi_deg, f.r2);
-  std::cout << b;
-  std::ofstream(o.out + "/coulomb.txt") << b;
-  std::ofstream(o.out + "/coulomb.csv") << "cohesion [Pa],phi [deg],r2\n" << f.cohesion << "," << f.phi_deg << "," << f.r2 << "\n";
-  const std::string plot = std::string(DIBBLE_SOURCE_DIR) + "/examples/plot_shear.py";
-  if (std::filesystem::exists(plot) && std::filesystem::exists("/usr/bin/python3"))
-    if (std::system(("/usr/bin/python3 " + plot + " " + o.out).c_str()) != 0) std::cout << "(plot failed)\n";
-  return 0;
-}
+int cmd_calibrate_shear(const CalibrateOptions& o) { return experiments::run_shear_test(virtual_test(o), std::cout); }
 
 // Reads a fit written by `calibrate fit` (OUT/fit.csv) back into a Fit (terms, coefficients,
 // factors) for prediction and optimisation.
@@ -454,7 +356,7 @@ int cmd_calibrate_verify(const CalibrateOptions& o) {
   }
   run.out = o.out + "/verification";
   const int rc = cmd_calibrate_repose(run);
-  const std::vector<double> a = repose_angles(run.out);
+  const std::vector<double> a = experiments::repose_angles(run.out);
   double m = 0;
   for (double x : a) m += x / a.size();
   char b[256];

@@ -12,6 +12,11 @@
 
 namespace dibble::app {
 
+using experiments::Metric;
+using experiments::metrics_csv;
+using experiments::metrics_text;
+using experiments::planting_metrics;
+
 static void on_sigint(int) { dem::stop_requested().store(true); }
 
 int cmd_run(const RunOptions& o) {

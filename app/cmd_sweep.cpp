@@ -19,6 +19,11 @@
 #include "scenario.h"
 
 namespace dibble::app {
+
+using experiments::Metric;
+using experiments::metrics_csv;
+using experiments::metrics_text;
+using experiments::planting_metrics;
 namespace fs = std::filesystem;
 namespace {
 

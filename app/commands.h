@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "verbs.h"
+
 namespace dibble::app {
 
 struct RunOptions {
@@ -75,18 +77,7 @@ int cmd_calibrate_optimise(const CalibrateOptions& o);
 int cmd_calibrate_design(const CalibrateOptions& o);
 int cmd_calibrate_fit(const CalibrateOptions& o);
 
-struct LoopCliOptions {
-  std::string measurements, model, out = "loop", beds, ledger, name;
-  std::vector<std::string> sets, ranges, fits;
-  int jobs = 2, threads = 1;
-  bool no_scatter = false, from_beds = false;
-};
-int cmd_compare(const LoopCliOptions& o);
-int cmd_diagnose(const LoopCliOptions& o);
-int cmd_recalibrate(const LoopCliOptions& o);
-int cmd_history(const std::string& ledger);
-// Measurements made by a model (a twin experiment): the template's experiments, channels, sample
-// times and uncertainties; values = the model + Gaussian noise of the stated uncertainty.
-int cmd_synthesize(const LoopCliOptions& o, const std::string& file, uint64_t noise_seed);
+// The loop's verbs are loop/verbs.h's (compare, diagnose, recalibrate, synthesize, history).
+using LoopCliOptions = loop::Request;
 
 }  // namespace dibble::app

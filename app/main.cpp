@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
 
   LoopCliOptions lo;
   auto loop_common = [&](CLI::App* c, bool model_required) {
-    c->add_option("measurements", lo.measurements, "measurement file (TOML, app/measurements.h)")->required();
+    c->add_option("measurements", lo.measurements, "measurement file (TOML, loop/measurements.h, docs/experiments.md)")->required();
     auto* m = c->add_option("--model", lo.model, "model version file (TOML: name, parent, sets; default: the scenarios as they are)");
     if (model_required) m->required();
     c->add_option("--set", lo.sets, "extra section.key=value for every experiment (repeatable)");
@@ -107,10 +107,10 @@ int main(int argc, char** argv) {
   loop_common(dia, false);
   dia->add_option("--range", lo.ranges, "searched strength range of a candidate: EFFECT=0:MAX or EFFECT.PARAM=0:MAX");
   dia->add_option("--name", lo.name, "name of the model with the best supported effect (default MODEL+EFFECT)");
-  auto* rec = app.add_subcommand("recalibrate", "fit one or two parameters of a model to the measurements (3-level design from "
-                                                "the beds, quadratic surface per sample, a verification run)");
+  auto* rec = app.add_subcommand("recalibrate", "fit parameters of a model to the measurements (3-level factorial design, "
+                                                "quadratic surface per sample, a verification run)");
   loop_common(rec, true);
-  rec->add_option("--fit", lo.fits, "KEY=LOW:HIGH to fit (one or two)")->required();
+  rec->add_option("--fit", lo.fits, "KEY=LOW:HIGH to fit (repeatable: 3^k runs per experiment)")->required();
   rec->add_option("--name", lo.name, "name of the recalibrated model (default MODEL-recal)");
   std::string synth_file;
   uint64_t noise_seed = 1;
@@ -211,7 +211,7 @@ int main(int argc, char** argv) {
     if (*cver) return cmd_calibrate_verify(co);
     if (*cshe) return cmd_calibrate_shear(co);
     if (*meas) {
-      const auto exps = load_measurements(meas_file);
+      const auto exps = dibble::loop::load_measurements(meas_file);
       std::cout << meas_file << ": OK, " << exps.size() << " experiment(s)\n";
       for (const auto& x : exps) {
         std::cout << "  " << x.name << " (" << x.type << (x.scenario.empty() ? "" : ", " + x.scenario) << ")";
@@ -226,11 +226,11 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*copt) return cmd_calibrate_optimise(co);
-    if (*cmp) return cmd_compare(lo);
-    if (*dia) return cmd_diagnose(lo);
-    if (*rec) return cmd_recalibrate(lo);
-    if (*his) return cmd_history(ledger_dir);
-    if (*syn) return cmd_synthesize(lo, synth_file, noise_seed);
+    if (*cmp) return dibble::loop::compare(lo, std::cout);
+    if (*dia) return dibble::loop::diagnose(lo, std::cout);
+    if (*rec) return dibble::loop::recalibrate(lo, std::cout);
+    if (*his) return dibble::loop::history(ledger_dir, std::cout);
+    if (*syn) return dibble::loop::synthesize(lo, synth_file, noise_seed, std::cout);
   } catch (const ScenarioError& e) {
     std::cerr << "error in scenario:\n" << e.what() << "\n";
     return 2;

@@ -18,9 +18,29 @@ double call(const std::vector<double>& x, std::vector<double>&, void* data) {
   return static_cast<Objective*>(data)->f(x);
 }
 
+Optimum make(const Fit& fit, const std::vector<double>& x) {
+  Optimum o;
+  o.coded = x;
+  for (size_t i = 0; i < x.size(); ++i) o.actual.push_back(fit.factors[i].actual(x[i]));
+  o.value = fit.predict_coded(x);
+  return o;
+}
+
+std::string where(const Fit& fit, const Optimum& o) {
+  std::string s;
+  char b[96];
+  for (size_t i = 0; i < o.actual.size(); ++i) {
+    std::snprintf(b, sizeof b, "%s%s = %.4g (coded %.3f)", i ? ", " : "", fit.factors[i].key.c_str(), o.actual[i], o.coded[i]);
+    s += b;
+  }
+  return s;
+}
+
+}  // namespace
+
 // Minimises f over [-1, 1]^k from the centre and `starts` Latin-hypercube points; best point.
-std::vector<double> minimise(size_t k, const std::function<double(const std::vector<double>&)>& f, int starts,
-                             uint64_t seed) {
+std::vector<double> minimise_box(size_t k, const std::function<double(const std::vector<double>&)>& f, int starts,
+                                 uint64_t seed) {
   std::vector<Factor> unit(k, Factor{"", -1, 1});
   const Design lhs = latin_hypercube(unit, std::max(2, starts), seed);
   std::vector<std::vector<double>> x0{std::vector<double>(k, 0.0)};
@@ -47,30 +67,11 @@ std::vector<double> minimise(size_t k, const std::function<double(const std::vec
   return best;
 }
 
-Optimum make(const Fit& fit, const std::vector<double>& x) {
-  Optimum o;
-  o.coded = x;
-  for (size_t i = 0; i < x.size(); ++i) o.actual.push_back(fit.factors[i].actual(x[i]));
-  o.value = fit.predict_coded(x);
-  return o;
-}
-
-std::string where(const Fit& fit, const Optimum& o) {
-  std::string s;
-  char b[96];
-  for (size_t i = 0; i < o.actual.size(); ++i) {
-    std::snprintf(b, sizeof b, "%s%s = %.4g (coded %.3f)", i ? ", " : "", fit.factors[i].key.c_str(), o.actual[i], o.coded[i]);
-    s += b;
-  }
-  return s;
-}
-
-}  // namespace
 
 Optimum optimise_extreme(const Fit& fit, bool maximise, int starts, uint64_t seed) {
   const size_t k = fit.factors.size();
   const double s = maximise ? -1 : 1;
-  Optimum o = make(fit, minimise(k, [&](const std::vector<double>& x) { return s * fit.predict_coded(x); }, starts, seed));
+  Optimum o = make(fit, minimise_box(k, [&](const std::vector<double>& x) { return s * fit.predict_coded(x); }, starts, seed));
   o.range_lo = o.range_hi = o.value;
   char b[64];
   std::snprintf(b, sizeof b, "%s response %.6g at ", maximise ? "largest" : "smallest", o.value);
@@ -98,7 +99,7 @@ Optimum optimise_target(const Fit& fit, double target, int starts, uint64_t seed
       const double d = fit.predict_coded(x) - target;
       return d * d + w * w * r;
     };
-    o = make(fit, minimise(k, f, starts, seed));
+    o = make(fit, minimise_box(k, f, starts, seed));
     std::snprintf(b, sizeof b, "target %.6g reached (%.6g) at ", target, o.value);
   }
   o.range_lo = lo.value, o.range_hi = hi.value;

@@ -3,6 +3,7 @@
 // multi-start (NLopt's BOBYQA from the centre and Latin-hypercube points): reach a target value
 // (e.g. a measured repose angle), or find the largest or smallest response.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,12 @@ struct Optimum {
   double range_lo = 0, range_hi = 0;  // smallest and largest response inside the bounds
   std::string message;         // one line for the user
 };
+
+// The minimum of f over the coded box [-1, 1]^k, multi-start (the centre and `starts` Latin-
+// hypercube points, each refined by BOBYQA; COBYLA for k = 1): what the optimisations below and
+// the loop's recalibration use.
+std::vector<double> minimise_box(size_t k, const std::function<double(const std::vector<double>&)>& f, int starts = 20,
+                                 uint64_t seed = 1);
 
 Optimum optimise_extreme(const Fit& fit, bool maximise, int starts = 20, uint64_t seed = 1);
 // The point nearest the centre (in coded units) among those that reach the target; when the target

@@ -12,7 +12,6 @@
 #include <stdexcept>
 
 namespace dibble::calibration {
-namespace {
 
 double term_value(const Term& t, const std::vector<double>& x) {
   double v = 1;
@@ -20,6 +19,8 @@ double term_value(const Term& t, const std::vector<double>& x) {
     for (int e = 0; e < t[i]; ++e) v *= x[i];
   return v;
 }
+
+namespace {
 
 Eigen::MatrixXd model_matrix(const std::vector<std::vector<double>>& x, const std::vector<Term>& terms) {
   Eigen::MatrixXd X(x.size(), terms.size());
@@ -164,6 +165,17 @@ std::string Fit::anova_table() const {
                 "mean %.4g  sd %.4g  PRESS %.4g\n", r2, r2_adj, r2_pred, cv_percent, adeq_precision, mean, sd, press);
   os << b;
   return os.str();
+}
+
+std::vector<double> least_squares(const std::vector<std::vector<double>>& x, const std::vector<double>& yv,
+                                  const std::vector<Term>& terms) {
+  const Eigen::MatrixXd X = model_matrix(x, terms);
+  const Eigen::Map<const Eigen::VectorXd> y(yv.data(), static_cast<long>(yv.size()));
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(X);
+  qr.setThreshold(1e-10);
+  if (qr.rank() < static_cast<long>(terms.size()) || !y.allFinite()) return std::vector<double>(terms.size(), NAN);
+  const Eigen::VectorXd b = qr.solve(y);
+  return {b.data(), b.data() + b.size()};
 }
 
 Fit fit_response(const std::vector<Factor>& factors, const std::vector<std::vector<double>>& x,

@@ -68,4 +68,12 @@ struct Fit {
 Fit fit_response(const std::vector<Factor>& factors, const std::vector<std::vector<double>>& x,
                  const std::vector<double>& y, const std::vector<Term>& terms);
 
+// The coefficients alone (pivoted QR least squares; as many runs as terms interpolates), for the
+// many small surfaces of the loop's recalibration (one per measured sample). NaN coefficients
+// when the terms are not estimable from these runs.
+std::vector<double> least_squares(const std::vector<std::vector<double>>& x, const std::vector<double>& y,
+                                  const std::vector<Term>& terms);
+// Term t at coded point x; a surface's value is the sum of coef[k] term_value(terms[k], x).
+double term_value(const Term& t, const std::vector<double>& x);
+
 }  // namespace dibble::calibration

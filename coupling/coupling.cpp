@@ -1,5 +1,6 @@
 #include "coupling.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -146,7 +147,12 @@ void Coupling::record(dem::H5Writer& out) {
   const auto cols = d_.columns();
   if (!cols.empty() && !rows_.empty()) out.append_rows("mechanism", cols, rows_);
   rows_.clear();
-  out.append_rows("events", {"event [1 lowest point, 2 max opening, 3 entry, 4 exit]", "max speed near tip [m/s]",
+  static const std::string header = [] {  // "event [1 lowest point, 2 max opening, ...]": the codes' names
+    std::string h = "event [";
+    for (size_t k = 0; k < event_kinds().size(); ++k) h += (k ? ", " : "") + std::to_string(k + 1) + " " + event_kinds()[k];
+    return h + "]";
+  }();
+  out.append_rows("events", {header, "max speed near tip [m/s]",
                              "mean speed [m/s]"},
                   event_rows_);
   event_rows_.clear();
@@ -181,12 +187,15 @@ std::string Coupling::summary() const {
   return os.str();
 }
 
+const std::vector<std::string>& event_kinds() {
+  static const std::vector<std::string> k{"lowest point", "max opening", "entry", "exit"};
+  return k;
+}
+
 int Coupling::event_code(const std::string& name) {
-  if (name == "lowest point") return 1;
-  if (name == "max opening") return 2;
-  if (name == "entry") return 3;
-  if (name == "exit") return 4;
-  return 0;
+  const auto& k = event_kinds();
+  const auto it = std::find(k.begin(), k.end(), name);
+  return it == k.end() ? 0 : static_cast<int>(it - k.begin()) + 1;
 }
 
 double Coupling::surface_height(const Vec3& x) const {

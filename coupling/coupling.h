@@ -11,6 +11,7 @@
 // The loads therefore act on the mechanism one interval late; results converge as Delta shrinks
 // (tests compare N = 1, 5, 20). Before `start_time` the bodies stay at the mechanism's initial pose.
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "driver.h"
@@ -18,6 +19,11 @@
 #include "surface_map.h"
 
 namespace dibble::coupling {
+
+// The events a coupled run records (/series/events, by code k + 1 of kind k; the column header
+// names them): a cup's lowest point and maximum opening (the mechanism's), and the entry and exit
+// of cup 0's tip through the free surface before planting.
+const std::vector<std::string>& event_kinds();
 
 struct CouplingSettings {
   int substeps = 10;          // N DEM steps per mechanism step

@@ -5,4 +5,4 @@ add_library(dibble_dem STATIC
   state_archive.cpp checkpoint.cpp checkpoint_run.cpp h5_reader.cpp)
 target_include_directories(dibble_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated
                            ${HDF5_INCLUDE_DIRS})
-target_link_libraries(dibble_dem PUBLIC dibble_models OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES} assimp::assimp)
+target_link_libraries(dibble_dem PUBLIC dibble_core dibble_models OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES} assimp::assimp)

@@ -1,7 +1,7 @@
 include(GoogleTest)
 file(GLOB DIBBLE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(dibble_tests ${DIBBLE_TEST_SOURCES})
-target_link_libraries(dibble_tests PRIVATE dibble_scenario dibble_mechanism dibble_coupling dibble_calibration GTest::gtest_main)
+target_link_libraries(dibble_tests PRIVATE dibble_loop dibble_experiments dibble_scenario dibble_mechanism dibble_coupling dibble_calibration GTest::gtest_main)
 target_compile_definitions(dibble_tests PRIVATE DIBBLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                            DIBBLE_CLI="$<TARGET_FILE:dibble>")
 add_dependencies(dibble_tests dibble)

@@ -7,6 +7,7 @@
 #include "scenario.h"
 
 using namespace dibble::app;
+using namespace dibble::loop;
 
 namespace {
 std::string errors_of(const std::string& dir, const std::string& text) {

@@ -67,13 +67,13 @@ TEST(Misfit, ContentIdsNameTheirContent) {
 
 TEST(Measurements, WrittenBackTheyReadTheSame) {
   const std::string dir = fresh_dir("dibble_meas_roundtrip");
-  app::Experiment e;
+  loop::Experiment e;
   e.name = "pen", e.type = "penetration", e.scenario = "builtin:penetration";
   e.conditions = {"pairs.soil-soil.friction=0.45"};
   e.series.push_back({"force", "N", 0.05, {0.2, 0.25, 0.3}, {0.0, 1.25, 2.5}});
   e.scalars.push_back({"peak_force", "N", 2.5, 0.1});
-  std::ofstream(dir + "/m.toml") << app::measurements_toml({e}, "a test\nof two lines");
-  const auto back = app::load_measurements(dir + "/m.toml");
+  std::ofstream(dir + "/m.toml") << loop::measurements_toml({e}, "a test\nof two lines");
+  const auto back = loop::load_measurements(dir + "/m.toml");
   ASSERT_EQ(back.size(), 1u);
   EXPECT_EQ(back[0].conditions, e.conditions);
   EXPECT_EQ(back[0].series[0].t, e.series[0].t);
@@ -84,16 +84,16 @@ TEST(Measurements, WrittenBackTheyReadTheSame) {
 
 TEST(Ledger, VersionsInOrderAndARecomparedVersionReplacesItsRows) {
   const std::string dir = fresh_dir("dibble_ledger");
-  app::ModelVersion a, b;
+  loop::ModelVersion a, b;
   a.name = "baseline", b.name = "v2", b.parent = "baseline", b.sets = {"pairs.soil-soil.extras=[\"sjkr\"]"};
   calibration::Misfit m;
   m.n = 10, m.nrmse = 0.25, m.chi2 = 30;
-  app::ledger_add(dir, a, "meas.toml", {{"pen", "force", "all", "N", m}}, 30, 10, "soil-soil: hertz\nsoil-steel: hertz\n");
+  loop::ledger_add(dir, a, "meas.toml", {{"pen", "force", "all", "N", m}}, 30, 10, "soil-soil: hertz\nsoil-steel: hertz\n");
   m.nrmse = 0.125;
-  app::ledger_add(dir, b, "meas.toml", {{"pen", "force", "all", "N", m}}, 12, 10, "soil-soil: hertz + sjkr");
+  loop::ledger_add(dir, b, "meas.toml", {{"pen", "force", "all", "N", m}}, 12, 10, "soil-soil: hertz + sjkr");
   m.nrmse = 0.1;
-  app::ledger_add(dir, b, "meas.toml", {{"pen", "force", "all", "N", m}}, 11, 10, "soil-soil: hertz + sjkr");  // again
-  const std::string h = app::history_text(dir);
+  loop::ledger_add(dir, b, "meas.toml", {{"pen", "force", "all", "N", m}}, 11, 10, "soil-soil: hertz + sjkr");  // again
+  const std::string h = loop::history_text(dir);
   EXPECT_NE(h.find("1   baseline"), std::string::npos) << h;
   EXPECT_NE(h.find("2   v2                     baseline                    1.1"), std::string::npos) << h;
   EXPECT_NE(h.find("0.1000"), std::string::npos) << h;
@@ -101,7 +101,7 @@ TEST(Ledger, VersionsInOrderAndARecomparedVersionReplacesItsRows) {
   EXPECT_EQ(std::count(h.begin(), h.end(), '\n'), 3);  // header and two versions
   std::ofstream(dir + "/models.csv", std::ios::app) << "x,y\n";  // a damaged ledger: the error says where
   try {
-    app::history_text(dir);
+    loop::history_text(dir);
     ADD_FAILURE() << "no error";
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("models.csv:4: 2 cells"), std::string::npos) << e.what();

@@ -1,0 +1,52 @@
+#pragma once
+// An experiment of a measurement file: what to simulate (its type and scenario, the conditions it
+// ran at) and what was measured (scalar and time-series channels, each with its uncertainty and
+// unit). The measurement file's format is loop/measurements.h; what each type can be compared on
+// is its ExperimentType (experiment_type.h).
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace dibble::experiments {
+
+class ExperimentType;
+
+struct MeasuredScalar {
+  std::string channel, unit;
+  double value = 0, uncertainty = 0;
+};
+
+struct MeasuredSeries {
+  std::string channel, unit;
+  double uncertainty = 0;
+  std::vector<double> t, values;
+};
+
+struct Experiment {
+  std::string name, type, scenario;
+  std::vector<std::string> conditions;  // "key=value", as --set
+  std::vector<MeasuredScalar> scalars;
+  std::vector<MeasuredSeries> series;
+  // The type itself (a built-in one from the registry, or one the measurement file declares).
+  std::shared_ptr<const ExperimentType> kind;
+  const ExperimentType& type_of() const;  // throws when unresolved
+};
+
+// A channel an experiment type can be compared on.
+struct ChannelSpec {
+  std::string name, unit, doc;
+  bool series = false;
+};
+
+// A part of the measured span the errors are broken down by: [from, to), in seconds.
+struct Phase {
+  std::string name;
+  double from, to;
+};
+
+// A model time series read from a finished run.
+struct Series {
+  std::vector<double> t, v;
+};
+
+}  // namespace dibble::experiments

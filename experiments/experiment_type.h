@@ -1,0 +1,66 @@
+#pragma once
+// Experiment types as plug-ins. Each built-in type is one self-registered file of experiments/
+// (repose.cpp, shear.cpp, penetration.cpp, blade.cpp, planting.cpp); a measurement file can
+// declare more with no C++ ([[experiment_types]], declared_type.h). A type says everything the
+// model-vs-measurement loop needs of it:
+//   - its default scenario, and how a run of it is started (run arguments);
+//   - its channels with units and meaning;
+//   - how each channel is read from a finished run (by sensor name and column);
+//   - its phases (the parts of the measured span errors are broken down by);
+//   - whether it has a settled bed to reuse (its scenario writes a checkpoint at the end of settling);
+//   - whether it has a planter mechanism (mechanism effects are then diagnosis candidates).
+// Adding a built-in type: one file here that defines a subclass and registers it with
+// `static const TypeRegistrar reg(std::make_shared<MyType>());`.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "experiment.h"
+#include "registry.h"
+
+namespace dibble::experiments {
+
+class ExperimentType {
+ public:
+  virtual ~ExperimentType() = default;
+  virtual std::string name() const = 0;
+  virtual std::string doc() const = 0;
+  // The scenario an experiment of this type runs when its measurement file names none
+  // ("builtin:penetration"); "" when the type generates its own (repose, shear).
+  virtual std::string default_scenario() const { return ""; }
+  virtual const std::vector<ChannelSpec>& channels() const = 0;
+  // Its scenario writes a checkpoint at the end of settling (run.checkpoint_at) that model
+  // versions and perturbations continue from.
+  virtual bool has_bed() const = 0;
+  // A planter mechanism runs in it (its mechanism effects become diagnosis candidates).
+  virtual bool has_mechanism() const { return false; }
+  // The dibble arguments that run experiment `e` (the run pool's ids are made of them).
+  virtual std::vector<std::string> run_args(const Experiment& e) const { return {"run", e.scenario}; }
+  // The model's value of scalar `channel`, from the finished run's folder `dir`. Throws naming the
+  // file and what is missing.
+  virtual double model_scalar(const Experiment& e, const std::string& channel, const std::string& dir) const = 0;
+  // The model's series `channel` (types without series channels never get asked).
+  virtual Series model_series(const Experiment& e, const std::string& channel, const std::string& dir) const;
+  // The phases of measured series `m` (default: the one phase "all").
+  virtual std::vector<Phase> phases(const Experiment& e, const MeasuredSeries& m, const std::string& dir) const;
+  // Before anything runs: throws std::invalid_argument naming `file`, the experiment and the
+  // channel when one of its channels cannot be compared.
+  virtual void check(const Experiment& e, const std::string& file) const {}
+
+  const ChannelSpec* channel(const std::string& name) const;
+  std::vector<std::string> channel_names() const;
+};
+
+using TypePtr = std::shared_ptr<const ExperimentType>;
+
+// The built-in types, by name.
+Registry<TypePtr>& experiment_types();
+
+struct TypeRegistrar {
+  explicit TypeRegistrar(TypePtr t) { experiment_types().add(t->name(), std::move(t)); }
+};
+
+// The phase "all" over the measured span of `m`.
+std::vector<Phase> whole_span(const MeasuredSeries& m);
+
+}  // namespace dibble::experiments

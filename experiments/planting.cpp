@@ -1,0 +1,73 @@
+// The coupled planting run (examples/planting_test.toml, examples/planting.toml): the planter's
+// mechanism plants into a settled bed. Channels: the run's metrics (planting_metrics.h) and the
+// drive torque, draft (/series/mechanism) and interface mass flow (the sensor "interface_flow")
+// vs time. Phases: the run's own events: before entry, entry to lowest point, lowest point to max
+// opening, max opening to exit, after exit.
+#include <cmath>
+
+#include "experiment_type.h"
+#include "planting_metrics.h"
+#include "run_reader.h"
+
+namespace dibble::experiments {
+namespace {
+
+class Planting final : public ExperimentType {
+ public:
+  std::string name() const override { return "planting"; }
+  std::string doc() const override { return "coupled planting run: mechanism + soil (examples/planting.toml)"; }
+  std::string default_scenario() const override { return "builtin:planting"; }
+  bool has_bed() const override { return true; }
+  bool has_mechanism() const override { return true; }
+  const std::vector<ChannelSpec>& channels() const override {
+    static const std::vector<ChannelSpec> c{{"drive_torque_peak", "N m", "largest spindle drive torque"},
+                                            {"drive_torque_mean", "N m", "mean drive torque while in the soil"},
+                                            {"draft_peak", "N", "largest draft"},
+                                            {"jaw_load_peak", "N", "largest jaw hinge force"},
+                                            {"hole_depth", "m", "planting hole depth"},
+                                            {"hole_length", "m", "planting hole length"},
+                                            {"hole_width", "m", "planting hole width"},
+                                            {"reflux_mass", "kg", "soil flowing back after the exit"},
+                                            {"drive_torque", "N m", "spindle drive torque vs time", true},
+                                            {"draft", "N", "draft vs time", true},
+                                            {"mass_flow", "kg/s", "interface mass flow vs time", true}};
+    return c;
+  }
+  Series model_series(const Experiment&, const std::string& channel, const std::string& dir) const override {
+    const std::string h5 = dir + "/results.h5";
+    if (channel == "drive_torque") return sensor_column(h5, "mechanism", "drive torque");
+    if (channel == "draft") return sensor_column(h5, "mechanism", "draft force");
+    return sensor_column(h5, kFlowSensor, "flow");  // mass_flow
+  }
+  double model_scalar(const Experiment& e, const std::string& channel, const std::string& dir) const override {
+    for (const auto& m : planting_metrics(dir + "/results.h5", kFlowSensor))
+      if (m.name == channel) return m.value;
+    throw std::runtime_error("experiment '" + e.name + "': no planting metric '" + channel + "'");
+  }
+  std::vector<Phase> phases(const Experiment&, const MeasuredSeries& m, const std::string& dir) const override {
+    const auto ev = run_events(dir + "/results.h5");
+    const double lo = m.t.front(), hi = m.t.back() + 1e-9;
+    const double cut[] = {lo, first_event(ev, "entry"), first_event(ev, "lowest point"), first_event(ev, "max opening"),
+                          first_event(ev, "exit"), hi};
+    const char* names[] = {"before entry", "entry to lowest point", "lowest point to max opening", "max opening to exit",
+                           "after exit"};
+    std::vector<Phase> p;
+    double from = lo;
+    for (int k = 0; k < 5; ++k) {  // an event that did not happen merges its two phases
+      const double to = k == 4 ? hi : cut[k + 1];
+      if (std::isnan(to) || to <= from) continue;
+      p.push_back({names[k], from, to});
+      from = to;
+    }
+    if (p.empty()) p.push_back({"all", lo, hi});
+    return p;
+  }
+
+ private:
+  static constexpr const char* kFlowSensor = "interface_flow";
+};
+
+const TypeRegistrar reg(std::make_shared<Planting>());
+
+}  // namespace
+}  // namespace dibble::experiments

@@ -1,0 +1,92 @@
+// The direct-shear experiment (the seed's lab test, its eq. 1; shear_test.h): peak shear stress
+// at each normal stress and the Coulomb line through them. Run as `dibble calibrate shear`; its
+// channels read from OUT/coulomb.csv by column name. No settled bed: every run fills its own box.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <ostream>
+
+#include "experiment_type.h"
+#include "h5_reader.h"
+#include "h5_writer.h"
+#include "lab.h"
+#include "run_reader.h"
+#include "scenario.h"
+#include "shear_test.h"
+#include "virtual_tests.h"
+
+namespace dibble::experiments {
+namespace fs = std::filesystem;
+namespace {
+
+class Shear final : public ExperimentType {
+ public:
+  std::string name() const override { return "shear"; }
+  std::string doc() const override { return "direct shear at several normal stresses, Coulomb fit (dibble calibrate shear)"; }
+  bool has_bed() const override { return false; }
+  const std::vector<ChannelSpec>& channels() const override {
+    static const std::vector<ChannelSpec> c{{"cohesion", "Pa", "Coulomb cohesion C"},
+                                            {"friction_angle", "deg", "internal friction angle phi"},
+                                            {"peak_shear_stress", "Pa", "peak shear stress at the experiment's normal stress"}};
+    return c;
+  }
+  std::vector<std::string> run_args(const Experiment&) const override { return {"calibrate", "shear"}; }
+  double model_scalar(const Experiment&, const std::string& channel, const std::string& dir) const override {
+    return csv_column(dir + "/coulomb.csv", channel == "cohesion" ? "cohesion" : "phi", false);
+  }
+  void check(const Experiment& e, const std::string& file) const override {
+    for (const auto& c : e.scalars)
+      if (c.channel == "peak_shear_stress")
+        throw std::invalid_argument(file + ": experiment '" + e.name + "': channel peak_shear_stress is not compared yet "
+                                    "(compare the shear test by cohesion and friction_angle)");
+  }
+};
+
+const TypeRegistrar reg(std::make_shared<Shear>());
+
+}  // namespace
+
+int run_shear_test(const VirtualTestOptions& o, std::ostream& log) {
+  ShearSpec spec;
+  for (const auto& a : o.params) set_shear_param(spec, a);
+  fs::create_directories(o.out);
+  std::ofstream table(o.out + "/shear.csv"), curves(o.out + "/curves.csv");
+  table << "normal stress target [Pa],normal stress measured [Pa],peak shear stress [Pa],at displacement [m]\n";
+  curves << "normal stress target [Pa],displacement [m],shear stress [Pa],normal stress [Pa]\n";
+  std::vector<double> sig, tau;
+  for (double sigma : spec.stresses) {
+    const std::string dir = o.out + "/sigma_" + std::to_string(int(std::lround(sigma / 1e3))) + "kPa";
+    fs::create_directories(dir);
+    const std::string text = shear_scenario(spec, sigma);
+    std::ofstream(dir + "/shear.toml") << text;
+    app::Scenario sc = app::load_scenario_text(text, dir + "/shear.toml", o.overrides);
+    auto sim = app::build_simulation(sc, o.threads);
+    {
+      dem::H5Writer out(dir + "/results.h5", sc.text, sim->system().model().describe(), o.threads);
+      log << "direct shear at " << sigma / 1e3 << " kPa: " << sim->system().particles().size() << " particles\n";
+      const dem::RunResult r = sim->run(&out, log);
+      if (r.interrupted) return 130;
+    }
+    dem::H5Reader rd(dir + "/results.h5");
+    const ShearCurve c = shear_curve(rd.series("upper"), rd.series("lid"), spec);
+    for (size_t i = 0; i < c.tau.size(); ++i) curves << sigma << "," << c.displacement[i] << "," << c.tau[i] << "," << c.sigma[i] << "\n";
+    table << sigma << "," << c.mean_sigma << "," << c.peak_tau << "," << c.peak_at << "\n";
+    char b[200];
+    std::snprintf(b, sizeof b, "  normal stress %.1f kPa (target %.0f), peak shear stress %.2f kPa at %.2f mm\n", c.mean_sigma / 1e3,
+                  sigma / 1e3, c.peak_tau / 1e3, c.peak_at * 1e3);
+    log << b;
+    sig.push_back(c.mean_sigma), tau.push_back(c.peak_tau);
+  }
+  table.close(), curves.close();  // the plot reads them
+  const calibration::CoulombFit f = calibration::coulomb_fit(sig, tau);
+  char b[200];
+  std::snprintf(b, sizeof b, "Coulomb fit (seed eq. 1): C = %.2f kPa, phi = %.2f deg, R2 = %.4f (the seed measured C = 20.46 "
+                "kPa, phi = 15.64 deg)\n", f.cohesion / 1e3, f.phi_deg, f.r2);
+  log << b;
+  std::ofstream(o.out + "/coulomb.txt") << b;
+  std::ofstream(o.out + "/coulomb.csv") << "cohesion [Pa],phi [deg],r2\n" << f.cohesion << "," << f.phi_deg << "," << f.r2 << "\n";
+  plot_with("plot_shear.py", o.out, log);
+  return 0;
+}
+
+}  // namespace dibble::experiments

@@ -1,0 +1,51 @@
+#pragma once
+// The virtual direct-shear test (the seed's lab test, its eq. 1): a square shear box of two
+// halves. The soil is filled in and settles; a lid, force-controlled (a servo body), consolidates
+// it to the normal stress sigma; then the lower half moves at a constant rate while the upper half
+// and the lid stay, and the shear stress is the horizontal force the soil puts on the upper half
+// and the lid over the box's area. Per normal stress the peak shear stress; over the stresses the
+// Coulomb line tau = C + sigma tan(phi) (calibration/lab.h).
+// Defaults (all parameters of `dibble calibrate shear --param`): a 30 mm box (15 diameters of the
+// seed's 1 mm particles), halves of 10 and 30 mm with a 0.2 mm gap, filled loosely (solid fraction
+// 0.3) to 38 mm so that the settled sample stands about 19 mm, twice the shear plane's height; the lid
+// 1 mm short of the walls each side, pressing from 0.25 s (at most 0.1 m/s); 4 mm of travel at
+// 20 mm/s from 1.0 s; the seed's stresses 100-400 kPa. At these stresses the
+// seed's soft soil (G = 1 MPa) overlaps by 15-40 % of a radius (Hertz contact far from small
+// strain): the test reports what the contact law gives, and a time step of 10 % of the Rayleigh
+// time keeps the stiffened contacts stable.
+#include <string>
+#include <vector>
+
+#include "h5_reader.h"
+
+namespace dibble::experiments {
+
+struct ShearSpec {
+  double box = 0.03;            // inner side L [m]
+  double lower = 0.01;          // lower half height [m] (the shear plane's height)
+  double upper = 0.03;          // upper half height [m] (room for the loose fill above the shear plane)
+  double gap = 2e-4;            // between the halves [m]
+  double radius = 0.001;        // particle radius [m] (+-5 %)
+  double fill_height = 0.038;   // the random fill reaches ... above the floor [m] (at most the lid's height)
+  double packing = 0.3;         // solid fraction of the fill (it settles to about 0.6: half the fill height)
+  double settle = 0.25;         // the lid starts pressing at ... [s]
+  double shear_start = 1.0;     // the lower half starts moving at ... [s] (the lid has consolidated the soil)
+  double shear_speed = 0.02;    // [m/s]
+  double travel = 0.004;        // shear displacement [m]
+  double rayleigh_fraction = 0.1;
+  std::vector<double> stresses{100e3, 200e3, 300e3, 400e3};  // normal stresses [Pa]
+  long seed = 1;
+};
+
+std::string shear_scenario(const ShearSpec& s, double sigma);
+
+struct ShearCurve {
+  std::vector<double> displacement, tau, sigma;  // [m], [Pa], [Pa] while shearing
+  double peak_tau = 0, peak_at = 0, mean_sigma = 0;
+};
+// From the results' series "upper" and "lid" (body_load sensors of the scenario).
+ShearCurve shear_curve(const dem::SeriesData& upper, const dem::SeriesData& lid, const ShearSpec& s);
+
+void set_shear_param(ShearSpec& s, const std::string& assignment);
+
+}  // namespace dibble::experiments

@@ -1,0 +1,29 @@
+#pragma once
+// The virtual lab tests of the seed as commands (dibble calibrate repose / shear; the repose and
+// shear experiment types run them): each writes its results into OUT and a PNG.
+//   repose: OUT/repose.csv (one row per replicate: "angle [deg]", ...), OUT/replicateK/...
+//   shear:  OUT/shear.csv, OUT/curves.csv, OUT/coulomb.csv ("cohesion [Pa]", "phi [deg]", "r2")
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace dibble::experiments {
+
+struct VirtualTestOptions {
+  std::vector<std::string> params;     // test parameters NAME=VALUE (repose_test.h, shear_test.h)
+  std::vector<std::string> overrides;  // scenario overrides section.key=value
+  std::string out = "calibration";
+  int threads = 1, replicates = 1;
+};
+
+// Exit codes: 0 done, 1 no replicate gave an angle, 130 interrupted.
+int run_repose_test(const VirtualTestOptions& o, std::ostream& log);
+int run_shear_test(const VirtualTestOptions& o, std::ostream& log);
+
+// The angle of every replicate in DIR/repose.csv.
+std::vector<double> repose_angles(const std::string& dir);
+
+// Runs examples/SCRIPT ARG with Debian's python3 when both are there; says so when it fails.
+void plot_with(const std::string& script, const std::string& arg, std::ostream& log);
+
+}  // namespace dibble::experiments

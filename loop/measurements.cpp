@@ -1,0 +1,238 @@
+#include "measurements.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "declared_type.h"
+#include "registry.h"
+#include "scenario.h"
+#include "schema.h"
+#include "toml_check.h"
+
+namespace dibble::loop {
+
+using experiments::at;
+using experiments::check_keys;
+using experiments::DeclaredType;
+
+namespace {
+
+// The [[experiment_types]] of `path` and of the files its types_from names (relative to it).
+std::vector<std::shared_ptr<DeclaredType>> declared_types(const toml::table& root, const std::string& path,
+                                                          std::vector<std::string>& e, int depth = 0) {
+  std::vector<std::shared_ptr<DeclaredType>> out;
+  if (const toml::node* from = root.get("types_from")) {
+    const auto f = from->value<std::string>();
+    if (!f) e.push_back(at(path, *from) + ": types_from must be a file name (a measurement file whose [[experiment_types]] apply here)");
+    else if (depth > 4) e.push_back(at(path, *from) + ": types_from nests too deep");
+    else {
+      const std::string p = std::filesystem::path(*f).is_relative() ? (std::filesystem::path(path).parent_path() / *f).string() : *f;
+      try {
+        const toml::table other = toml::parse_file(p);
+        out = declared_types(other, p, e, depth + 1);
+      } catch (const toml::parse_error& err) {
+        e.push_back(at(path, *from) + ": types_from: " + p + ":" + std::to_string(err.source().begin.line) + ": " +
+                    std::string(err.description()));
+      }
+    }
+  }
+  if (const toml::node* n = root.get("experiment_types")) {
+    if (const toml::array* a = n->as_array()) {
+      for (auto& d : experiments::parse_declared_types(*a, path, e)) out.push_back(d);
+    } else {
+      e.push_back(at(path, *n) + ": experiment_types must be an array of tables ([[experiment_types]])");
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<Experiment> load_measurements(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw app::ScenarioError({path + ": cannot open the measurement file"});
+  std::stringstream ss;
+  ss << f.rdbuf();
+  toml::table root;
+  try {
+    root = toml::parse(ss.str(), path);
+  } catch (const toml::parse_error& err) {
+    throw app::ScenarioError({path + ":" + std::to_string(err.source().begin.line) + ": " + std::string(err.description())});
+  }
+  std::vector<std::string> e;
+  check_keys(root, {"experiments", "experiment_types", "types_from"}, "the measurement file", path, e);
+  const auto declared = declared_types(root, path, e);
+  std::vector<std::string> types = experiments::experiment_types().names();
+  for (const auto& d : declared) types.push_back(d->name());
+  auto type_named = [&](const std::string& name) -> experiments::TypePtr {
+    for (const auto& d : declared)
+      if (d->name() == name) return d;
+    const experiments::TypePtr* t = experiments::experiment_types().find(name);
+    return t ? *t : nullptr;
+  };
+  const toml::array* exps = root["experiments"].as_array();
+  if (!exps || exps->empty()) e.push_back(path + ": no [[experiments]]");
+  std::vector<Experiment> out;
+  std::set<std::string> names;
+  for (size_t i = 0; exps && i < exps->size(); ++i) {
+    const toml::table* t = exps->get(i)->as_table();
+    if (!t) continue;
+    const std::string w = at(path, *t);
+    check_keys(*t, {"name", "type", "scenario", "conditions", "scalars", "series"}, "[[experiments]]", path, e);
+    Experiment x;
+    x.name = (*t)["name"].value_or(std::string());
+    x.type = (*t)["type"].value_or(std::string());
+    x.scenario = (*t)["scenario"].value_or(std::string());
+    if (x.name.empty()) e.push_back(w + ": experiments.name is required");
+    else if (!names.insert(x.name).second) e.push_back(w + ": experiment name '" + x.name + "' is used twice");
+    x.kind = type_named(x.type);
+    if (!x.kind) {
+      const std::string near = app::nearest(x.type, types);
+      e.push_back(w + ": experiments.type = \"" + x.type + "\" is not one of " + joined_names(types) +
+                  (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+      continue;
+    }
+    if (x.scenario.empty()) x.scenario = x.kind->default_scenario();  // the type's own (repose, shear: none)
+    else if (x.scenario.rfind("builtin:", 0) != 0 && std::filesystem::path(x.scenario).is_relative())
+      x.scenario = (std::filesystem::path(path).parent_path() / x.scenario).lexically_normal().string();  // beside the file
+    if (const toml::table* c = (*t)["conditions"].as_table())
+      for (const auto& [k, v] : *c) {
+        std::ostringstream os;
+        if (const auto* d = v.as_floating_point()) {
+          char b[32];
+          std::snprintf(b, sizeof b, "%.10g", d->get());  // as the user wrote it: 1.1, not 1.1000000000000001
+          os << b;
+        } else if (const auto* s = v.as_string()) {
+          os << s->get();
+        } else {
+          v.visit([&](const auto& val) { os << val; });
+        }
+        x.conditions.push_back(std::string(k.str()) + "=" + os.str());
+      }
+    const std::vector<std::string> cn = x.kind->channel_names();
+    auto channel = [&](const toml::table& m, bool series, std::string& name, std::string& unit, double& unc) {
+      const std::string mw = at(path, m);
+      name = m["channel"].value_or(std::string());
+      unit = m["unit"].value_or(std::string());
+      unc = m["uncertainty"].value_or(-1.0);
+      const ChannelSpec* spec = x.kind->channel(name);
+      if (!spec) {
+        const std::string near = app::nearest(name, cn);
+        e.push_back(mw + ": channel '" + name + "' is not one of the " + x.type + " experiment's: " + joined_names(cn) +
+                    (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+        return;
+      }
+      if (spec->series != series)
+        e.push_back(mw + ": channel '" + name + "' is a " + (spec->series ? "time series: give it under [[experiments.series]]"
+                                                                          : "scalar: give it under [[experiments.scalars]]"));
+      if (unit != spec->unit)
+        e.push_back(mw + ": channel '" + name + "' has unit \"" + unit + "\"; it is measured in \"" + spec->unit + "\"");
+      if (!(unc > 0)) e.push_back(mw + ": channel '" + name + "' needs an uncertainty > 0 (one standard deviation, in " + spec->unit + ")");
+    };
+    if (const toml::array* sc = (*t)["scalars"].as_array())
+      for (const auto& n : *sc) {
+        const toml::table* m = n.as_table();
+        if (!m) continue;
+        check_keys(*m, {"channel", "value", "uncertainty", "unit"}, "[[experiments.scalars]]", path, e);
+        MeasuredScalar s;
+        channel(*m, false, s.channel, s.unit, s.uncertainty);
+        if (auto v = (*m)["value"].value<double>()) s.value = *v;
+        else e.push_back(at(path, *m) + ": scalar '" + s.channel + "' needs a numeric value");
+        x.scalars.push_back(s);
+      }
+    if (const toml::array* se = (*t)["series"].as_array())
+      for (const auto& n : *se) {
+        const toml::table* m = n.as_table();
+        if (!m) continue;
+        check_keys(*m, {"channel", "unit", "uncertainty", "t", "values", "file"}, "[[experiments.series]]", path, e);
+        MeasuredSeries s;
+        channel(*m, true, s.channel, s.unit, s.uncertainty);
+        const std::string mw = at(path, *m);
+        if (auto file = (*m)["file"].value<std::string>()) {
+          const std::string p = (std::filesystem::path(path).parent_path() / *file).string();
+          std::ifstream in(p);
+          if (!in) e.push_back(mw + ": series file '" + p + "' cannot be read");
+          std::string line;
+          int ln = 0;
+          while (std::getline(in, line)) {
+            ++ln;
+            if (line.empty() || line[0] == '#' || !(std::isdigit(static_cast<unsigned char>(line[0])) || line[0] == '-' || line[0] == '.')) continue;
+            std::istringstream ls(line);
+            double tv, yv;
+            char comma;
+            if (ls >> tv >> comma >> yv) s.t.push_back(tv), s.values.push_back(yv);
+            else e.push_back(p + ":" + std::to_string(ln) + ": expected 'time,value'");
+          }
+        } else {
+          s.t = experiments::numbers((*m)["t"].node(), "t", path, mw, e);
+          s.values = experiments::numbers((*m)["values"].node(), "values", path, mw, e);
+        }
+        if (s.t.size() != s.values.size())
+          e.push_back(mw + ": series '" + s.channel + "' has " + std::to_string(s.t.size()) + " times and " +
+                      std::to_string(s.values.size()) + " values");
+        if (s.t.size() < 2) e.push_back(mw + ": series '" + s.channel + "' needs at least 2 points");
+        for (size_t k = 1; k < s.t.size(); ++k)
+          if (!(s.t[k] > s.t[k - 1])) {
+            e.push_back(mw + ": series '" + s.channel + "': times must increase (point " + std::to_string(k) + ": " +
+                        std::to_string(s.t[k]) + " after " + std::to_string(s.t[k - 1]) + ")");
+            break;
+          }
+        x.series.push_back(s);
+      }
+    if (x.scalars.empty() && x.series.empty()) e.push_back(w + ": experiment '" + x.name + "' has no measured channel");
+    out.push_back(x);
+  }
+  // A declared type's experiments against their scenarios and measured data (only when the file
+  // itself is sound: a broken file's scenarios are not worth loading).
+  if (e.empty())
+    for (const auto& x : out)
+      if (const auto* d = dynamic_cast<const DeclaredType*>(x.kind.get())) d->validate(x, path, e);
+  if (!e.empty()) throw app::ScenarioError(e);
+  return out;
+}
+
+std::string measurements_toml(const std::vector<Experiment>& ex, const std::string& header, const std::string& types_from) {
+  std::ostringstream os;
+  os.precision(10);
+  std::istringstream h(header);
+  for (std::string l; std::getline(h, l);) os << "# " << l << "\n";
+  if (!types_from.empty()) os << "types_from = \"" << types_from << "\"\n";
+  auto array = [&](const std::vector<double>& v) {
+    std::ostringstream a;
+    a.precision(8);
+    a << "[";
+    for (size_t k = 0; k < v.size(); ++k) a << (k ? ", " : "") << v[k];
+    return a.str() + "]";
+  };
+  for (const auto& e : ex) {
+    os << "\n[[experiments]]\nname = \"" << e.name << "\"\ntype = \"" << e.type << "\"\n";
+    if (!e.scenario.empty()) os << "scenario = \"" << e.scenario << "\"\n";
+    if (!e.conditions.empty()) {
+      os << "conditions = { ";
+      for (size_t k = 0; k < e.conditions.size(); ++k) {
+        const auto eq = e.conditions[k].find('=');
+        const std::string v = e.conditions[k].substr(eq + 1);
+        char* end = nullptr;
+        std::strtod(v.c_str(), &end);
+        const bool number = !v.empty() && end && *end == 0;
+        os << (k ? ", " : "") << "\"" << e.conditions[k].substr(0, eq) << "\" = " << (number || v[0] == '[' ? v : "\"" + v + "\"");
+      }
+      os << " }\n";
+    }
+    for (const auto& s : e.scalars)
+      os << "[[experiments.scalars]]\nchannel = \"" << s.channel << "\"\nvalue = " << s.value << "\nuncertainty = " << s.uncertainty
+         << "\nunit = \"" << s.unit << "\"\n";
+    for (const auto& s : e.series)
+      os << "[[experiments.series]]\nchannel = \"" << s.channel << "\"\nunit = \"" << s.unit << "\"\nuncertainty = " << s.uncertainty
+         << "\nt = " << array(s.t) << "\nvalues = " << array(s.values) << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace dibble::loop

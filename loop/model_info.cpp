@@ -1,0 +1,53 @@
+#include "model_info.h"
+
+#include <set>
+
+#include <toml++/toml.h>
+
+#include "experiment_type.h"
+#include "scenario.h"
+
+namespace dibble::loop {
+
+using app::load_scenario;
+using app::Scenario;
+
+std::vector<PairInfo> soil_pairs(const std::vector<Experiment>& ex, const ModelVersion& m) {
+  std::vector<PairInfo> out;
+  std::set<std::string> seen;
+  for (const auto& e : ex) {
+    if (!e.type_of().has_bed()) continue;
+    const Scenario sc = load_scenario(e.scenario, m.overrides_for(e));
+    std::set<std::string> soil;
+    for (const auto& f : sc.factories) soil.insert(sc.materials[f.material].name);
+    for (const auto& p : sc.pairs) {
+      if (!soil.count(p.a) && !soil.count(p.b)) continue;
+      PairInfo info{p.a + "-" + p.b, soil.count(p.a) && soil.count(p.b), {}, {}};
+      if (!seen.insert(info.name).second) continue;
+      for (const auto& c : p.choices)
+        if (c.role == models::Role::Extra) info.extras.push_back(c.name);
+      for (const auto& [k, v] : p.values) info.values.push_back({k, v});
+      out.push_back(info);
+    }
+  }
+  return out;
+}
+
+MechanismInfo mechanism_info(const std::vector<Experiment>& ex, const ModelVersion& m) {
+  MechanismInfo info;
+  for (const auto& e : ex) {
+    if (!e.type_of().has_mechanism()) continue;
+    const Scenario sc = load_scenario(e.scenario, m.overrides_for(e));
+    const toml::table t = toml::parse(sc.text, sc.source);
+    info.present = true;
+    if (const toml::array* a = t["mechanism"]["effects"].as_array())
+      for (auto& x : *a) info.effects.push_back(x.value<std::string>().value_or(""));
+    if (const toml::table* mt = t["mechanism"].as_table())
+      for (auto&& [k, v] : *mt)
+        if (v.is_number()) info.values.push_back({std::string(k.str()), v.value<double>().value()});
+    return info;
+  }
+  return info;
+}
+
+}  // namespace dibble::loop

@@ -1,0 +1,29 @@
+#pragma once
+// What a model holds that a diagnosis can add to: the pairs of the particles' materials with their
+// effects and values, and the planter's mechanism effects.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "model_version.h"
+
+namespace dibble::loop {
+
+// The materials used by particles (factories) of the experiment scenarios, and the pairs' effects.
+struct PairInfo {
+  std::string name;                 // "soil-steel"
+  bool particle_particle = false;   // both materials are particles' (else one is a wall's)
+  std::vector<std::string> extras;  // the extras it already has
+  std::vector<std::pair<std::string, double>> values;  // its parameter values
+};
+std::vector<PairInfo> soil_pairs(const std::vector<Experiment>& ex, const ModelVersion& m);
+// The planter's mechanism effects switched on, with their values, in the first experiment whose
+// type has a mechanism (none: no mechanism candidates).
+struct MechanismInfo {
+  bool present = false;
+  std::vector<std::string> effects;
+  std::vector<std::pair<std::string, double>> values;
+};
+MechanismInfo mechanism_info(const std::vector<Experiment>& ex, const ModelVersion& m);
+
+}  // namespace dibble::loop

@@ -1,0 +1,284 @@
+#include "runs.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <ostream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <toml++/toml.h>
+
+#include "campaign.h"
+#include "csv.h"
+#include "experiment_type.h"
+#include "scenario.h"
+
+namespace dibble::loop {
+
+using app::load_scenario;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::string> joined(std::initializer_list<std::vector<std::string>> parts) {
+  std::vector<std::string> v;
+  for (const auto& p : parts) v.insert(v.end(), p.begin(), p.end());
+  return v;
+}
+
+const std::vector<std::string> kQuiet{"run.progress_interval=0"};
+constexpr int kReplicates = 2;  // replicate packings of the scatter estimate
+constexpr size_t kWindow = 8;   // samples either side of the local scatter
+
+std::string beds_dir(const LoopOptions& o) { return o.beds.empty() ? o.out + "/beds" : o.beds; }
+
+std::string bed_checkpoint(const LoopOptions& o, const Experiment& e) {
+  const std::string dir = beds_dir(o) + "/cases/" + e.name;
+  std::vector<std::string> found;
+  for (const auto& f : fs::directory_iterator(dir))
+    if (f.path().filename().string().rfind("checkpoint_", 0) == 0 && f.path().extension() == ".h5") found.push_back(f.path().string());
+  if (found.empty())
+    throw std::runtime_error("experiment '" + e.name + "': its scenario " + e.scenario + " wrote no checkpoint before the test "
+                             "(in " + dir + "); set run.checkpoint_at to the end of settling");
+  std::sort(found.begin(), found.end());
+  return found.front();
+}
+
+std::vector<std::string> test_args(const Experiment& e) { return e.type_of().run_args(e); }
+
+void run_cases(const std::string& dir, const std::vector<calibration::CampaignCase>& cases, const LoopOptions& o,
+               std::ostream& log, bool pool = false) {
+  calibration::CampaignSpec spec;
+  spec.keyed_by_content = pool;
+  spec.dir = dir;
+  spec.program = calibration::this_program();
+  spec.cases = cases;
+  spec.jobs = o.jobs;
+  spec.threads = o.threads;
+  spec.progress_interval = 30;
+  for (const auto& r : calibration::run_campaign(spec, log))
+    if (r.state == calibration::CaseResult::State::Failed || r.state == calibration::CaseResult::State::Interrupted)
+      throw std::runtime_error("run " + r.id + " did not finish (exit code " + std::to_string(r.exit_code) + "); see " + r.dir +
+                               "/log.txt. Rerun the same command to resume: finished runs are kept.");
+}
+
+std::string bed_key(const std::vector<std::string>& overrides) {
+  std::string k;
+  for (const auto& x : overrides) k += x + "\n";
+  return k;
+}
+
+// The bed run is this model's own run when the same overrides made it.
+bool bed_is_model_run(const LoopOptions& o, const Experiment& e, const ModelVersion& m) {
+  std::ifstream f(beds_dir(o) + "/cases/" + e.name + "/bed_model.txt");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return f && ss.str() == bed_key(joined({m.overrides_for(e), kQuiet}));
+}
+
+void make_beds(const std::vector<Experiment>& ex, const ModelVersion& m, const LoopOptions& o, std::ostream& log) {
+  std::vector<calibration::CampaignCase> cases;
+  bool missing = false;
+  for (const auto& e : ex) {
+    if (!e.type_of().has_bed()) continue;
+    cases.push_back({e.name, joined({m.overrides_for(e), kQuiet}), {"run", e.scenario}});
+    missing |= !calibration::case_done(beds_dir(o) + "/cases/" + e.name);
+  }
+  if (!missing) return;
+  log << "settling the beds (model " << m.name << ") in " << beds_dir(o) << "\n";
+  run_cases(beds_dir(o), cases, o, log);
+  for (const auto& c : cases) std::ofstream(beds_dir(o) + "/cases/" + c.id + "/bed_model.txt") << bed_key(c.overrides);
+}
+
+}  // namespace
+
+std::vector<Response> run_variants(const std::vector<Experiment>& ex, const ModelVersion& m, const std::vector<Variant>& v,
+                                   const LoopOptions& o, const std::string& batch, std::ostream& log) {
+  make_beds(ex, m, o, log);
+  std::vector<calibration::CampaignCase> cases;
+  auto from_bed = [&](const Experiment& e, const Variant& x) {
+    return x.id == "base" && e.type_of().has_bed() && bed_is_model_run(o, e, m);
+  };
+  // Every run lives in the pool OUT/runs under an id naming its content: a run that another
+  // command (or another diagnosis) already made is reused, never repeated.
+  std::map<std::pair<std::string, std::string>, std::string> dir_of;  // (experiment, variant) -> run folder
+  for (const auto& x : v)
+    for (const auto& e : ex) {
+      if (from_bed(e, x)) {
+        dir_of[{e.name, x.id}] = beds_dir(o) + "/cases/" + e.name;
+        continue;
+      }
+      if (!x.only_types.empty() && std::find(x.only_types.begin(), x.only_types.end(), e.type) == x.only_types.end()) {
+        dir_of[{e.name, x.id}] = "";  // the model's own run (resolved below)
+        continue;
+      }
+      std::vector<std::string> args = test_args(e);
+      if (e.type_of().has_bed() && !x.fresh_packing && (o.from_beds || (x.from_bed && bed_is_model_run(o, e, m)))) args.insert(args.end(), {"--from", bed_checkpoint(o, e)});
+      const auto more = x.by_experiment.count(e.name) ? x.by_experiment.at(e.name) : std::vector<std::string>{};
+      const auto over = joined({m.overrides_for(e), x.sets, more, kQuiet});
+      const std::string id = calibration::content_id(e.name + "." + x.id, args, over);
+      dir_of[{e.name, x.id}] = o.out + "/runs/cases/" + id;
+      cases.push_back({id, over, args});
+    }
+  if (!cases.empty()) {
+    log << batch << ": " << cases.size() << " runs (pool " << o.out << "/runs)\n";
+    run_cases(o.out + "/runs", cases, o, log, true);
+  }
+  auto run_dir = [&](const Experiment& e, const Variant& x) {
+    const std::string d = dir_of.at({e.name, x.id});
+    if (!d.empty()) return d;
+    const Variant self{"base", {}};  // the variant does not act on this experiment type
+    if (from_bed(e, self)) return beds_dir(o) + "/cases/" + e.name;
+    const auto over = joined({m.overrides_for(e), kQuiet});
+    const std::string id = calibration::content_id(e.name + ".base", test_args(e), over);
+    if (!calibration::case_done(o.out + "/runs/cases/" + id)) run_cases(o.out + "/runs", {{id, over, test_args(e)}}, o, log, true);
+    return o.out + "/runs/cases/" + id;
+  };
+  std::vector<Response> out;
+  for (const auto& x : v) {
+    Response r;
+    for (const auto& e : ex) {
+      auto c = read_channels(e, run_dir(e, x));
+      r.insert(r.end(), c.begin(), c.end());
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
+namespace {
+
+// Local standard deviation over realisations: per sample the variance (n - 1 dof), averaged over
+// +-kWindow samples.
+std::vector<double> local_spread(const std::vector<const std::vector<double>*>& runs) {
+  const size_t n = runs.front()->size();
+  std::vector<double> var(n, NAN), out(n, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    double mean = 0, sq = 0;
+    bool finite = true;
+    for (auto* r : runs) finite &= std::isfinite((*r)[i]), mean += (*r)[i] / runs.size();
+    for (auto* r : runs) sq += ((*r)[i] - mean) * ((*r)[i] - mean);
+    if (finite) var[i] = sq / (runs.size() - 1);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    double sum = 0;
+    int k = 0;
+    for (size_t j = i > kWindow ? i - kWindow : 0; j <= i + kWindow && j < n; ++j)
+      if (std::isfinite(var[j])) sum += var[j], ++k;
+    out[i] = k ? std::sqrt(sum / k) : 0.0;
+  }
+  return out;
+}
+
+// The model on other packings: replicate r has every factory's seed + 1000 r, from t = 0 (never
+// from a bed: a new packing is the point). One set of runs for the scatter of a diagnosis, the
+// noise reference and the ensemble of compare: the same ids in the pool, made once.
+std::vector<Variant> replicate_variants(const std::vector<Experiment>& ex, const ModelVersion& m,
+                                        const std::vector<std::string>& extra_sets, int replicates) {
+  std::vector<Variant> v;
+  std::vector<std::string> types;
+  for (const auto& e : ex)
+    if (e.type_of().has_bed()) types.push_back(e.type);
+  if (types.empty()) return v;  // repose and shear tests only: their packings are their own
+  for (int r = 1; r <= replicates; ++r) {
+    // Tests without a bed (repose, shear: their own seeds) take the model's own run, which is the
+    // right one only without extra sets; with them they run again (the same run: no spread).
+    Variant x{"rep" + std::to_string(r), extra_sets, extra_sets.empty() ? types : std::vector<std::string>{}};
+    x.fresh_packing = true;
+    for (const auto& e : ex)
+      if (e.type_of().has_bed())
+        for (const auto& f : load_scenario(e.scenario, m.overrides_for(e)).factories)
+          x.by_experiment[e.name].push_back("factories." + f.name + ".seed=" + std::to_string(f.seed + 1000 * r));
+    v.push_back(x);
+  }
+  return v;
+}
+
+}  // namespace
+
+Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, const Response& base, const LoopOptions& o,
+                      std::ostream& log) {
+  if (!o.scatter) return {};
+  // Kept with the beds: every model version compared on them is judged with the same uncertainty.
+  const std::string cache = beds_dir(o) + "/scatter.csv";
+  std::map<std::string, std::vector<double>> known;  // "experiment,channel" -> per sample
+  {
+    std::ifstream f(cache);
+    std::string line;
+    std::getline(f, line);
+    for (int row = 2; std::getline(f, line); ++row) {
+      const auto c = split_csv(line);
+      if (c.size() == 4) known[c[0] + "," + c[1]].push_back(parse_number(c[3], cache + ":" + std::to_string(row)));
+    }
+  }
+  Scatter s(base.size());
+  bool all = true;
+  for (size_t k = 0; k < base.size(); ++k) {
+    auto it = known.find(base[k].experiment + "," + base[k].channel);
+    if (it == known.end() || it->second.size() != base[k].t.size()) all = false;
+    else s[k] = it->second;
+  }
+  if (all) {
+    log << "model scatter: from " << cache << "\n";
+    return s;
+  }
+  log << "model scatter: " << kReplicates << " replicate packings (factory seeds + 1000, + 2000), model " << m.name << "\n";
+  const auto variants = replicate_variants(ex, m, {}, kReplicates);
+  if (variants.empty()) return Scatter();  // nothing to replicate: the stated uncertainty alone
+  const auto reps = run_variants(ex, m, variants, o, "replicates", log);
+  std::ostringstream out;
+  out.precision(17);  // read back exactly: a cached scatter gives the same fits as a fresh one
+  out << "experiment,channel,sample,scatter\n";
+  for (size_t c = 0; c < base.size(); ++c) {
+    std::vector<const std::vector<double>*> runs{&base[c].model};
+    for (const auto& r : reps) runs.push_back(&r[c].model);
+    s[c] = local_spread(runs);
+    for (size_t i = 0; i < s[c].size(); ++i) out << base[c].experiment << "," << base[c].channel << "," << i << "," << s[c][i] << "\n";
+  }
+  std::ofstream(cache + ".partial") << out.str();
+  fs::rename(cache + ".partial", cache);
+  return s;
+}
+
+Response ensemble_response(const std::vector<Experiment>& ex, const ModelVersion& m, const std::vector<std::string>& extra_sets,
+                           const LoopOptions& o, const std::string& batch, std::ostream& log, int replicates) {
+  std::vector<Variant> v{{extra_sets.empty() ? "base" : "fit", extra_sets}};
+  if (o.scatter)
+    for (auto& x : replicate_variants(ex, m, extra_sets, replicates)) v.push_back(x);
+  auto resp = run_variants(ex, m, v, o, batch, log);
+  Response out = resp.front();
+  if (resp.size() == 1) {
+    add_scatter(out, model_scatter(ex, m, out, o, log));
+    return out;
+  }
+  for (size_t c = 0; c < out.size(); ++c) {
+    std::vector<const std::vector<double>*> runs;
+    for (const auto& r : resp) runs.push_back(&r[c].model);
+    const auto s = local_spread(runs);
+    for (size_t i = 0; i < out[c].model.size(); ++i) {
+      double mean = 0;
+      for (auto* r : runs) mean += (*r)[i] / runs.size();
+      out[c].model[i] = mean;
+      out[c].sigma[i] = std::sqrt(out[c].sigma[i] * out[c].sigma[i] + s[i] * s[i] / runs.size());
+    }
+  }
+  log << "model: the mean over " << resp.size() << " packings\n";
+  return out;
+}
+
+Response replicate_response(const std::vector<Experiment>& ex, const ModelVersion& m, const LoopOptions& o, std::ostream& log) {
+  for (const auto& e : ex)
+    if (!e.type_of().has_bed()) return {};
+  return run_variants(ex, m, replicate_variants(ex, m, {}, 1), o, "replicates", log).front();
+}
+
+void add_scatter(Response& r, const Scatter& s) {
+  if (s.empty()) return;
+  for (size_t k = 0; k < r.size(); ++k)
+    for (size_t i = 0; i < r[k].sigma.size(); ++i) r[k].sigma[i] = std::sqrt(r[k].sigma[i] * r[k].sigma[i] + s[k][i] * s[k][i]);
+}
+
+}  // namespace dibble::loop

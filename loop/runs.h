@@ -1,0 +1,65 @@
+#pragma once
+// Running a model on every experiment of a measurement file: each experiment continuing from its
+// settled bed (made once per model), variants of the model (perturbations, fits, replicate
+// packings) as one resumable campaign in a content-keyed run pool (OUT/runs: a run another
+// command already made is reused), the model's own scatter over packings, and the ensemble mean.
+#include <iosfwd>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "misfit_table.h"
+#include "model_version.h"
+
+namespace dibble::loop {
+
+struct LoopOptions {
+  std::string out = "loop";  // working folder
+  std::string beds;          // settled beds (default OUT/beds): made once by the first model run on it
+  int jobs = 2, threads = 1;
+  bool scatter = true;       // estimate the model's own scatter from a replicate packing
+  // Variants continue from the beds settled by the first model (fast: only the test itself runs).
+  // Off by default: a soil effect acts while the soil settles too (cohesion leaves a looser bed),
+  // so every variant runs from t = 0 with the same packing seed (common random numbers).
+  bool from_beds = false;
+};
+
+// A variation of the model: extra overrides on top of the model version's.
+struct Variant {
+  std::string id;
+  std::vector<std::string> sets;
+  std::vector<std::string> only_types = {};  // when set: other experiment types take the model's own run
+  std::map<std::string, std::vector<std::string>> by_experiment = {};  // further overrides per experiment name
+  // Continue from the settled beds even without --from-beds: the variant does not change how the
+  // soil settles (a mechanism effect acts from the planter's start, after the bed's checkpoint).
+  bool from_bed = false;
+  bool fresh_packing = false;  // never from a bed (a replicate packing)
+};
+
+
+// Runs every variant on every experiment (variant "base" = the model itself: the bed run when the
+// bed is this model's), as one
+// resumable campaign of parallel processes under OUT/runs/BATCH; returns one response per variant.
+std::vector<Response> run_variants(const std::vector<Experiment>& ex, const ModelVersion& m, const std::vector<Variant>& v,
+                                   const LoopOptions& o, const std::string& batch, std::ostream& log);
+
+// The model's own scatter, per channel and sample: the standard deviation of the model over its
+// own packing and two replicate packings (other factory seeds), its variance averaged over +-8
+// samples. Local, because the noise is not stationary (none before the tool meets the soil). Combined with the
+// stated uncertainty in quadrature. Empty when o.scatter is off.
+using Scatter = std::vector<std::vector<double>>;
+Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, const Response& base, const LoopOptions& o,
+                      std::ostream& log);
+void add_scatter(Response& r, const Scatter& scatter);
+
+// The model as the mean over its own packing and `replicates` others (factory seeds + 1000 k):
+// what a model predicts for a test, without one packing's particle-scale noise. Each sample's
+// uncertainty becomes sqrt(stated^2 + s^2 / n), s the realisations' local standard deviation.
+// With replicates = 0 (or o.scatter off) the single run with the scatter of model_scatter.
+Response ensemble_response(const std::vector<Experiment>& ex, const ModelVersion& m, const std::vector<std::string>& extra_sets,
+                           const LoopOptions& o, const std::string& batch, std::ostream& log, int replicates = 2);
+// The first replicate packing's response (the runs model_scatter and ensemble_response make too):
+// the noise reference of a diagnosis. Empty when an experiment has no bed (repose, shear).
+Response replicate_response(const std::vector<Experiment>& ex, const ModelVersion& m, const LoopOptions& o, std::ostream& log);
+
+}  // namespace dibble::loop

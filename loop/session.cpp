@@ -1,0 +1,76 @@
+#include "session.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <ostream>
+#include <stdexcept>
+
+#include "channels.h"
+#include "experiment_type.h"
+#include "ledger.h"
+#include "scenario.h"
+#include "virtual_tests.h"
+
+namespace dibble::loop {
+namespace fs = std::filesystem;
+
+LoopOptions loop_options(const Request& r) {
+  LoopOptions o;
+  o.out = r.out, o.beds = r.beds, o.jobs = r.jobs, o.threads = r.threads, o.scatter = !r.no_scatter, o.from_beds = r.from_beds;
+  return o;
+}
+
+ModelVersion model_of(const Request& r) {
+  ModelVersion m = r.model.empty() ? ModelVersion{} : load_model(r.model);
+  for (const auto& s : r.sets) m.sets.push_back(s);
+  return m;
+}
+
+void check_scenarios(const std::vector<Experiment>& ex, const ModelVersion& m, const std::string& file) {
+  for (const auto& e : ex) {
+    check_channels(e, file);
+    if (!e.type_of().has_bed()) continue;
+    try {
+      app::load_scenario(e.scenario, m.overrides_for(e));
+    } catch (const app::ScenarioError& err) {
+      throw std::runtime_error(file + ": experiment '" + e.name + "' with model '" + m.name + "':\n" + err.what());
+    }
+  }
+}
+
+void plot(const std::string& script, const std::string& arg, std::ostream& log) { experiments::plot_with(script, arg, log); }
+
+namespace {
+// The contact model of the first experiment with a bed (what the ledger records of the model).
+std::string describe(const std::vector<Experiment>& ex, const ModelVersion& m) {
+  for (const auto& e : ex)
+    if (e.type_of().has_bed()) return app::build_contact_model(app::load_scenario(e.scenario, m.overrides_for(e))).describe();
+  return "";
+}
+}  // namespace
+
+double report(const Response& resp, const ModelVersion& m, const Request& r, const std::vector<Experiment>& ex,
+              const std::string& dir, std::ostream& log) {
+  fs::create_directories(dir);
+  const auto rows = misfit_table(resp);
+  size_t n = 0;
+  const double chi2 = total_chi2(resp, &n);
+  std::ofstream(dir + "/compare.csv") << misfit_csv(rows);
+  std::ofstream(dir + "/overlay.csv") << overlay_csv(resp);
+  char b[300];
+  std::snprintf(b, sizeof b, "model %s: chi2 = %.5g over %zu samples, chi2/n = %.4g (p = %.3g)\n", m.name.c_str(), chi2, n,
+                chi2 / std::max<size_t>(n, 1), calibration::chi2_p_value(chi2, static_cast<double>(n)));
+  const std::string text = misfit_text(rows) + "\n" + b;
+  std::ofstream(dir + "/compare.txt") << text;
+  log << text;
+  if (!r.ledger.empty()) {
+    ledger_add(r.ledger, m, r.measurements, rows, chi2, n, describe(ex, m));
+    log << "ledger " << r.ledger << ": model " << m.name << " recorded\n";
+  }
+  plot("plot_compare.py", dir, log);
+  return chi2;
+}
+
+}  // namespace dibble::loop

@@ -1,0 +1,36 @@
+#pragma once
+// The loop's verbs as library calls (the CLI's compare, diagnose, recalibrate, synthesize, history
+// are these and nothing more): a user's measurements, a model version, and where to work.
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace dibble::loop {
+
+struct Request {
+  std::string measurements;  // measurement file (measurements.h)
+  std::string model;         // model version file (model_version.h); "" = the scenarios as they are
+  std::string out = "loop";  // working folder: runs pool, reports
+  std::string beds;          // settled beds shared by model versions (default OUT/beds)
+  std::string ledger;        // model ledger folder ("" = none)
+  std::string name;          // name of the model a verb writes
+  std::vector<std::string> sets;    // extra --set for every experiment
+  std::vector<std::string> ranges;  // diagnose: EFFECT=0:MAX
+  std::vector<std::string> fits;    // recalibrate: KEY=LOW:HIGH
+  int jobs = 2, threads = 1;
+  bool no_scatter = false, from_beds = false;
+};
+
+int compare(const Request& r, std::ostream& log);
+int diagnose(const Request& r, std::ostream& log);
+// Fits the --fit keys (any number) on a 3-level full factorial design (calibration/design.h),
+// one quadratic surface per measured sample (calibration/response_surface.h), chi-square
+// minimised over the box (calibration/optimise.h), then a verification ensemble run.
+int recalibrate(const Request& r, std::ostream& log);
+// Measurements made by a model (a twin experiment): the template's experiments, channels, sample
+// times and uncertainties; values = the model + Gaussian noise of the stated uncertainty.
+int synthesize(const Request& r, const std::string& file, uint64_t noise_seed, std::ostream& log);
+int history(const std::string& ledger, std::ostream& log);
+
+}  // namespace dibble::loop
