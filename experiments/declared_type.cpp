@@ -71,6 +71,12 @@ std::string unit_of(const std::string& column) {
   return lb == std::string::npos || rb == std::string::npos ? "" : column.substr(lb + 2, rb - lb - 2);
 }
 
+// file:line of key `key` of table t (the table's own line when it is missing).
+std::string key_at(const std::string& file, const toml::table& t, const char* key) {
+  const toml::node* n = t.get(key);
+  return at(file, n ? *n : static_cast<const toml::node&>(t));
+}
+
 bool is_channel_event(const EventSpec& ev) {
   using K = EventSpec::Kind;
   return ev.kind == K::Max || ev.kind == K::Min || ev.kind == K::Crossing;
@@ -132,6 +138,7 @@ std::vector<std::shared_ptr<DeclaredType>> parse_declared_types(const toml::arra
           s.sensor = (*m)["sensor"].value_or(std::string());
           s.column = (*m)["column"].value_or(std::string());
           s.scale = (*m)["scale"].value_or(1.0);
+          s.where_sensor = key_at(file, *m, "sensor"), s.where_column = key_at(file, *m, "column"), s.where_unit = key_at(file, *m, "unit");
           if (s.sensor.empty() || s.column.empty())
             e.push_back(s.where + ": series channel '" + s.spec.name + "' needs sensor = \"NAME\" and column = \"COLUMN\"");
           if (!(std::isfinite(s.scale) && s.scale != 0)) e.push_back(s.where + ": scale must be a finite number other than 0");
@@ -223,7 +230,7 @@ void DeclaredType::validate(const Experiment& x, const std::string& file, std::v
     if (s.sensor == "mechanism" && sc.coupling) continue;  // its columns are the mechanism's (checked when read)
     const auto it = std::find_if(sc.sensors.begin(), sc.sensors.end(), [&](auto& z) { return z.name == s.sensor; });
     if (it == sc.sensors.end()) {
-      e.push_back(s.where + ": channel '" + s.spec.name + "': " + who + " has no " +
+      e.push_back(s.where_sensor + ": channel '" + s.spec.name + "': " + who + " has no " +
                   unknown_name_message("sensor", s.sensor, sensors).substr(8));
       continue;
     }
@@ -232,13 +239,13 @@ void DeclaredType::validate(const Experiment& x, const std::string& file, std::v
     for (const auto& c : cols) bare.push_back(c.substr(0, c.find(" [")));
     const auto col = std::find(bare.begin(), bare.end(), s.column.substr(0, s.column.find(" [")));
     if (col == bare.end()) {
-      e.push_back(s.where + ": channel '" + s.spec.name + "': sensor '" + s.sensor + "' (" + it->type + ") has no " +
+      e.push_back(s.where_column + ": channel '" + s.spec.name + "': sensor '" + s.sensor + "' (" + it->type + ") has no " +
                   unknown_name_message("column", s.column, bare).substr(8));
       continue;
     }
     const std::string u = unit_of(cols[col - bare.begin()]);
     if (!u.empty() && u != s.spec.unit)
-      e.push_back(s.where + ": channel '" + s.spec.name + "' has unit \"" + s.spec.unit + "\"; sensor '" + s.sensor + "' column '" +
+      e.push_back(s.where_unit + ": channel '" + s.spec.name + "' has unit \"" + s.spec.unit + "\"; sensor '" + s.sensor + "' column '" +
                   *col + "' is in \"" + u + "\"");
   }
   // Run events need a coupled run; the measured events must happen in the measured data, in order.

@@ -54,6 +54,7 @@ struct EventSpec {
 struct DeclaredSeries {
   ChannelSpec spec;
   std::string sensor, column, where;
+  std::string where_sensor, where_column, where_unit;  // file:line of those keys
   double scale = 1;
 };
 

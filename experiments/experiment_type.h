@@ -57,7 +57,10 @@ using TypePtr = std::shared_ptr<const ExperimentType>;
 Registry<TypePtr>& experiment_types();
 
 struct TypeRegistrar {
-  explicit TypeRegistrar(TypePtr t) { experiment_types().add(t->name(), std::move(t)); }
+  explicit TypeRegistrar(TypePtr t) {
+    const std::string name = t->name();  // before t is moved into the registry
+    experiment_types().add(name, std::move(t));
+  }
 };
 
 // The phase "all" over the measured span of `m`.
