@@ -12,11 +12,6 @@
 
 namespace dibble::app {
 
-using experiments::Metric;
-using experiments::metrics_csv;
-using experiments::metrics_text;
-using experiments::planting_metrics;
-
 static void on_sigint(int) { dem::stop_requested().store(true); }
 
 int cmd_run(const RunOptions& o) {
@@ -64,9 +59,9 @@ int cmd_run(const RunOptions& o) {
   std::string summary = r.summary;
   if (sc.coupling && dem::H5Reader(h5).has("series/mechanism")) {  // (none when it ended before the planter started)
     // The planting results a sweep compares (and measurements are compared with): OUT/metrics.csv.
-    const auto m = planting_metrics(h5);
-    std::ofstream(o.out + "/metrics.csv") << metrics_csv(m);
-    summary += "planting results (" + o.out + "/metrics.csv):\n" + metrics_text(m);
+    const auto m = experiments::planting_metrics(h5);
+    std::ofstream(o.out + "/metrics.csv") << experiments::metrics_csv(m);
+    summary += "planting results (" + o.out + "/metrics.csv):\n" + experiments::metrics_text(m);
   }
   std::cout << summary;
   std::ofstream(o.out + "/summary.txt") << summary;

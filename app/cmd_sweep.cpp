@@ -19,11 +19,6 @@
 #include "scenario.h"
 
 namespace dibble::app {
-
-using experiments::Metric;
-using experiments::metrics_csv;
-using experiments::metrics_text;
-using experiments::planting_metrics;
 namespace fs = std::filesystem;
 namespace {
 
@@ -122,8 +117,8 @@ int cmd_sweep(const SweepOptions& o) {
   for (size_t c = 0; c < results.size(); ++c) {
     const auto& r = results[c];
     const bool ok = r.state == calibration::CaseResult::State::Done || r.state == calibration::CaseResult::State::AlreadyDone;
-    std::vector<Metric> m;
-    if (ok) m = planting_metrics(r.dir + "/results.h5");
+    std::vector<experiments::Metric> m;
+    if (ok) m = experiments::planting_metrics(r.dir + "/results.h5");
     if (names.empty() && !m.empty()) {
       csv << "case";
       for (const auto& k : grid.keys) csv << "," << k;

@@ -9,6 +9,11 @@
 namespace dibble::dem {
 namespace {
 
+template <class S>
+std::unique_ptr<Sensor> make(const SensorSpec& s) {
+  return std::make_unique<S>(s);
+}
+
 bool in_box(const Vec3& x, const Vec3& lo, const Vec3& hi) {
   return (x.array() >= lo.array()).all() && (x.array() <= hi.array()).all();
 }
@@ -70,6 +75,7 @@ class MassFlowPlane final : public Sensor {
   double window_ = 0, total_ = 0, last_t_ = 0;
   long crossings_ = 0;
 };
+const SensorRegistrar reg_mass_flow_plane("mass_flow_plane", {"signed mass flow through a plane (+ along normal)", {"point", "normal", "axis_u", "half_size"}, make<MassFlowPlane>});
 
 // Box-averaged mass flux along a direction: Q = sum_{i in box} m_i v_i . n / L, with L the box's
 // length along n (exact for an axis-aligned n). The discrete form of the flux integral over the box.
@@ -88,6 +94,7 @@ class MassFlowBox final : public Sensor {
     return {L > 0 ? q / L : 0.0, mass, double(c)};
   }
 };
+const SensorRegistrar reg_mass_flow_box("mass_flow_box", {"box-averaged flux sum(m v.n)/L", {"normal", "region_min", "region_max"}, make<MassFlowBox>});
 
 class VelocityRegion final : public Sensor {
  public:
@@ -114,6 +121,7 @@ class VelocityRegion final : public Sensor {
     return {double(c), vmax, vsum, mean.x(), mean.y(), mean.z(), amax.x(), amax.y(), amax.z()};
   }
 };
+const SensorRegistrar reg_velocity_region("velocity_region", {"speed statistics in a box", {"region_min", "region_max"}, make<VelocityRegion>});
 
 class KineticEnergy final : public Sensor {
  public:
@@ -129,6 +137,7 @@ class KineticEnergy final : public Sensor {
     return {et, er, et + er, double(p.size())};
   }
 };
+const SensorRegistrar reg_kinetic_energy("kinetic_energy", {"kinetic energy of the particles", {}, make<KineticEnergy>});
 
 class Coordination final : public Sensor {
  public:
@@ -140,6 +149,7 @@ class Coordination final : public Sensor {
     return {sys.coordination_number(), double(sys.neighbors().touching()), double(sys.wall_contacts())};
   }
 };
+const SensorRegistrar reg_coordination("coordination", {"mean contacts per particle", {}, make<Coordination>});
 
 // Energy bookkeeping of the particles (System::energy): kinetic, potential (gravity), stored in
 // contact and bond springs, and the running sums of the boundary work (walls and mesh bodies on
@@ -168,6 +178,7 @@ class Energy final : public Sensor {
   void load_extra(const StateArchive& a, const std::string& k) override { a.get(k + "first", first_); }
   std::vector<double> first_;
 };
+const SensorRegistrar reg_energy("energy", {"kinetic, potential, stored, the walls' and bodies' work on the particles, dissipated, and the balance of these since the first sample (docs/planting.md, Energy bookkeeping)", {}, make<Energy>});
 
 // Bed height: highest particle top (max z + r) and the mean centre height [m].
 class Bed final : public Sensor {
@@ -181,6 +192,7 @@ class Bed final : public Sensor {
     return {top, p.size() ? mean / double(p.size()) : 0.0};
   }
 };
+const SensorRegistrar reg_bed("bed", {"highest particle top and mean height", {}, make<Bed>});
 
 // Bond statistics: intact bonds, bonds broken since the last sample, and totals by mode.
 class Bonds final : public Sensor {
@@ -203,6 +215,7 @@ class Bonds final : public Sensor {
   void load_extra(const StateArchive& a, const std::string& k) override { last_broken_ = a.get_int(k + "last_broken"); }
   long last_broken_ = 0;
 };
+const SensorRegistrar reg_bonds("bonds", {"intact and broken bonds", {}, make<Bonds>});
 
 // Load on one planar wall: force and torque about the wall's point, summed over its contacts [N, N m].
 class WallLoadSensor final : public Sensor {
@@ -221,6 +234,7 @@ class WallLoadSensor final : public Sensor {
     return {0, 0, 0, 0, 0, 0};
   }
 };
+const SensorRegistrar reg_wall_load("wall_load", {"force and torque on a planar wall", {"wall"}, make<WallLoadSensor>});
 
 // Load on a mesh body: force and torque about its reference point at the sample step, and averaged
 // over the steps since the previous sample (from the body's running sums) [N, N m].
@@ -258,28 +272,17 @@ class BodyLoadSensor final : public Sensor {
   BodyLoad mark_;
   long steps_ = 0;
 };
+const SensorRegistrar reg_body_load("body_load", {"force and torque on a mesh body, at the sample and averaged since the previous sample", {"body"}, make<BodyLoadSensor>});
 
 }  // namespace
 
-const std::vector<std::string>& sensor_types() {
-  static const std::vector<std::string> t{"mass_flow_plane", "mass_flow_box", "velocity_region", "kinetic_energy",
-                                          "coordination",    "bed",           "bonds",           "wall_load",
-                                          "body_load",       "energy"};
-  return t;
+Registry<SensorKind>& sensor_kinds() {
+  static Registry<SensorKind> r("sensor type");
+  return r;
 }
 
-std::unique_ptr<Sensor> make_sensor(const SensorSpec& s) {
-  if (s.type == "mass_flow_plane") return std::make_unique<MassFlowPlane>(s);
-  if (s.type == "mass_flow_box") return std::make_unique<MassFlowBox>(s);
-  if (s.type == "velocity_region") return std::make_unique<VelocityRegion>(s);
-  if (s.type == "kinetic_energy") return std::make_unique<KineticEnergy>(s);
-  if (s.type == "coordination") return std::make_unique<Coordination>(s);
-  if (s.type == "bed") return std::make_unique<Bed>(s);
-  if (s.type == "bonds") return std::make_unique<Bonds>(s);
-  if (s.type == "wall_load") return std::make_unique<WallLoadSensor>(s);
-  if (s.type == "body_load") return std::make_unique<BodyLoadSensor>(s);
-  if (s.type == "energy") return std::make_unique<Energy>(s);
-  throw std::invalid_argument("unknown sensor type '" + s.type + "'");
-}
+std::vector<std::string> sensor_types() { return sensor_kinds().names(); }
+
+std::unique_ptr<Sensor> make_sensor(const SensorSpec& s) { return sensor_kinds().at(s.type).make(s); }
 
 }  // namespace dibble::dem

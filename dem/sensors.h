@@ -1,10 +1,12 @@
 #pragma once
 // Sensors: sampled time series of mass flow, velocity statistics, kinetic energy, coordination
 // number, bed height, bond statistics and wall loads. Each sensor produces one row of named values per sample.
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "registry.h"
 #include "system.h"
 
 namespace dibble::dem {
@@ -42,7 +44,20 @@ class Sensor {
   double next_ = 0;
 };
 
+// The kinds of sensor, each registered beside its class in sensors.cpp: adding one is a class and
+// its registrar; the scenario schema, its docs and validation take the name, doc and keys from here.
+struct SensorKind {
+  std::string doc;                // what it records (one line)
+  std::vector<std::string> keys;  // the [[sensors]] keys it reads besides name, type and interval
+  std::function<std::unique_ptr<Sensor>(const SensorSpec&)> make;
+};
+Registry<SensorKind>& sensor_kinds();
+struct SensorRegistrar {
+  SensorRegistrar(const std::string& name, SensorKind k) { sensor_kinds().add(name, std::move(k)); }
+};
+
+// Throws UnknownName (the known types, the nearest) for a type that is not registered.
 std::unique_ptr<Sensor> make_sensor(const SensorSpec& s);
-const std::vector<std::string>& sensor_types();
+std::vector<std::string> sensor_types();  // sorted
 
 }  // namespace dibble::dem

@@ -77,9 +77,7 @@ Surfaces fit_surfaces(const calibration::Design& design, const std::vector<Respo
 
 int recalibrate(const Request& c, std::ostream& log) {
   if (c.fits.empty()) throw std::invalid_argument("recalibrate: give at least one --fit KEY=LOW:HIGH");
-  const auto ex = load_measurements(c.measurements);
-  const ModelVersion m = model_of(c);
-  check_scenarios(ex, m, c.measurements);
+  const auto [ex, m, o] = open_session(c);
   const auto fits = parse_fits(c.fits);
   const size_t k = fits.size();
   {  // the fitted keys must be scenario keys (and the range inside what they allow) before anything runs
@@ -93,7 +91,6 @@ int recalibrate(const Request& c, std::ostream& log) {
   const calibration::Design design = calibration::full_factorial(fits, 3);
   std::vector<Variant> vars;
   for (size_t r = 0; r < design.runs(); ++r) vars.push_back({"r" + std::to_string(r), sets_at(fits, design.coded[r])});
-  const LoopOptions o = loop_options(c);
   const std::string tag = c.name.empty() ? m.name + "-recal" : c.name;
   log << "recalibrate: " << design.kind << " design of " << k << " key(s), " << design.runs() << " runs per experiment\n";
   auto resp = run_variants(ex, m, vars, o, "recalibrate-" + tag, log);

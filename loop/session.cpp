@@ -40,6 +40,12 @@ void check_scenarios(const std::vector<Experiment>& ex, const ModelVersion& m, c
   }
 }
 
+Session open_session(const Request& r) {
+  Session s{load_measurements(r.measurements), model_of(r), loop_options(r)};
+  check_scenarios(s.ex, s.m, r.measurements);
+  return s;
+}
+
 void plot(const std::string& script, const std::string& arg, std::ostream& log) { experiments::plot_with(script, arg, log); }
 
 namespace {

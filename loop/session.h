@@ -12,6 +12,14 @@ namespace dibble::loop {
 
 LoopOptions loop_options(const Request& r);
 ModelVersion model_of(const Request& r);
+
+// A request opened: its experiments and model, checked (check_scenarios) before anything runs.
+struct Session {
+  std::vector<Experiment> ex;
+  ModelVersion m;
+  LoopOptions o;
+};
+Session open_session(const Request& r);
 // Every experiment's channels can be read and its scenario loads with the model's overrides,
 // before anything runs.
 void check_scenarios(const std::vector<Experiment>& ex, const ModelVersion& m, const std::string& file);

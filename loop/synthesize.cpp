@@ -14,10 +14,7 @@ namespace dibble::loop {
 namespace fs = std::filesystem;
 
 int synthesize(const Request& c, const std::string& file, uint64_t noise_seed, std::ostream& log) {
-  auto ex = load_measurements(c.measurements);
-  const ModelVersion truth = model_of(c);
-  check_scenarios(ex, truth, c.measurements);
-  LoopOptions o = loop_options(c);
+  auto [ex, truth, o] = open_session(c);
   o.beds = c.out + "/" + calibration::content_id("truth-" + truth.name, {}, [&] {
     std::vector<std::string> all = truth.sets;
     for (const auto& [type, list] : truth.by_type)

@@ -17,10 +17,7 @@ namespace dibble::loop {
 namespace fs = std::filesystem;
 
 int compare(const Request& c, std::ostream& log) {
-  const auto ex = load_measurements(c.measurements);
-  const ModelVersion m = model_of(c);
-  check_scenarios(ex, m, c.measurements);
-  const LoopOptions o = loop_options(c);
+  const auto [ex, m, o] = open_session(c);
   const Response r = ensemble_response(ex, m, {}, o, "compare-" + m.name, log);
   report(r, m, c, ex, c.out + "/compare-" + m.name, log);
   log << "wrote " << c.out << "/compare-" << m.name << "/compare.csv, compare.txt, overlay.csv, compare.png\n";
@@ -28,9 +25,7 @@ int compare(const Request& c, std::ostream& log) {
 }
 
 int diagnose(const Request& c, std::ostream& log) {
-  const auto ex = load_measurements(c.measurements);
-  const ModelVersion m = model_of(c);
-  check_scenarios(ex, m, c.measurements);
+  const auto [ex, m, o] = open_session(c);
   std::map<std::string, double> ranges;
   for (const auto& r : c.ranges) {
     const auto eq = r.find('='), colon = r.find(':', eq);
@@ -38,7 +33,6 @@ int diagnose(const Request& c, std::ostream& log) {
       throw std::invalid_argument("--range " + r + ": expected EFFECT=0:MAX or EFFECT.PARAM=0:MAX");
     ranges[r.substr(0, eq)] = parse_number(r.substr(colon + 1), "--range " + r + ": MAX");
   }
-  const LoopOptions o = loop_options(c);
   Response base;
   const Diagnosis d = loop::diagnose(ex, m, o, ranges, log, &base);
   const std::string dir = c.out + "/diagnose-" + m.name;
