@@ -38,11 +38,7 @@ void Coupling::start_interval(dem::System& sys) {
   const double delta = s_.substeps * dt_;
   if (!started_) {
     mech_start_ = sys.time() - d_.time();
-    // The free surface before planting, for the hole left behind (columns one diameter wide).
-    double rmax = 0;
-    for (double r : sys.particles().r) rmax = std::max(rmax, r);
-    surface_before_ = dem::SurfaceMap::of(sys.particles(), sys.settings().domain_lo, sys.settings().domain_hi,
-                                          std::max(2 * rmax, 1e-6), true);
+    for (auto& o : observers_) o->on_start(sys);
   }
   for (const auto& [name, t] : d_.events(d_.time(), d_.time() + delta)) pending_events_.push_back({name, t + mech_start_});
   for (int b = 0; b < nb_; ++b) {
@@ -54,13 +50,9 @@ void Coupling::start_interval(dem::System& sys) {
   }
   d_.step(delta);
   for (int b = 0; b < nb_; ++b) s1_[b] = d_.state(b);
-  // Entry and exit of the focus (cup 0's tip) through the free surface before planting.
-  const Vec3 tip = d_.focus();
-  const double surface = surface_height(tip);
-  if (std::isfinite(surface)) {
-    if (!entered_ && tip.z() < surface) entered_ = true, pending_events_.push_back({"entry", sys.time() + delta});
-    else if (entered_ && !exited_ && tip.z() > surface) exited_ = true, pending_events_.push_back({"exit", sys.time() + delta});
-  }
+  const Vec3 focus = d_.focus();
+  for (auto& o : observers_)
+    for (auto& ev : o->after_interval(sys, focus, sys.time() + delta)) pending_events_.push_back(ev);
   started_ = true;
   k_ = 0;
 }
@@ -107,23 +99,22 @@ void Coupling::after_step(dem::System& sys) {
     last_[b] = c;
     dem_impulse_[b] += L.force * dt_;
   }
-  // Events (a cup's lowest point, maximum opening): the soil's speed around the tip, and a frame.
+  // Events (a cup's lowest point, maximum opening, the observers'): a row, a note, and a frame.
   for (auto it = pending_events_.begin(); it != pending_events_.end();) {
     if (sys.time() + 0.5 * dt_ < it->second) {
       ++it;
       continue;
     }
-    const Vec3 c = d_.focus();
-    double vmax = 0, vsum = 0;
-    long n = 0;
-    const auto& p = sys.particles();
-    for (size_t i = 0; i < p.size(); ++i)
-      if ((p.x[i] - c).norm() < 0.06) vmax = std::max(vmax, p.v[i].norm()), vsum += p.v[i].norm(), ++n;
+    std::vector<double> row{sys.time(), double(event_code(it->first))};
     std::ostringstream os;
-    os << it->first << " at t = " << sys.time() << " s: largest particle speed within 60 mm of the tip " << vmax
-       << " m/s (mean " << (n ? vsum / n : 0) << " m/s over " << n << " particles)";
+    os << it->first << " at t = " << sys.time() << " s";
+    for (auto& o : observers_) {
+      const EventRecord r = o->on_event(sys, d_.focus(), it->first);
+      if (!r.note.empty()) os << ": " << r.note;
+      row.insert(row.end(), r.values.begin(), r.values.end());
+    }
     event_notes_.push_back(os.str());
-    event_rows_.insert(event_rows_.end(), {sys.time(), double(event_code(it->first)), vmax, n ? vsum / n : 0.0});
+    event_rows_.insert(event_rows_.end(), row.begin(), row.end());
     frame_ = true;
     it = pending_events_.erase(it);
   }
@@ -152,15 +143,13 @@ void Coupling::record(dem::H5Writer& out) {
     for (size_t k = 0; k < event_kinds().size(); ++k) h += (k ? ", " : "") + std::to_string(k + 1) + " " + event_kinds()[k];
     return h + "]";
   }();
-  out.append_rows("events", {header, "max speed near tip [m/s]",
-                             "mean speed [m/s]"},
-                  event_rows_);
+  std::vector<std::string> columns{header};
+  for (const auto& o : observers_)
+    for (const auto& c : o->event_columns()) columns.push_back(c);
+  out.append_rows("events", columns, event_rows_);
   event_rows_.clear();
-  if (started_) {
-    const dem::HoleGeometry g = hole_now();
-    out.append_row("hole", {"depth [m]", "length [m]", "width [m]", "columns [-]"}, sys_->time(),
-                   {g.depth, g.length, g.width, double(g.columns)});
-  }
+  if (started_)
+    for (auto& o : observers_) o->record(out, *sys_);
 }
 
 bool Coupling::wants_frame() {
@@ -178,12 +167,8 @@ std::string Coupling::summary() const {
      << dem.x() << ", " << dem.y() << ", " << dem.z() << "] N s, passed to the mechanism [" << applied.x() << ", "
      << applied.y() << ", " << applied.z() << "] N s (the last interval's loads are still pending)\n";
   for (const auto& e : event_notes_) os << "  " << e << "\n";
-  if (started_ && !surface_before_.top.empty()) {
-    const dem::HoleGeometry g = hole_now();
-    os << "  planting hole (free surface before vs now, columns of " << surface_before_.h * 1e3 << " mm, deeper than "
-       << surface_before_.h * 1e3 << " mm): depth " << g.depth << " m, length " << g.length << " m, width " << g.width
-       << " m\n";
-  }
+  if (started_)
+    for (const auto& o : observers_) os << o->summary(*sys_);
   return os.str();
 }
 
@@ -198,19 +183,9 @@ int Coupling::event_code(const std::string& name) {
   return it == k.end() ? 0 : static_cast<int>(it - k.begin()) + 1;
 }
 
-double Coupling::surface_height(const Vec3& x) const {
-  const dem::SurfaceMap& m = surface_before_;
-  const int ix = int(std::floor((x.x() - m.lo.x()) / m.h)), iy = int(std::floor((x.y() - m.lo.y()) / m.h));
-  if (m.top.empty() || ix < 0 || iy < 0 || ix >= m.nx || iy >= m.ny) return -std::numeric_limits<double>::infinity();
-  return m.top[size_t(iy) * m.nx + ix];
-}
-
-// The hole: columns of the free surface (one particle diameter wide) that dropped by more than a
-// diameter since planting started.
-dem::HoleGeometry Coupling::hole_now() const {
-  const dem::SurfaceMap& m = surface_before_;
-  const auto after = dem::SurfaceMap::of(sys_->particles(), m.lo, m.lo + Vec3(m.nx * m.h, m.ny * m.h, 0), m.h, true);
-  return dem::hole_between(m, after, m.h);
+Registry<ObserverFactory>& coupling_observers() {
+  static Registry<ObserverFactory> r("coupling observer");
+  return r;
 }
 
 }  // namespace dibble::coupling

@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "driver.h"
+#include "observer.h"
 #include "simulation.h"
-#include "surface_map.h"
 
 namespace dibble::coupling {
 
@@ -43,11 +43,14 @@ class Coupling : public dem::StepHook {
   std::string summary() const override;
   bool wants_frame() override;
   // Checkpoints: the interval in progress, the mechanism's state, the impulse sums, events and the
-  // surface before planting. Before start_time nothing is stored but that it has not started (a
+  // observers' state. Before start_time nothing is stored but that it has not started (a
   // what-if run may then change the mechanism); after, load() needs the same mechanism.
   std::string state_key() const override { return "coupling"; }
   void save(dem::StateArchive& a, const std::string& key) const override;
   std::vector<std::string> load(const dem::StateArchive& a, const std::string& key) override;
+
+  // Observers (observer.h) are called in the order they were added.
+  void add_observer(std::unique_ptr<CouplingObserver> o) { observers_.push_back(std::move(o)); }
 
   const CouplingSettings& settings() const { return s_; }
   // Impulse the DEM has given each body so far, and the impulse passed to the mechanism [N s].
@@ -59,8 +62,6 @@ class Coupling : public dem::StepHook {
  private:
   void start_interval(dem::System& sys);
   static int event_code(const std::string& name);  // as in /series/events
-  double surface_height(const Vec3& x) const;       // free surface before planting above x (-inf: none)
-  dem::HoleGeometry hole_now() const;
   BodyState interpolate(int b, double s) const;
 
   Driver& d_;
@@ -82,10 +83,9 @@ class Coupling : public dem::StepHook {
   std::vector<std::string> event_notes_;
   std::vector<double> event_rows_;
   bool frame_ = false;
-  dem::SurfaceMap surface_before_;
   double next_record_ = 0;
   long intervals_ = 0;
-  bool entered_ = false, exited_ = false;  // the focus crossed the surface downwards / upwards
+  std::vector<std::unique_ptr<CouplingObserver>> observers_;
 };
 
 }  // namespace dibble::coupling

@@ -44,7 +44,9 @@ void Coupling::save(dem::StateArchive& a, const std::string& k) const {
   a.put_int(k + "started", started_);
   if (!started_) return;
   a.put(k + "mechanism", d_.save_state());
-  a.put(k + "counts", std::vector<int64_t>{k_, first_call_, frame_, intervals_, nb_, entered_, exited_});
+  // Entries 5 and 6 held the planting observer's entry and exit flags before it was one; it keeps
+  // its own now (experiments/planting_observer.cpp), and reads them there from older checkpoints.
+  a.put(k + "counts", std::vector<int64_t>{k_, first_call_, frame_, intervals_, nb_, 0, 0});
   a.put(k + "clock", std::vector<double>{mech_start_, next_record_});
   a.put(k + "s0", flatten(s0_)), a.put(k + "s1", flatten(s1_));
   a.put(k + "sum", loads(sum_)), a.put(k + "last", loads(last_)), a.put(k + "avg", loads(avg_));
@@ -55,9 +57,7 @@ void Coupling::save(dem::StateArchive& a, const std::string& k) const {
   for (const auto& n : event_notes_) notes += n + "\n";
   a.put_text(k + "pending_events", names), a.put(k + "pending_times", times);
   a.put_text(k + "event_notes", notes);
-  const dem::SurfaceMap& m = surface_before_;
-  a.put(k + "surface/grid", std::vector<double>{m.lo.x(), m.lo.y(), m.lo.z(), m.h, double(m.nx), double(m.ny)});
-  a.put(k + "surface/top", m.top);
+  for (const auto& o : observers_) o->save(a, k);
 }
 
 std::vector<std::string> Coupling::load(const dem::StateArchive& a, const std::string& k) {
@@ -74,7 +74,6 @@ std::vector<std::string> Coupling::load(const dem::StateArchive& a, const std::s
   a.get(k + "mechanism", mech);
   d_.load_state(mech);
   k_ = static_cast<int>(c[0]), first_call_ = c[1], frame_ = c[2], intervals_ = c[3];
-  entered_ = c.at(5), exited_ = c.at(6);
   started_ = true;
   std::vector<double> clock, v;
   a.get(k + "clock", clock);
@@ -101,10 +100,7 @@ std::vector<std::string> Coupling::load(const dem::StateArchive& a, const std::s
     std::string n;
     while (std::getline(notes, n)) event_notes_.push_back(n);
   }
-  a.get(k + "surface/grid", v);
-  surface_before_.lo = Vec3(v.at(0), v.at(1), v.at(2)), surface_before_.h = v.at(3);
-  surface_before_.nx = static_cast<int>(v.at(4)), surface_before_.ny = static_cast<int>(v.at(5));
-  a.get(k + "surface/top", surface_before_.top);
+  for (auto& o : observers_) o->load(a, k);
   return {};
 }
 

@@ -802,6 +802,17 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
     cs.settings.start_time = c.num("start_time");
     cs.settings.instantaneous = c.flag("instantaneous");
     cs.settings.record_interval = c.num("record_interval");
+    cs.observers = {"planting"};
+    if (const toml::node* ob = c.node("observers"))
+      if (const toml::array* a = ob->as_array()) {
+        cs.observers.clear();
+        for (const auto& x : *a) {
+          const std::string name = x.value_or(std::string());
+          if (coupling::coupling_observers().contains(name)) cs.observers.push_back(name);
+          else e.push_back(c.at("observers") + ": coupling.observers: " + unknown_name_message("coupling observer", name,
+                                                                                              coupling::coupling_observers().names()));
+        }
+      }
     cs.material = material_of(sc, c.str("material"), c.at("material"), "coupling.material", e);
     if (!sc.mechanism) e.push_back(c.at("substeps") + ": [coupling] needs a [mechanism] section to couple");
     sc.coupling = cs;
@@ -994,6 +1005,7 @@ std::unique_ptr<dem::Simulation> build_simulation(const Scenario& s, int threads
     planter->driver = std::make_unique<coupling::PlanterDriver>(*planter->planter, s.mechanism->cup_mesh,
                                                                 s.mechanism->jaw_mesh, s.coupling->material);
     planter->coupling = std::make_unique<coupling::Coupling>(*sys, *planter->driver, s.coupling->settings);
+    for (const auto& name : s.coupling->observers) planter->coupling->add_observer(coupling::coupling_observers().at(name)());
   }
   auto sim = std::make_unique<dem::Simulation>(std::move(sys), s.factories, s.sensors, s.run);
   if (planter) {

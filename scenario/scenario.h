@@ -60,6 +60,7 @@ struct MechanismSpec {
 
 struct CouplingSpec {
   coupling::CouplingSettings settings;
+  std::vector<std::string> observers;  // coupling/observer.h, by name
   int material = -1;  // of cups and jaws
 };
 

@@ -228,7 +228,10 @@ std::vector<SectionSpec> make_schema() {
                 {"instantaneous", K::Bool, "-", "false", -inf, inf,
                  "pass the last DEM step's loads instead of the interval average"},
                 {"material", K::String, "-", "\"steel\"", -inf, inf, "material of the cups and jaws"},
-                {"record_interval", K::Float, "s", "0.005", 0, 100, "mechanism rows (/series/mechanism) every ..."}}});
+                {"record_interval", K::Float, "s", "0.005", 0, 100, "mechanism rows (/series/mechanism) every ..."},
+                {"observers", K::StringList, "-", "[\"planting\"]", -inf, inf,
+                 "what the experiments watch in the run (coupling/observer.h); planting: the free surface before "
+                 "planting, the tip's entry and exit events, the soil's speed near the tip at every event, the hole"}}});
   SectionSpec f{"factories", true, "Particle sources, run in order.",
                 {{"name", K::String, "-", "\"factory\"", -inf, inf, "factory name"},
                  {"type", K::String, "-", "", -inf, inf, "lattice: simple-cubic lattice; fill: random, no overlaps; "
