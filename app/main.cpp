@@ -1,9 +1,12 @@
 // dibble: rotary duckbill planter in soil, multibody + DEM. Command-line entry point.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <iostream>
 
 #include "commands.h"
+#include "experiment_type.h"
 #include "measurements.h"
+#include "mesh_shapes.h"
 #include "dibble_version.h"
 #include "scenario.h"
 
@@ -49,7 +52,11 @@ int main(int argc, char** argv) {
   mexp->add_option("scenario", mo.scenario, "scenario file whose [[bodies]] are written");
   mexp->add_option("--shape", mo.shape, "a procedural shape instead, with its default sizes (change them with --set "
                                         "meshes.0.KEY=VALUE)")
-      ->check(CLI::IsMember({"plate", "box", "cylinder", "funnel", "jaw", "jaws"}));
+      ->check(CLI::IsMember([] {  // the registered procedural types, and the duckbill's two jaws
+        auto t = dibble::dem::shapes::shape_kinds().names();
+        t.push_back("jaws");
+        return t;
+      }()));
   mexp->add_option("--out", mo.out, "output directory (one file per body)")->capture_default_str();
   mexp->add_option("--format", mo.format, "file format")->check(CLI::IsMember({"stl", "obj", "ply", "gltf", "glb"}))
       ->capture_default_str();
@@ -222,6 +229,16 @@ int main(int argc, char** argv) {
         for (const auto& s : x.series)
           std::cout << "    " << s.channel << ": " << s.t.size() << " points, t = " << s.t.front() << " ... " << s.t.back()
                     << " s, +- " << s.uncertainty << " " << s.unit << "\n";
+      }
+      // The types it uses (built in or declared), with every channel they can be compared on.
+      std::vector<std::string> seen;
+      for (const auto& x : exps) {
+        if (std::find(seen.begin(), seen.end(), x.type) != seen.end()) continue;
+        seen.push_back(x.type);
+        const auto& t = x.type_of();
+        std::cout << "type " << x.type << ": " << t.doc() << (t.has_bed() ? " (settled bed)" : "") << "\n";
+        for (const auto& c : t.channels())
+          std::cout << "    " << (c.series ? "series " : "scalar ") << c.name << " [" << c.unit << "]" << (c.doc.empty() ? "" : ": " + c.doc) << "\n";
       }
       return 0;
     }

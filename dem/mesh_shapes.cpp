@@ -5,6 +5,11 @@
 
 namespace dibble::dem::shapes {
 
+Registry<ShapeKind>& shape_kinds() {
+  static Registry<ShapeKind> r("mesh type");
+  return r;
+}
+
 // A bilinear patch p(u, v) = (1-u)(1-v) a + u(1-v) b + uv c + (1-u)v d cut into nu x nv quads,
 // two triangles each, counter-clockwise seen from (b - a) x (d - a).
 static void patch(TriMesh& m, const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, int nu, int nv) {
@@ -110,5 +115,39 @@ TriMesh duckbill_jaw(const DuckbillSize& s, int side) {
   m.finalize();
   return m;
 }
+
+namespace {
+
+const ShapeRegistrar plate_reg("plate", {"rectangle in the z = 0 plane centred at the origin", {"size", "edge"}, [](const ShapeKeys& k) {
+  const Vec3 sz = k.vec("size");
+  const double edge = k.num("edge");
+  return plate(sz.x(), sz.y(), int(std::ceil(sz.x() / edge - 1e-9)), int(std::ceil(sz.y() / edge - 1e-9)));
+}});
+const ShapeRegistrar box_reg("box", {"closed box centred at the origin", {"size", "edge", "open_top", "open_bottom"},
+                                     [](const ShapeKeys& k) {
+                                       return box(k.vec("size"), k.num("edge"), k.flag("open_top"), k.flag("open_bottom"));
+                                     }});
+const ShapeRegistrar cylinder_reg("cylinder", {"wall of radius r from z = 0 to height", {"radius", "height", "segments", "bottom", "top"},
+                                               [](const ShapeKeys& k) {
+                                                 return cylinder(k.num("radius"), k.num("height"), int(k.integer("segments")),
+                                                                 k.flag("bottom"), k.flag("top"));
+                                               }});
+const ShapeRegistrar funnel_reg("funnel", {"cone frustum (radius at z = 0, radius_top at height), open both ends",
+                                           {"radius", "radius_top", "height", "segments"}, [](const ShapeKeys& k) {
+                                             return funnel(k.num("radius"), k.num("radius_top"), k.num("height"), int(k.integer("segments")));
+                                           }});
+const ShapeRegistrar jaw_reg("jaw", {"one jaw of a prism-type duckbill (seed Fig. 5) hinged along its top outer edge at z = 0, the tip "
+                                     "at z = -length",
+                                     {"side", "length", "depth", "width", "tip_width", "divisions"}, [](const ShapeKeys& k) {
+                                       DuckbillSize d;
+                                       d.length = k.num("length");
+                                       d.depth = k.num("depth");
+                                       d.width = k.num("width");
+                                       d.tip_width = k.num("tip_width");
+                                       d.divisions = int(k.integer("divisions"));
+                                       return duckbill_jaw(d, k.str("side") == "rear" ? -1 : +1);
+                                     }});
+
+}  // namespace
 
 }  // namespace dibble::dem::shapes

@@ -2,6 +2,11 @@
 // Procedural meshes, so no example needs a CAD file. All in metres, in the shape's own frame
 // (described per shape); place them with TriMesh::transform. Faces are subdivided into triangles
 // no longer than `edge` where a size is given, so pressure maps have resolution.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "registry.h"
 #include "trimesh.h"
 
 namespace dibble::dem::shapes {
@@ -29,5 +34,28 @@ struct DuckbillSize {
   int divisions = 6;       // subdivisions along each face direction
 };
 TriMesh duckbill_jaw(const DuckbillSize& s, int side);
+
+// The procedural mesh types of [[meshes]] entries, each registered beside its builder in
+// mesh_shapes.cpp: adding one is its function and its registrar. The scenario schema takes the
+// names, docs and keys from here (a CAD file, type = "file", is the scenario layer's own).
+// What a type reads from its entry: the scenario's values, or the schema's defaults.
+class ShapeKeys {
+ public:
+  virtual ~ShapeKeys() = default;
+  virtual double num(const std::string& key) const = 0;
+  virtual long long integer(const std::string& key) const = 0;
+  virtual bool flag(const std::string& key) const = 0;
+  virtual std::string str(const std::string& key) const = 0;
+  virtual Vec3 vec(const std::string& key) const = 0;
+};
+struct ShapeKind {
+  std::string doc;                // what it is and where its frame is (one line)
+  std::vector<std::string> keys;  // the [[meshes]] keys it reads
+  std::function<TriMesh(const ShapeKeys&)> build;
+};
+Registry<ShapeKind>& shape_kinds();
+struct ShapeRegistrar {
+  ShapeRegistrar(const std::string& name, ShapeKind k) { shape_kinds().add(name, std::move(k)); }
+};
 
 }  // namespace dibble::dem::shapes

@@ -419,6 +419,16 @@ struct Reader {
   }
 };
 
+struct ReaderKeys final : dem::shapes::ShapeKeys {
+  explicit ReaderKeys(const Reader& r) : r(r) {}
+  double num(const std::string& k) const override { return r.num(k); }
+  long long integer(const std::string& k) const override { return r.integer(k); }
+  bool flag(const std::string& k) const override { return r.flag(k); }
+  std::string str(const std::string& k) const override { return r.str(k); }
+  Vec3 vec(const std::string& k) const override { return r.vec(k); }
+  const Reader& r;
+};
+
 Reader section(const toml::table& root, const std::string& name) {
   return Reader{root[name].as_table(), find_section(name)};
 }
@@ -544,25 +554,8 @@ void extract_bodies(const toml::table& root, const std::string& base_dir, Scenar
                              " degenerate triangles (zero area) dropped");
         if (rep.ignored)
           sc.notes.push_back("warning: " + path + ": " + std::to_string(rep.ignored) + " points or lines ignored");
-      } else if (type == "plate") {
-        const Vec3 sz = m.vec("size");
-        const double edge = m.num("edge");
-        mesh = dem::shapes::plate(sz.x(), sz.y(), int(std::ceil(sz.x() / edge - 1e-9)), int(std::ceil(sz.y() / edge - 1e-9)));
-      } else if (type == "box") {
-        mesh = dem::shapes::box(m.vec("size"), m.num("edge"), m.flag("open_top"), m.flag("open_bottom"));
-      } else if (type == "cylinder") {
-        mesh = dem::shapes::cylinder(m.num("radius"), m.num("height"), int(m.integer("segments")), m.flag("bottom"),
-                                     m.flag("top"));
-      } else if (type == "funnel") {
-        mesh = dem::shapes::funnel(m.num("radius"), m.num("radius_top"), m.num("height"), int(m.integer("segments")));
-      } else if (type == "jaw") {
-        dem::shapes::DuckbillSize d;
-        d.length = m.num("length");
-        d.depth = m.num("depth");
-        d.width = m.num("width");
-        d.tip_width = m.num("tip_width");
-        d.divisions = int(m.integer("divisions"));
-        mesh = dem::shapes::duckbill_jaw(d, m.str("side") == "rear" ? -1 : +1);
+      } else {
+        mesh = dem::shapes::shape_kinds().at(type).build(ReaderKeys(m));
       }
     } catch (const std::runtime_error& ex) {
       e.push_back(m.at(type == "file" ? "file" : "type") + ": mesh '" + name + "': " + ex.what());

@@ -6,6 +6,7 @@
 
 #include "effect.h"
 #include "effects.h"
+#include "mesh_shapes.h"
 #include "sensors.h"
 
 namespace dibble::app {
@@ -27,6 +28,18 @@ const char* type_name(KeyType t) {
 namespace {
 constexpr double inf = std::numeric_limits<double>::infinity();
 using K = KeyType;
+
+// "file" (a CAD file, read by the scenario layer) and every registered procedural mesh type.
+std::vector<std::string> mesh_types() {
+  std::vector<std::string> t{"file"};
+  for (const auto& n : dem::shapes::shape_kinds().names()) t.push_back(n);
+  return t;
+}
+std::string mesh_type_doc() {
+  std::string d = "file: a CAD file";
+  for (const auto& n : dem::shapes::shape_kinds().names()) d += "; " + n + ": " + dem::shapes::shape_kinds().at(n).doc;
+  return d;
+}
 
 // "name: what it records; ..." of every registered sensor kind.
 std::string sensor_type_doc() {
@@ -136,11 +149,7 @@ std::vector<SectionSpec> make_schema() {
                  {{"name", K::String, "-", "\"mesh\"", -inf, inf, "mesh name (for messages)"},
                   {"body", K::String, "-", "", -inf, inf, "the [[bodies]] entry this mesh belongs to", {}, true},
                   {"type", K::String, "-", "", -inf, inf,
-                   "file: a CAD file; plate: rectangle in the z = 0 plane centred at the origin; box: closed box "
-                   "centred at the origin; cylinder: wall of radius r from z = 0 to height; funnel: cone frustum "
-                   "(radius at z = 0, radius_top at height), open both ends; jaw: one jaw of a prism-type duckbill "
-                   "(seed Fig. 5) hinged along its top outer edge at z = 0, the tip at z = -length",
-                   {"file", "plate", "box", "cylinder", "funnel", "jaw"}, true},
+                   mesh_type_doc(), mesh_types(), true},
                   {"file", K::String, "-", "\"\"", -inf, inf, "mesh file (path relative to the scenario)"},
                   {"scale", K::Float, "-", "1.0", 1e-9, 1e9, "unit scale of the file (0.001 for a file in mm)"},
                   {"size", K::Vec3, "m", "[0.1, 0.1, 0.1]", 0, 1e3, "box: edge lengths; plate: the first two"},
@@ -162,12 +171,8 @@ std::vector<SectionSpec> make_schema() {
                   {"rotate_axis", K::Vec3, "-", "[0.0, 0.0, 1.0]", -inf, inf, "placement rotation axis"},
                   {"rotate_angle", K::Float, "deg", "0.0", -3600, 3600, "placement rotation angle"},
                   {"translate", K::Vec3, "m", "[0.0, 0.0, 0.0]", -inf, inf, "placement translation"}}};
-  me.by_type = {{"file", {"file", "scale"}},
-                {"plate", {"size", "edge"}},
-                {"box", {"size", "edge", "open_top", "open_bottom"}},
-                {"cylinder", {"radius", "height", "segments", "bottom", "top"}},
-                {"funnel", {"radius", "radius_top", "height", "segments"}},
-                {"jaw", {"side", "length", "depth", "width", "tip_width", "divisions"}}};
+  me.by_type = {{"file", {"file", "scale"}}};
+  for (const auto& name : dem::shapes::shape_kinds().names()) me.by_type[name] = dem::shapes::shape_kinds().at(name).keys;
   s.push_back(me);
   s.push_back({"mechanism", false,
                "The rotary duckbill planter (mechanism/planter.h): a frame at forward speed v, a disc turning at "

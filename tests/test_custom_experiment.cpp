@@ -42,14 +42,12 @@ TEST(CustomExperiment, DeclaredPunchGivesTheBuiltInNumbersThroughTheWholeLoop) {
   std::string builtin = replace_all(custom, "type = \"punch\"", "type = \"penetration\"");
   builtin = builtin.substr(0, builtin.find("types_from")) + builtin.substr(builtin.find('\n', builtin.find("types_from")) + 1);
   std::ofstream(dir + "/builtin.toml") << builtin;
-  std::ofstream(dir + "/with_sjkr.toml") << "name = \"with-sjkr\"\nsets = ['pairs.soil-soil.extras=[\"sjkr\"]', "
-                                            "\"pairs.soil-soil.cohesion_energy_density=1e4\"]\n";
   for (const std::string v : {"custom", "builtin"}) {
     const std::string m = dir + "/" + v + ".toml", out = dir + "/" + v, common = " --out " + out + " --jobs 2";
     ASSERT_EQ(run_cli(dir, "measurements " + m), 0) << read_text(dir + "/log.txt");
     ASSERT_EQ(run_cli(dir, "compare " + m + common + " --ledger " + out + "/ledger"), 0) << read_text(dir + "/log.txt");
     ASSERT_EQ(run_cli(dir, "diagnose " + m + common), 0) << read_text(dir + "/log.txt");
-    ASSERT_EQ(run_cli(dir, "recalibrate " + m + common + " --model " + dir + "/with_sjkr.toml --ledger " + out +
+    ASSERT_EQ(run_cli(dir, "recalibrate " + m + common + " --model " + kDir + "/with_cohesion.toml --ledger " + out +
                                "/ledger --fit pairs.soil-soil.cohesion_energy_density=1e4:4e4"),
               0)
         << read_text(dir + "/log.txt");
@@ -58,8 +56,8 @@ TEST(CustomExperiment, DeclaredPunchGivesTheBuiltInNumbersThroughTheWholeLoop) {
   }
   // The same numbers, file for file: errors per channel and phase, the diagnosis, the fit.
   for (const std::string f : {"compare-baseline/compare.csv", "compare-baseline/overlay.csv", "diagnose-baseline/diagnosis.csv",
-                              "diagnose-baseline/signatures.csv", "recalibrate-with-sjkr-recal/model.toml",
-                              "recalibrate-with-sjkr-recal/compare.csv", "history.txt"}) {
+                              "diagnose-baseline/signatures.csv", "recalibrate-with-cohesion-recal/model.toml",
+                              "recalibrate-with-cohesion-recal/compare.csv", "history.txt"}) {
     const std::string a = read_text(dir + "/custom/" + f), b = read_text(dir + "/builtin/" + f);
     ASSERT_FALSE(a.empty()) << f;
     EXPECT_EQ(replace_all(a, dir + "/custom", "OUT"), replace_all(b, dir + "/builtin", "OUT")) << f;
@@ -71,7 +69,7 @@ TEST(CustomExperiment, DeclaredPunchGivesTheBuiltInNumbersThroughTheWholeLoop) {
   // The hidden cohesion is what recalibration fits: its model explains the data better than the
   // baseline that lacks it.
   const double before = chi2_of(dir + "/custom/compare-baseline/compare.txt");
-  const double after = chi2_of(dir + "/custom/recalibrate-with-sjkr-recal/compare.txt");
+  const double after = chi2_of(dir + "/custom/recalibrate-with-cohesion-recal/compare.txt");
   EXPECT_LT(after, before) << "baseline chi2 " << before << ", recalibrated " << after;
 }
 
