@@ -223,7 +223,7 @@ TEST(Scenario, MeshBodiesAreValidated) {
   EXPECT_NE(e.find("sensors.body = \"blad\" is not a mesh body (bodies: blade) (did you mean 'blade'?)"),
             std::string::npos) << e;
   e = error_of(base, {"meshes.0.type=sphere"});
-  EXPECT_NE(e.find("is not allowed: choose one of file, plate, box, cylinder, funnel, jaw"), std::string::npos) << e;
+  EXPECT_NE(e.find("is not allowed: choose one of file, box, cylinder, funnel, jaw, plate"), std::string::npos) << e;
 }
 
 TEST(Scenario, MechanismSectionIsValidated) {
