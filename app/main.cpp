@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   run->add_option("--threads", ro.threads, "OpenMP threads")->check(CLI::Range(1, 1024))->capture_default_str();
   run->add_option("--set", ro.overrides, "override section.key=value (repeatable)");
   run->add_option("--from", ro.from, "continue from a checkpoint (OUT/checkpoint*.h5 of an earlier run of this "
-                                     "scenario, or of a what-if of it: see README, Checkpoints)");
+                                     "scenario, or of a what-if of it: see docs/planting.md, Checkpoints)");
 
   std::string check_file;
   std::vector<std::string> check_over;
