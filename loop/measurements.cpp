@@ -212,7 +212,12 @@ std::string measurements_toml(const std::vector<Experiment>& ex, const std::stri
   };
   for (const auto& e : ex) {
     os << "\n[[experiments]]\nname = \"" << e.name << "\"\ntype = \"" << e.type << "\"\n";
-    if (!e.scenario.empty()) os << "scenario = \"" << e.scenario << "\"\n";
+    // A path as the file that read it resolved it (beside that file, or the working folder's):
+    // absolute, so the written file runs from wherever it is put.
+    if (!e.scenario.empty())
+      os << "scenario = \""
+         << (e.scenario.rfind("builtin:", 0) == 0 ? e.scenario : std::filesystem::absolute(e.scenario).lexically_normal().string())
+         << "\"\n";
     if (!e.conditions.empty()) {
       os << "conditions = { ";
       for (size_t k = 0; k < e.conditions.size(); ++k) {

@@ -81,3 +81,18 @@ TEST(Measurements, MistakesNameFileLineAndWhatIsAllowed) {
   e = errors_of(dir, "[[experiments]\n");
   EXPECT_NE(e.find("m.toml:1:"), std::string::npos) << e;
 }
+
+// A file written back (dibble synthesize) names its scenarios so that it runs from another folder.
+TEST(Measurements, WrittenElsewhereTheyNameTheSameScenario) {
+  const std::string a = fresh_dir("dibble_measurements_a"), b = fresh_dir("dibble_measurements_b");
+  std::ofstream(a + "/m.toml") << "[[experiments]]\nname = \"p\"\ntype = \"penetration\"\nscenario = \"s.toml\"\n"
+                                  "[[experiments.scalars]]\nchannel = \"peak_force\"\nvalue = 1.0\nuncertainty = 0.1\nunit = \"N\"\n";
+  const auto ex = load_measurements(a + "/m.toml");
+  ASSERT_EQ(ex.size(), 1u);
+  EXPECT_EQ(ex[0].scenario, a + "/s.toml");
+  std::ofstream(b + "/m.toml") << measurements_toml(ex, "moved");
+  const auto back = load_measurements(b + "/m.toml");
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].scenario, a + "/s.toml");
+  EXPECT_EQ(back[0].kind, ex[0].kind);  // the same registered type
+}

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The model-vs-measurement loop on a lab test declared in TOML (README.md here walks through it):
 # twin data from a "real soil" with hidden cohesion, then compare, diagnose, recalibrate, history.
-# Run from the repository root after building:  bash examples/custom_experiment/run.sh [WORK]   (~2 min, 2 cores)
+# Run from the repository root after building:  bash examples/custom_experiment/run.sh [WORK]   (under a minute, 2 cores)
 set -euo pipefail
 D=${DIBBLE:-./build/app/dibble}
 E=examples/custom_experiment
