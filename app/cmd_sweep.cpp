@@ -16,6 +16,7 @@
 #include "commands.h"
 #include "design.h"
 #include "planting_metrics.h"
+#include "plot.h"
 #include "scenario.h"
 
 namespace dibble::app {
@@ -138,11 +139,7 @@ int cmd_sweep(const SweepOptions& o) {
   }
   std::ofstream(o.out + "/sweep.csv") << csv.str();
   std::cout << "\nsweep: " << done << "/" << results.size() << " cases finished; table " << o.out << "/sweep.csv\n" << csv.str();
-  const std::string plot = std::string(DIBBLE_SOURCE_DIR) + "/examples/plot_sweep.py";
-  if (done && fs::exists(plot) && fs::exists("/usr/bin/python3")) {
-    const std::string cmd = "/usr/bin/python3 " + plot + " " + o.out + "/sweep.csv";
-    if (std::system(cmd.c_str()) != 0) std::cout << "(plots failed; run: " << cmd << ")\n";
-  }
+  if (done) experiments::plot_with("plot_sweep.py", o.out + "/sweep.csv", std::cout);
   if (done < results.size()) {
     std::cout << "sweep: " << results.size() - done << " case(s) not finished; run the same command again to resume\n";
     return g_stop.load() ? 130 : 1;

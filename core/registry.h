@@ -39,11 +39,15 @@ inline std::string joined_names(const std::vector<std::string>& names, const std
   return s;
 }
 
-// "unknown KIND 'name' (known: a, b, c) (did you mean 'b'?)": written once, for every kind.
-inline std::string unknown_name_message(const std::string& kind, const std::string& name, const std::vector<std::string>& known) {
+// "KIND 'name' (known: a, b, c) (did you mean 'b'?)": the one way every kind names what it lacks.
+inline std::string named_among(const std::string& kind, const std::string& name, const std::vector<std::string>& known) {
   const std::string near = nearest_name(name, known);
-  return "unknown " + kind + " '" + name + "' (known: " + (known.empty() ? "none" : joined_names(known)) + ")" +
+  return kind + " '" + name + "' (known: " + (known.empty() ? "none" : joined_names(known)) + ")" +
          (near.empty() ? "" : " (did you mean '" + near + "'?)");
+}
+// "unknown KIND 'name' (known: ...) (did you mean ...)"; "has no " + named_among(...) reads as well.
+inline std::string unknown_name_message(const std::string& kind, const std::string& name, const std::vector<std::string>& known) {
+  return "unknown " + named_among(kind, name, known);
 }
 
 // Thrown by Registry::at: the message above, and the pieces for callers that reword it.

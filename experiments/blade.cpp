@@ -10,14 +10,9 @@ namespace {
 
 class Blade final : public ExperimentType {
  public:
-  std::string name() const override { return "blade"; }
-  std::string doc() const override { return "vertical blade dragged through a settled bed (examples/blade_test.toml)"; }
-  std::string default_scenario() const override { return "builtin:blade"; }
-  bool has_bed() const override { return true; }
-  const std::vector<ChannelSpec>& channels() const override {
-    static const std::vector<ChannelSpec> c{{"draft", "N", "blade draft vs time", true}, {"mean_draft", "N", "mean draft"}};
-    return c;
-  }
+  Blade()
+      : ExperimentType({"blade", "vertical blade dragged through a settled bed (examples/blade_test.toml)", "builtin:blade", true,
+                        false, {{"draft", "N", "blade draft vs time", true}, {"mean_draft", "N", "mean draft"}}}) {}
   // The blade moves along +x: the draft is minus the interval mean of the x load.
   Series model_series(const Experiment&, const std::string&, const std::string& dir) const override {
     return sensor_column(dir + "/results.h5", "blade", "fx_mean", -1.0);

@@ -59,7 +59,7 @@ std::optional<EventSpec> parse_event(const toml::node* n, const std::string& key
   if (kinds != 1)
     e.push_back(ev.where + ": '" + key + "' must name exactly one of time, fraction, max, min, crossing, event (it names " +
                 std::to_string(kinds) + ")");
-  const std::string src = (*t)["source"].value_or(std::string("measured"));
+  const std::string src = value_of<std::string>(*t, "source", "measured", file, key, e);
   if (src != "measured" && src != "model") e.push_back(ev.where + ": " + key + ".source = \"" + src + "\": measured or model");
   ev.model = src == "model";
   return ev;
@@ -106,24 +106,25 @@ std::vector<std::shared_ptr<DeclaredType>> parse_declared_types(const toml::arra
     auto d = std::make_shared<DeclaredType>();
     d->where = at(file, *t);
     check_keys(*t, {"name", "doc", "scenario", "bed", "series", "scalars", "phases"}, "[[experiment_types]]", file, e);
-    d->name_ = (*t)["name"].value_or(std::string());
-    d->doc_ = (*t)["doc"].value_or(std::string("declared in " + file));
-    d->scenario_ = (*t)["scenario"].value_or(std::string());
-    d->bed_ = (*t)["bed"].value_or(false);
-    if (d->name_.empty()) e.push_back(d->where + ": experiment_types.name is required");
-    else if (experiment_types().contains(d->name_))
-      e.push_back(d->where + ": experiment type '" + d->name_ + "' is built in (known: " + joined_names(experiment_types().names()) +
+    const std::string what = "experiment_types";
+    d->info_.name = value_of<std::string>(*t, "name", "", file, what, e);
+    d->info_.doc = value_of<std::string>(*t, "doc", "declared in " + file, file, what, e);
+    d->info_.default_scenario = value_of<std::string>(*t, "scenario", "", file, what, e);
+    d->info_.has_bed = value_of<bool>(*t, "bed", false, file, what, e);
+    if (d->info_.name.empty()) e.push_back(d->where + ": experiment_types.name is required");
+    else if (experiment_types().contains(d->info_.name))
+      e.push_back(d->where + ": experiment type '" + d->info_.name + "' is built in (known: " + joined_names(experiment_types().names()) +
                   "); give the declared one another name");
-    else if (!names.insert(d->name_).second) e.push_back(d->where + ": experiment type '" + d->name_ + "' is declared twice");
-    if (d->scenario_.empty()) e.push_back(d->where + ": experiment type '" + d->name_ + "' needs a scenario");
-    else if (d->scenario_.rfind("builtin:", 0) != 0 && std::filesystem::path(d->scenario_).is_relative())
-      d->scenario_ = (std::filesystem::path(file).parent_path() / d->scenario_).lexically_normal().string();
+    else if (!names.insert(d->info_.name).second) e.push_back(d->where + ": experiment type '" + d->info_.name + "' is declared twice");
+    if (d->info_.default_scenario.empty()) e.push_back(d->where + ": experiment type '" + d->info_.name + "' needs a scenario");
+    else if (d->info_.default_scenario.rfind("builtin:", 0) != 0 && std::filesystem::path(d->info_.default_scenario).is_relative())
+      d->info_.default_scenario = (std::filesystem::path(file).parent_path() / d->info_.default_scenario).lexically_normal().string();
     std::set<std::string> channels;
-    auto channel_head = [&](const toml::table& m, ChannelSpec& c, std::string& w) {
+    auto channel_head = [&](const toml::table& m, ChannelSpec& c, std::string& w, const std::string& section) {
       w = at(file, m);
-      c.name = m["channel"].value_or(std::string());
-      c.unit = m["unit"].value_or(std::string());
-      c.doc = m["doc"].value_or(std::string());
+      c.name = value_of<std::string>(m, "channel", "", file, section, e);
+      c.unit = value_of<std::string>(m, "unit", "", file, section, e);
+      c.doc = value_of<std::string>(m, "doc", "", file, section, e);
       if (c.name.empty()) e.push_back(w + ": a channel needs a name (channel = \"...\")");
       else if (!channels.insert(c.name).second) e.push_back(w + ": channel '" + c.name + "' is declared twice");
       if (c.unit.empty()) e.push_back(w + ": channel '" + c.name + "' needs a unit (SI, as its sensor column's)");
@@ -134,10 +135,11 @@ std::vector<std::shared_ptr<DeclaredType>> parse_declared_types(const toml::arra
           check_keys(*m, {"channel", "unit", "doc", "sensor", "column", "scale"}, "[[experiment_types.series]]", file, e);
           DeclaredSeries s;
           s.spec.series = true;
-          channel_head(*m, s.spec, s.where);
-          s.sensor = (*m)["sensor"].value_or(std::string());
-          s.column = (*m)["column"].value_or(std::string());
-          s.scale = (*m)["scale"].value_or(1.0);
+          const std::string sec = "experiment_types.series";
+          channel_head(*m, s.spec, s.where, sec);
+          s.sensor = value_of<std::string>(*m, "sensor", "", file, sec, e);
+          s.column = value_of<std::string>(*m, "column", "", file, sec, e);
+          s.scale = value_of<double>(*m, "scale", 1.0, file, sec, e);
           s.where_sensor = key_at(file, *m, "sensor"), s.where_column = key_at(file, *m, "column"), s.where_unit = key_at(file, *m, "unit");
           if (s.sensor.empty() || s.column.empty())
             e.push_back(s.where + ": series channel '" + s.spec.name + "' needs sensor = \"NAME\" and column = \"COLUMN\"");
@@ -149,9 +151,10 @@ std::vector<std::shared_ptr<DeclaredType>> parse_declared_types(const toml::arra
         if (const toml::table* m = n.as_table()) {
           check_keys(*m, {"channel", "unit", "doc", "of", "reduce", "from", "to", "at", "level"}, "[[experiment_types.scalars]]", file, e);
           DeclaredScalar s;
-          channel_head(*m, s.spec, s.where);
-          s.of = (*m)["of"].value_or(std::string());
-          s.reduce = (*m)["reduce"].value_or(std::string());
+          const std::string sec = "experiment_types.scalars";
+          channel_head(*m, s.spec, s.where, sec);
+          s.of = value_of<std::string>(*m, "of", "", file, sec, e);
+          s.reduce = value_of<std::string>(*m, "reduce", "", file, sec, e);
           s.from = parse_event((*m)["from"].node(), "from", file, s.where, e);
           s.to = parse_event((*m)["to"].node(), "to", file, s.where, e);
           s.at = parse_event((*m)["at"].node(), "at", file, s.where, e);
@@ -172,7 +175,7 @@ std::vector<std::shared_ptr<DeclaredType>> parse_declared_types(const toml::arra
       const DeclaredSeries* of = d->series_decl(s.of);
       std::vector<std::string> sn;
       for (const auto& x : d->series_) sn.push_back(x.spec.name);
-      if (!of) e.push_back(s.where + ": of = \"" + s.of + "\" is not a series channel of type '" + d->name_ + "' (its series: " +
+      if (!of) e.push_back(s.where + ": of = \"" + s.of + "\" is not a series channel of type '" + d->info_.name + "' (its series: " +
                            joined_names(sn) + ")");
       else if (!time_valued(s.reduce) && s.spec.unit != of->spec.unit)
         e.push_back(s.where + ": channel '" + s.spec.name + "' has unit \"" + s.spec.unit + "\"; its series '" + s.of + "' is in \"" +
@@ -185,7 +188,7 @@ std::vector<std::shared_ptr<DeclaredType>> parse_declared_types(const toml::arra
           check_keys(*m, {"name", "until"}, "[[experiment_types.phases]]", file, e);
           DeclaredPhase p;
           p.where = at(file, *m);
-          p.name = (*m)["name"].value_or(std::string());
+          p.name = value_of<std::string>(*m, "name", "", file, "experiment_types.phases", e);
           p.until = parse_event((*m)["until"].node(), "until", file, p.where, e);
           if (p.name.empty()) e.push_back(p.where + ": a phase needs a name");
           else if (!pn.insert(p.name).second) e.push_back(p.where + ": phase '" + p.name + "' is declared twice");
@@ -196,13 +199,13 @@ std::vector<std::shared_ptr<DeclaredType>> parse_declared_types(const toml::arra
     // Channel events name series channels of the type.
     auto check_event_channel = [&](const std::optional<EventSpec>& ev) {
       if (ev && is_channel_event(*ev) && !d->series_decl(ev->channel))
-        e.push_back(ev->where + ": event " + ev->text() + " names no series channel of type '" + d->name_ + "'");
+        e.push_back(ev->where + ": event " + ev->text() + " names no series channel of type '" + d->info_.name + "'");
     };
     for (const auto& p : d->phases_) check_event_channel(p.until);
     for (const auto& s : d->scalars_) check_event_channel(s.from), check_event_channel(s.to), check_event_channel(s.at);
-    for (const auto& s : d->series_) d->channels_.push_back(s.spec);
-    for (const auto& s : d->scalars_) d->channels_.push_back(s.spec);
-    if (d->channels_.empty()) e.push_back(d->where + ": experiment type '" + d->name_ + "' declares no channel");
+    for (const auto& s : d->series_) d->info_.channels.push_back(s.spec);
+    for (const auto& s : d->scalars_) d->info_.channels.push_back(s.spec);
+    if (d->info_.channels.empty()) e.push_back(d->where + ": experiment type '" + d->info_.name + "' declares no channel");
     out.push_back(d);
   }
   return out;
@@ -215,7 +218,7 @@ const DeclaredSeries* DeclaredType::series_decl(const std::string& channel) cons
 }
 
 void DeclaredType::validate(const Experiment& x, const std::string& file, std::vector<std::string>& e) const {
-  const std::string who = "experiment '" + x.name + "' (type " + name_ + ", scenario " + x.scenario + ")";
+  const std::string who = "experiment '" + x.name + "' (type " + info_.name + ", scenario " + x.scenario + ")";
   app::Scenario sc;
   try {
     sc = app::load_scenario(x.scenario, x.conditions);
@@ -231,7 +234,7 @@ void DeclaredType::validate(const Experiment& x, const std::string& file, std::v
     const auto it = std::find_if(sc.sensors.begin(), sc.sensors.end(), [&](auto& z) { return z.name == s.sensor; });
     if (it == sc.sensors.end()) {
       e.push_back(s.where_sensor + ": channel '" + s.spec.name + "': " + who + " has no " +
-                  unknown_name_message("sensor", s.sensor, sensors).substr(8));
+                  named_among("sensor", s.sensor, sensors));
       continue;
     }
     const auto cols = dem::make_sensor(*it)->columns();
@@ -240,7 +243,7 @@ void DeclaredType::validate(const Experiment& x, const std::string& file, std::v
     const auto col = std::find(bare.begin(), bare.end(), s.column.substr(0, s.column.find(" [")));
     if (col == bare.end()) {
       e.push_back(s.where_column + ": channel '" + s.spec.name + "': sensor '" + s.sensor + "' (" + it->type + ") has no " +
-                  unknown_name_message("column", s.column, bare).substr(8));
+                  named_among("column", s.column, bare));
       continue;
     }
     const std::string u = unit_of(cols[col - bare.begin()]);
@@ -257,30 +260,40 @@ void DeclaredType::validate(const Experiment& x, const std::string& file, std::v
       e.push_back(ev->where + ": " + unknown_name_message("run event", ev->event, kinds));
   };
   for (const auto& s : scalars_) check_run_event(s.from), check_run_event(s.to), check_run_event(s.at);
-  for (const auto& m : x.series) {
-    double prev = m.t.front();
-    for (const auto& p : phases_) {
-      check_run_event(p.until);
-      if (!p.until || p.until->kind == EventSpec::Kind::RunEvent || p.until->model) continue;
-      const EventSpec& ev = *p.until;
-      if (is_channel_event(ev) && std::none_of(x.series.begin(), x.series.end(), [&](auto& s) { return s.channel == ev.channel; })) {
+  for (const auto& p : phases_) check_run_event(p.until);
+  if (x.series.empty()) return;  // scalars only: phases do not apply
+  // The phases' measured events must happen within the measured data, and in order: a channel
+  // event within its channel's series, a time within the span of all of them.
+  double lo = INFINITY, hi = -INFINITY, prev = -INFINITY;
+  for (const auto& m : x.series) lo = std::min(lo, m.t.front()), hi = std::max(hi, m.t.back());
+  for (const auto& p : phases_) {
+    if (!p.until || p.until->kind == EventSpec::Kind::RunEvent || p.until->model) continue;
+    const EventSpec& ev = *p.until;
+    double from = lo, to = hi;
+    std::string where = "measured data";
+    if (is_channel_event(ev)) {
+      const auto m = std::find_if(x.series.begin(), x.series.end(), [&](auto& z) { return z.channel == ev.channel; });
+      if (m == x.series.end()) {
         e.push_back(ev.where + ": phase '" + p.name + "' ends at " + ev.text() + ", but " + who + " measures no series '" + ev.channel +
                     "' (measure it, or add source = \"model\")");
         continue;
       }
-      const double t = resolve(ev, x, "", m.t.front(), m.t.back());
-      if (std::isnan(t) || t < m.t.front() || t > m.t.back() + 1e-9) {
-        e.push_back(ev.where + ": phase '" + p.name + "' ends at " + ev.text() + ", which never happens in the measured '" + m.channel +
-                    "' of " + who + " (t = " + fmt(m.t.front()) + " ... " + fmt(m.t.back()) + " s)");
-        continue;
-      }
-      if (t < prev) e.push_back(ev.where + ": phase '" + p.name + "' ends at t = " + fmt(t) + " s, before the phase ahead of it ends (" + fmt(prev) + " s)");
-      prev = t;
+      from = m->t.front(), to = m->t.back(), where = "measured '" + m->channel + "'";
     }
+    const double t = resolve(ev, &x.series, x, "", lo, hi);
+    if (std::isnan(t) || t < from || t > to + 1e-9) {
+      e.push_back(ev.where + ": phase '" + p.name + "' ends at " + ev.text() + ", which never happens in the " + where + " of " + who +
+                  " (t = " + fmt(from) + " ... " + fmt(to) + " s)");
+      continue;
+    }
+    if (t < prev)
+      e.push_back(ev.where + ": phase '" + p.name + "' ends at t = " + fmt(t) + " s, before the phase ahead of it ends (" + fmt(prev) + " s)");
+    prev = t;
   }
 }
 
-double DeclaredType::resolve(const EventSpec& ev, const Experiment& x, const std::string& dir, double lo, double hi) const {
+double DeclaredType::resolve(const EventSpec& ev, const std::vector<MeasuredSeries>* measured, const Experiment& x,
+                             const std::string& dir, double lo, double hi) const {
   using K = EventSpec::Kind;
   switch (ev.kind) {
     case K::Time: return ev.value;
@@ -289,8 +302,11 @@ double DeclaredType::resolve(const EventSpec& ev, const Experiment& x, const std
     default: break;
   }
   Series s;
-  const auto m = std::find_if(x.series.begin(), x.series.end(), [&](auto& z) { return z.channel == ev.channel; });
-  if (!ev.model && m != x.series.end()) s = {m->t, m->values};
+  const MeasuredSeries* m = nullptr;
+  if (measured && !ev.model)
+    for (const auto& z : *measured)
+      if (z.channel == ev.channel) m = &z;
+  if (m) s = {m->t, m->values};
   else if (!dir.empty()) s = model_series(x, ev.channel, dir);
   else return NAN;
   if (ev.kind == K::Max) return time_of_max(s) + 1e-9;  // the peak sample belongs to the phase it ends
@@ -306,13 +322,12 @@ Series DeclaredType::model_series(const Experiment& e, const std::string& channe
 
 double DeclaredType::model_scalar(const Experiment& e, const std::string& channel, const std::string& dir) const {
   const auto it = std::find_if(scalars_.begin(), scalars_.end(), [&](auto& z) { return z.spec.name == channel; });
-  if (it == scalars_.end()) throw std::runtime_error("experiment '" + e.name + "': type '" + name_ + "' has no scalar '" + channel + "'");
+  if (it == scalars_.end()) throw std::runtime_error("experiment '" + e.name + "': type '" + info_.name + "' has no scalar '" + channel + "'");
   const Series s = model_series(e, it->of, dir);
   if (s.t.empty()) return NAN;
   const double lo = s.t.front(), hi = s.t.back();
-  Experiment model_only = e;  // windows are found on the model's series
-  model_only.series.clear();
-  auto bound = [&](const std::optional<EventSpec>& ev) { return ev ? resolve(*ev, model_only, dir, lo, hi) : NAN; };
+  // Windows are found on the model's series (no measured series given).
+  auto bound = [&](const std::optional<EventSpec>& ev) { return ev ? resolve(*ev, nullptr, e, dir, lo, hi) : NAN; };
   const double from = bound(it->from), to = bound(it->to);
   Series w;  // the window
   for (size_t k = 0; k < s.t.size(); ++k)
@@ -333,7 +348,7 @@ std::vector<Phase> DeclaredType::phases(const Experiment& e, const MeasuredSerie
   std::vector<Phase> p;
   double from = lo;
   for (size_t k = 0; k < phases_.size(); ++k) {  // an event that did not happen merges its phase into the next
-    const double to = k + 1 == phases_.size() || !phases_[k].until ? hi : resolve(*phases_[k].until, e, dir, lo, m.t.back());
+    const double to = k + 1 == phases_.size() || !phases_[k].until ? hi : resolve(*phases_[k].until, &e.series, e, dir, lo, m.t.back());
     if (std::isnan(to) || to <= from) continue;
     p.push_back({phases_[k].name, from, std::min(to, hi)});
     from = std::min(to, hi);

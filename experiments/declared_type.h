@@ -72,11 +72,7 @@ struct DeclaredPhase {
 
 class DeclaredType final : public ExperimentType {
  public:
-  std::string name() const override { return name_; }
-  std::string doc() const override { return doc_; }
-  std::string default_scenario() const override { return scenario_; }
-  bool has_bed() const override { return bed_; }
-  const std::vector<ChannelSpec>& channels() const override { return channels_; }
+  DeclaredType() : ExperimentType({}) {}  // filled by parse_declared_types
   double model_scalar(const Experiment& e, const std::string& channel, const std::string& dir) const override;
   Series model_series(const Experiment& e, const std::string& channel, const std::string& dir) const override;
   std::vector<Phase> phases(const Experiment& e, const MeasuredSeries& m, const std::string& dir) const override;
@@ -89,12 +85,12 @@ class DeclaredType final : public ExperimentType {
  private:
   friend std::vector<std::shared_ptr<DeclaredType>> parse_declared_types(const toml::array&, const std::string&,
                                                                          std::vector<std::string>&);
-  double resolve(const EventSpec& ev, const Experiment& e, const std::string& dir, double lo, double hi) const;
+  // The time of event `ev`: channel events on `measured` (when given, and the event is not
+  // source = "model"), else on the model's series of run `dir` ("" = no run: NaN); fractions of [lo, hi].
+  double resolve(const EventSpec& ev, const std::vector<MeasuredSeries>* measured, const Experiment& e, const std::string& dir,
+                 double lo, double hi) const;
   const DeclaredSeries* series_decl(const std::string& channel) const;
 
-  std::string name_, doc_, scenario_;
-  bool bed_ = false;
-  std::vector<ChannelSpec> channels_;
   std::vector<DeclaredSeries> series_;
   std::vector<DeclaredScalar> scalars_;
   std::vector<DeclaredPhase> phases_;

@@ -9,8 +9,8 @@
 //   - its phases (the parts of the measured span errors are broken down by);
 //   - whether it has a settled bed to reuse (its scenario writes a checkpoint at the end of settling);
 //   - whether it has a planter mechanism (mechanism effects are then diagnosis candidates).
-// Adding a built-in type: one file here that defines a subclass and registers it with
-// `static const TypeRegistrar reg(std::make_shared<MyType>());`.
+// Adding a built-in type: one file here that defines a subclass (its TypeInfo and its readers) and
+// registers it with `static const TypeRegistrar reg(std::make_shared<MyType>());`.
 #include <memory>
 #include <string>
 #include <vector>
@@ -20,20 +20,27 @@
 
 namespace dibble::experiments {
 
+// What a type is, as data: its name and meaning, the scenario it runs when a measurement file names
+// none ("builtin:penetration"; "" when it generates its own, as repose and shear), whether that
+// scenario writes a settled bed (a checkpoint at the end of settling, run.checkpoint_at, that
+// model versions and perturbations continue from), whether a planter mechanism runs in it (its
+// mechanism effects become diagnosis candidates), and its channels.
+struct TypeInfo {
+  std::string name, doc, default_scenario;
+  bool has_bed = false, has_mechanism = false;
+  std::vector<ChannelSpec> channels;
+};
+
 class ExperimentType {
  public:
+  explicit ExperimentType(TypeInfo info) : info_(std::move(info)) {}
   virtual ~ExperimentType() = default;
-  virtual std::string name() const = 0;
-  virtual std::string doc() const = 0;
-  // The scenario an experiment of this type runs when its measurement file names none
-  // ("builtin:penetration"); "" when the type generates its own (repose, shear).
-  virtual std::string default_scenario() const { return ""; }
-  virtual const std::vector<ChannelSpec>& channels() const = 0;
-  // Its scenario writes a checkpoint at the end of settling (run.checkpoint_at) that model
-  // versions and perturbations continue from.
-  virtual bool has_bed() const = 0;
-  // A planter mechanism runs in it (its mechanism effects become diagnosis candidates).
-  virtual bool has_mechanism() const { return false; }
+  const std::string& name() const { return info_.name; }
+  const std::string& doc() const { return info_.doc; }
+  const std::string& default_scenario() const { return info_.default_scenario; }
+  bool has_bed() const { return info_.has_bed; }
+  bool has_mechanism() const { return info_.has_mechanism; }
+  const std::vector<ChannelSpec>& channels() const { return info_.channels; }
   // The dibble arguments that run experiment `e` (the run pool's ids are made of them).
   virtual std::vector<std::string> run_args(const Experiment& e) const { return {"run", e.scenario}; }
   // The model's value of scalar `channel`, from the finished run's folder `dir`. Throws naming the
@@ -49,6 +56,9 @@ class ExperimentType {
 
   const ChannelSpec* channel(const std::string& name) const;
   std::vector<std::string> channel_names() const;
+
+ protected:
+  TypeInfo info_;
 };
 
 using TypePtr = std::shared_ptr<const ExperimentType>;

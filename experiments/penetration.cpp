@@ -9,15 +9,10 @@ namespace {
 
 class Penetration final : public ExperimentType {
  public:
-  std::string name() const override { return "penetration"; }
-  std::string doc() const override { return "plate pushed into a settled bed and withdrawn (examples/penetration.toml)"; }
-  std::string default_scenario() const override { return "builtin:penetration"; }
-  bool has_bed() const override { return true; }
-  const std::vector<ChannelSpec>& channels() const override {
-    static const std::vector<ChannelSpec> c{{"force", "N", "penetration force vs time", true},
-                                            {"peak_force", "N", "largest force"}};
-    return c;
-  }
+  Penetration()
+      : ExperimentType({"penetration", "plate pushed into a settled bed and withdrawn (examples/penetration.toml)",
+                        "builtin:penetration", true, false,
+                        {{"force", "N", "penetration force vs time", true}, {"peak_force", "N", "largest force"}}}) {}
   // Positive when the soil pushes the plate up: the interval mean of the sensor "plate".
   Series model_series(const Experiment&, const std::string&, const std::string& dir) const override {
     return sensor_column(dir + "/results.h5", "plate", "fz_mean");

@@ -1,38 +1,36 @@
 // The coupled planting run (examples/planting_test.toml, examples/planting.toml): the planter's
 // mechanism plants into a settled bed. Channels: the run's metrics (planting_metrics.h) and the
-// drive torque, draft (/series/mechanism) and interface mass flow (the sensor "interface_flow")
+// drive torque, draft (/series/mechanism) and interface mass flow (the sensor named "interface_flow",
+// as the shipped planting scenarios name it; reflux_mass falls back to the first mass-flow plane)
 // vs time. Phases: the run's own events: before entry, entry to lowest point, lowest point to max
 // opening, max opening to exit, after exit.
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "experiment_type.h"
 #include "planting_metrics.h"
 #include "run_reader.h"
+#include "scenario.h"
 
 namespace dibble::experiments {
 namespace {
 
 class Planting final : public ExperimentType {
  public:
-  std::string name() const override { return "planting"; }
-  std::string doc() const override { return "coupled planting run: mechanism + soil (examples/planting.toml)"; }
-  std::string default_scenario() const override { return "builtin:planting"; }
-  bool has_bed() const override { return true; }
-  bool has_mechanism() const override { return true; }
-  const std::vector<ChannelSpec>& channels() const override {
-    static const std::vector<ChannelSpec> c{{"drive_torque_peak", "N m", "largest spindle drive torque"},
-                                            {"drive_torque_mean", "N m", "mean drive torque while in the soil"},
-                                            {"draft_peak", "N", "largest draft"},
-                                            {"jaw_load_peak", "N", "largest jaw hinge force"},
-                                            {"hole_depth", "m", "planting hole depth"},
-                                            {"hole_length", "m", "planting hole length"},
-                                            {"hole_width", "m", "planting hole width"},
-                                            {"reflux_mass", "kg", "soil flowing back after the exit"},
-                                            {"drive_torque", "N m", "spindle drive torque vs time", true},
-                                            {"draft", "N", "draft vs time", true},
-                                            {"mass_flow", "kg/s", "interface mass flow vs time", true}};
-    return c;
-  }
+  Planting()
+      : ExperimentType({"planting", "coupled planting run: mechanism + soil (examples/planting.toml)", "builtin:planting", true, true,
+                        {{"drive_torque_peak", "N m", "largest spindle drive torque"},
+                         {"drive_torque_mean", "N m", "mean drive torque while in the soil"},
+                         {"draft_peak", "N", "largest draft"},
+                         {"jaw_load_peak", "N", "largest jaw hinge force"},
+                         {"hole_depth", "m", "planting hole depth"},
+                         {"hole_length", "m", "planting hole length"},
+                         {"hole_width", "m", "planting hole width"},
+                         {"reflux_mass", "kg", "soil flowing back after the exit"},
+                         {"drive_torque", "N m", "spindle drive torque vs time", true},
+                         {"draft", "N", "draft vs time", true},
+                         {"mass_flow", "kg/s", "interface mass flow vs time", true}}}) {}
   Series model_series(const Experiment&, const std::string& channel, const std::string& dir) const override {
     const std::string h5 = dir + "/results.h5";
     if (channel == "drive_torque") return sensor_column(h5, "mechanism", "drive torque");
@@ -43,6 +41,16 @@ class Planting final : public ExperimentType {
     for (const auto& m : planting_metrics(dir + "/results.h5", kFlowSensor))
       if (m.name == channel) return m.value;
     throw std::runtime_error("experiment '" + e.name + "': no planting metric '" + channel + "'");
+  }
+  // The interface mass flow is the sensor kFlowSensor's: a scenario without it is refused before any run.
+  void check(const Experiment& e, const std::string& file) const override {
+    if (std::none_of(e.series.begin(), e.series.end(), [](auto& s) { return s.channel == "mass_flow"; })) return;
+    const app::Scenario sc = app::load_scenario(e.scenario, e.conditions);
+    std::vector<std::string> names;
+    for (const auto& s : sc.sensors) names.push_back(s.name);
+    if (std::find(names.begin(), names.end(), kFlowSensor) == names.end())
+      throw std::invalid_argument(file + ": experiment '" + e.name + "': channel mass_flow is read from the mass_flow_plane sensor '" +
+                                  kFlowSensor + "', which scenario " + e.scenario + " lacks (its sensors: " + joined_names(names) + ")");
   }
   std::vector<Phase> phases(const Experiment&, const MeasuredSeries& m, const std::string& dir) const override {
     const auto ev = run_events(dir + "/results.h5");

@@ -10,6 +10,7 @@
 #include "csv.h"
 #include "experiment_type.h"
 #include "h5_writer.h"
+#include "plot.h"
 #include "repose_test.h"
 #include "run_reader.h"
 #include "scenario.h"
@@ -21,13 +22,9 @@ namespace {
 
 class Repose final : public ExperimentType {
  public:
-  std::string name() const override { return "repose"; }
-  std::string doc() const override { return "angle of repose of a heap from a funnel (dibble calibrate repose)"; }
-  bool has_bed() const override { return false; }
-  const std::vector<ChannelSpec>& channels() const override {
-    static const std::vector<ChannelSpec> c{{"repose_angle", "deg", "angle of repose of the heap"}};
-    return c;
-  }
+  Repose()
+      : ExperimentType({"repose", "angle of repose of a heap from a funnel (dibble calibrate repose)", "", false, false,
+                        {{"repose_angle", "deg", "angle of repose of the heap"}}}) {}
   std::vector<std::string> run_args(const Experiment&) const override { return {"calibrate", "repose"}; }
   double model_scalar(const Experiment&, const std::string&, const std::string& dir) const override {
     return csv_column(dir + "/repose.csv", "angle", true);
@@ -37,12 +34,6 @@ class Repose final : public ExperimentType {
 const TypeRegistrar reg(std::make_shared<Repose>());
 
 }  // namespace
-
-void plot_with(const std::string& script, const std::string& arg, std::ostream& log) {
-  const std::string path = std::string(DIBBLE_SOURCE_DIR) + "/examples/" + script;
-  if (fs::exists(path) && fs::exists("/usr/bin/python3"))
-    if (std::system(("/usr/bin/python3 " + path + " " + arg).c_str()) != 0) log << "(plot failed: " << script << ")\n";
-}
 
 std::vector<double> repose_angles(const std::string& dir) {
   const std::string path = dir + "/repose.csv";

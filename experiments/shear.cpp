@@ -10,6 +10,7 @@
 #include "h5_reader.h"
 #include "h5_writer.h"
 #include "lab.h"
+#include "plot.h"
 #include "run_reader.h"
 #include "scenario.h"
 #include "shear_test.h"
@@ -21,15 +22,11 @@ namespace {
 
 class Shear final : public ExperimentType {
  public:
-  std::string name() const override { return "shear"; }
-  std::string doc() const override { return "direct shear at several normal stresses, Coulomb fit (dibble calibrate shear)"; }
-  bool has_bed() const override { return false; }
-  const std::vector<ChannelSpec>& channels() const override {
-    static const std::vector<ChannelSpec> c{{"cohesion", "Pa", "Coulomb cohesion C"},
-                                            {"friction_angle", "deg", "internal friction angle phi"},
-                                            {"peak_shear_stress", "Pa", "peak shear stress at the experiment's normal stress"}};
-    return c;
-  }
+  Shear()
+      : ExperimentType({"shear", "direct shear at several normal stresses, Coulomb fit (dibble calibrate shear)", "", false, false,
+                        {{"cohesion", "Pa", "Coulomb cohesion C"},
+                         {"friction_angle", "deg", "internal friction angle phi"},
+                         {"peak_shear_stress", "Pa", "peak shear stress at the experiment's normal stress"}}}) {}
   std::vector<std::string> run_args(const Experiment&) const override { return {"calibrate", "shear"}; }
   double model_scalar(const Experiment&, const std::string& channel, const std::string& dir) const override {
     return csv_column(dir + "/coulomb.csv", channel == "cohesion" ? "cohesion" : "phi", false);

@@ -2,6 +2,7 @@
 // The checks every TOML input of the loop shares (measurement files, declared experiment types):
 // "FILE:LINE", unknown keys with the nearest valid one, arrays of numbers.
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <toml++/toml.h>
@@ -21,6 +22,21 @@ inline void check_keys(const toml::table& t, const std::vector<std::string>& all
     e.push_back(at(file, v) + ": unknown key '" + key + "' in " + what + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
                 "; valid keys: " + joined_names(allowed));
   }
+}
+
+// Key `key` of table t as a T (std::string, double, bool), `def` when it is absent; a value of
+// another type is an error at its line, never silently the default.
+template <class T>
+T value_of(const toml::table& t, const std::string& key, T def, const std::string& file, const std::string& what,
+           std::vector<std::string>& e) {
+  const toml::node* n = t.get(key);
+  if (!n) return def;
+  if (auto v = n->value_exact<T>()) return *v;
+  if constexpr (std::is_same_v<T, double>)
+    if (auto i = n->value_exact<int64_t>()) return static_cast<double>(*i);  // 1 is 1.0
+  const char* type = std::is_same_v<T, std::string> ? "a string" : std::is_same_v<T, double> ? "a number" : "true or false";
+  e.push_back(at(file, *n) + ": " + what + "." + key + " must be " + type);
+  return def;
 }
 
 // The numbers of array `key` (errors at the array's or the element's line).

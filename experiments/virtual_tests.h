@@ -23,7 +23,4 @@ int run_shear_test(const VirtualTestOptions& o, std::ostream& log);
 // The angle of every replicate in DIR/repose.csv.
 std::vector<double> repose_angles(const std::string& dir);
 
-// Runs examples/SCRIPT ARG with Debian's python3 when both are there; says so when it fails.
-void plot_with(const std::string& script, const std::string& arg, std::ostream& log);
-
 }  // namespace dibble::experiments

@@ -33,6 +33,10 @@ std::vector<std::shared_ptr<DeclaredType>> declared_types(const toml::table& roo
     else if (depth > 4) e.push_back(at(path, *from) + ": types_from nests too deep");
     else {
       const std::string p = std::filesystem::path(*f).is_relative() ? (std::filesystem::path(path).parent_path() / *f).string() : *f;
+      if (!std::filesystem::is_regular_file(p)) {
+        e.push_back(at(path, *from) + ": types_from = \"" + *f + "\": " + p + " cannot be read");
+        return out;
+      }
       try {
         const toml::table other = toml::parse_file(p);
         out = declared_types(other, p, e, depth + 1);

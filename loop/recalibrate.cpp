@@ -49,11 +49,13 @@ struct Surfaces {
   std::vector<std::vector<double>> coef;
   std::vector<double> d, s;
   double chi2(const std::vector<double>& u) const {
+    std::vector<double> tv;  // the terms at u: the same for every sample
+    for (const auto& t : terms) tv.push_back(calibration::term_value(t, u));
     double sum = 0;
     for (size_t i = 0; i < d.size(); ++i) {
       if (!std::isfinite(coef[i][0])) continue;
       double y = 0;
-      for (size_t k = 0; k < terms.size(); ++k) y += coef[i][k] * calibration::term_value(terms[k], u);
+      for (size_t k = 0; k < terms.size(); ++k) y += coef[i][k] * tv[k];
       sum += std::pow((y - d[i]) / s[i], 2);
     }
     return sum;

@@ -11,7 +11,7 @@
 #include "experiment_type.h"
 #include "ledger.h"
 #include "scenario.h"
-#include "virtual_tests.h"
+#include "plot.h"
 
 namespace dibble::loop {
 namespace fs = std::filesystem;
@@ -32,11 +32,18 @@ void check_scenarios(const std::vector<Experiment>& ex, const ModelVersion& m, c
   for (const auto& e : ex) {
     check_channels(e, file);
     if (!e.type_of().has_bed()) continue;
+    app::Scenario sc;
     try {
-      app::load_scenario(e.scenario, m.overrides_for(e));
+      sc = app::load_scenario(e.scenario, m.overrides_for(e));
     } catch (const app::ScenarioError& err) {
       throw std::runtime_error(file + ": experiment '" + e.name + "' with model '" + m.name + "':\n" + err.what());
     }
+    // Its bed is the checkpoint at the end of settling: without one the first run would settle and
+    // then fail to find it.
+    if (sc.run.checkpoint_times.empty())
+      throw std::runtime_error(file + ": experiment '" + e.name + "' (type " + e.type + ") continues from a settled bed, but its "
+                               "scenario " + e.scenario + " writes no checkpoint: set run.checkpoint_at to the end of settling" +
+                               (e.kind && !experiments::experiment_types().contains(e.type) ? " (or bed = false in its type)" : ""));
   }
 }
 
@@ -45,8 +52,6 @@ Session open_session(const Request& r) {
   check_scenarios(s.ex, s.m, r.measurements);
   return s;
 }
-
-void plot(const std::string& script, const std::string& arg, std::ostream& log) { experiments::plot_with(script, arg, log); }
 
 namespace {
 // The contact model of the first experiment with a bed (what the ledger records of the model).
@@ -75,7 +80,7 @@ double report(const Response& resp, const ModelVersion& m, const Request& r, con
     ledger_add(r.ledger, m, r.measurements, rows, chi2, n, describe(ex, m));
     log << "ledger " << r.ledger << ": model " << m.name << " recorded\n";
   }
-  plot("plot_compare.py", dir, log);
+  experiments::plot_with("plot_compare.py", dir, log);
   return chi2;
 }
 

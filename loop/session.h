@@ -23,8 +23,6 @@ Session open_session(const Request& r);
 // Every experiment's channels can be read and its scenario loads with the model's overrides,
 // before anything runs.
 void check_scenarios(const std::vector<Experiment>& ex, const ModelVersion& m, const std::string& file);
-// examples/SCRIPT ARG with Debian's python3.
-void plot(const std::string& script, const std::string& arg, std::ostream& log);
 // Writes the comparison of response `resp` into `dir` (compare.csv, .txt, overlay.csv, .png) and
 // the ledger; returns chi2.
 double report(const Response& resp, const ModelVersion& m, const Request& r, const std::vector<Experiment>& ex,

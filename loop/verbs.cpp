@@ -11,6 +11,7 @@
 #include "csv.h"
 #include "diagnose.h"
 #include "ledger.h"
+#include "plot.h"
 #include "session.h"
 
 namespace dibble::loop {
@@ -58,13 +59,13 @@ int diagnose(const Request& c, std::ostream& log) {
     save_model(next, dir + "/next_model.toml");
     log << "the model with it: " << dir << "/next_model.toml (compare it, or refine with dibble recalibrate)\n";
   }
-  plot("plot_diagnosis.py", dir, log);
+  experiments::plot_with("plot_diagnosis.py", dir, log);
   return 0;
 }
 
 int history(const std::string& ledger, std::ostream& log) {
   log << history_text(ledger);
-  plot("plot_history.py", ledger, log);
+  experiments::plot_with("plot_history.py", ledger, log);
   log << "plot: " << ledger << "/history.png\n";
   return 0;
 }

@@ -415,7 +415,7 @@ struct Reader {
   const toml::node* node(const std::string& key) const { return t ? t->get(key) : nullptr; }
   std::string at(const std::string& key) const {
     const toml::node* n = node(key);
-    return n ? where(n->source()) : (t ? where(t->source()) : "scenario");
+    return n ? where(*n) : (t ? where(t->source()) : "scenario");
   }
 };
 

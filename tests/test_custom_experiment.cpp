@@ -84,7 +84,7 @@ TEST(CustomExperiment, BadDeclarationsAreRefusedBeforeAnyRunNamingFileAndLine) {
     std::filesystem::remove_all(dir + "/o");
     const int rc = run_cli(dir, "compare " + f + " --out " + dir + "/o");
     const std::string log = read_text(dir + "/log.txt");
-    EXPECT_EQ(rc, 2) << log;
+    EXPECT_TRUE(rc == 1 || rc == 2) << "exit code " << rc << ": " << log;  // an error, not a signal
     EXPECT_NE(log.find(expect), std::string::npos) << "expected: " << expect << "\ngot:\n" << log;
     EXPECT_FALSE(std::filesystem::exists(dir + "/o/runs")) << "ran before refusing: " << log;
     EXPECT_FALSE(std::filesystem::exists(dir + "/o/beds")) << "settled a bed before refusing: " << log;
@@ -103,6 +103,11 @@ TEST(CustomExperiment, BadDeclarationsAreRefusedBeforeAnyRunNamingFileAndLine) {
   refused(replace_all(good, "until = { max = \"force\" }", "until = { event = \"entry\" }"),
           "bad.toml:36: event \"entry\": experiment 'punch-a' (type punch, scenario " + kDir +
               "/punch.toml) is not a coupled run: it records no events");
+  refused(replace_all(good, "until = { max = \"force\" }", "until = { time = 0.5 }"),
+          "bad.toml:36: phase 'loading' ends at { time = 0.5 }, which never happens in the measured data of experiment 'punch-a'");
+  refused(replace_all(good, "type = \"punch\"\n", "type = \"punch\"\nconditions = { \"run.checkpoint_at\" = 0.0 }\n"),
+          "experiment 'punch-a' (type punch) continues from a settled bed, but its scenario " + kDir +
+              "/punch.toml writes no checkpoint: set run.checkpoint_at to the end of settling (or bed = false in its type)");
   refused(replace_all(good, "type = \"punch\"", "type = \"pnuch\""),
           "experiments.type = \"pnuch\" is not one of blade, penetration, planting, repose, shear, punch (did you mean 'punch'?)");
 }

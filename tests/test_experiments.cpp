@@ -197,6 +197,7 @@ channel = "force"
 unit = "N"
 sensor = "tool"
 colum = "fz_mean"
+scale = "minus one"
 [[experiment_types.scalars]]
 channel = "peak"
 unit = "kN"
@@ -217,11 +218,12 @@ until = { max = "force", time = 0.3 }
   for (const auto& x : e) all += x + "\n";
   EXPECT_NE(all.find("decl.toml:1: experiment type 'penetration' is built in"), std::string::npos) << all;
   EXPECT_NE(all.find("decl.toml:8: unknown key 'colum' in [[experiment_types.series]] (did you mean 'column'?)"), std::string::npos) << all;
-  EXPECT_NE(all.find("decl.toml:9: reduce = \"maximum\" is not one of max, min, mean"), std::string::npos) << all;
-  EXPECT_NE(all.find("decl.toml:9: channel 'peak' has unit \"kN\"; its series 'force' is in \"N\""), std::string::npos) << all;
-  EXPECT_NE(all.find("decl.toml:14: channel 'rise' (time_of_max) is a time: its unit is \"s\""), std::string::npos) << all;
-  EXPECT_NE(all.find("decl.toml:14: of = \"forse\" is not a series channel of type 'penetration' (its series: force)"), std::string::npos) << all;
-  EXPECT_NE(all.find("decl.toml:19: phase 'a' needs until = EVENT"), std::string::npos) << all;
-  EXPECT_NE(all.find("decl.toml:23: 'until' must name exactly one of time, fraction, max, min, crossing, event (it names 2)"),
+  EXPECT_NE(all.find("decl.toml:9: experiment_types.series.scale must be a number"), std::string::npos) << all;
+  EXPECT_NE(all.find("decl.toml:10: reduce = \"maximum\" is not one of max, min, mean"), std::string::npos) << all;
+  EXPECT_NE(all.find("decl.toml:10: channel 'peak' has unit \"kN\"; its series 'force' is in \"N\""), std::string::npos) << all;
+  EXPECT_NE(all.find("decl.toml:15: channel 'rise' (time_of_max) is a time: its unit is \"s\""), std::string::npos) << all;
+  EXPECT_NE(all.find("decl.toml:15: of = \"forse\" is not a series channel of type 'penetration' (its series: force)"), std::string::npos) << all;
+  EXPECT_NE(all.find("decl.toml:20: phase 'a' needs until = EVENT"), std::string::npos) << all;
+  EXPECT_NE(all.find("decl.toml:24: 'until' must name exactly one of time, fraction, max, min, crossing, event (it names 2)"),
             std::string::npos) << all;
 }
