@@ -1,0 +1,62 @@
+#pragma once
+// One correlated-noise model for the measured samples, used by every fit and test of the loop's
+// inference (diagnose, recalibrate). A residual (measured - model) has two independent Gaussian
+// parts, both correlated in time within a channel and independent between channels:
+//   - the measurement's: its stated standard deviation per sample sigma_m,i and a correlation time
+//     tau_m (a lab's repeatability is correlated in time: a stiffer sample pushes back all along;
+//     0 = white), from the measurement file;
+//   - the model's own packing noise: the standard deviation over replicate packings sigma_n,i and
+//     its correlation time tau_n, estimated from a replicate run.
+// Each has the exponential (continuous AR(1), Ornstein-Uhlenbeck) kernel
+//   C_ij = sigma_i sigma_j exp(-|t_i - t_j| / tau)        (Rasmussen & Williams 2006, eq. 4.15)
+// and the residual's covariance is their sum C = C_m + C_n. chi2 = r^T C^-1 r is computed as
+// |L^-1 r|^2 with the Cholesky factor L of each channel's block (the whitened residual: under the
+// model, independent standard normal components; component i is sample i's innovation given the
+// channel's earlier samples, so it belongs to sample i's phase).
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "rng.h"
+
+namespace dibble::loop {
+
+using Vec = std::vector<double>;
+
+double gaussian(Rng& rng);  // standard normal (Box-Muller on the fixed-algorithm Rng)
+
+struct NoiseBlock {
+  size_t begin = 0, end = 0;  // samples [begin, end): one channel
+  double tau_meas = 0;        // [s] correlation time of the measurement's noise (0: white)
+  double tau_model = 0;       // [s] correlation time of the model's packing noise
+};
+
+class NoiseModel {
+ public:
+  NoiseModel() = default;
+  // t [s], sigma_meas and sigma_model per sample (sigma_meas > 0; sigma_model >= 0), the channels.
+  NoiseModel(Vec t, Vec sigma_meas, Vec sigma_model, std::vector<NoiseBlock> blocks);
+  // White noise of the stated uncertainty only (one block per sample).
+  static NoiseModel white(const Vec& sigma);
+  size_t size() const { return t_.size(); }
+  Vec whiten(const Vec& r) const;      // L^-1 r per block; non-finite entries count as 0
+  double chi2(const Vec& r) const;     // |L^-1 r|^2
+  Vec draw_meas(Rng& rng) const;       // a draw of the measurement's noise
+  Vec draw_model(Rng& rng) const;      // a draw of one run's packing noise
+  const std::vector<NoiseBlock>& blocks() const { return blocks_; }
+  const Vec& sigma_meas() const { return sm_; }
+  const Vec& sigma_model() const { return sn_; }
+
+ private:
+  Vec t_, sm_, sn_;
+  std::vector<NoiseBlock> blocks_;
+  std::vector<Eigen::MatrixXd> l_, lm_, ln_;  // per block: Cholesky factors of C, C_m, C_n
+};
+
+// The correlation time [s] of a noise series sampled at t (per block, from lag-1 autocorrelation
+// rho of the differences d: tau = -dt / ln rho with dt the mean spacing; 0 when rho <= 0).
+double correlation_time(const Vec& t, const Vec& d);
+
+}  // namespace dibble::loop
