@@ -109,10 +109,15 @@ int main(int argc, char** argv) {
   auto* cmp = app.add_subcommand("compare", "run the model on every experiment of a measurement file: RMSE, NRMSE, bias, chi2, "
                                             "peak error, lag per channel and phase; overlay plots");
   loop_common(cmp, false);
-  auto* dia = app.add_subcommand("diagnose", "which effect is missing: perturbation runs of every candidate effect from the settled "
-                                             "beds, strength fitted to the residual, ranked by the misfit removed");
+  auto* dia = app.add_subcommand("diagnose", "which effect is missing or which parameter is off: probe runs of every candidate, "
+                                             "forward selection against a simulated null, intervals, the misfit that remains");
   loop_common(dia, false);
-  dia->add_option("--range", lo.ranges, "searched strength range of a candidate: EFFECT=0:MAX or EFFECT.PARAM=0:MAX");
+  dia->add_option("--range", lo.ranges, "searched range of a candidate: EFFECT=0:MAX, EFFECT.PARAM=0:MAX, or a parameter "
+                                        "PAIR.PARAM=LO:HI (soil-soil.friction=0.3:0.7, soil.shear_modulus=1e6:1e8)");
+  dia->add_option("--candidates", lo.candidates, "only these candidates: effects, mechanism, parameters, or names (sjkr, friction, "
+                                                 "\"friction of soil-steel\", soil-steel.friction); default all")->delimiter(',');
+  dia->add_option("--alpha", lo.alpha, "false-alarm rate of each selection step (default 0.05)");
+  dia->add_option("--max-effects", lo.max_effects, "most candidates forward selection adds (default 3)");
   dia->add_option("--name", lo.name, "name of the model with the best supported effect (default MODEL+EFFECT)");
   auto* rec = app.add_subcommand("recalibrate", "fit parameters of a model to the measurements (3-level factorial design, "
                                                 "quadratic surface per sample, a verification run)");
@@ -226,9 +231,14 @@ int main(int argc, char** argv) {
         std::cout << "\n";
         for (const auto& s : x.scalars)
           std::cout << "    " << s.channel << " = " << s.value << " +- " << s.uncertainty << " " << s.unit << "\n";
-        for (const auto& s : x.series)
-          std::cout << "    " << s.channel << ": " << s.t.size() << " points, t = " << s.t.front() << " ... " << s.t.back()
-                    << " s, +- " << s.uncertainty << " " << s.unit << "\n";
+        for (const auto& s : x.series) {
+          std::cout << "    " << s.channel << ": " << s.t.size() << " points, t = " << s.t.front() << " ... " << s.t.back() << " s, +- ";
+          if (s.sigma.empty()) std::cout << s.uncertainty;
+          else std::cout << *std::min_element(s.sigma.begin(), s.sigma.end()) << " to " << *std::max_element(s.sigma.begin(), s.sigma.end());
+          std::cout << " " << s.unit;
+          if (s.correlation_time > 0) std::cout << ", noise correlated over " << s.correlation_time << " s";
+          std::cout << "\n";
+        }
       }
       // The types it uses (built in or declared), with every channel they can be compared on.
       std::vector<std::string> seen;

@@ -18,8 +18,17 @@ struct MeasuredScalar {
 
 struct MeasuredSeries {
   std::string channel, unit;
-  double uncertainty = 0;
+  double uncertainty = 0;        // one standard deviation for every sample, or
   std::vector<double> t, values;
+  std::vector<double> sigma = {};     // one per sample (when not empty)
+  // The test-to-test repeatability (a soil sample stiffer than another pushes back all along): a
+  // part of the noise correlated in time, beside the white `uncertainty`; one or per sample.
+  double repeatability = 0;
+  std::vector<double> repeat = {};
+  // [s] of the repeatability (exponential kernel); without a repeatability, of the uncertainty.
+  double correlation_time = 0;
+  double sigma_at(size_t i) const { return sigma.empty() ? uncertainty : sigma[i]; }
+  double repeat_at(size_t i) const { return repeat.empty() ? repeatability : repeat[i]; }
 };
 
 struct Experiment {

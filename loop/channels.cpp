@@ -19,8 +19,15 @@ std::vector<ChannelResult> read_channels(const Experiment& e, const std::string&
   }
   for (const auto& s : e.series) {
     const experiments::Series m = type.model_series(e, s.channel, dir);
-    ChannelResult c{e.name, s.channel, s.unit, true, s.t, s.values, std::vector<double>(s.t.size(), s.uncertainty),
-                    calibration::resample(m.t, m.v, s.t), type.phases(e, s, dir)};
+    // The total one-sigma of a sample: the white uncertainty and the repeatability in quadrature.
+    std::vector<double> sigma(s.t.size()), repeat;
+    const bool has_repeat = !s.repeat.empty() || s.repeatability > 0;
+    for (size_t i = 0; i < sigma.size(); ++i) {
+      sigma[i] = std::hypot(s.sigma_at(i), s.repeat_at(i));
+      if (has_repeat) repeat.push_back(s.repeat_at(i));
+    }
+    ChannelResult c{e.name, s.channel, s.unit, true, s.t, s.values, sigma, calibration::resample(m.t, m.v, s.t), type.phases(e, s, dir),
+                    s.correlation_time, repeat};
     out.push_back(c);
   }
   return out;

@@ -16,6 +16,9 @@ struct ChannelResult {
   bool series = false;
   std::vector<double> t, measured, sigma, model;  // on the measured samples (a scalar: one, t = 0)
   std::vector<Phase> phases;
+  double correlation_time = 0;  // [s] of the measurement's correlated part (measurements.h; 0 = white)
+  std::vector<double> repeat = {};  // the correlated part of sigma (the rest is white); empty: none,
+                                    // unless correlation_time > 0 (then all of sigma is correlated)
 };
 
 // The run's output folder `run_dir` of experiment `e`, read on every measured channel. Throws

@@ -1,64 +1,76 @@
 #pragma once
-// Which effect is missing? For every effect of the library that the model lacks or has
-// switched off (an extra with a strength parameter, on the pairs its diagnosis_pairs names: soil-soil
-// for cohesion and plasticity, soil-steel for adhesion; effects a user adds in models/effects/ are
-// found the same way; and, with a planting experiment, the planter's mechanism effects), two
-// perturbation runs at half and full strength of the searched range share the baseline's packing
-// seed (from t = 0, or from the settled beds with --from-beds). Per measured sample the model
-// is interpolated quadratically in the strength, the strength minimising chi-square is found within
-// the range, and the candidate is scored by the chi-square it removes, less a BIC penalty of ln N
-// for its one parameter (Schwarz 1978). The best candidate is supported when it removes more than
-// the likelihood-ratio test's 10.83 (p = 0.001, 1 dof) plus three times what a replicate packing
-// alone removes (DEM packing noise is smooth in time and can mimic a signature); when it is not,
-// the residual is reported as what it is (noise at the stated uncertainty, or a misfit no
-// candidate explains).
+// Which effect is missing, or which parameter is off? The candidates:
+//   - every extra of the library with a strength parameter that the model lacks or has at zero, on
+//     every soil pair of a kind it declares meaningful (EffectInfo::diagnosis_pairs: cohesion,
+//     adhesion and plasticity on soil-soil and soil-steel); an effect a user adds to
+//     models/effects/ with a strength is a candidate with no other change;
+//   - the planter's mechanism effects (spindle bearing friction, jaw hinge friction), where an
+//     experiment has a mechanism;
+//   - the model's own parameters: friction, rolling friction and restitution of every soil pair
+//     and the soil's shear modulus, each either side of its value: a mis-calibrated parameter
+//     competes with a missing effect.
+// Two probe runs per candidate (an effect at half and full strength of its range; a parameter at
+// either end of its range) share the baseline's packing seed. The statistics are
+// inference.h's: forward selection with a null calibrated by simulation (a stated false-alarm
+// rate), intervals, range widening, the misfit that remains, confounded candidates.
 #include <iosfwd>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "inference.h"
 #include "model_info.h"
 #include "runs.h"
 
 namespace dibble::loop {
 
 struct Candidate {
-  std::string effect, pair, param, unit;  // pair "mechanism": a planter effect (planting experiments only)
-  double hi = 0;                           // searched range [0, hi]
-  std::vector<std::string> existing;       // the pair's extras already there
-  std::vector<std::string> sets(double strength) const;
-  std::string label() const;               // "sjkr on soil-soil"
-  bool mechanism() const { return pair == "mechanism"; }
+  enum class Kind { Effect, Mechanism, Parameter };
+  Kind kind = Kind::Effect;
+  std::string effect;  // the effect's registry name ("" for a parameter)
+  std::string pair;    // "soil-soil", "mechanism", or for a material's parameter the material
+  std::string param, unit;
+  std::string key;     // a parameter's scenario key ("pairs.soil-soil.friction")
+  double base = 0, lo = 0, hi = 0;  // the model's value and the searched range
+  double limit_lo = 0, limit_hi = 0;  // what the range may be widened to
+  std::vector<std::string> existing;  // the pair's extras (or mechanism effects) already there
+  std::vector<std::string> sets(double value) const;
+  std::string label() const;          // "sjkr on soil-soil", "friction of soil-steel", "spindle_friction (mechanism)"
+  bool mechanism() const { return kind == Kind::Mechanism; }
+  bool parameter() const { return kind == Kind::Parameter; }
 };
 
-// ranges: "effect.param=0:hi" or "effect=0:hi" overrides of the searched range.
-std::vector<Candidate> find_candidates(const std::vector<PairInfo>& pairs, const MechanismInfo& mech,
-                                       const std::map<std::string, double>& ranges);
-
-struct CandidateScore {
-  Candidate c;
-  double strength = 0, strength_error = 0, chi2 = 0, delta_chi2 = 0, score = 0, p_value = 1;
-  bool supported = false;
-  std::vector<std::pair<std::string, double>> explained;  // "experiment/channel/phase" -> chi2 removed there
-  std::vector<double> signature;                          // model change at the fitted strength, per sample
+struct DiagnoseOptions {
+  // --range NAME=LO:HI: NAME an effect ("sjkr", "sjkr.cohesion_energy_density"), a mechanism effect,
+  // or a parameter ("soil-soil.friction", "soil.shear_modulus").
+  std::map<std::string, std::pair<double, double>> ranges;
+  std::vector<std::string> only;  // --candidates: effects, mechanism, parameters, or names; empty = all
+  double alpha = 0.05;
+  int max_selected = 3;
+  int null_draws = 1000;
+  uint64_t seed = 1;
 };
+
+std::vector<Candidate> find_candidates(const std::vector<PairInfo>& pairs, const std::vector<std::pair<std::string, double>>& moduli,
+                                       const MechanismInfo& mech, const DiagnoseOptions& o);
 
 struct Diagnosis {
-  double chi2_base = 0, p_base = 1;
-  double noise_delta = 0;  // chi2 removed by another packing alone (the noise reference)
-  double threshold = 0;    // what a candidate must remove to be supported
-  double effective_samples = 0;  // samples / noise correlation time, summed over channels
-  size_t samples = 0;
-  std::vector<CandidateScore> ranked;  // best first
-  std::string verdict;
+  std::vector<Candidate> candidates;  // after widening (their ranges)
+  inference::Result r;
+  double alpha = 0.05;
+  std::vector<size_t> order() const;  // the selected first (in the order found), then by chi2 removed
 };
 
-Diagnosis diagnose(const std::vector<Experiment>& ex, const ModelVersion& m, const LoopOptions& o,
-                   const std::map<std::string, double>& ranges, std::ostream& log, Response* base_out = nullptr);
+Diagnosis diagnose(const std::vector<Experiment>& ex, const ModelVersion& m, const LoopOptions& o, const DiagnoseOptions& d,
+                   std::ostream& log, Response* base_out = nullptr);
 
 std::string diagnosis_text(const Diagnosis& d);
 std::string diagnosis_csv(const Diagnosis& d);
+std::string remaining_csv(const Diagnosis& d);
 std::string signatures_csv(const Diagnosis& d, const Response& base);
+// The model with every selected candidate at its fitted value (mechanism effects by type).
+ModelVersion next_model(const Diagnosis& d, const ModelVersion& m, const std::vector<Experiment>& ex);
 
 // The experiment types of `ex` that have a planter mechanism (where a mechanism effect acts).
 std::vector<std::string> mechanism_types(const std::vector<Experiment>& ex);

@@ -293,7 +293,7 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
     CandidateResult& cr = res.candidates[k];
     cr.spec = c.spec, cr.widenings = c.widenings;
     const Fit1 f = fit1(ctx.u0, c.basis());
-    cr.value = c.spec.base + f.z;
+    cr.value = cr.value_alone = c.spec.base + f.z;
     cr.delta_chi2 = res.chi2_base - f.chi2;
     const int edge = edge_of(c, f.z);
     cr.at_limit = edge != 0 && cr.delta_chi2 >= o.widen_min_delta &&
@@ -434,10 +434,10 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
     };
     CandidateResult& cr = res.candidates[k];
     bool open = false;
+    cr.value = c.spec.base + zhat;
     if (chosen || !c.spec.effect) {
       cr.lower = c.spec.base + lower_bound(0.5 * tail);
       cr.upper = c.spec.base + upper_bound(0.5 * tail, &open);
-      if (chosen) cr.value = c.spec.base + zhat;
     } else {
       cr.lower = c.spec.lo;
       cr.upper = c.spec.base + upper_bound(tail, &open);
@@ -446,6 +446,8 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
   }
 
   // What remains after the selected candidates.
+  res.selected_change.assign(n, 0.0);
+  for (size_t j = 0; j < sel.size(); ++j) add_q(res.selected_change, Basis{&ctx.c[sel[j]].s1, &ctx.c[sel[j]].s2, ctx.c[sel[j]].g}, zsel[j]);
   Vec r = ctx.u0;
   for (size_t j = 0; j < sel.size(); ++j) add_q(r, ctx.c[sel[j]].basis(), zsel[j], -1);
   res.chi2_final = dot(r, r);
@@ -493,7 +495,12 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
   for (size_t k : sel)
     for (size_t j : all) {
       if (j == k || res.candidates[j].p_local >= o.alpha) continue;
-      const Vec &a = ctx.c[k].f, &b = ctx.c[j].f;
+      // Their signatures at the values each fits alone (the full-range one when that is zero).
+      auto shape = [&](size_t c) {
+        Vec w = noise.whiten(res.candidates[c].signature);
+        return dot(w, w) > 0 ? w : ctx.c[c].f;
+      };
+      const Vec a = shape(k), b = shape(j);
       const double na = std::sqrt(dot(a, a)), nb = std::sqrt(dot(b, b));
       if (!(na > 0 && nb > 0)) continue;
       const double corr = dot(a, b) / (na * nb);
@@ -505,6 +512,32 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
                              fmt(corr, 3) + "; " + ctx.c[j].spec.name + " alone removes " + fmt(res.candidates[j].delta_chi2, 3) +
                              "): they differ most in " + best->first + "; an experiment that resolves that part better would separate them");
     }
+  // A candidate that alone explains the data about as well as a selected one (a likelihood ratio
+  // below 10, Jeffreys' "strong" evidence) cannot be told apart from it in these data.
+  std::vector<std::string> rivals;
+  if (!sel.empty()) {
+    const size_t k = sel.front();
+    for (size_t j : all) {
+      if (j == k || std::find(sel.begin(), sel.end(), j) != sel.end() || res.candidates[j].p_local >= o.alpha) continue;
+      if (res.candidates[k].delta_chi2 - res.candidates[j].delta_chi2 >= 2 * std::log(10.0)) continue;
+      const Vec a = noise.whiten(res.candidates[k].signature), b = noise.whiten(res.candidates[j].signature);
+      const double na = std::sqrt(dot(a, a)), nb = std::sqrt(dot(b, b));
+      std::string where = "every part alike";
+      double corr = 0;
+      if (na > 0 && nb > 0) {
+        corr = dot(a, b) / (na * nb);
+        std::map<std::string, double> sep;
+        for (size_t i = 0; i < n; ++i) sep[s.where[i]] += std::pow(a[i] / na - (corr > 0 ? 1 : -1) * b[i] / nb, 2);
+        where = std::max_element(sep.begin(), sep.end(), [](auto& x, auto& y) { return x.second < y.second; })->first;
+      }
+      rivals.push_back(ctx.c[j].spec.name + " (removes " + fmt(res.candidates[j].delta_chi2, 3) + " alone against " +
+                       fmt(res.candidates[k].delta_chi2, 3) + ")");
+      res.warnings.push_back(ctx.c[k].spec.name + " and " + ctx.c[j].spec.name + " explain these data about equally well (chi2 removed " +
+                             fmt(res.candidates[k].delta_chi2, 3) + " and " + fmt(res.candidates[j].delta_chi2, 3) +
+                             ", signature correlation " + fmt(corr, 2) + "): they differ most in " + where +
+                             "; a test that resolves that part better would tell them apart");
+    }
+  }
   for (size_t j = 0; j < sel.size(); ++j) {
     Vec after = ctx.u0;
     add_q(after, ctx.c[sel[j]].basis(), zsel[j], -1);
@@ -543,6 +576,11 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
     v << "EXPLAINED: ";
     for (size_t j = 0; j < sel.size(); ++j) v << (j ? "; " : "") << item(sel[j]);
     v << ". The misfit that remains is noise (chi2/n " << fmt(per_base) << " -> " << fmt(per_final) << ", p = " << fmt(res.p_final) << ")";
+    if (!rivals.empty()) {
+      v << ". But these data hardly prefer it to";
+      for (size_t j = 0; j < rivals.size(); ++j) v << (j ? "," : "") << " " << rivals[j];
+      v << ": see the warnings for the part of the test that would separate them";
+    }
   } else if (!sel.empty() && !(res.explained_fraction < 0.5)) {
     v << "PARTIAL: ";
     for (size_t j = 0; j < sel.size(); ++j) v << (j ? "; " : "") << item(sel[j]);

@@ -79,7 +79,8 @@ struct CandidateResult {
   CandidateSpec spec;           // the range after widening
   int widenings = 0;
   bool at_limit = false;        // the optimum sits at the parameter's limit: beyond what it allows
-  double value = 0;             // alone (joined to the selected ones when it is one of them: its joint value)
+  double value = 0;             // fitted jointly with the selected ones (with them when it is not one of them)
+  double value_alone = 0;       // fitted alone on the baseline
   double delta_chi2 = 0;        // chi2 it removes alone from the baseline
   double p_local = 1;           // its own false-alarm probability (no look-elsewhere)
   double lower = 0, upper = 0;  // interval at `level`; for an effect not selected: lower = 0, upper = its upper limit
@@ -109,6 +110,7 @@ struct Result {
   std::vector<size_t> ranking;              // by chi2 removed alone, best first
   std::vector<Step> steps;
   std::vector<size_t> selected;             // in the order found
+  Vec selected_change;                      // the model change of the selected ones at their joint values, per sample
   double chi2_final = 0, p_final = 1;
   double explained_fraction = 0;            // of the excess misfit chi2_base - n (NaN when there is none)
   std::vector<GroupMisfit> remaining;       // after the selected

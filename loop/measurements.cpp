@@ -125,6 +125,7 @@ std::vector<Experiment> load_measurements(const std::string& path) {
       name = m["channel"].value_or(std::string());
       unit = m["unit"].value_or(std::string());
       unc = m["uncertainty"].value_or(-1.0);
+      if (series && m["uncertainty"].is_array()) unc = 1.0;  // per sample: checked with the series
       const ChannelSpec* spec = x.kind->channel(name);
       if (!spec) {
         const std::string near = app::nearest(name, cn);
@@ -137,7 +138,9 @@ std::vector<Experiment> load_measurements(const std::string& path) {
                                                                           : "scalar: give it under [[experiments.scalars]]"));
       if (unit != spec->unit)
         e.push_back(mw + ": channel '" + name + "' has unit \"" + unit + "\"; it is measured in \"" + spec->unit + "\"");
-      if (!(unc > 0)) e.push_back(mw + ": channel '" + name + "' needs an uncertainty > 0 (one standard deviation, in " + spec->unit + ")");
+      if (!(unc > 0) || !std::isfinite(unc))
+        e.push_back(mw + ": channel '" + name + "': uncertainty must be a finite number > 0 (one standard deviation, in " + spec->unit +
+                    (series ? "; or an array of one per sample" : "") + ")");
     };
     if (const toml::array* sc = (*t)["scalars"].as_array())
       for (const auto& n : *sc) {
@@ -146,15 +149,16 @@ std::vector<Experiment> load_measurements(const std::string& path) {
         check_keys(*m, {"channel", "value", "uncertainty", "unit"}, "[[experiments.scalars]]", path, e);
         MeasuredScalar s;
         channel(*m, false, s.channel, s.unit, s.uncertainty);
-        if (auto v = (*m)["value"].value<double>()) s.value = *v;
-        else e.push_back(at(path, *m) + ": scalar '" + s.channel + "' needs a numeric value");
+        if (auto v = (*m)["value"].value<double>(); v && std::isfinite(*v)) s.value = *v;
+        else e.push_back(at(path, *m) + ": scalar '" + s.channel + "' needs a finite numeric value");
         x.scalars.push_back(s);
       }
     if (const toml::array* se = (*t)["series"].as_array())
       for (const auto& n : *se) {
         const toml::table* m = n.as_table();
         if (!m) continue;
-        check_keys(*m, {"channel", "unit", "uncertainty", "t", "values", "file"}, "[[experiments.series]]", path, e);
+        check_keys(*m, {"channel", "unit", "uncertainty", "repeatability", "correlation_time", "t", "values", "file"}, "[[experiments.series]]",
+                   path, e);
         MeasuredSeries s;
         channel(*m, true, s.channel, s.unit, s.uncertainty);
         const std::string mw = at(path, *m);
@@ -168,14 +172,54 @@ std::vector<Experiment> load_measurements(const std::string& path) {
             ++ln;
             if (line.empty() || line[0] == '#' || !(std::isdigit(static_cast<unsigned char>(line[0])) || line[0] == '-' || line[0] == '.')) continue;
             std::istringstream ls(line);
-            double tv, yv;
+            double tv, yv, sv;
             char comma;
-            if (ls >> tv >> comma >> yv) s.t.push_back(tv), s.values.push_back(yv);
-            else e.push_back(p + ":" + std::to_string(ln) + ": expected 'time,value'");
+            if (ls >> tv >> comma >> yv) {
+              s.t.push_back(tv), s.values.push_back(yv);
+              if (ls >> comma >> sv) s.sigma.push_back(sv);  // a third column: the sample's uncertainty
+            } else {
+              e.push_back(p + ":" + std::to_string(ln) + ": expected 'time,value' or 'time,value,uncertainty'");
+            }
           }
         } else {
           s.t = experiments::numbers((*m)["t"].node(), "t", path, mw, e);
           s.values = experiments::numbers((*m)["values"].node(), "values", path, mw, e);
+        }
+        if ((*m)["uncertainty"].is_array()) s.sigma = experiments::numbers((*m)["uncertainty"].node(), "uncertainty", path, mw, e);
+        if (!s.sigma.empty() && s.sigma.size() != s.t.size())
+          e.push_back(mw + ": series '" + s.channel + "' has " + std::to_string(s.sigma.size()) + " uncertainties for " +
+                      std::to_string(s.t.size()) + " samples (give one per sample, or one number)");
+        for (size_t k = 0; k < s.sigma.size(); ++k)
+          if (!(s.sigma[k] > 0) || !std::isfinite(s.sigma[k])) {
+            e.push_back(mw + ": series '" + s.channel + "': uncertainty of sample " + std::to_string(k) + " is " + std::to_string(s.sigma[k]) +
+                        "; it must be a finite number > 0");
+            break;
+          }
+        if (const auto* rn = (*m)["repeatability"].node()) {
+          if (rn->is_array()) s.repeat = experiments::numbers(rn, "repeatability", path, mw, e);
+          else if (auto v = rn->value<double>()) s.repeatability = *v;
+          std::vector<double> all = s.repeat.empty() ? std::vector<double>{s.repeatability} : s.repeat;
+          if (!s.repeat.empty() && s.repeat.size() != s.t.size())
+            e.push_back(mw + ": series '" + s.channel + "' has " + std::to_string(s.repeat.size()) + " repeatabilities for " +
+                        std::to_string(s.t.size()) + " samples (give one per sample, or one number)");
+          for (double v : all)
+            if (!(v >= 0) || !std::isfinite(v)) {
+              e.push_back(mw + ": series '" + s.channel + "': repeatability must be a finite number >= 0 (one standard deviation of the "
+                          "test-to-test scatter, in " + s.unit + "; or an array of one per sample)");
+              break;
+            }
+        }
+        for (size_t k = 0; k < s.values.size(); ++k)
+          if (!std::isfinite(s.values[k]) || (k < s.t.size() && !std::isfinite(s.t[k]))) {
+            e.push_back(mw + ": series '" + s.channel + "': sample " + std::to_string(k) + " is not a finite number");
+            break;
+          }
+        if (const auto* ct = (*m)["correlation_time"].node()) {
+          const auto v = ct->value<double>();
+          if (!v || !(*v >= 0) || !std::isfinite(*v))
+            e.push_back(mw + ": series '" + s.channel + "': correlation_time must be a number >= 0 [s] (the measurement noise's "
+                        "correlation time; 0 = white)");
+          else s.correlation_time = *v;
         }
         if (s.t.size() != s.values.size())
           e.push_back(mw + ": series '" + s.channel + "' has " + std::to_string(s.t.size()) + " times and " +
@@ -238,8 +282,15 @@ std::string measurements_toml(const std::vector<Experiment>& ex, const std::stri
       os << "[[experiments.scalars]]\nchannel = \"" << s.channel << "\"\nvalue = " << s.value << "\nuncertainty = " << s.uncertainty
          << "\nunit = \"" << s.unit << "\"\n";
     for (const auto& s : e.series)
-      os << "[[experiments.series]]\nchannel = \"" << s.channel << "\"\nunit = \"" << s.unit << "\"\nuncertainty = " << s.uncertainty
-         << "\nt = " << array(s.t) << "\nvalues = " << array(s.values) << "\n";
+    {
+      os << "[[experiments.series]]\nchannel = \"" << s.channel << "\"\nunit = \"" << s.unit << "\"\nuncertainty = ";
+      if (s.sigma.empty()) os << s.uncertainty;
+      else os << array(s.sigma);
+      if (!s.repeat.empty()) os << "\nrepeatability = " << array(s.repeat);
+      else if (s.repeatability > 0) os << "\nrepeatability = " << s.repeatability;
+      if (s.correlation_time > 0) os << "\ncorrelation_time = " << s.correlation_time;
+      os << "\nt = " << array(s.t) << "\nvalues = " << array(s.values) << "\n";
+    }
   }
   return os.str();
 }

@@ -33,6 +33,20 @@ std::vector<PairInfo> soil_pairs(const std::vector<Experiment>& ex, const ModelV
   return out;
 }
 
+std::vector<std::pair<std::string, double>> soil_moduli(const std::vector<Experiment>& ex, const ModelVersion& m) {
+  std::vector<std::pair<std::string, double>> out;
+  std::set<std::string> seen;
+  for (const auto& e : ex) {
+    if (!e.type_of().has_bed()) continue;
+    const Scenario sc = load_scenario(e.scenario, m.overrides_for(e));
+    for (const auto& f : sc.factories) {
+      const auto mat = models::complete_material(sc.materials[f.material]);
+      if (seen.insert(mat.name).second) out.push_back({mat.name, mat.shear_modulus});
+    }
+  }
+  return out;
+}
+
 MechanismInfo mechanism_info(const std::vector<Experiment>& ex, const ModelVersion& m) {
   MechanismInfo info;
   for (const auto& e : ex) {

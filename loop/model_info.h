@@ -17,6 +17,8 @@ struct PairInfo {
   std::vector<std::pair<std::string, double>> values;  // its parameter values
 };
 std::vector<PairInfo> soil_pairs(const std::vector<Experiment>& ex, const ModelVersion& m);
+// The particles' materials with their shear modulus G [Pa] (a stiffness a diagnosis may recalibrate).
+std::vector<std::pair<std::string, double>> soil_moduli(const std::vector<Experiment>& ex, const ModelVersion& m);
 // The planter's mechanism effects switched on, with their values, in the first experiment whose
 // type has a mechanism (none: no mechanism candidates).
 struct MechanismInfo {

@@ -38,16 +38,22 @@ Eigen::MatrixXd cholesky(Eigen::MatrixXd c) {
 }  // namespace
 
 NoiseModel::NoiseModel(Vec t, Vec sigma_meas, Vec sigma_model, std::vector<NoiseBlock> blocks)
-    : t_(std::move(t)), sm_(std::move(sigma_meas)), sn_(std::move(sigma_model)), blocks_(std::move(blocks)) {
-  if (sm_.size() != t_.size() || sn_.size() != t_.size()) throw std::invalid_argument("noise model: sizes differ");
+    : NoiseModel(t, Vec(t.size(), 0.0), std::move(sigma_meas), std::move(sigma_model), std::move(blocks)) {}
+
+NoiseModel::NoiseModel(Vec t, Vec sigma_white, Vec sigma_meas, Vec sigma_model, std::vector<NoiseBlock> blocks)
+    : t_(std::move(t)), sw_(std::move(sigma_white)), sm_(std::move(sigma_meas)), sn_(std::move(sigma_model)), blocks_(std::move(blocks)) {
+  if (sw_.size() != t_.size() || sm_.size() != t_.size() || sn_.size() != t_.size()) throw std::invalid_argument("noise model: sizes differ");
   size_t next = 0;
   for (const auto& b : blocks_) {
     if (b.begin != next || b.end < b.begin || b.end > t_.size()) throw std::invalid_argument("noise model: blocks must tile the samples");
     next = b.end;
     for (size_t i = b.begin; i < b.end; ++i)
-      if (!(sm_[i] > 0) || !std::isfinite(sm_[i]) || !(sn_[i] >= 0) || !std::isfinite(sn_[i]))
-        throw std::invalid_argument("noise model: sample " + std::to_string(i) + " needs sigma_meas > 0 and sigma_model >= 0, finite");
-    const Eigen::MatrixXd cm = kernel(t_, sm_, b.begin, b.end, b.tau_meas), cn = kernel(t_, sn_, b.begin, b.end, b.tau_model);
+      if (!(sw_[i] * sw_[i] + sm_[i] * sm_[i] > 0) || !(sw_[i] >= 0) || !(sm_[i] >= 0) || !std::isfinite(sw_[i]) ||
+          !std::isfinite(sm_[i]) || !(sn_[i] >= 0) || !std::isfinite(sn_[i]))
+        throw std::invalid_argument("noise model: sample " + std::to_string(i) + " needs a measurement sigma > 0 and sigma_model >= 0, finite");
+    Eigen::MatrixXd cm = kernel(t_, sm_, b.begin, b.end, b.tau_meas);
+    for (size_t i = b.begin; i < b.end; ++i) cm(i - b.begin, i - b.begin) += sw_[i] * sw_[i];
+    const Eigen::MatrixXd cn = kernel(t_, sn_, b.begin, b.end, b.tau_model);
     l_.push_back(cholesky(cm + cn));
     lm_.push_back(cholesky(cm));
     ln_.push_back(cholesky(cn));
@@ -59,6 +65,18 @@ NoiseModel NoiseModel::white(const Vec& sigma) {
   std::vector<NoiseBlock> b;
   for (size_t i = 0; i < sigma.size(); ++i) b.push_back({i, i + 1, 0, 0});
   return NoiseModel(Vec(sigma.size(), 0.0), sigma, Vec(sigma.size(), 0.0), b);
+}
+
+double NoiseModel::model_noise_chi2() const {
+  double s = 0;
+  for (size_t k = 0; k < blocks_.size(); ++k) s += l_[k].triangularView<Eigen::Lower>().solve(ln_[k]).squaredNorm();
+  return s;
+}
+
+NoiseModel NoiseModel::with_model_scaled(double f) const {
+  Vec sn = sn_;
+  for (double& x : sn) x *= f;
+  return NoiseModel(t_, sw_, sm_, sn, blocks_);
 }
 
 Vec NoiseModel::whiten(const Vec& r) const {

@@ -7,7 +7,11 @@
 //     0 = white), from the measurement file;
 //   - the model's own packing noise: the standard deviation over replicate packings sigma_n,i and
 //     its correlation time tau_n, estimated from a replicate run.
-// Each has the exponential (continuous AR(1), Ornstein-Uhlenbeck) kernel
+// The measurement's part may also hold a white part (an instrument's noise: sigma_w,i), whose
+// covariance is diagonal. Treating white noise as correlated is not conservative: whitening
+// amplifies its sample-to-sample changes (chi2/n of white noise under an AR(1) of lag-1
+// correlation rho is (1 + rho^2) / (1 - rho^2)), so each part keeps its own structure.
+// The correlated parts have the exponential (continuous AR(1), Ornstein-Uhlenbeck) kernel
 //   C_ij = sigma_i sigma_j exp(-|t_i - t_j| / tau)        (Rasmussen & Williams 2006, eq. 4.15)
 // and the residual's covariance is their sum C = C_m + C_n. chi2 = r^T C^-1 r is computed as
 // |L^-1 r|^2 with the Cholesky factor L of each channel's block (the whitened residual: under the
@@ -29,7 +33,7 @@ double gaussian(Rng& rng);  // standard normal (Box-Muller on the fixed-algorith
 
 struct NoiseBlock {
   size_t begin = 0, end = 0;  // samples [begin, end): one channel
-  double tau_meas = 0;        // [s] correlation time of the measurement's noise (0: white)
+  double tau_meas = 0;        // [s] correlation time of the measurement's correlated part (0: white)
   double tau_model = 0;       // [s] correlation time of the model's packing noise
 };
 
@@ -38,6 +42,9 @@ class NoiseModel {
   NoiseModel() = default;
   // t [s], sigma_meas and sigma_model per sample (sigma_meas > 0; sigma_model >= 0), the channels.
   NoiseModel(Vec t, Vec sigma_meas, Vec sigma_model, std::vector<NoiseBlock> blocks);
+  // ... with a white part of the measurement's noise too (sigma_white; sigma_meas >= 0 then, the
+  // two not both zero).
+  NoiseModel(Vec t, Vec sigma_white, Vec sigma_meas, Vec sigma_model, std::vector<NoiseBlock> blocks);
   // White noise of the stated uncertainty only (one block per sample).
   static NoiseModel white(const Vec& sigma);
   size_t size() const { return t_.size(); }
@@ -47,10 +54,14 @@ class NoiseModel {
   Vec draw_model(Rng& rng) const;      // a draw of one run's packing noise
   const std::vector<NoiseBlock>& blocks() const { return blocks_; }
   const Vec& sigma_meas() const { return sm_; }
+  // E|L^-1 n|^2 for one run's packing noise n: trace(L^-1 C_n L^-T), the chi2 it adds on average.
+  double model_noise_chi2() const;
+  // The same model with the model's part scaled: sigma_model x f (f >= 0).
+  NoiseModel with_model_scaled(double f) const;
   const Vec& sigma_model() const { return sn_; }
 
  private:
-  Vec t_, sm_, sn_;
+  Vec t_, sw_, sm_, sn_;
   std::vector<NoiseBlock> blocks_;
   std::vector<Eigen::MatrixXd> l_, lm_, ln_;  // per block: Cholesky factors of C, C_m, C_n
 };

@@ -1,19 +1,24 @@
 // dibble recalibrate: the model's parameters fitted to the measurements on calibration/'s
-// machinery: a 3-level full factorial design of the fitted keys (any number of them), per measured
-// sample a quadratic response surface of the model (least squares), the chi-square of the surfaces
-// minimised over the design's box, and an ensemble run at the optimum that verifies it.
+// machinery: a design of the fitted keys (any number: surface_fit.h's recalibration_design), per
+// measured sample a quadratic response surface of the model (least squares), the chi-square of the
+// surfaces under the correlated-noise model minimised over the design's box, a profile-likelihood
+// interval per key, and an ensemble run at the optimum that verifies it.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <ostream>
+#include <sstream>
 #include <stdexcept>
 
 #include "csv.h"
 #include "design.h"
 #include "optimise.h"
 #include "response_surface.h"
+#include "response_noise.h"
 #include "session.h"
+#include "surface_fit.h"
 
 namespace dibble::loop {
 namespace fs = std::filesystem;
@@ -42,39 +47,6 @@ std::vector<std::string> sets_at(const std::vector<calibration::Factor>& f, cons
   return s;
 }
 
-// Per flattened measured sample: the surface's coefficients (NaN where a run had no value), the
-// measured value and its uncertainty.
-struct Surfaces {
-  std::vector<calibration::Term> terms;
-  std::vector<std::vector<double>> coef;
-  std::vector<double> d, s;
-  double chi2(const std::vector<double>& u) const {
-    std::vector<double> tv;  // the terms at u: the same for every sample
-    for (const auto& t : terms) tv.push_back(calibration::term_value(t, u));
-    double sum = 0;
-    for (size_t i = 0; i < d.size(); ++i) {
-      if (!std::isfinite(coef[i][0])) continue;
-      double y = 0;
-      for (size_t k = 0; k < terms.size(); ++k) y += coef[i][k] * tv[k];
-      sum += std::pow((y - d[i]) / s[i], 2);
-    }
-    return sum;
-  }
-};
-
-Surfaces fit_surfaces(const calibration::Design& design, const std::vector<Response>& resp) {
-  Surfaces sf;
-  sf.terms = calibration::quadratic_terms(design.factors.size());
-  for (size_t ch = 0; ch < resp[0].size(); ++ch)
-    for (size_t i = 0; i < resp[0][ch].t.size(); ++i) {
-      sf.d.push_back(resp[0][ch].measured[i]), sf.s.push_back(resp[0][ch].sigma[i]);
-      std::vector<double> y;
-      for (size_t p = 0; p < design.runs(); ++p) y.push_back(resp[p][ch].model[i]);
-      sf.coef.push_back(calibration::least_squares(design.coded, y, sf.terms));
-    }
-  return sf;
-}
-
 }  // namespace
 
 int recalibrate(const Request& c, std::ostream& log) {
@@ -90,18 +62,26 @@ int recalibrate(const Request& c, std::ostream& log) {
       check_scenarios(ex, probe, c.measurements);
     }
   }
-  const calibration::Design design = calibration::full_factorial(fits, 3);
+  const calibration::Design design = recalibration_design(fits);
   std::vector<Variant> vars;
   for (size_t r = 0; r < design.runs(); ++r) vars.push_back({"r" + std::to_string(r), sets_at(fits, design.coded[r])});
   const std::string tag = c.name.empty() ? m.name + "-recal" : c.name;
   log << "recalibrate: " << design.kind << " design of " << k << " key(s), " << design.runs() << " runs per experiment\n";
-  auto resp = run_variants(ex, m, vars, o, "recalibrate-" + tag, log);
-  const auto scatter = model_scatter(ex, m, resp.front(), o, log);
-  for (auto& r : resp) add_scatter(r, scatter);
-  const Surfaces sf = fit_surfaces(design, resp);
-  const std::vector<double> best =
-      k == 1 ? std::vector<double>{calibration::minimise_1d([&](double u) { return sf.chi2({u}); }, -1, 1)}
-             : calibration::minimise_box(k, [&](const std::vector<double>& u) { return sf.chi2(u); });
+  const auto resp = run_variants(ex, m, vars, o, "recalibrate-" + tag, log);
+  // The model's packing noise, estimated on the model itself (the same runs compare and diagnose use).
+  const Response own = run_variants(ex, m, {{"base", {}}}, o, "compare-" + m.name, log).front();
+  const Scatter scatter = model_scatter(ex, m, own, o, log);
+  const Response rep = o.scatter ? replicate_response(ex, m, o, log) : Response{};
+  Vec d;
+  for (const auto& ch : resp.front()) d.insert(d.end(), ch.measured.begin(), ch.measured.end());
+  std::vector<Vec> runs;
+  for (const auto& r : resp) {
+    Vec y;
+    for (const auto& ch : r) y.insert(y.end(), ch.model.begin(), ch.model.end());
+    runs.push_back(y);
+  }
+  SurfaceFit sf(design, runs, d, response_noise(resp.front(), scatter, rep.empty() ? Response{} : rep));
+  const std::vector<double> best = sf.fit();
   const double predicted = sf.chi2(best);
   const Response fitted = ensemble_response(ex, m, sets_at(fits, best), o, "recalibrate-" + tag + "-verify", log);
   ModelVersion next = m;
@@ -115,12 +95,24 @@ int recalibrate(const Request& c, std::ostream& log) {
   const std::string dir = c.out + "/recalibrate-" + tag;
   fs::create_directories(dir);
   save_model(next, dir + "/model.toml");
-  log << "recalibrated:";
+  // Profile-likelihood intervals (95 %), in the keys' units; an end at the range's edge is open.
+  std::ostringstream iv;
+  iv << "key,value,lower,upper,lower_open,upper_open\n";
+  log << "recalibrated (95 % profile-likelihood intervals):\n";
   for (size_t i = 0; i < k; ++i) {
-    log << " " << fits[i].key << " = " << fits[i].actual(best[i]);
+    const auto in = sf.profile_interval(i, best);
+    char b[300];
+    std::snprintf(b, sizeof b, "  %s = %.5g [%s%.4g, %.4g%s]", fits[i].key.c_str(), fits[i].actual(best[i]), in.lo_open ? "<= " : "",
+                  fits[i].actual(in.lo), fits[i].actual(in.hi), in.hi_open ? " or more" : "");
+    log << b;
     if (std::fabs(best[i]) > 0.999) log << " (at the range's " << (best[i] > 0 ? "upper" : "lower") << " end: widen it)";
+    else if (in.lo_open || in.hi_open) log << " (the interval reaches the range's end: the data do not bound it there)";
+    log << "\n";
+    iv << fits[i].key << "," << fits[i].actual(best[i]) << "," << fits[i].actual(in.lo) << "," << fits[i].actual(in.hi) << "," << in.lo_open
+       << "," << in.hi_open << "\n";
   }
-  log << " (surface chi2 " << predicted << ")\n";
+  log << "surface chi2 at the optimum " << predicted << " over " << d.size() << " samples\n";
+  std::ofstream(dir + "/intervals.csv") << iv.str();
   report(fitted, next, c, ex, dir, log);
   log << "the recalibrated model: " << dir << "/model.toml\n";
   return 0;

@@ -270,9 +270,11 @@ Response ensemble_response(const std::vector<Experiment>& ex, const ModelVersion
 }
 
 Response replicate_response(const std::vector<Experiment>& ex, const ModelVersion& m, const LoopOptions& o, std::ostream& log) {
-  for (const auto& e : ex)
-    if (!e.type_of().has_bed()) return {};
-  return run_variants(ex, m, replicate_variants(ex, m, {}, 1), o, "replicates", log).front();
+  // Experiments without a bed (repose, shear: their own packings) take the model's own run: no
+  // difference, no packing noise estimated for them; the others keep theirs.
+  const auto v = replicate_variants(ex, m, {}, 1);
+  if (v.empty()) return {};
+  return run_variants(ex, m, v, o, "replicates", log).front();
 }
 
 void add_scatter(Response& r, const Scatter& s) {

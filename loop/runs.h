@@ -59,7 +59,8 @@ void add_scatter(Response& r, const Scatter& scatter);
 Response ensemble_response(const std::vector<Experiment>& ex, const ModelVersion& m, const std::vector<std::string>& extra_sets,
                            const LoopOptions& o, const std::string& batch, std::ostream& log, int replicates = 2);
 // The first replicate packing's response (the runs model_scatter and ensemble_response make too):
-// the noise reference of a diagnosis. Empty when an experiment has no bed (repose, shear).
+// the correlation time of the model's packing noise in a diagnosis. Experiments without a bed
+// (repose, shear) take the model's own run; empty when no experiment has a bed.
 Response replicate_response(const std::vector<Experiment>& ex, const ModelVersion& m, const LoopOptions& o, std::ostream& log);
 
 }  // namespace dibble::loop

@@ -27,35 +27,40 @@ int compare(const Request& c, std::ostream& log) {
 
 int diagnose(const Request& c, std::ostream& log) {
   const auto [ex, m, o] = open_session(c);
-  std::map<std::string, double> ranges;
+  DiagnoseOptions dopt;
   for (const auto& r : c.ranges) {
     const auto eq = r.find('='), colon = r.find(':', eq);
     if (eq == std::string::npos || colon == std::string::npos)
-      throw std::invalid_argument("--range " + r + ": expected EFFECT=0:MAX or EFFECT.PARAM=0:MAX");
-    ranges[r.substr(0, eq)] = parse_number(r.substr(colon + 1), "--range " + r + ": MAX");
+      throw std::invalid_argument("--range " + r + ": expected NAME=LO:HI (an effect: sjkr=0:2e5; a parameter: soil-soil.friction=0.3:0.8)");
+    const double lo = parse_number(r.substr(eq + 1, colon - eq - 1), "--range " + r + ": LO"),
+                 hi = parse_number(r.substr(colon + 1), "--range " + r + ": HI");
+    if (!(hi > lo)) throw std::invalid_argument("--range " + r + ": HI must exceed LO");
+    dopt.ranges[r.substr(0, eq)] = {lo, hi};
   }
+  if (!(c.alpha > 0 && c.alpha < 0.5)) throw std::invalid_argument("--alpha " + std::to_string(c.alpha) + ": the false-alarm rate must lie in (0, 0.5)");
+  if (c.max_effects < 1) throw std::invalid_argument("--max-effects must be at least 1");
+  dopt.only = c.candidates, dopt.alpha = c.alpha, dopt.max_selected = c.max_effects;
+  // Enough simulations of the null to resolve its 1 - alpha quantile (at least 20 draws beyond it).
+  dopt.null_draws = std::max(1000, static_cast<int>(std::ceil(20 / c.alpha)));
   Response base;
-  const Diagnosis d = loop::diagnose(ex, m, o, ranges, log, &base);
+  const Diagnosis d = loop::diagnose(ex, m, o, dopt, log, &base);
   const std::string dir = c.out + "/diagnose-" + m.name;
   fs::create_directories(dir);
   std::ofstream(dir + "/diagnosis.csv") << diagnosis_csv(d);
+  std::ofstream(dir + "/remaining.csv") << remaining_csv(d);
   std::ofstream(dir + "/signatures.csv") << signatures_csv(d, base);
   const std::string text = diagnosis_text(d);
   std::ofstream(dir + "/diagnosis.txt") << text;
   log << "\n" << text;
-  if (!d.ranked.empty() && d.ranked.front().supported) {
-    const auto& t = d.ranked.front();
-    ModelVersion next = m;
-    next.parent = m.name;
-    next.name = c.name.empty() ? m.name + "+" + t.c.effect : c.name;
+  fs::remove(dir + "/next_model.toml");  // a previous diagnosis' answer is not this one's
+  // A model is proposed when the selected candidates are the answer or most of it; never when the
+  // misfit stays unexplained.
+  if (!d.r.selected.empty() && d.r.verdict.rfind("UNEXPLAINED", 0) != 0) {
+    ModelVersion next = next_model(d, m, ex);
+    std::string added;
+    for (size_t k : d.r.selected) added += "+" + (d.candidates[k].parameter() ? d.candidates[k].param : d.candidates[k].effect);
+    next.name = c.name.empty() ? m.name + added : c.name;
     next.fitted_to = c.measurements;
-    next.note = "dibble diagnose: " + t.c.label() + ", " + t.c.param + " fitted within [0, " + std::to_string(t.c.hi) + "]";
-    // A planter effect goes to the experiments with a mechanism only (the other tests have none).
-    if (t.c.mechanism())
-      for (const auto& type : mechanism_types(ex))
-        for (const auto& s : t.c.sets(t.strength)) next.by_type[type].push_back(s);
-    else
-      for (const auto& s : t.c.sets(t.strength)) next.sets.push_back(s);
     save_model(next, dir + "/next_model.toml");
     log << "the model with it: " << dir << "/next_model.toml (compare it, or refine with dibble recalibrate)\n";
   }

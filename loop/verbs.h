@@ -16,7 +16,10 @@ struct Request {
   std::string ledger;        // model ledger folder ("" = none)
   std::string name;          // name of the model a verb writes
   std::vector<std::string> sets;    // extra --set for every experiment
-  std::vector<std::string> ranges;  // diagnose: EFFECT=0:MAX
+  std::vector<std::string> ranges;  // diagnose: NAME=LO:HI (an effect, mechanism effect or parameter)
+  std::vector<std::string> candidates;  // diagnose: effects, mechanism, parameters or names (default: all)
+  double alpha = 0.05;              // diagnose: false-alarm rate of each selection step
+  int max_effects = 3;              // diagnose: forward selection stops there
   std::vector<std::string> fits;    // recalibrate: KEY=LOW:HIGH
   int jobs = 2, threads = 1;
   bool no_scatter = false, from_beds = false;

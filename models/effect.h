@@ -135,9 +135,9 @@ struct EffectInfo {
   // The top of the strength range a diagnosis searches by default: a strong but physical value for
   // the seed's 1 mm soil (0 = the parameter's own maximum). `dibble diagnose --range` overrides it.
   double diagnosis_max = 0;
-  // Where a diagnosis proposes it: "particle-particle" (soil cohesion, soil plasticity),
-  // "particle-wall" (soil-tool adhesion) or "any". A scenario may still put it on any pair.
-  std::string diagnosis_pairs = "any";
+  // The pair kinds where a diagnosis proposes it, every one where it is physically meaningful:
+  // "particle-particle" (soil-soil), "particle-wall" (soil-tool). A scenario may put it anywhere.
+  std::vector<std::string> diagnosis_pairs = {"particle-particle", "particle-wall"};
 };
 
 class Registry {

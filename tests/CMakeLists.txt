@@ -9,3 +9,12 @@ gtest_discover_tests(dibble_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900
                      # ctest runs two tests at once on two cores; 2-thread tests whose OpenMP threads
                      # spin at barriers ran 40x slower on CI (two timed out): waits sleep instead.
                      ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
+
+# The twin experiments (tests/twin): minutes of DEM runs, in an executable of their own so that
+# their limit can be generous (a test must not fail because the machine is busy).
+add_executable(dibble_twin_tests twin/test_twin.cpp)
+target_include_directories(dibble_twin_tests PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(dibble_twin_tests PRIVATE ${HDF5_C_LIBRARIES} GTest::gtest_main)
+target_compile_definitions(dibble_twin_tests PRIVATE DIBBLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}" DIBBLE_CLI="$<TARGET_FILE:dibble>")
+add_dependencies(dibble_twin_tests dibble)
+gtest_discover_tests(dibble_twin_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 5400 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)

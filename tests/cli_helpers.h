@@ -38,9 +38,11 @@ inline std::string read_text(const std::string& path) {
   return ss.str();
 }
 
-// Runs the dibble CLI with `args`, output into DIR/log.txt; returns the exit status.
+// Runs the dibble CLI with `args`, output into DIR/log.txt; returns the exit status. The
+// environment's DIBBLE_TEST_CLI, when set, names another binary (a copy, while the build goes on).
 inline int run_cli(const std::string& dir, const std::string& args) {
-  const std::string cmd = std::string(DIBBLE_CLI) + " " + args + " > " + dir + "/log.txt 2>&1";
+  const char* other = std::getenv("DIBBLE_TEST_CLI");
+  const std::string cmd = std::string(other ? other : DIBBLE_CLI) + " " + args + " > " + dir + "/log.txt 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }

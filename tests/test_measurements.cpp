@@ -71,7 +71,7 @@ TEST(Measurements, MistakesNameFileLineAndWhatIsAllowed) {
   EXPECT_NE(e.find("channel 'cohesoin' is not one of the shear experiment's"), std::string::npos) << e;
   e = errors_of(dir, "[[experiments]]\nname = \"a\"\ntype = \"shear\"\n[[experiments.scalars]]\nchannel = \"cohesion\"\n"
                      "value = 1.0\nunit = \"Pa\"\n");
-  EXPECT_NE(e.find("needs an uncertainty > 0"), std::string::npos) << e;
+  EXPECT_NE(e.find("uncertainty must be a finite number > 0"), std::string::npos) << e;
   e = errors_of(dir, "[[experiments]]\nname = \"a\"\ntype = \"planting\"\nscenario = \"s.toml\"\n[[experiments.series]]\n"
                      "channel = \"draft\"\nunit = \"N\"\nuncertainty = 1.0\nt = [0.0, 0.2, 0.1]\nvalues = [1.0, 2.0, 3.0]\n");
   EXPECT_NE(e.find("series 'draft': times must increase"), std::string::npos) << e;

@@ -35,7 +35,8 @@ const Registrar reg({
     "adhesion_work",
     false,
     1.0,  // diagnosis range: a pull-off of a hundred particle weights (wet clay on steel: kPa of adhesion stress)
-    "particle-wall",
+    // soil-steel adhesion, and adhesion between the soil's own particles (fine, moist grains)
+    {"particle-wall", "particle-particle"},
 });
 
 }  // namespace

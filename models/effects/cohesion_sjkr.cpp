@@ -38,7 +38,9 @@ const Registrar reg({
     "cohesion_energy_density",
     false,
     5.0e4,  // diagnosis range: up to a cohesion of a few particle weights per contact
-    "particle-particle",
+    // soil-soil cohesion, and the same liquid-bridge attraction between soil and steel (LIGGGHTS
+    // applies sjkr to walls as well)
+    {"particle-particle", "particle-wall"},
 });
 
 }  // namespace

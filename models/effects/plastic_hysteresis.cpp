@@ -57,7 +57,8 @@ const Registrar reg({
     "plasticity_ratio",
     true,
     0,  // diagnosis range: the parameter's own (0 to 0.5)
-    "particle-particle",
+    // an aggregate yields against another and against the tool alike
+    {"particle-particle", "particle-wall"},
 });
 
 }  // namespace

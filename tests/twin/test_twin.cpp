@@ -1,0 +1,119 @@
+// The twin experiments of the loop, small and honest enough for CI (the battery of many seeds and
+// hidden effects is bench/diagnose_battery.sh, its results in docs/loop.md): measurements made
+// by the model with a hidden difference (a missing effect, a mechanism effect, a mis-calibrated
+// parameter, or none), Gaussian instrument noise, the stated uncertainty adding the soil's own
+// test-to-test scatter with its correlation time, and a nuisance (every test's soil a wider size
+// distribution, +-12 % instead of +-10 %, and another packing, with a seed of its own per twin).
+// The loop starts from the baseline model, which knows none of it. dibble diagnose must:
+//   - on the negative control: select nothing and say the residual is noise ("NOTHING MISSING");
+//   - otherwise select the hidden candidate first, its interval holding the hidden value (set off
+//     the probe nodes), and not call the answer partial or unexplained;
+// and the model it proposes, compared again (the mean over 3 packings), must fit better than the
+// baseline and at the negative control's level. All share one working folder: the baseline's runs
+// (beds, replicates, probes) depend only on the model and are made once.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "../cli_helpers.h"
+
+namespace {
+
+std::vector<std::string> row(const std::string& csv, int n) {  // the n-th data row's cells
+  std::istringstream is(csv);
+  std::string line;
+  for (int k = 0; k <= n; ++k) std::getline(is, line);
+  std::vector<std::string> cells;
+  std::stringstream ls(line);
+  for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+  return cells;
+}
+
+double chi2_per_sample(const std::string& compare_txt) {
+  const auto at = compare_txt.find("chi2/n = ");
+  return at == std::string::npos ? NAN : std::stod(compare_txt.substr(at + 9));
+}
+
+struct Twin {
+  std::string name;
+  std::string sets;      // the hidden difference, for every experiment (TOML array items)
+  std::string planting;  // ... for the planting experiment only
+  std::string kind, effect, pair, param;  // the candidate expected first ("" kind: none)
+  double value;
+};
+
+// The truth model file: the hidden difference plus the nuisance with seed `seed`.
+std::string truth_file(const std::string& dir, const Twin& t, int seed) {
+  const std::string path = dir + "/" + t.name + "_truth.toml", s = std::to_string(seed);
+  const std::string fine = "\"factories.soil.radius_min=0.00088\", \"factories.soil.radius_max=0.00112\", \"factories.soil.seed=" + s + "\"";
+  std::ofstream(path) << "name = \"truth-" << t.name << "\"\nsets = [" << t.sets << "]\n[by_type]\npenetration = [" << fine
+                      << "]\nblade = [" << fine << "]\nplanting = [" << t.planting << (t.planting.empty() ? "" : ", ")
+                      << "\"factories.soil.radius_min=0.0044\", \"factories.soil.radius_max=0.0056\", \"factories.soil.seed=" << s
+                      << "\"]\n";
+  return path;
+}
+
+}  // namespace
+
+TEST(Twin, HiddenDifferencesAreFoundAndTheNegativeControlFlagsNothing) {
+  const std::string dir = fresh_dir("dibble_twin"), src = DIBBLE_SOURCE_DIR;
+  const Twin twins[] = {
+      {"none", "", "", "", "", "", "", 0},  // first: its chi2/n is the noise level
+      {"cohesion", "'pairs.soil-soil.extras=[\"sjkr\"]', \"pairs.soil-soil.cohesion_energy_density=3.3e4\"", "", "effect", "sjkr",
+       "soil-soil", "cohesion_energy_density", 3.3e4},
+      {"hinge", "", "'mechanism.effects=[\"jaw_hinge_friction\"]', \"mechanism.hinge_friction=0.35\"", "mechanism", "jaw_hinge_friction",
+       "mechanism", "hinge_friction", 0.35},
+      {"friction", "\"pairs.soil-soil.friction=0.47\"", "", "parameter", "", "soil-soil", "friction", 0.47},
+  };
+  double noise_level = NAN;
+  int seed = 91;
+  for (const auto& tw : twins) {
+    SCOPED_TRACE(tw.name);
+    ++seed;  // each twin its own nuisance packing and instrument noise
+    const std::string meas = dir + "/" + tw.name + ".toml";
+    ASSERT_EQ(run_cli(dir, "synthesize " + src + "/examples/loop/template.toml --model " + truth_file(dir, tw, seed) + " --write " + meas +
+                               " --out " + dir + "/truth --jobs 2 --noise-seed " + std::to_string(seed)),
+              0)
+        << read_text(dir + "/log.txt");
+    const std::string out = dir + "/" + tw.name;
+    ASSERT_EQ(run_cli(dir, "diagnose " + meas + " --out " + dir + "/work --jobs 2 --name found"), 0) << read_text(dir + "/log.txt");
+    std::filesystem::rename(dir + "/work/diagnose-baseline", out);  // one work folder for all: reports moved aside
+    const std::string text = read_text(out + "/diagnosis.txt");
+    std::printf("%s\n", text.c_str());
+    const std::string verdict = text.substr(text.rfind("\n\n") + 2);
+    const auto best = row(read_text(out + "/diagnosis.csv"), 1);
+    ASSERT_GE(best.size(), 19u) << text;
+    ASSERT_EQ(run_cli(dir, "compare " + meas + " --out " + dir + "/work --jobs 2"), 0) << read_text(dir + "/log.txt");
+    const double before = chi2_per_sample(read_text(dir + "/work/compare-baseline/compare.txt"));
+    if (tw.kind.empty()) {
+      noise_level = before;
+      EXPECT_EQ(best[17], "0") << text;
+      EXPECT_EQ(verdict.rfind("NOTHING MISSING", 0), 0u) << text;
+      EXPECT_FALSE(std::filesystem::exists(out + "/next_model.toml"));
+      continue;
+    }
+    // rank,kind,effect,pair,parameter,unit,base,value,lower,upper,upper_open,range_lo,range_hi,widenings,at_limit,delta_chi2,p_alone,selected,step
+    EXPECT_EQ(best[17], "1") << text;
+    EXPECT_EQ(best[18], "1") << text;
+    EXPECT_EQ(verdict.rfind("EXPLAINED", 0), 0u) << text;
+    const std::string label = tw.kind == "parameter" ? tw.param + " of " + tw.pair
+                              : tw.kind == "mechanism" ? tw.effect + " (mechanism)" : tw.effect + " on " + tw.pair;
+    if (best[1] == tw.kind && best[2] == tw.effect && best[3] == tw.pair && best[4] == tw.param) {
+      EXPECT_LE(std::stod(best[8]), tw.value) << text;  // the 95 % interval holds the hidden value
+      EXPECT_GE(std::stod(best[9]), tw.value) << text;
+    } else {
+      // Another candidate first is right only when the data cannot tell it from the hidden one
+      // (cohesion and adhesion between soil particles look alike here), and the verdict says so.
+      EXPECT_NE(verdict.find("hardly prefer it to " + label), std::string::npos) << text;
+    }
+    ASSERT_TRUE(std::filesystem::exists(out + "/next_model.toml"));
+    ASSERT_EQ(run_cli(dir, "compare " + meas + " --model " + out + "/next_model.toml --out " + dir + "/work --jobs 2"), 0)
+        << read_text(dir + "/log.txt");
+    const double after = chi2_per_sample(read_text(dir + "/work/compare-found/compare.txt"));
+    std::filesystem::rename(dir + "/work/compare-found", out + "/compare-found");
+    std::printf("%s: chi2/n %.3g -> %.3g (noise level %.3g)\n", tw.name.c_str(), before, after, noise_level);
+    EXPECT_LT(after, before);
+    EXPECT_LT(after, 1.5 * noise_level);
+  }
+}
