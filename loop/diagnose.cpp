@@ -200,6 +200,10 @@ Diagnosis diagnose(const std::vector<Experiment>& ex, const ModelVersion& m, con
     }
   }
   const Response rep = replicate_response(ex, m, o, log);
+  for (const auto& e : ex)
+    if (!e.type_of().has_bed())
+      log << "diagnosis: experiment '" << e.name << "' (" << e.type << ") makes its own packing: its model scatter is not estimated, "
+          << "its stated uncertainty alone counts\n";
 
   // The samples and their noise: the stated uncertainty with its correlation time; the model's
   // packing scatter with the correlation time of a replicate's difference from the baseline.
@@ -280,7 +284,7 @@ std::string diagnosis_text(const Diagnosis& d) {
     const auto& st = r.steps[j];
     std::snprintf(b, sizeof b, "  step %zu: %-34s removes %9.4g; null %g %% quantile %9.4g; p = %.3g: %s\n", j + 1,
                   d.candidates[st.candidate].label().c_str(), st.delta_chi2, 100 * (1 - d.alpha), st.threshold, st.p_value,
-                  st.accepted ? "selected" : "stop");
+                  st.accepted ? "selected" : st.interval_holds_base ? "not supported: its interval holds no change" : "stop");
     os << b;
   }
   std::snprintf(b, sizeof b, "\n%-4s %-32s %-26s %11s %25s %23s %9s %9s  %s\n", "rank", "candidate", "parameter [unit]", "value*",

@@ -133,7 +133,7 @@ struct Cand {
   Geom g;
   Vec s1, s2;  // smoothed signatures of the probes (model minus baseline)
   Vec h, f;    // whitened
-  int widenings = 0;
+  int widenings = 0, refinements = 0;
   Basis basis() const { return {&h, &f, g}; }
 };
 
@@ -198,6 +198,7 @@ Geom geometry(const CandidateSpec& sp) {
 }
 
 std::vector<Probe> probes_of(const Cand& c, size_t k) { return {{k, c.spec.base + c.g.z1}, {k, c.spec.base + c.g.z2}}; }
+// (z1, z2 may lie inside the searched range: a refined candidate's probes; the search stays the range.)
 
 void run_probes(Context& ctx, const std::vector<size_t>& which, const Oracle& oracle) {
   std::vector<Probe> p;
@@ -251,7 +252,7 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
   for (const auto& sp : specs) {
     if (!(sp.lo <= sp.base && sp.base <= sp.hi && sp.lo < sp.hi))
       throw std::invalid_argument("inference: candidate " + sp.name + " needs lo <= base <= hi and lo < hi");
-    ctx.c.push_back({sp, geometry(sp), {}, {}, {}, {}, 0});
+    ctx.c.push_back({sp, geometry(sp), {}, {}, {}, {}, 0, 0});
   }
   std::vector<size_t> all(ctx.c.size());
   for (size_t k = 0; k < all.size(); ++k) all[k] = k;
@@ -270,7 +271,20 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
       Cand& c = ctx.c[k];
       const Fit1 f = fit1(ctx.u0, c.basis());
       const int edge = edge_of(c, f.z);
-      if (edge == 0 || res.chi2_base - f.chi2 < o.widen_min_delta) continue;
+      if (res.chi2_base - f.chi2 < o.widen_min_delta) continue;
+      // An effect found far below its probes (a quarter of the upper one or less) is probed again
+      // at the estimate and twice it: the quadratic through probes ten times the effect's size
+      // misses a response that is not quadratic (a friction threshold), and with a strong
+      // signal that model error, not the noise, would set the estimate.
+      if (edge == 0 && c.g.zlo == 0 && f.z > 0 && f.z < 0.25 * c.g.z2) {
+        c.g.z1 = f.z, c.g.z2 = 2 * f.z;
+        ++c.refinements;
+        widen.push_back(k);
+        log << "diagnosis: " << c.spec.name << " fits at " << c.spec.base + f.z << " " << c.spec.unit << ", far below its probes: probed at "
+            << c.spec.base + c.g.z1 << " and " << c.spec.base + c.g.z2 << "\n";
+        continue;
+      }
+      if (edge == 0) continue;
       CandidateSpec& sp = c.spec;
       const double old_lo = sp.lo, old_hi = sp.hi;
       if (edge > 0) sp.hi = std::min(sp.limit_hi, sp.base + o.widen * (sp.hi - sp.base));
@@ -291,7 +305,7 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
   for (size_t k = 0; k < ctx.c.size(); ++k) {
     const Cand& c = ctx.c[k];
     CandidateResult& cr = res.candidates[k];
-    cr.spec = c.spec, cr.widenings = c.widenings;
+    cr.spec = c.spec, cr.widenings = c.widenings, cr.refinements = c.refinements;
     const Fit1 f = fit1(ctx.u0, c.basis());
     cr.value = cr.value_alone = c.spec.base + f.z;
     cr.delta_chi2 = res.chi2_base - f.chi2;
@@ -379,7 +393,9 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
   // Intervals by test inversion: for candidate k (with the selected others refitted jointly), the
   // truths z for which the estimate's simulated distribution holds the observed one.
   const double tail = 1 - o.level;
-  for (size_t k = 0; k < ctx.c.size() && o.intervals; ++k) {
+  auto intervals = [&](const std::vector<size_t>& which) {
+  for (size_t k : which) {
+    if (!o.intervals) break;
     std::vector<size_t> with;
     for (size_t j : sel)
       if (j != k) with.push_back(j);
@@ -444,7 +460,34 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
     }
     cr.upper_open = open;
   }
-
+  };
+  // A selected candidate must also be one whose interval excludes its absence (an effect's 0, a
+  // parameter's model value): the look-elsewhere test alone can pass a fit whose strength the
+  // data do not bound away from nothing. The first that fails ends the selection there.
+  for (;;) {
+    intervals(sel);
+    size_t drop = sel.size();
+    for (size_t j = 0; j < sel.size() && o.intervals; ++j) {
+      const auto& cr = res.candidates[sel[j]];
+      if (cr.lower <= cr.spec.base && cr.spec.base <= cr.upper) {
+        drop = j;
+        break;
+      }
+    }
+    if (drop == sel.size()) break;
+    const auto& cr = res.candidates[sel[drop]];
+    res.warnings.push_back(cr.spec.name + " removes more than the simulated null allows (p = " + fmt(res.steps[drop].p_value) +
+                           ") but its " + fmt(100 * o.level, 3) + " % interval [" + fmt(cr.lower) + ", " + fmt(cr.upper) + "] holds " +
+                           (cr.spec.effect ? "no effect (0)" : "the model's own value " + fmt(cr.spec.base)) + ": not supported");
+    res.steps[drop].accepted = false;
+    res.steps[drop].interval_holds_base = true;
+    res.steps.resize(drop + 1);
+    sel.resize(drop);
+    zsel.resize(drop);
+    if (!sel.empty()) zsel = fitn(ctx.u0, ctx.observed(sel), zsel).z;
+    res.selected = sel;
+  }
+  intervals(all);  // every candidate's, with the final selection
   // What remains after the selected candidates.
   res.selected_change.assign(n, 0.0);
   for (size_t j = 0; j < sel.size(); ++j) add_q(res.selected_change, Basis{&ctx.c[sel[j]].s1, &ctx.c[sel[j]].s2, ctx.c[sel[j]].g}, zsel[j]);
@@ -590,6 +633,9 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
     const std::string w = where_list(res.remaining);
     v << " (chi2/n " << fmt(per_base) << " -> " << fmt(per_final) << ", p = " << fmt(res.p_final) << "); unexplained misfit remains"
       << (w.empty() ? " overall" : " in " + w) << ": an effect outside the candidates, or a condition the model does not represent";
+  } else if (res.steps.empty()) {
+    v << (res.p_base >= o.alpha ? "NOTHING MISSING" : "UNEXPLAINED") << ": no candidate to try (chi2/n " << fmt(per_base) << ", p = "
+      << fmt(res.p_base) << ")";
   } else if (res.p_base >= o.alpha) {
     const auto& st = res.steps.front();
     v << "NOTHING MISSING: the residual is noise at the stated uncertainty and the model's scatter (chi2/n " << fmt(per_base)

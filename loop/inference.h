@@ -78,6 +78,7 @@ struct Options {
 struct CandidateResult {
   CandidateSpec spec;           // the range after widening
   int widenings = 0;
+  int refinements = 0;          // probed again nearer its estimate
   bool at_limit = false;        // the optimum sits at the parameter's limit: beyond what it allows
   double value = 0;             // fitted jointly with the selected ones (with them when it is not one of them)
   double value_alone = 0;       // fitted alone on the baseline
@@ -93,6 +94,7 @@ struct Step {  // one step of forward selection
   size_t candidate = 0;
   double delta_chi2 = 0, threshold = 0, p_value = 1;  // threshold: the null's 1 - alpha quantile
   bool accepted = false;
+  bool interval_holds_base = false;  // beyond the null, but its interval holds no effect: not accepted
 };
 
 struct GroupMisfit {

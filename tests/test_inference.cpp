@@ -147,7 +147,7 @@ TEST(Inference, FalseAlarmRateIsWithinItsBinomialBound) {
   std::ostringstream log;
   for (int k = 0; k < kCases; ++k) {
     const Case c = make_case(s, {0, 0, 0.5}, 100 + k);
-    const Result r = infer(c.samples, s.noise, s.specs, c.oracle, quick(900 + k, false), log);
+    const Result r = infer(c.samples, s.noise, s.specs, c.oracle, quick(900 + k, true), log);
     alarms += !r.selected.empty();
   }
   // Binomial(200, 0.05): mean 10, sd 3.1. Within 3 sd above; and not a test that never fires.

@@ -1,11 +1,12 @@
 // The twin experiments of the loop, small and honest enough for CI (the battery of many seeds and
 // hidden effects is bench/diagnose_battery.sh, its results in docs/loop.md): measurements made
 // by the model with a hidden difference (a missing effect, a mechanism effect, a mis-calibrated
-// parameter, or none), Gaussian instrument noise, the stated uncertainty adding the soil's own
+// parameter: soil-steel friction 0.65 where the model has 0.85, or none), Gaussian instrument noise, the stated uncertainty adding the soil's own
 // test-to-test scatter with its correlation time, and a nuisance (every test's soil a wider size
 // distribution, +-12 % instead of +-10 %, and another packing, with a seed of its own per twin).
 // The loop starts from the baseline model, which knows none of it. dibble diagnose must:
 //   - on the negative control: select nothing and say the residual is noise ("NOTHING MISSING");
+//   (the CI set of candidates is 11 of the 15: see below)
 //   - otherwise select the hidden candidate first, its interval holding the hidden value (set off
 //     the probe nodes), and not call the answer partial or unexplained;
 // and the model it proposes, compared again (the mean over 3 packings), must fit better than the
@@ -64,7 +65,7 @@ TEST(Twin, HiddenDifferencesAreFoundAndTheNegativeControlFlagsNothing) {
        "soil-soil", "cohesion_energy_density", 3.3e4},
       {"hinge", "", "'mechanism.effects=[\"jaw_hinge_friction\"]', \"mechanism.hinge_friction=0.35\"", "mechanism", "jaw_hinge_friction",
        "mechanism", "hinge_friction", 0.35},
-      {"friction", "\"pairs.soil-soil.friction=0.47\"", "", "parameter", "", "soil-soil", "friction", 0.47},
+      {"friction", "\"pairs.soil-steel.friction=0.65\"", "", "parameter", "", "soil-steel", "friction", 0.65},
   };
   double noise_level = NAN;
   int seed = 91;
@@ -77,7 +78,12 @@ TEST(Twin, HiddenDifferencesAreFoundAndTheNegativeControlFlagsNothing) {
               0)
         << read_text(dir + "/log.txt");
     const std::string out = dir + "/" + tw.name;
-    ASSERT_EQ(run_cli(dir, "diagnose " + meas + " --out " + dir + "/work --jobs 2 --name found"), 0) << read_text(dir + "/log.txt");
+    // The candidates of CI: cohesion and adhesion on both pairs, soil plasticity, the mechanism
+    // effects, the friction of both pairs (11 of the 15; the battery tries all).
+    ASSERT_EQ(run_cli(dir, "diagnose " + meas + " --out " + dir + "/work --jobs 2 --name found --candidates "
+                           "'sjkr,dmt,hysteresis on soil-soil,mechanism,friction'"),
+              0)
+        << read_text(dir + "/log.txt");
     std::filesystem::rename(dir + "/work/diagnose-baseline", out);  // one work folder for all: reports moved aside
     const std::string text = read_text(out + "/diagnosis.txt");
     std::printf("%s\n", text.c_str());
@@ -115,5 +121,18 @@ TEST(Twin, HiddenDifferencesAreFoundAndTheNegativeControlFlagsNothing) {
     std::printf("%s: chi2/n %.3g -> %.3g (noise level %.3g)\n", tw.name.c_str(), before, after, noise_level);
     EXPECT_LT(after, before);
     EXPECT_LT(after, 1.5 * noise_level);
+    if (tw.name != "cohesion") continue;
+    // recalibrate: the cohesion of a model that has the effect, fitted on its 3-level design; its
+    // 95 % profile interval holds the hidden value.
+    std::ofstream(dir + "/with_cohesion.toml") << "name = \"with-cohesion\"\nsets = ['pairs.soil-soil.extras=[\"sjkr\"]']\n";
+    ASSERT_EQ(run_cli(dir, "recalibrate " + meas + " --model " + dir + "/with_cohesion.toml --out " + dir +
+                               "/work --jobs 2 --fit pairs.soil-soil.cohesion_energy_density=1.5e4:5e4"),
+              0)
+        << read_text(dir + "/log.txt");
+    const auto iv = row(read_text(dir + "/work/recalibrate-with-cohesion-recal/intervals.csv"), 1);
+    ASSERT_EQ(iv.size(), 6u);
+    std::printf("recalibrated cohesion %s [%s, %s] (hidden %g)\n", iv[1].c_str(), iv[2].c_str(), iv[3].c_str(), tw.value);
+    EXPECT_LE(std::stod(iv[2]), tw.value);
+    EXPECT_GE(std::stod(iv[3]), tw.value);
   }
 }
