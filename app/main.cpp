@@ -236,7 +236,13 @@ int main(int argc, char** argv) {
           if (s.sigma.empty()) std::cout << s.uncertainty;
           else std::cout << *std::min_element(s.sigma.begin(), s.sigma.end()) << " to " << *std::max_element(s.sigma.begin(), s.sigma.end());
           std::cout << " " << s.unit;
-          if (s.correlation_time > 0) std::cout << ", noise correlated over " << s.correlation_time << " s";
+          if (!s.repeat.empty())
+            std::cout << " white, repeatability " << *std::min_element(s.repeat.begin(), s.repeat.end()) << " to "
+                      << *std::max_element(s.repeat.begin(), s.repeat.end()) << " " << s.unit;
+          else if (s.repeatability > 0)
+            std::cout << " white, repeatability " << s.repeatability << " " << s.unit;
+          if (s.correlation_time > 0)
+            std::cout << (s.repeat.empty() && s.repeatability == 0 ? ", correlated" : " correlated") << " over " << s.correlation_time << " s";
           std::cout << "\n";
         }
       }

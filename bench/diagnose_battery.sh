@@ -3,11 +3,12 @@
 # measurements made by the model with a hidden difference, each with its own nuisance packing
 # (the soil a wider size distribution, another packing seed) and its own instrument noise seed, on
 # the template's three tests (plate penetration, blade draft, planting), then `dibble diagnose`
+# (all 15 candidates)
 # from the baseline model and `dibble compare` of what it proposes:
 #   - 10 negative controls (nothing hidden, distinct noise and nuisance seeds): false alarms counted;
-#   - hidden soil cohesion (sjkr), soil-steel adhesion (dmt), soil plasticity (hysteresis), a
-#     soil-soil friction change, jaw hinge friction, all at values off the probe nodes;
-#   - an effect outside the candidate list (the soil 30 % denser: no candidate is a density);
+#   - hidden soil cohesion (sjkr), soil-steel adhesion (dmt), soil plasticity (hysteresis),
+#     soil-soil and soil-steel friction changes, jaw hinge friction, all off the probe nodes;
+#   - effects outside the candidate list (the soil 30 % denser; a wider size distribution);
 #   - two at once (cohesion and hinge friction).
 # Every case shares one work folder: the baseline's runs are made once. Resumable (rerun: finished
 # runs are reused). About 40 min on 2 cores. Writes OUT/battery.md.
@@ -19,8 +20,10 @@ JOBS=${2:-2}
 DIBBLE=${DIBBLE:-$PWD/build/app/dibble}
 mkdir -p "$OUT"
 OUT=$(cd "$OUT" && pwd)
-fine() { echo "\"factories.soil.radius_min=0.00088\", \"factories.soil.radius_max=0.00112\", \"factories.soil.seed=$1\""; }
-coarse() { echo "\"factories.soil.radius_min=0.0044\", \"factories.soil.radius_max=0.0056\", \"factories.soil.seed=$1\""; }
+# The nuisance of every case: another packing (its own seed). The "wider" case adds a systematic
+# one no candidate is: every test's soil a wider size distribution (+-12 % instead of +-10 %).
+fine() { echo "\"factories.soil.seed=$1\"${WIDE:+, \"factories.soil.radius_min=0.00088\", \"factories.soil.radius_max=0.00112\"}"; }
+coarse() { echo "\"factories.soil.seed=$1\"${WIDE:+, \"factories.soil.radius_min=0.0044\", \"factories.soil.radius_max=0.0056\"}"; }
 # truth NAME SEED SETS PLANTING_SETS
 truth() {
   local p=""; [ -n "$4" ] && p="$4, "
@@ -40,7 +43,9 @@ for k in $(seq 1 10); do truth "none$k" $((200 + k)) "" ""; cases+=("none$k|none
 truth cohesion 301 "$SJKR" "";                                                            cases+=("cohesion|sjkr on soil-soil = 3.3e4|301")
 truth adhesion 302 "'pairs.soil-steel.extras=[\"dmt\"]', \"pairs.soil-steel.adhesion_work=0.6\"" ""; cases+=("adhesion|dmt on soil-steel = 0.6|302")
 truth plastic 303 "'pairs.soil-soil.extras=[\"hysteresis\"]', \"pairs.soil-soil.plasticity_ratio=0.3\"" ""; cases+=("plastic|hysteresis on soil-soil = 0.3|303")
-truth friction 304 "\"pairs.soil-soil.friction=0.47\"" "";                                cases+=("friction|friction of soil-soil = 0.47 (model 0.4)|304")
+truth friction 304 "\"pairs.soil-soil.friction=0.51\"" "";                                cases+=("friction|friction of soil-soil = 0.51 (model 0.4)|304")
+truth steel 308 "\"pairs.soil-steel.friction=0.65\"" "";                                  cases+=("steel|friction of soil-steel = 0.65 (model 0.85)|308")
+WIDE=1 truth wider 309 "" "";                                                              cases+=("wider|outside: size distribution +-12 % (model +-10 %)|309")
 truth hinge 305 "" "$HINGE";                                                              cases+=("hinge|jaw_hinge_friction = 0.35|305")
 truth denser 306 "\"materials.soil.density=1888\"" "";                                    cases+=("denser|outside: soil density x 1.3|306")
 truth two 307 "$SJKR" "$HINGE";                                                            cases+=("two|sjkr on soil-soil = 3.3e4 + jaw_hinge_friction = 0.35|307")

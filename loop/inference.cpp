@@ -95,18 +95,22 @@ FitN fitn(const Vec& u, const std::vector<Basis>& bs, Vec z) {
   return {z, dot(r, r)};
 }
 
+}  // namespace
+
 // --- smoothing and draws ---------------------------------------------------------------------
 
 // The signature smoothed within each experiment/channel/phase segment (seg: a segment number per
 // sample) by local linear regression over 2 w + 1 samples (a Savitzky-Golay filter of order 1;
 // Savitzky & Golay 1964): inside a segment the centred moving average, at its ends a one-sided
 // window that keeps the signature's slope (a plain average there would flatten a peak at a
-// phase boundary, which is where the penetration force peaks).
-Vec smoothed(const Vec& x, const std::vector<int>& seg, int w) {
+// phase boundary, which is where the penetration force peaks). The half-width is per sample
+// (w[i]): 0 where the model has little packing noise to remove (a planter in air), so that a
+// sharp signature (a Coulomb friction's jump when a jaw reverses) is kept as it is.
+Vec smoothed(const Vec& x, const std::vector<int>& seg, const std::vector<int>& w) {
   Vec out(x.size(), 0.0);
   for (size_t i = 0; i < x.size(); ++i) {
     double s0 = 0, s1 = 0, s2 = 0, y0 = 0, y1 = 0;
-    for (long j = static_cast<long>(i) - w; j <= static_cast<long>(i) + w; ++j)
+    for (long j = static_cast<long>(i) - w[i]; j <= static_cast<long>(i) + w[i]; ++j)
       if (j >= 0 && j < static_cast<long>(x.size()) && seg[j] == seg[i] && std::isfinite(x[j])) {
         const double u = static_cast<double>(j - static_cast<long>(i));
         s0 += 1, s1 += u, s2 += u * u, y0 += x[j], y1 += u * x[j];
@@ -116,6 +120,20 @@ Vec smoothed(const Vec& x, const std::vector<int>& seg, int w) {
   }
   return out;
 }
+
+Smoothing smoothing(const std::vector<std::string>& where, const NoiseModel& noise, int half_width) {
+  const size_t n = where.size();
+  Smoothing sm{std::vector<int>(n, 0), std::vector<int>(n, half_width)};
+  for (size_t i = 1; i < n; ++i) sm.seg[i] = sm.seg[i - 1] + (where[i] != where[i - 1]);
+  // Smooth where the model's packing noise is at least a tenth of the sample's variance.
+  for (size_t i = 0; i < n; ++i) {
+    const double sn = noise.sigma_model()[i], total = sn * sn + std::pow(noise.sigma_meas()[i], 2) + std::pow(noise.sigma_white()[i], 2);
+    if (!(sn * sn > 0.1 * total)) sm.width[i] = 0;
+  }
+  return sm;
+}
+
+namespace {
 
 Vec minus(const Vec& a, const Vec& b) {
   Vec o(a.size());
@@ -143,7 +161,8 @@ struct Context {
   const Options& o;
   std::vector<Cand> c;
   Vec u0;  // whitened baseline residual
-  std::vector<int> seg;  // smoothing segment of each sample (its experiment/channel/phase)
+  std::vector<int> seg;    // smoothing segment of each sample (its experiment/channel/phase)
+  std::vector<int> width;  // smoothing half-width per sample
 
   // Simulation draw b: the whitened measurement-minus-baseline noise, and for each candidate in
   // `which` its re-drawn whitened signatures. Each noise vector has its own seed (draw, slot), so a
@@ -159,8 +178,8 @@ struct Context {
     d.e = noise.whiten(minus(m, n0));
     for (size_t k : which) {
       Rng ra(mix(o.seed, b, 2 + 2 * k)), rb(mix(o.seed, b, 3 + 2 * k));
-      const Vec da = smoothed(minus(noise.draw_model(ra), n0), seg, o.smooth);
-      const Vec db = smoothed(minus(noise.draw_model(rb), n0), seg, o.smooth);
+      const Vec da = smoothed(minus(noise.draw_model(ra), n0), seg, width);
+      const Vec db = smoothed(minus(noise.draw_model(rb), n0), seg, width);
       Vec a = c[k].s1, bb = c[k].s2;
       for (size_t i = 0; i < a.size(); ++i) a[i] += da[i], bb[i] += db[i];
       d.h.push_back(noise.whiten(a));
@@ -182,8 +201,8 @@ struct Context {
 };
 
 void set_probes(Cand& c, const Vec& y1, const Vec& y2, const Context& ctx) {
-  c.s1 = smoothed(minus(y1, ctx.s.y0), ctx.seg, ctx.o.smooth);
-  c.s2 = smoothed(minus(y2, ctx.s.y0), ctx.seg, ctx.o.smooth);
+  c.s1 = smoothed(minus(y1, ctx.s.y0), ctx.seg, ctx.width);
+  c.s2 = smoothed(minus(y2, ctx.s.y0), ctx.seg, ctx.width);
   c.h = ctx.noise.whiten(c.s1);
   c.f = ctx.noise.whiten(c.s2);
 }
@@ -247,8 +266,8 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
   const size_t n = s.d.size();
   if (s.y0.size() != n || s.where.size() != n || s.experiment.size() != n || noise.size() != n)
     throw std::invalid_argument("inference: samples, model and noise model differ in size");
-  Context ctx{s, noise, o, {}, noise.whiten(minus(s.d, s.y0)), std::vector<int>(n, 0)};
-  for (size_t i = 1; i < n; ++i) ctx.seg[i] = ctx.seg[i - 1] + (s.where[i] != s.where[i - 1]);
+  const Smoothing plan = smoothing(s.where, noise, o.smooth);
+  Context ctx{s, noise, o, {}, noise.whiten(minus(s.d, s.y0)), plan.seg, plan.width};
   for (const auto& sp : specs) {
     if (!(sp.lo <= sp.base && sp.base <= sp.hi && sp.lo < sp.hi))
       throw std::invalid_argument("inference: candidate " + sp.name + " needs lo <= base <= hi and lo < hi");
@@ -276,7 +295,9 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
       // at the estimate and twice it: the quadratic through probes ten times the effect's size
       // misses a response that is not quadratic (a friction threshold), and with a strong
       // signal that model error, not the noise, would set the estimate.
-      if (edge == 0 && c.g.zlo == 0 && f.z > 0 && f.z < 0.25 * c.g.z2) {
+      // Only for a strong signal (the probes are then chosen after seeing the data, which the
+      // simulated null does not repeat: on noise this would make false alarms).
+      if (edge == 0 && c.g.zlo == 0 && f.z > 0 && f.z < 0.25 * c.g.z2 && res.chi2_base - f.chi2 >= o.refine_min_delta) {
         c.g.z1 = f.z, c.g.z2 = 2 * f.z;
         ++c.refinements;
         widen.push_back(k);
@@ -639,9 +660,14 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
   } else if (res.p_base >= o.alpha) {
     const auto& st = res.steps.front();
     v << "NOTHING MISSING: the residual is noise at the stated uncertainty and the model's scatter (chi2/n " << fmt(per_base)
-      << ", p = " << fmt(res.p_base) << "); the best candidate, " << ctx.c[st.candidate].spec.name << ", removes " << fmt(st.delta_chi2)
-      << ", below the " << fmt(st.threshold) << " that a false-alarm rate of " << fmt(100 * o.alpha, 2) << " % over " << ctx.c.size()
-      << " candidates needs (p = " << fmt(st.p_value) << ")";
+      << ", p = " << fmt(res.p_base) << "); the best candidate, " << ctx.c[st.candidate].spec.name << ", removes " << fmt(st.delta_chi2);
+    if (st.interval_holds_base)
+      v << ", beyond the " << fmt(st.threshold) << " that a false-alarm rate of " << fmt(100 * o.alpha, 2) << " % over " << ctx.c.size()
+        << " candidates needs (p = " << fmt(st.p_value) << "), but its " << fmt(100 * o.level, 3)
+        << " % interval holds no change: the data do not bound it away from nothing";
+    else
+      v << ", below the " << fmt(st.threshold) << " that a false-alarm rate of " << fmt(100 * o.alpha, 2) << " % over " << ctx.c.size()
+        << " candidates needs (p = " << fmt(st.p_value) << ")";
   } else {
     const std::string w = where_list(sel.empty() ? res.remaining : group_misfit(ctx.u0, s.where, o.alpha));
     v << "UNEXPLAINED: the misfit is real (chi2/n " << fmt(per_base) << ", p = " << fmt(res.p_base) << ") and no candidate explains it";

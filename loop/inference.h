@@ -71,6 +71,7 @@ struct Options {
   double widen = 4;         // geometric factor of a range widening
   int max_widenings = 4;
   double widen_min_delta = 3.84;  // widen only candidates that remove at least this (chi2(1), 95 %)
+  double refine_min_delta = 25;   // probe again near the estimate only candidates that remove this much (5 sigma)
   double confounded = 0.9;  // |correlation| of whitened signatures above which two are confounded
   uint64_t seed = 1;
 };
@@ -124,6 +125,15 @@ struct Result {
 
 Result infer(const Samples& s, const NoiseModel& noise, const std::vector<CandidateSpec>& cands, const Oracle& probe,
              const Options& o, std::ostream& log);
+
+// The signature smoothing (recalibrate smooths its design runs' differences the same way): per
+// sample its segment (experiment/channel/phase) and half-width (0 where the model has little
+// packing noise).
+struct Smoothing {
+  std::vector<int> seg, width;
+};
+Smoothing smoothing(const std::vector<std::string>& where, const NoiseModel& noise, int half_width = 3);
+Vec smoothed(const Vec& x, const std::vector<int>& seg, const std::vector<int>& width);
 
 // The chi2 upper-tail probability of whitened groups (exposed for the tests).
 std::vector<GroupMisfit> group_misfit(const Vec& whitened, const std::vector<std::string>& where, double alpha);

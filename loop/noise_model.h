@@ -53,7 +53,8 @@ class NoiseModel {
   Vec draw_meas(Rng& rng) const;       // a draw of the measurement's noise
   Vec draw_model(Rng& rng) const;      // a draw of one run's packing noise
   const std::vector<NoiseBlock>& blocks() const { return blocks_; }
-  const Vec& sigma_meas() const { return sm_; }
+  const Vec& sigma_meas() const { return sm_; }   // the measurement's correlated part
+  const Vec& sigma_white() const { return sw_; }  // ... and its white part
   // E|L^-1 n|^2 for one run's packing noise n: trace(L^-1 C_n L^-T), the chi2 it adds on average.
   double model_noise_chi2() const;
   // The same model with the model's part scaled: sigma_model x f (f >= 0).

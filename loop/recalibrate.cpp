@@ -16,6 +16,7 @@
 #include "design.h"
 #include "optimise.h"
 #include "response_surface.h"
+#include "inference.h"
 #include "response_noise.h"
 #include "session.h"
 #include "surface_fit.h"
@@ -73,14 +74,36 @@ int recalibrate(const Request& c, std::ostream& log) {
   const Scatter scatter = model_scatter(ex, m, own, o, log);
   const Response rep = o.scatter ? replicate_response(ex, m, o, log) : Response{};
   Vec d;
-  for (const auto& ch : resp.front()) d.insert(d.end(), ch.measured.begin(), ch.measured.end());
-  std::vector<Vec> runs;
-  for (const auto& r : resp) {
+  std::vector<std::string> where;
+  for (const auto& ch : resp.front()) {
+    d.insert(d.end(), ch.measured.begin(), ch.measured.end());
+    for (size_t i = 0; i < ch.t.size(); ++i) where.push_back(ch.experiment + "/" + ch.channel + "/" + phase_of(ch, i));
+  }
+  // The correlation time of the packing noise from the model's own run and its replicate (not a design run:
+  // its difference from the replicate would hold the fitted effect).
+  const NoiseModel noise = response_noise(own, scatter, rep);
+  // As the diagnosis does with its probes: every design run is the centre run plus its smoothed
+  // difference from it, so that the runs' own packing noise (as large as the effects sought in
+  // these small tests) does not make the per-sample surfaces wiggle.
+  size_t centre = 0;
+  for (size_t r = 0; r < design.runs(); ++r)
+    if (std::all_of(design.coded[r].begin(), design.coded[r].end(), [](double u) { return u == 0; })) centre = r;
+  auto flat = [](const Response& r) {
     Vec y;
     for (const auto& ch : r) y.insert(y.end(), ch.model.begin(), ch.model.end());
+    return y;
+  };
+  const Vec ref = flat(resp[centre]);
+  const auto plan = inference::smoothing(where, noise);
+  std::vector<Vec> runs;
+  for (const auto& r : resp) {
+    Vec y = flat(r), diff(y.size());
+    for (size_t i = 0; i < y.size(); ++i) diff[i] = y[i] - ref[i];
+    const Vec s = inference::smoothed(diff, plan.seg, plan.width);
+    for (size_t i = 0; i < y.size(); ++i) y[i] = std::isfinite(y[i]) ? ref[i] + s[i] : y[i];
     runs.push_back(y);
   }
-  SurfaceFit sf(design, runs, d, response_noise(resp.front(), scatter, rep.empty() ? Response{} : rep));
+  SurfaceFit sf(design, runs, d, noise, true);
   const std::vector<double> best = sf.fit();
   const double predicted = sf.chi2(best);
   const Response fitted = ensemble_response(ex, m, sets_at(fits, best), o, "recalibrate-" + tag + "-verify", log);

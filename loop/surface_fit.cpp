@@ -11,8 +11,9 @@
 
 namespace dibble::loop {
 
-SurfaceFit::SurfaceFit(const calibration::Design& design, const std::vector<Vec>& runs, Vec d, NoiseModel noise)
-    : k_(design.factors.size()), terms_(calibration::quadratic_terms(design.factors.size())), d_(std::move(d)), given_(noise), noise_(noise) {
+SurfaceFit::SurfaceFit(const calibration::Design& design, const std::vector<Vec>& runs, Vec d, NoiseModel noise, bool relative)
+    : k_(design.factors.size()), terms_(calibration::quadratic_terms(design.factors.size())), d_(std::move(d)), given_(noise), noise_(noise),
+      relative_(relative) {
   if (runs.size() != design.runs()) throw std::invalid_argument("surface fit: one response per design run");
   Eigen::MatrixXd x(static_cast<Eigen::Index>(design.runs()), static_cast<Eigen::Index>(terms_.size()));
   for (size_t p = 0; p < design.runs(); ++p)
@@ -55,6 +56,7 @@ std::vector<double> SurfaceFit::fit() {
     return calibration::minimise_box(k_, [&](const std::vector<double>& u) { return chi2(u); });
   };
   noise_ = given_;
+  if (relative_) return noise_chi2_ = 0, once();
   noise_chi2_ = noise_.model_noise_chi2();
   std::vector<double> u = once();
   const double h = std::max(leverage(u), 1e-12);

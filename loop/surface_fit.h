@@ -25,7 +25,10 @@ namespace dibble::loop {
 class SurfaceFit {
  public:
   // runs[p][i]: the model at design point p, measured sample i; d: the measured values.
-  SurfaceFit(const calibration::Design& design, const std::vector<Vec>& runs, Vec d, NoiseModel noise);
+  // relative: the runs are a reference run plus smoothed differences from it (recalibrate's, as the
+  // diagnosis' signatures): the packing noise is then the reference run's alone, the same at every
+  // u, and the noise model is used as it is (no leverage scaling, no bias correction).
+  SurfaceFit(const calibration::Design& design, const std::vector<Vec>& runs, Vec d, NoiseModel noise, bool relative = false);
   double chi2(const std::vector<double>& coded) const;
   // The coded optimum in [-1, 1]^k; the noise model's model part is then scaled to the surface's
   // prediction variance there (and the optimum searched again with it).
@@ -45,6 +48,7 @@ class SurfaceFit {
   Vec d_;
   NoiseModel given_, noise_;
   double noise_chi2_ = 0;  // E|L^-1 n|^2 of one run's model noise under noise_
+  bool relative_ = false;
   Eigen::MatrixXd xtx_inv_;
 };
 
