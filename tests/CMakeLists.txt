@@ -17,4 +17,5 @@ target_include_directories(dibble_twin_tests PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(dibble_twin_tests PRIVATE ${HDF5_C_LIBRARIES} GTest::gtest_main)
 target_compile_definitions(dibble_twin_tests PRIVATE DIBBLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}" DIBBLE_CLI="$<TARGET_FILE:dibble>")
 add_dependencies(dibble_twin_tests dibble)
-gtest_discover_tests(dibble_twin_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 5400 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
+# COST: ctest starts it first, beside the others (with -j2 it would otherwise run alone at the end).
+gtest_discover_tests(dibble_twin_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 5400 COST 100000 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
