@@ -46,7 +46,8 @@ TEST(CustomExperiment, DeclaredPunchGivesTheBuiltInNumbersThroughTheWholeLoop) {
     const std::string m = dir + "/" + v + ".toml", out = dir + "/" + v, common = " --out " + out + " --jobs 2";
     ASSERT_EQ(run_cli(dir, "measurements " + m), 0) << read_text(dir + "/log.txt");
     ASSERT_EQ(run_cli(dir, "compare " + m + common + " --ledger " + out + "/ledger"), 0) << read_text(dir + "/log.txt");
-    ASSERT_EQ(run_cli(dir, "diagnose " + m + common), 0) << read_text(dir + "/log.txt");
+    // The effects only (6 candidates of 13): the same code path for both, at half the runs.
+    ASSERT_EQ(run_cli(dir, "diagnose " + m + common + " --candidates effects"), 0) << read_text(dir + "/log.txt");
     ASSERT_EQ(run_cli(dir, "recalibrate " + m + common + " --model " + kDir + "/with_cohesion.toml --ledger " + out +
                                "/ledger --fit pairs.soil-soil.cohesion_energy_density=1e4:4e4"),
               0)
