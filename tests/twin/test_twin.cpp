@@ -123,7 +123,9 @@ TEST(Twin, HiddenDifferencesAreFoundAndTheNegativeControlFlagsNothing) {
     std::filesystem::rename(dir + "/work/compare-found", out + "/compare-found");
     std::printf("%s: chi2/n %.3g -> %.3g (noise level %.3g)\n", tw.name.c_str(), before, after, noise_level);
     EXPECT_LT(after, 0.6 * before);
-    if (tw.kind == "mechanism") EXPECT_LT(after, 2 * noise_level);
+    if (tw.kind == "mechanism") {
+      EXPECT_LT(after, 2 * noise_level);
+    }
     if (tw.name != "cohesion") continue;
     // recalibrate: the cohesion of a model that has the effect, fitted on its 3-level design near
     // the hidden value, and the recalibrated model fitting at the noise level. (Its profile interval
