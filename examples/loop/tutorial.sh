@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The model-vs-measurement loop on shipped data (examples/loop/README.md walks through it):
 # baseline, compare, diagnose, add the effect, recalibrate, compare, history.
-# Run from the repository root after building:  bash examples/loop/tutorial.sh [WORK]   (~12 min, 2 cores)
+# Run from the repository root after building:  bash examples/loop/tutorial.sh [WORK]   (~15 min, 2 cores)
 set -euo pipefail
 D=${DIBBLE:-./build/app/dibble}
 M=examples/loop/field_measurements.toml
