@@ -177,11 +177,7 @@ std::vector<size_t> Diagnosis::order() const {
 
 Diagnosis diagnose(const std::vector<Experiment>& ex, const ModelVersion& m, const LoopOptions& o, const DiagnoseOptions& dopt,
                    std::ostream& log, Response* base_out) {
-  Response base = run_variants(ex, m, {{"base", {}}}, o, "compare-" + m.name, log).front();
-  const Response stated = base;  // sigma: the measurements' own uncertainty
-  const Scatter scatter = model_scatter(ex, m, base, o, log);
-  add_scatter(base, scatter);
-  if (base_out) *base_out = base;
+  // The candidates first: a --range or --candidates that names none is refused before any run.
   Diagnosis d;
   d.alpha = dopt.alpha;
   const auto mech_types = mechanism_types(ex);
@@ -199,6 +195,11 @@ Diagnosis diagnose(const std::vector<Experiment>& ex, const ModelVersion& m, con
       log << "diagnosis: candidate " << c.label() << " left out: " << e.what() << "\n";
     }
   }
+  Response base = run_variants(ex, m, {{"base", {}}}, o, "compare-" + m.name, log).front();
+  const Response stated = base;  // sigma: the measurements' own uncertainty
+  const Scatter scatter = model_scatter(ex, m, base, o, log);
+  add_scatter(base, scatter);
+  if (base_out) *base_out = base;
   const Response rep = replicate_response(ex, m, o, log);
   for (const auto& e : ex)
     if (!e.type_of().has_bed())

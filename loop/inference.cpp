@@ -508,7 +508,10 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
     if (!sel.empty()) zsel = fitn(ctx.u0, ctx.observed(sel), zsel).z;
     res.selected = sel;
   }
-  intervals(all);  // every candidate's, with the final selection
+  std::vector<size_t> others;  // the selected ones have theirs from the loop above, with the final selection
+  for (size_t k : all)
+    if (std::find(sel.begin(), sel.end(), k) == sel.end()) others.push_back(k);
+  intervals(others);
   // What remains after the selected candidates.
   res.selected_change.assign(n, 0.0);
   for (size_t j = 0; j < sel.size(); ++j) add_q(res.selected_change, Basis{&ctx.c[sel[j]].s1, &ctx.c[sel[j]].s2, ctx.c[sel[j]].g}, zsel[j]);

@@ -61,12 +61,6 @@ NoiseModel::NoiseModel(Vec t, Vec sigma_white, Vec sigma_meas, Vec sigma_model, 
   if (next != t_.size()) throw std::invalid_argument("noise model: blocks must tile the samples");
 }
 
-NoiseModel NoiseModel::white(const Vec& sigma) {
-  std::vector<NoiseBlock> b;
-  for (size_t i = 0; i < sigma.size(); ++i) b.push_back({i, i + 1, 0, 0});
-  return NoiseModel(Vec(sigma.size(), 0.0), sigma, Vec(sigma.size(), 0.0), b);
-}
-
 double NoiseModel::model_noise_chi2() const {
   double s = 0;
   for (size_t k = 0; k < blocks_.size(); ++k) s += l_[k].triangularView<Eigen::Lower>().solve(ln_[k]).squaredNorm();

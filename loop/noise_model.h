@@ -45,8 +45,6 @@ class NoiseModel {
   // ... with a white part of the measurement's noise too (sigma_white; sigma_meas >= 0 then, the
   // two not both zero).
   NoiseModel(Vec t, Vec sigma_white, Vec sigma_meas, Vec sigma_model, std::vector<NoiseBlock> blocks);
-  // White noise of the stated uncertainty only (one block per sample).
-  static NoiseModel white(const Vec& sigma);
   size_t size() const { return t_.size(); }
   Vec whiten(const Vec& r) const;      // L^-1 r per block; non-finite entries count as 0
   double chi2(const Vec& r) const;     // |L^-1 r|^2

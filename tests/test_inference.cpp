@@ -112,6 +112,14 @@ Options quick(uint64_t seed, bool intervals) {
   return o;
 }
 
+// The diagnosis of one synthetic case: truth per candidate, data seed, the outside bump's strength.
+Result diagnose_case(const Vec& truth, uint64_t seed, double outside_strength = 0, uint64_t opt_seed = 1) {
+  static const Synthetic s = make();
+  std::ostringstream log;
+  const Case c = make_case(s, truth, seed, outside_strength);
+  return infer(c.samples, s.noise, s.specs, c.oracle, quick(opt_seed, true), log);
+}
+
 }  // namespace
 
 TEST(NoiseModel, WhitenedCorrelatedNoiseIsStandardNormal) {
@@ -176,36 +184,27 @@ TEST(Inference, IntervalsCoverTruthsOffTheNodes) {
 }
 
 TEST(Inference, ATruthBeyondTheRangeIsFoundByWidening) {
-  const Synthetic s = make();
-  std::ostringstream log;
-  const Case c = make_case(s, {4.0, 0, 0.5}, 42);  // 4x the searched maximum of 1
-  const Result r = infer(c.samples, s.noise, s.specs, c.oracle, quick(1, true), log);
+  const Result r = diagnose_case({4.0, 0, 0.5}, 42, 0, 1);  // 4x the searched maximum of 1
   ASSERT_FALSE(r.selected.empty()) << r.verdict;
   EXPECT_EQ(r.selected[0], 0u);
   const auto& cr = r.candidates[0];
-  EXPECT_GE(cr.widenings, 1) << log.str();
+  EXPECT_GE(cr.widenings, 1);
   EXPECT_GE(cr.spec.hi, 4.0);
   EXPECT_NEAR(cr.value, 4.0, 0.6) << r.verdict;
   EXPECT_LE(cr.lower, 4.0);
   EXPECT_GE(cr.upper, 4.0);
-  EXPECT_EQ(r.verdict.rfind("EXPLAINED", 0), 0u) << r.verdict << log.str();
+  EXPECT_EQ(r.verdict.rfind("EXPLAINED", 0), 0u) << r.verdict;
 }
 
 TEST(Inference, AMisfitOutsideTheCandidatesIsUnexplained) {
-  const Synthetic s = make();
-  std::ostringstream log;
-  const Case c = make_case(s, {0, 0, 0.5}, 43, 0.3);
-  const Result r = infer(c.samples, s.noise, s.specs, c.oracle, quick(2, true), log);
+  const Result r = diagnose_case({0, 0, 0.5}, 43, 0.3, 2);
   EXPECT_EQ(r.verdict.find("EXPLAINED"), r.verdict.find("UNEXPLAINED") + 2) << r.verdict;  // never "EXPLAINED:" alone
   EXPECT_NE(r.verdict.find("blade/draft/all"), std::string::npos) << r.verdict;
   EXPECT_FALSE(r.fully_explained);
 }
 
 TEST(Inference, APartialFixIsNotCalledTheAnswer) {
-  const Synthetic s = make();
-  std::ostringstream log;
-  const Case c = make_case(s, {0.6, 0, 0.5}, 44, 0.3);  // a cohesion plus the outside bump
-  const Result r = infer(c.samples, s.noise, s.specs, c.oracle, quick(3, true), log);
+  const Result r = diagnose_case({0.6, 0, 0.5}, 44, 0.3, 3);  // a cohesion plus the outside bump
   ASSERT_FALSE(r.selected.empty()) << r.verdict;
   EXPECT_EQ(r.selected[0], 0u);
   EXPECT_EQ(r.verdict.rfind("PARTIAL", 0), 0u) << r.verdict;
@@ -213,11 +212,8 @@ TEST(Inference, APartialFixIsNotCalledTheAnswer) {
 }
 
 TEST(Inference, TwoEffectsAreFoundInOrderOfSize) {
-  const Synthetic s = make();
-  std::ostringstream log;
-  const Case c = make_case(s, {0.7, 0.45, 0.5}, 45);
-  const Result r = infer(c.samples, s.noise, s.specs, c.oracle, quick(4, true), log);
-  ASSERT_EQ(r.selected.size(), 2u) << r.verdict << log.str();
+  const Result r = diagnose_case({0.7, 0.45, 0.5}, 45, 0, 4);
+  ASSERT_EQ(r.selected.size(), 2u) << r.verdict;
   EXPECT_EQ(r.selected[0], 0u);
   EXPECT_EQ(r.selected[1], 1u);
   for (size_t k : {0, 1}) {
@@ -229,10 +225,7 @@ TEST(Inference, TwoEffectsAreFoundInOrderOfSize) {
 }
 
 TEST(Inference, AMisCalibratedParameterCompetesWithTheEffects) {
-  const Synthetic s = make();
-  std::ostringstream log;
-  const Case c = make_case(s, {0, 0, 0.62}, 46);  // friction 0.62 where the model has 0.5
-  const Result r = infer(c.samples, s.noise, s.specs, c.oracle, quick(5, true), log);
+  const Result r = diagnose_case({0, 0, 0.62}, 46, 0, 5);  // friction 0.62 where the model has 0.5
   ASSERT_FALSE(r.selected.empty()) << r.verdict;
   EXPECT_EQ(r.selected[0], 2u) << r.verdict;
   // Within its interval's width of the truth (the coverage itself is the test above).
@@ -241,11 +234,8 @@ TEST(Inference, AMisCalibratedParameterCompetesWithTheEffects) {
 }
 
 TEST(Inference, AnUndetectedEffectGetsAnUpperLimit) {
-  const Synthetic s = make();
-  std::ostringstream log;
-  const Case c = make_case(s, {0, 0, 0.5}, 47);
-  const Result r = infer(c.samples, s.noise, s.specs, c.oracle, quick(6, true), log);
-  if (!r.selected.empty()) GTEST_SKIP() << "this draw is one of the 5 % false alarms";
+  const Result r = diagnose_case({0, 0, 0.5}, 47, 0, 6);
+  ASSERT_TRUE(r.selected.empty()) << r.verdict;  // this draw (fixed seeds) is not one of the 5 % false alarms
   EXPECT_EQ(r.verdict.rfind("NOTHING MISSING", 0), 0u) << r.verdict;
   // The limit is above 0 and below what the data would have shown plainly (the detected 0.15-0.85
   // of the coverage test).
