@@ -54,8 +54,14 @@ void check_definition(const CampaignSpec& spec) {
     while (std::getline(f, line)) old.push_back(line);
     std::istringstream now(def.str());
     size_t k = 0;
+    // The first line names the program: the same campaign resumed by a dibble installed elsewhere
+    // (a rebuild, another copy) is still the same campaign; its command and cases must match.
+    auto command_of = [](const std::string& l) {
+      const size_t at = l.find(' ', std::string("# dibble campaign: ").size());
+      return at == std::string::npos ? std::string() : l.substr(at);
+    };
     while (std::getline(now, line)) {
-      if (k >= old.size() || old[k] != line)
+      if (k >= old.size() || (k == 0 ? command_of(old[k]) != command_of(line) : old[k] != line))
         throw std::runtime_error("campaign folder " + spec.dir + " holds another campaign (" + path + ", line " +
                                  std::to_string(k + 1) + ": '" + (k < old.size() ? old[k] : "") + "' vs '" + line +
                                  "'); use another output folder or remove it");

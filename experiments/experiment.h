@@ -4,6 +4,7 @@
 // unit). The measurement file's format is loop/measurements.h; what each type can be compared on
 // is its ExperimentType (experiment_type.h).
 #include <memory>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,9 @@ struct MeasuredSeries {
   std::vector<double> repeat = {};
   // [s] of the repeatability (exponential kernel); without a repeatability, of the uncertainty.
   double correlation_time = 0;
+  // The degrees of freedom of the repeatability as an estimate (replicate tests - 1, more when
+  // pooled over samples); +inf: known exactly. The loop's p-values allow for it (noise_model.h).
+  double repeatability_dof = INFINITY;
   double sigma_at(size_t i) const { return sigma.empty() ? uncertainty : sigma[i]; }
   double repeat_at(size_t i) const { return repeat.empty() ? repeatability : repeat[i]; }
 };

@@ -27,7 +27,7 @@ std::vector<ChannelResult> read_channels(const Experiment& e, const std::string&
       if (has_repeat) repeat.push_back(s.repeat_at(i));
     }
     ChannelResult c{e.name, s.channel, s.unit, true, s.t, s.values, sigma, calibration::resample(m.t, m.v, s.t), type.phases(e, s, dir),
-                    s.correlation_time, repeat};
+                    s.correlation_time, repeat, s.repeatability_dof};
     out.push_back(c);
   }
   return out;

@@ -309,13 +309,16 @@ std::string diagnosis_text(const Diagnosis& d) {
   }
   os << "(value*: fitted jointly with the selected; dchi2 and p alone: on the baseline, by itself; an effect not selected: its\n"
         " 95 % upper limit; '+': the interval reaches the searched range's top; w: widened)\n";
-  os << "\nwhat remains" << (r.selected.empty() ? "" : " after the selected") << ", per experiment/channel/phase (flagged: p < "
-     << fmt(d.alpha, 2) << " / " << r.remaining.size() << "):\n";
+  os << "\nwhat remains" << (r.selected.empty() ? "" : " after the selected") << ", per experiment/channel/phase (p: its own; adjusted:\n"
+     << "for the " << r.remaining.size() << " groups and the total, one test at " << fmt(d.alpha, 2) << "; flagged below it):\n";
   for (const auto& g : r.remaining) {
-    std::snprintf(b, sizeof b, "  %-50s chi2/n %7.3g over %4zu samples, p = %8.3g%s\n", g.where.c_str(), g.chi2 / std::max<size_t>(g.n, 1),
-                  g.n, g.p, g.flagged ? "  UNEXPLAINED" : "");
+    std::snprintf(b, sizeof b, "  %-50s chi2/n %7.3g over %4zu samples, p = %8.3g, adjusted %8.3g%s\n", g.where.c_str(),
+                  g.chi2 / std::max<size_t>(g.n, 1), g.n, g.p, g.p_adjusted, g.flagged ? "  UNEXPLAINED" : "");
     os << b;
   }
+  std::snprintf(b, sizeof b, "  %-50s chi2/n %7.3g over %4zu samples, p = %8.3g; what remains is noise: p = %.3g\n", "total",
+                r.chi2_final / std::max<size_t>(r.n, 1), r.n, r.p_final, r.p_misfit);
+  os << b;
   if (!r.selected.empty()) {
     os << "chi2 removed per experiment by the selected:";
     for (const auto& g : r.by_experiment_change) os << " " << g.where << " " << fmt(g.chi2, 4);
@@ -348,9 +351,10 @@ std::string diagnosis_csv(const Diagnosis& d) {
 std::string remaining_csv(const Diagnosis& d) {
   std::ostringstream os;
   os.precision(8);
-  os << "where,chi2,samples,chi2_per_sample,p,unexplained\n";
+  os << "where,chi2,samples,chi2_per_sample,p,p_adjusted,unexplained\n";
   for (const auto& g : d.r.remaining)
-    os << g.where << "," << g.chi2 << "," << g.n << "," << g.chi2 / std::max<size_t>(g.n, 1) << "," << g.p << "," << g.flagged << "\n";
+    os << g.where << "," << g.chi2 << "," << g.n << "," << g.chi2 / std::max<size_t>(g.n, 1) << "," << g.p << "," << g.p_adjusted << ","
+       << g.flagged << "\n";
   return os.str();
 }
 

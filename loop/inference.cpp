@@ -171,21 +171,43 @@ struct Context {
     Vec e;
     std::vector<Vec> h, f;  // parallel to `which`
   };
+  // With estimated variances (noise_model.h), every run of the draw shares its true standard
+  // deviations: one factor per segment, for the measurement's and for the model's noise.
   Draw draw(uint64_t b, const std::vector<size_t>& which) const {
-    Rng r0(mix(o.seed, b, 0)), r1(mix(o.seed, b, 1));
-    const Vec n0 = noise.draw_model(r0), m = noise.draw_meas(r1);
+    Rng r0(mix(o.seed, b, 0)), r1(mix(o.seed, b, 1)), rs(mix(o.seed, b, 1ull << 32));
+    const bool estimated = !noise.dof_model().empty() || !noise.dof_meas().empty();
+    const Vec fn = sd_factors(rs, noise.dof_model(), noise.sigma_model()), fm = sd_factors(rs, noise.dof_meas(), noise.sigma_meas());
+    auto model_noise = [&](Rng& r) { return estimated ? noise.draw_model(r, fn) : noise.draw_model(r); };
+    const Vec n0 = model_noise(r0), m = estimated ? noise.draw_meas(r1, fm) : noise.draw_meas(r1);
     Draw d;
     d.e = noise.whiten(minus(m, n0));
     for (size_t k : which) {
       Rng ra(mix(o.seed, b, 2 + 2 * k)), rb(mix(o.seed, b, 3 + 2 * k));
-      const Vec da = smoothed(minus(noise.draw_model(ra), n0), seg, width);
-      const Vec db = smoothed(minus(noise.draw_model(rb), n0), seg, width);
+      const Vec da = smoothed(minus(model_noise(ra), n0), seg, width);
+      const Vec db = smoothed(minus(model_noise(rb), n0), seg, width);
       Vec a = c[k].s1, bb = c[k].s2;
       for (size_t i = 0; i < a.size(); ++i) a[i] += da[i], bb[i] += db[i];
       d.h.push_back(noise.whiten(a));
       d.f.push_back(noise.whiten(bb));
     }
     return d;
+  }
+
+  // Per segment, a draw of sigma / s for an estimate s with the segment's degrees of freedom (their
+  // harmonic mean over the samples with noise): sqrt(nu / X), X ~ chi2(nu). 1 where known.
+  Vec sd_factors(Rng& r, const Vec& dof, const Vec& sigma) const {
+    Vec f(seg.size(), 1.0);
+    if (dof.empty()) return f;
+    for (size_t i = 0; i < seg.size();) {
+      size_t j = i;
+      double inv = 0;
+      int k = 0;
+      for (; j < seg.size() && seg[j] == seg[i]; ++j)
+        if (sigma[j] > 0 && std::isfinite(dof[j])) inv += 1 / dof[j], ++k;
+      const double nu = k ? k / inv : 0, x = k ? std::sqrt(nu / chi_square(r, nu)) : 1.0;
+      for (; i < j; ++i) f[i] = x;
+    }
+    return f;
   }
 
   std::vector<Basis> observed(const std::vector<size_t>& which) const {
@@ -519,13 +541,19 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
   for (size_t j = 0; j < sel.size(); ++j) add_q(r, ctx.c[sel[j]].basis(), zsel[j], -1);
   res.chi2_final = dot(r, r);
   // Its p-values by simulation too: the fitted model's own signature noise is part of what remains.
+  // One test of "the misfit that remains is noise" over the total and every group, of size alpha:
+  // the min-p statistic, its null from the same draws (Westfall & Young 1993, Resampling-based
+  // multiple testing, 2.6): a group's p adjusted is the chance that the smallest of the G + 1
+  // simulated p-values falls at or below its own. The baseline's total by simulation as well.
   res.remaining = group_misfit(r, s.where, o.alpha);
   {
-    std::vector<int> exceed(res.remaining.size(), 0);
-    int exceed_total = 0;
+    const size_t groups = res.remaining.size(), cols = groups + 1;  // the groups, then the total
+    std::vector<Vec> x(cols, Vec(o.null_draws));
+    int exceed_base = 0;
     const Vec truth = ctx.model_change(sel, zsel);
     for (int b = 0; b < o.null_draws; ++b) {
       const auto d = ctx.draw(55555555ull + b, sel);
+      exceed_base += dot(d.e, d.e) >= res.chi2_base;
       Vec u = d.e;
       for (size_t i = 0; i < n; ++i) u[i] += truth[i];
       std::vector<Basis> bs;
@@ -534,14 +562,35 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
       for (size_t j = 0; j < bs.size(); ++j) add_q(u, bs[j], z[j], -1);
       const auto g = group_misfit(u, s.where, 1);
       double total = 0;
-      for (size_t k = 0; k < g.size(); ++k) exceed[k] += g[k].chi2 >= res.remaining[k].chi2, total += g[k].chi2;
-      exceed_total += total >= res.chi2_final;
+      for (size_t k = 0; k < groups; ++k) x[k][b] = g[k].chi2, total += g[k].chi2;
+      x[groups][b] = total;
     }
-    for (size_t k = 0; k < exceed.size(); ++k) {
-      res.remaining[k].p = (1.0 + exceed[k]) / (1.0 + o.null_draws);
-      res.remaining[k].flagged = res.remaining[k].p < o.alpha / static_cast<double>(exceed.size());
+    const double B = o.null_draws;
+    auto p_of = [&](size_t col, double v) {  // simulated p of a value of component col
+      return (1.0 + std::count_if(x[col].begin(), x[col].end(), [&](double y) { return y >= v; })) / (1.0 + B);
+    };
+    Vec minp(o.null_draws, 1.0);
+    for (size_t k = 0; k < cols; ++k) {
+      Vec sorted = x[k];
+      std::sort(sorted.begin(), sorted.end());
+      for (int b = 0; b < o.null_draws; ++b) {  // its rank among the draws, as a p-value
+        const double ge = static_cast<double>(sorted.end() - std::lower_bound(sorted.begin(), sorted.end(), x[k][b]));
+        minp[b] = std::min(minp[b], ge / (1.0 + B));
+      }
     }
-    res.p_final = (1.0 + exceed_total) / (1.0 + o.null_draws);
+    auto adjusted = [&](double p) {
+      return (1.0 + std::count_if(minp.begin(), minp.end(), [&](double m) { return m <= p; })) / (1.0 + B);
+    };
+    res.p_misfit = 1;
+    for (size_t k = 0; k < groups; ++k) {
+      res.remaining[k].p = p_of(k, res.remaining[k].chi2);
+      res.remaining[k].p_adjusted = adjusted(res.remaining[k].p);
+      res.remaining[k].flagged = res.remaining[k].p_adjusted < o.alpha;
+      res.p_misfit = std::min(res.p_misfit, res.remaining[k].p_adjusted);
+    }
+    res.p_final = p_of(groups, res.chi2_final);
+    res.p_misfit = std::min(res.p_misfit, adjusted(res.p_final));
+    res.p_base = (1.0 + exceed_base) / (1.0 + B);
   }
   const double excess = res.chi2_base - static_cast<double>(n);
   res.explained_fraction = excess > 2 * std::sqrt(2.0 * n) ? std::min(1.0, (res.chi2_base - res.chi2_final) / excess) : NAN;
@@ -549,9 +598,7 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
     const auto before = group_misfit(ctx.u0, s.experiment, 1), after = group_misfit(r, s.experiment, 1);
     for (size_t g = 0; g < before.size(); ++g) res.by_experiment_change.push_back({before[g].where, before[g].chi2 - after[g].chi2, before[g].n, 1, false});
   }
-  bool any_flagged = false;
-  for (const auto& g : res.remaining) any_flagged |= g.flagged;
-  res.fully_explained = res.p_final >= o.alpha && !any_flagged;
+  res.fully_explained = res.p_misfit >= o.alpha;
 
   // Warnings: limits, confounded pairs, an experiment made worse.
   for (size_t k = 0; k < ctx.c.size(); ++k)
@@ -658,12 +705,12 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
     v << " (chi2/n " << fmt(per_base) << " -> " << fmt(per_final) << ", p = " << fmt(res.p_final) << "); unexplained misfit remains"
       << (w.empty() ? " overall" : " in " + w) << ": an effect outside the candidates, or a condition the model does not represent";
   } else if (res.steps.empty()) {
-    v << (res.p_base >= o.alpha ? "NOTHING MISSING" : "UNEXPLAINED") << ": no candidate to try (chi2/n " << fmt(per_base) << ", p = "
-      << fmt(res.p_base) << ")";
-  } else if (res.p_base >= o.alpha) {
+    v << (res.fully_explained ? "NOTHING MISSING" : "UNEXPLAINED") << ": no candidate to try (chi2/n " << fmt(per_base) << ", p = "
+      << fmt(res.p_misfit) << ")";
+  } else if (sel.empty() && res.fully_explained) {
     const auto& st = res.steps.front();
     v << "NOTHING MISSING: the residual is noise at the stated uncertainty and the model's scatter (chi2/n " << fmt(per_base)
-      << ", p = " << fmt(res.p_base) << "); the best candidate, " << ctx.c[st.candidate].spec.name << ", removes " << fmt(st.delta_chi2);
+      << ", p = " << fmt(res.p_misfit) << "); the best candidate, " << ctx.c[st.candidate].spec.name << ", removes " << fmt(st.delta_chi2);
     if (st.interval_holds_base)
       v << ", beyond the " << fmt(st.threshold) << " that a false-alarm rate of " << fmt(100 * o.alpha, 2) << " % over " << ctx.c.size()
         << " candidates needs (p = " << fmt(st.p_value) << "), but its " << fmt(100 * o.level, 3)
@@ -673,7 +720,8 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
         << " candidates needs (p = " << fmt(st.p_value) << ")";
   } else {
     const std::string w = where_list(sel.empty() ? res.remaining : group_misfit(ctx.u0, s.where, o.alpha));
-    v << "UNEXPLAINED: the misfit is real (chi2/n " << fmt(per_base) << ", p = " << fmt(res.p_base) << ") and no candidate explains it";
+    v << "UNEXPLAINED: the misfit is real (chi2/n " << fmt(per_base) << ", p = " << fmt(sel.empty() ? res.p_misfit : res.p_base)
+      << ") and no candidate explains it";
     if (!res.steps.empty())
       v << " (the best, " << ctx.c[res.steps.front().candidate].spec.name << ", removes " << fmt(res.steps.front().delta_chi2)
         << ", p = " << fmt(res.steps.front().p_value) << ")";

@@ -24,7 +24,8 @@
 // 3. Range edges: an optimum at the edge of the searched range (with chi2 still falling) widens
 //    the range geometrically up to the parameter's limit, with new probes, before any verdict.
 // 4. What remains: the whitened residual of the final model per experiment/channel/phase with
-//    its chi2/n and p-value (Bonferroni over groups); the fraction of the excess misfit explained.
+//    its chi2/n and p-value, one test over the groups and the total (min-p, adjusted for their
+//    number); the fraction of the excess misfit explained.
 // 5. Confounding: the correlation of two candidates' whitened signatures; cross-experiment
 //    consistency: a selected candidate that makes one experiment significantly worse.
 #include <cstdint>
@@ -102,19 +103,21 @@ struct GroupMisfit {
   std::string where;
   double chi2 = 0;
   size_t n = 0;
-  double p = 1;
-  bool flagged = false;  // p < alpha / groups
+  double p = 1;           // its own (simulated)
+  double p_adjusted = 1;  // for the number of groups and the total (min-p: inference.cpp)
+  bool flagged = false;   // p_adjusted < alpha
 };
 
 struct Result {
-  double chi2_base = 0, p_base = 1;
+  double chi2_base = 0, p_base = 1;        // p by simulation (the measurement's and the baseline's noise)
   size_t n = 0;
   std::vector<CandidateResult> candidates;  // in the order given
   std::vector<size_t> ranking;              // by chi2 removed alone, best first
   std::vector<Step> steps;
   std::vector<size_t> selected;             // in the order found
   Vec selected_change;                      // the model change of the selected ones at their joint values, per sample
-  double chi2_final = 0, p_final = 1;
+  double chi2_final = 0, p_final = 1;      // p of the total alone
+  double p_misfit = 1;                      // of "what remains is noise", over the total and every group
   double explained_fraction = 0;            // of the excess misfit chi2_base - n (NaN when there is none)
   std::vector<GroupMisfit> remaining;       // after the selected
   std::vector<GroupMisfit> by_experiment_change;  // per experiment: chi2 removed by the selected (negative: worse)

@@ -157,7 +157,7 @@ std::vector<Experiment> load_measurements(const std::string& path) {
       for (const auto& n : *se) {
         const toml::table* m = n.as_table();
         if (!m) continue;
-        check_keys(*m, {"channel", "unit", "uncertainty", "repeatability", "correlation_time", "t", "values", "file"}, "[[experiments.series]]",
+        check_keys(*m, {"channel", "unit", "uncertainty", "repeatability", "repeatability_dof", "correlation_time", "t", "values", "file"}, "[[experiments.series]]",
                    path, e);
         MeasuredSeries s;
         channel(*m, true, s.channel, s.unit, s.uncertainty);
@@ -208,6 +208,15 @@ std::vector<Experiment> load_measurements(const std::string& path) {
                           "test-to-test scatter, in " + s.unit + "; or an array of one per sample)");
               break;
             }
+        }
+        if (const auto* dn = (*m)["repeatability_dof"].node()) {
+          const auto v = dn->value<double>();
+          if (!v || !(*v > 0) || std::isnan(*v))
+            e.push_back(mw + ": series '" + s.channel + "': repeatability_dof must be a number > 0 (the degrees of freedom of the "
+                        "repeatability: replicate tests - 1; inf: known exactly)");
+          else if (!(*m)["repeatability"])
+            e.push_back(mw + ": series '" + s.channel + "': repeatability_dof without a repeatability");
+          else s.repeatability_dof = *v;
         }
         for (size_t k = 0; k < s.values.size(); ++k)
           if (!std::isfinite(s.values[k]) || (k < s.t.size() && !std::isfinite(s.t[k]))) {
@@ -288,6 +297,7 @@ std::string measurements_toml(const std::vector<Experiment>& ex, const std::stri
       else os << array(s.sigma);
       if (!s.repeat.empty()) os << "\nrepeatability = " << array(s.repeat);
       else if (s.repeatability > 0) os << "\nrepeatability = " << s.repeatability;
+      if (std::isfinite(s.repeatability_dof)) os << "\nrepeatability_dof = " << s.repeatability_dof;
       if (s.correlation_time > 0) os << "\ncorrelation_time = " << s.correlation_time;
       os << "\nt = " << array(s.t) << "\nvalues = " << array(s.values) << "\n";
     }

@@ -12,6 +12,25 @@ double gaussian(Rng& rng) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
 
+double chi_square(Rng& rng, double nu) {
+  if (!(nu > 0) || !std::isfinite(nu)) throw std::invalid_argument("chi_square: nu must be finite and > 0");
+  // Gamma(a) by Marsaglia & Tsang (ACM TOMS 26, 2000), for a < 1 boosted: Gamma(a + 1) U^(1/a).
+  const double a = 0.5 * nu, shape = a < 1 ? a + 1 : a;
+  const double d = shape - 1.0 / 3.0, c = 1.0 / std::sqrt(9.0 * d);
+  double g = 0;
+  for (;;) {
+    const double x = gaussian(rng), v = std::pow(1 + c * x, 3);
+    if (v <= 0) continue;
+    const double u = 1.0 - rng.uniform();
+    if (std::log(u) < 0.5 * x * x + d - d * v + d * std::log(v)) {
+      g = d * v;
+      break;
+    }
+  }
+  if (a < 1) g *= std::pow(1.0 - rng.uniform(), 1.0 / a);
+  return 2 * g;
+}
+
 namespace {
 
 Eigen::MatrixXd kernel(const Vec& t, const Vec& s, size_t b, size_t e, double tau) {
@@ -52,6 +71,7 @@ NoiseModel::NoiseModel(Vec t, Vec sigma_white, Vec sigma_meas, Vec sigma_model, 
           !std::isfinite(sm_[i]) || !(sn_[i] >= 0) || !std::isfinite(sn_[i]))
         throw std::invalid_argument("noise model: sample " + std::to_string(i) + " needs a measurement sigma > 0 and sigma_model >= 0, finite");
     Eigen::MatrixXd cm = kernel(t_, sm_, b.begin, b.end, b.tau_meas);
+    lc_.push_back(cholesky(cm));
     for (size_t i = b.begin; i < b.end; ++i) cm(i - b.begin, i - b.begin) += sw_[i] * sw_[i];
     const Eigen::MatrixXd cn = kernel(t_, sn_, b.begin, b.end, b.tau_model);
     l_.push_back(cholesky(cm + cn));
@@ -70,7 +90,18 @@ double NoiseModel::model_noise_chi2() const {
 NoiseModel NoiseModel::with_model_scaled(double f) const {
   Vec sn = sn_;
   for (double& x : sn) x *= f;
-  return NoiseModel(t_, sw_, sm_, sn, blocks_);
+  NoiseModel m(t_, sw_, sm_, sn, blocks_);
+  m.dof_m_ = dof_m_, m.dof_n_ = dof_n_;
+  return m;
+}
+
+void NoiseModel::set_dof(Vec dof_meas, Vec dof_model) {
+  for (const Vec* v : {&dof_meas, &dof_model}) {
+    if (!v->empty() && v->size() != size()) throw std::invalid_argument("noise model: degrees of freedom per sample: sizes differ");
+    for (double x : *v)
+      if (!(x > 0)) throw std::invalid_argument("noise model: degrees of freedom must be > 0 (+inf: known)");
+  }
+  dof_m_ = std::move(dof_meas), dof_n_ = std::move(dof_model);
 }
 
 Vec NoiseModel::whiten(const Vec& r) const {
@@ -107,6 +138,19 @@ Vec draw(const std::vector<NoiseBlock>& blocks, const std::vector<Eigen::MatrixX
 
 Vec NoiseModel::draw_meas(Rng& rng) const { return draw(blocks_, lm_, size(), rng); }
 Vec NoiseModel::draw_model(Rng& rng) const { return draw(blocks_, ln_, size(), rng); }
+
+Vec NoiseModel::draw_meas(Rng& rng, const Vec& scale) const {
+  // The correlated part scaled, the white part (the instrument's, stated) as it is.
+  Vec c = draw(blocks_, lc_, size(), rng);
+  for (size_t i = 0; i < c.size(); ++i) c[i] = c[i] * scale[i] + sw_[i] * gaussian(rng);
+  return c;
+}
+
+Vec NoiseModel::draw_model(Rng& rng, const Vec& scale) const {
+  Vec n = draw(blocks_, ln_, size(), rng);
+  for (size_t i = 0; i < n.size(); ++i) n[i] *= scale[i];
+  return n;
+}
 
 double correlation_time(const Vec& t, const Vec& d) {
   double c0 = 0, c1 = 0;

@@ -17,6 +17,16 @@
 // |L^-1 r|^2 with the Cholesky factor L of each channel's block (the whitened residual: under the
 // model, independent standard normal components; component i is sample i's innovation given the
 // channel's earlier samples, so it belongs to sample i's phase).
+//
+// Estimated variances. The model's scatter is a standard deviation over a few packings (and a lab's
+// repeatability over a few replicate tests): an estimate s^2 of sigma^2 with nu degrees of freedom.
+// Taking it as exact understates the tails of every statistic built on it (with 3 packings, half
+// the segments get a sigma too small by 20 % or more). A simulation draw therefore first draws the
+// true variance from its posterior given the estimate (Jeffreys prior p(sigma^2) ~ 1/sigma^2):
+//   sigma^2 = s^2 nu / X,  X ~ chi2(nu)          (Gelman et al., Bayesian Data Analysis, 3rd ed., 3.2)
+// one factor per segment (an experiment/channel/phase: an estimate pooled over a window of samples
+// is shared by its neighbours), then the noise with it; the fit still whitens with s (the analyst's
+// weights). p-values are then posterior-predictive: calibrated for an estimated noise level.
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -30,6 +40,7 @@ namespace dibble::loop {
 using Vec = std::vector<double>;
 
 double gaussian(Rng& rng);  // standard normal (Box-Muller on the fixed-algorithm Rng)
+double chi_square(Rng& rng, double nu);  // a chi2(nu) draw, nu > 0 (2 Gamma(nu / 2): Marsaglia & Tsang 2000)
 
 struct NoiseBlock {
   size_t begin = 0, end = 0;  // samples [begin, end): one channel
@@ -50,6 +61,14 @@ class NoiseModel {
   double chi2(const Vec& r) const;     // |L^-1 r|^2
   Vec draw_meas(Rng& rng) const;       // a draw of the measurement's noise
   Vec draw_model(Rng& rng) const;      // a draw of one run's packing noise
+  // ... with the standard deviation of the correlated part (the model's noise) times scale[i].
+  Vec draw_meas(Rng& rng, const Vec& scale) const;
+  Vec draw_model(Rng& rng, const Vec& scale) const;
+  // The degrees of freedom of the estimated variances, per sample (+inf: known exactly; the
+  // default): the measurement's correlated part (its repeatability) and the model's scatter.
+  void set_dof(Vec dof_meas, Vec dof_model);
+  const Vec& dof_meas() const { return dof_m_; }   // empty: known
+  const Vec& dof_model() const { return dof_n_; }  // empty: known
   const std::vector<NoiseBlock>& blocks() const { return blocks_; }
   const Vec& sigma_meas() const { return sm_; }   // the measurement's correlated part
   const Vec& sigma_white() const { return sw_; }  // ... and its white part
@@ -60,9 +79,9 @@ class NoiseModel {
   const Vec& sigma_model() const { return sn_; }
 
  private:
-  Vec t_, sw_, sm_, sn_;
+  Vec t_, sw_, sm_, sn_, dof_m_, dof_n_;
   std::vector<NoiseBlock> blocks_;
-  std::vector<Eigen::MatrixXd> l_, lm_, ln_;  // per block: Cholesky factors of C, C_m, C_n
+  std::vector<Eigen::MatrixXd> l_, lm_, lc_, ln_;  // per block: Cholesky factors of C, C_m, C_m without its white part, C_n
 };
 
 // The correlation time [s] of a noise series sampled at t (per block, from lag-1 autocorrelation

@@ -6,7 +6,8 @@
 namespace dibble::loop {
 
 NoiseModel response_noise(const Response& stated, const Scatter& scatter, const Response& rep) {
-  Vec t, sw, sm, sn;
+  Vec t, sw, sm, sn, dof_meas, dof_model;
+  bool meas_estimated = false;
   std::vector<NoiseBlock> blocks;
   for (size_t c = 0; c < stated.size(); ++c) {
     const auto& ch = stated[c];
@@ -23,9 +24,16 @@ NoiseModel response_noise(const Response& stated, const Scatter& scatter, const 
       for (size_t i = 0; i < diff.size(); ++i) diff[i] = rep[c].model[i] - ch.model[i];
       b.tau_model = correlation_time(ch.t, diff);
     }
+    // The scatter is an estimate from a few packings: its degrees of freedom (runs.h).
+    const Vec nu = scatter_dof(ch.t, b.tau_model);
+    dof_model.insert(dof_model.end(), nu.begin(), nu.end());
+    dof_meas.insert(dof_meas.end(), ch.t.size(), ch.repeat_dof);
+    meas_estimated |= std::isfinite(ch.repeat_dof);
     blocks.push_back(b);
   }
-  return NoiseModel(t, sw, sm, sn, blocks);
+  NoiseModel noise(t, sw, sm, sn, blocks);
+  noise.set_dof(meas_estimated ? dof_meas : Vec{}, scatter.empty() ? Vec{} : dof_model);
+  return noise;
 }
 
 }  // namespace dibble::loop

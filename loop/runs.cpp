@@ -30,7 +30,10 @@ std::vector<std::string> joined(std::initializer_list<std::vector<std::string>> 
 }
 
 const std::vector<std::string> kQuiet{"run.progress_interval=0"};
-constexpr int kReplicates = 2;  // replicate packings of the scatter estimate
+// Replicate packings of the scatter estimate: with the model's own, 6 runs, 5 degrees of freedom
+// per sample (before pooling). With 2 (3 runs) the estimate's error was the largest part of the
+// diagnosis' null on DEM data: its tests must allow for it (noise_model.h) and lose power.
+constexpr int kReplicates = 5;
 constexpr size_t kWindow = 8;   // samples either side of the local scatter
 
 std::string beds_dir(const LoopOptions& o) { return o.beds.empty() ? o.out + "/beds" : o.beds; }
@@ -173,6 +176,35 @@ std::vector<double> local_spread(const std::vector<const std::vector<double>*>& 
   return out;
 }
 
+}  // namespace
+
+std::vector<double> spread_dof(const std::vector<double>& t, double tau, int runs, int window) {
+  // Each sample's variance over `runs` realisations has m = runs - 1 degrees of freedom; the mean
+  // of K of them, correlated as the squares of Gaussians of correlation rho (corr = rho^2, rho =
+  // exp(-|dt| / tau)), has the variance of a chi2 estimate with nu = m K^2 / sum_jk rho_jk^2
+  // (Satterthwaite's effective degrees of freedom; Satterthwaite 1946, Biometrics Bull. 2:110).
+  const size_t n = t.size(), w = static_cast<size_t>(window);
+  std::vector<double> nu(n);
+  for (size_t i = 0; i < n; ++i) {
+    const size_t a = i > w ? i - w : 0, b = std::min(n, i + w + 1);
+    double sum = 0;
+    for (size_t j = a; j < b; ++j)
+      for (size_t k = a; k < b; ++k) {
+        const double r = tau > 0 ? std::exp(-std::fabs(t[j] - t[k]) / tau) : (j == k);
+        sum += r * r;
+      }
+    const double kk = static_cast<double>(b - a);
+    nu[i] = (runs - 1) * kk * kk / sum;
+  }
+  return nu;
+}
+
+std::vector<double> scatter_dof(const std::vector<double>& t, double tau) {
+  return spread_dof(t, tau, kReplicates + 1, static_cast<int>(kWindow));
+}
+
+namespace {
+
 // The model on other packings: replicate r has every factory's seed + 1000 r, from t = 0 (never
 // from a bed: a new packing is the point). One set of runs for the scatter of a diagnosis, the
 // noise reference and the ensemble of compare: the same ids in the pool, made once.
@@ -203,7 +235,7 @@ Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, 
                       std::ostream& log) {
   if (!o.scatter) return {};
   // Kept with the beds: every model version compared on them is judged with the same uncertainty.
-  const std::string cache = beds_dir(o) + "/scatter.csv";
+  const std::string cache = beds_dir(o) + "/scatter-" + std::to_string(kReplicates + 1) + "runs.csv";
   std::map<std::string, std::vector<double>> known;  // "experiment,channel" -> per sample
   {
     std::ifstream f(cache);
@@ -225,7 +257,8 @@ Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, 
     log << "model scatter: from " << cache << "\n";
     return s;
   }
-  log << "model scatter: " << kReplicates << " replicate packings (factory seeds + 1000, + 2000), model " << m.name << "\n";
+  log << "model scatter: " << kReplicates << " replicate packings (factory seeds + 1000, ..., + " << 1000 * kReplicates << "), model "
+      << m.name << "\n";
   const auto variants = replicate_variants(ex, m, {}, kReplicates);
   if (variants.empty()) return Scatter();  // nothing to replicate: the stated uncertainty alone
   const auto reps = run_variants(ex, m, variants, o, "replicates", log);

@@ -44,13 +44,18 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
                                    const LoopOptions& o, const std::string& batch, std::ostream& log);
 
 // The model's own scatter, per channel and sample: the standard deviation of the model over its
-// own packing and two replicate packings (other factory seeds), its variance averaged over +-8
+// own packing and five replicate packings (other factory seeds), its variance averaged over +-8
 // samples. Local, because the noise is not stationary (none before the tool meets the soil). Combined with the
 // stated uncertainty in quadrature. Empty when o.scatter is off.
 using Scatter = std::vector<std::vector<double>>;
 Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, const Response& base, const LoopOptions& o,
                       std::ostream& log);
 void add_scatter(Response& r, const Scatter& scatter);
+// The degrees of freedom of model_scatter's variance per sample (noise_model.h: estimated
+// variances), for samples at t whose packing noise has correlation time tau.
+std::vector<double> scatter_dof(const std::vector<double>& t, double tau);
+// ... of any such local spread: `runs` realisations, variance averaged over +-window samples.
+std::vector<double> spread_dof(const std::vector<double>& t, double tau, int runs, int window);
 
 // The model as the mean over its own packing and `replicates` others (factory seeds + 1000 k):
 // what a model predicts for a test, without one packing's particle-scale noise. Each sample's

@@ -50,6 +50,13 @@ int synthesize(const Request& c, const std::string& file, uint64_t noise_seed, s
         for (size_t i = 0; i < diff.size(); ++i) diff[i] = rep[k].model[i] - r[k].model[i];
         s.correlation_time = std::max(s.correlation_time, correlation_time(s.t, diff));
       }
+      // The scatter is itself an estimate over a few packings, as a lab's over a few replicate
+      // tests: its degrees of freedom go with it (the smallest over the samples with scatter).
+      if (!soil.empty()) {
+        const auto nu = scatter_dof(s.t, s.correlation_time);
+        for (size_t i = 0; i < s.t.size(); ++i)
+          if (repeat[i] > 0) s.repeatability_dof = std::min(s.repeatability_dof, nu[i]);
+      }
       for (size_t i = 0; i < s.t.size(); ++i) {
         const double instrument = s.sigma_at(i);
         if (!std::isfinite(r[k].model[i]))
@@ -67,7 +74,7 @@ int synthesize(const Request& c, const std::string& file, uint64_t noise_seed, s
   std::ofstream(file + ".partial") << measurements_toml(
       ex, "Synthetic measurements (dibble synthesize): the model in " + c.model + " run on the experiments of " + c.measurements +
               ",\nwith Gaussian instrument noise of the template's uncertainty (noise seed " + std::to_string(noise_seed) +
-              "); each series states that noise as its white uncertainty and the soil's test-to-test scatter (the model over\nreplicate packings) as its repeatability, with the correlation time of that scatter.",
+              "); each series states that noise as its white uncertainty and the soil's test-to-test scatter (the model over\nreplicate packings) as its repeatability, with the correlation time of that scatter and its degrees of freedom.",
       declared ? fs::absolute(c.measurements).lexically_normal().string() : "");
   fs::rename(file + ".partial", file);
   load_measurements(file);  // it reads back

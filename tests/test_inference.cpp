@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "inference.h"
+#include "runs.h"
 
 using namespace dibble;
 using namespace dibble::loop;
@@ -161,6 +162,102 @@ TEST(Inference, FalseAlarmRateIsWithinItsBinomialBound) {
   // Binomial(200, 0.05): mean 10, sd 3.1. Within 3 sd above; and not a test that never fires.
   std::printf("false alarms: %d of %d at alpha = 0.05\n", alarms, kCases);
   EXPECT_LE(alarms, 19);
+  EXPECT_GE(alarms, 2);
+}
+
+// The analyst's noise model when the model's scatter is estimated, as `diagnose` does, from the
+// model over 3 packings (variance per sample, averaged over +-8 samples of the channel), with its
+// degrees of freedom (runs.h: spread_dof) or, without them, taken as exact.
+NoiseModel estimated_noise(const Synthetic& s, uint64_t seed, bool with_dof) {
+  std::vector<Vec> runs;
+  for (int r = 0; r < 3; ++r) {
+    Rng g(seed * 7 + r);
+    runs.push_back(s.noise.draw_model(g));
+  }
+  Vec sn(kN), dof;
+  for (const auto& b : s.noise.blocks()) {
+    Vec var(b.end - b.begin), t(s.t.begin() + b.begin, s.t.begin() + b.end);
+    for (size_t i = b.begin; i < b.end; ++i) {
+      const double mean = (runs[0][i] + runs[1][i] + runs[2][i]) / 3;
+      for (const auto& x : runs) var[i - b.begin] += (x[i] - mean) * (x[i] - mean) / 2;
+    }
+    for (size_t i = 0; i < var.size(); ++i) {
+      double sum = 0;
+      int k = 0;
+      for (size_t j = i > 8 ? i - 8 : 0; j <= i + 8 && j < var.size(); ++j) sum += var[j], ++k;
+      sn[b.begin + i] = std::sqrt(sum / k);
+    }
+    const Vec nu = spread_dof(t, b.tau_model, 3, 8);
+    dof.insert(dof.end(), nu.begin(), nu.end());
+  }
+  NoiseModel n(s.t, s.noise.sigma_white(), s.noise.sigma_meas(), sn, s.noise.blocks());
+  if (with_dof) n.set_dof({}, dof);
+  return n;
+}
+
+TEST(NoiseModel, ChiSquareDrawsAndSpreadDegreesOfFreedom) {
+  // chi2(nu): mean nu, variance 2 nu (also below nu = 2, where Gamma(nu/2) needs the boost).
+  for (double nu : {0.8, 3.0, 11.5}) {
+    Rng r(17);
+    double m = 0, v = 0;
+    constexpr int kDraws = 40000;
+    std::vector<double> x(kDraws);
+    for (double& y : x) y = chi_square(r, nu), m += y / kDraws;
+    for (double y : x) v += (y - m) * (y - m) / (kDraws - 1);
+    EXPECT_NEAR(m, nu, 4 * std::sqrt(2 * nu / kDraws)) << nu;
+    EXPECT_NEAR(v / (2 * nu), 1.0, 0.06) << nu;
+  }
+  // White noise: K samples of 2 degrees of freedom each: 2 K.
+  Vec t(40);
+  for (size_t i = 0; i < t.size(); ++i) t[i] = 0.005 * i;
+  EXPECT_DOUBLE_EQ(spread_dof(t, 0.0, 3, 8)[20], 2.0 * 17);
+  EXPECT_DOUBLE_EQ(spread_dof(t, 0.0, 3, 8)[0], 2.0 * 9);  // the window cut at the channel's start
+  // Correlated (tau 0.02 s = 4 samples): against the simulated spread of the local variance
+  // estimate, Var(s^2) = 2 sigma^4 / nu.
+  const NoiseModel n(t, Vec(40, 1.0), Vec(40, 1.0), {{0, 40, 0.02, 0.0}});
+  const double nu = spread_dof(t, 0.02, 3, 8)[20];
+  double m = 0, m2 = 0;
+  constexpr int kSets = 4000;
+  for (int k = 0; k < kSets; ++k) {
+    std::vector<Vec> runs;
+    for (int r = 0; r < 3; ++r) {
+      Rng g(1000 + 3 * k + r);
+      runs.push_back(n.draw_meas(g));
+    }
+    double est = 0;
+    for (size_t i = 12; i <= 28; ++i) {
+      const double mean = (runs[0][i] + runs[1][i] + runs[2][i]) / 3;
+      for (const auto& x : runs) est += (x[i] - mean) * (x[i] - mean) / 2 / 17;
+    }
+    m += est / kSets, m2 += est * est / kSets;
+  }
+  EXPECT_NEAR(m, 1.0, 0.03);
+  EXPECT_LT(nu, 2.0 * 17 / 2);  // far fewer than white noise's 34
+  EXPECT_NEAR((m2 - m * m) / (2.0 / nu), 1.0, 0.1) << "nu = " << nu;
+}
+
+TEST(Inference, FalseAlarmRateHoldsWithAnEstimatedScatter) {
+  // Every case: its own scatter estimate from 3 packings. Taken as exact, the estimate's error
+  // (too small in half the segments) makes the misfit look real; with its degrees of freedom the
+  // null draws the true scatter too. A false alarm: anything but NOTHING MISSING.
+  const Synthetic s = make();
+  int alarms = 0, alarms_exact = 0;
+  constexpr int kCases = 200;
+  std::ostringstream log;
+  for (int k = 0; k < kCases; ++k) {
+    const Case c = make_case(s, {0, 0, 0.5}, 4100 + k);
+    for (bool with_dof : {true, false}) {
+      const NoiseModel est = estimated_noise(s, 8100 + k, with_dof);
+      const Result r = infer(c.samples, est, s.specs, c.oracle, quick(600 + k, false), log);
+      (with_dof ? alarms : alarms_exact) += r.verdict.rfind("NOTHING MISSING", 0) != 0;
+    }
+  }
+  // Two tests at 5 % each (a selection; the misfit that remains, one min-p test over its groups
+  // and the total): at most 10 %, Binomial(200, 0.1): mean 20, sd 4.2; within 3 sd above. (Taken as
+  // exact, the same cases gave 29 to 33: most of them misfit "found" in a segment whose scatter
+  // came out small.)
+  std::printf("false alarms with an estimated scatter: %d of %d (taken as exact: %d)\n", alarms, kCases, alarms_exact);
+  EXPECT_LE(alarms, 32);
   EXPECT_GE(alarms, 2);
 }
 

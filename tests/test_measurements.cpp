@@ -78,6 +78,12 @@ TEST(Measurements, MistakesNameFileLineAndWhatIsAllowed) {
   e = errors_of(dir, "[[experiments]]\nname = \"a\"\ntype = \"planting\"\n[[experiments.scalars]]\nchannel = \"draft\"\n"
                      "value = 1.0\nuncertainty = 1.0\nunit = \"N\"\n");
   EXPECT_NE(e.find("channel 'draft' is a time series"), std::string::npos) << e;
+  const std::string series = "[[experiments]]\nname = \"a\"\ntype = \"planting\"\nscenario = \"s.toml\"\n[[experiments.series]]\n"
+                             "channel = \"draft\"\nunit = \"N\"\nuncertainty = 1.0\nt = [0.0, 0.1]\nvalues = [1.0, 2.0]\n";
+  e = errors_of(dir, series + "repeatability = 0.5\nrepeatability_dof = 0\n");
+  EXPECT_NE(e.find("series 'draft': repeatability_dof must be a number > 0 (the degrees of freedom"), std::string::npos) << e;
+  e = errors_of(dir, series + "repeatability_dof = 4\n");
+  EXPECT_NE(e.find("repeatability_dof without a repeatability"), std::string::npos) << e;
   e = errors_of(dir, "[[experiments]\n");
   EXPECT_NE(e.find("m.toml:1:"), std::string::npos) << e;
 }

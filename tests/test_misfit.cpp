@@ -71,6 +71,7 @@ TEST(Measurements, WrittenBackTheyReadTheSame) {
   e.name = "pen", e.type = "penetration", e.scenario = "builtin:penetration";
   e.conditions = {"pairs.soil-soil.friction=0.45"};
   e.series.push_back({"force", "N", 0.05, {0.2, 0.25, 0.3}, {0.0, 1.25, 2.5}});
+  e.series[0].repeatability = 0.02, e.series[0].repeatability_dof = 3.5, e.series[0].correlation_time = 0.04;
   e.scalars.push_back({"peak_force", "N", 2.5, 0.1});
   std::ofstream(dir + "/m.toml") << loop::measurements_toml({e}, "a test\nof two lines");
   const auto back = loop::load_measurements(dir + "/m.toml");
@@ -78,6 +79,9 @@ TEST(Measurements, WrittenBackTheyReadTheSame) {
   EXPECT_EQ(back[0].conditions, e.conditions);
   EXPECT_EQ(back[0].series[0].t, e.series[0].t);
   EXPECT_EQ(back[0].series[0].values, e.series[0].values);
+  EXPECT_EQ(back[0].series[0].repeatability, 0.02);
+  EXPECT_EQ(back[0].series[0].repeatability_dof, 3.5);
+  EXPECT_EQ(back[0].series[0].correlation_time, 0.04);
   EXPECT_EQ(back[0].scalars[0].value, 2.5);
   EXPECT_EQ(back[0].scalars[0].uncertainty, 0.1);
 }

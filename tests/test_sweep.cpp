@@ -110,6 +110,16 @@ TEST(Sweep, RunsCasesFromOneSoilCheckpointAndResumes) {
   log = read_text(dir + "/log.txt");
   EXPECT_NE(log.find("2 cases, 1 done before, 1 to run"), std::string::npos) << log;
   EXPECT_NE(log.find("1 cases, 1 done before, 0 to run"), std::string::npos) << log;  // the soil is not made again
+  // The same campaign resumed by a dibble installed elsewhere (a copy of the binary) is the same.
+  const char* other = std::getenv("DIBBLE_TEST_CLI");
+  const std::string copy = dir + "/dibble-copy";
+  std::filesystem::copy_file(other ? other : DIBBLE_CLI, copy, std::filesystem::copy_options::overwrite_existing);
+  setenv("DIBBLE_TEST_CLI", copy.c_str(), 1);
+  const int resumed = run_cli(dir, cmd);
+  if (other) setenv("DIBBLE_TEST_CLI", other, 1);
+  else unsetenv("DIBBLE_TEST_CLI");
+  ASSERT_EQ(resumed, 0) << read_text(dir + "/log.txt");
+  EXPECT_NE(read_text(dir + "/log.txt").find("2 cases, 2 done before, 0 to run"), std::string::npos);
   // Another definition in the same folder is refused.
   EXPECT_NE(run_cli(dir, "sweep " + dir + "/case.toml --vary mechanism.lambda=1.1 --out " + dir + "/s"), 0);
   EXPECT_NE(read_text(dir + "/log.txt").find("holds another campaign"), std::string::npos);
