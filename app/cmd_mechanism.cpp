@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "duration.h"
 #include "h5_writer.h"
 #include "scenario.h"
 
@@ -79,7 +80,7 @@ int cmd_mechanism(const MechanismOptions& o) {
       last_print = now;
       const double el = std::chrono::duration<double>(now - t0).count();
       std::cout << "step " << s << "/" << steps << "  t = " << planter.time() << " s  ETA "
-                << el / double(s + 1) * double(steps - s) << " s\n";
+                << format_duration(el / double(s + 1) * double(steps - s)) << "\n";
     }
   }
   std::ostringstream sum;

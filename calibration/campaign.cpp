@@ -1,5 +1,7 @@
 #include "campaign.h"
 
+#include "duration.h"
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -107,13 +109,6 @@ pid_t launch(const CampaignSpec& spec, const CampaignCase& c, const std::string&
   return pid;
 }
 
-std::string fmt(double s) {
-  char b[32];
-  if (s < 60) std::snprintf(b, sizeof b, "%.0f s", s);
-  else if (s < 3600) std::snprintf(b, sizeof b, "%.0f min %02.0f s", std::floor(s / 60), std::fmod(s, 60));
-  else std::snprintf(b, sizeof b, "%.1f h", s / 3600);
-  return b;
-}
 
 }  // namespace
 
@@ -203,10 +198,10 @@ std::vector<CaseResult> run_campaign(const CampaignSpec& spec, std::ostream& log
       const double el = std::chrono::duration<double>(clock::now() - t0).count();
       const size_t left = todo.size() - next + running.size();
       log << "case " << c.id << (c.state == CaseResult::State::Done ? " done" : c.state == CaseResult::State::Failed ? " FAILED" : " interrupted")
-          << " in " << fmt(c.wall_time) << (c.exit_code ? " (exit " + std::to_string(c.exit_code) + ", see " + c.dir + "/log.txt)" : "")
+          << " in " << format_duration(c.wall_time) << (c.exit_code ? " (exit " + std::to_string(c.exit_code) + ", see " + c.dir + "/log.txt)" : "")
           << "; " << finished << "/" << todo.size() << " finished, " << running.size() << " running";
       if (finished && left && !interrupted)
-        log << ", ETA " << fmt(el / finished * left);
+        log << ", ETA " << format_duration(el / finished * left);
       log << std::endl;
       continue;
     }
@@ -215,7 +210,7 @@ std::vector<CaseResult> run_campaign(const CampaignSpec& spec, std::ostream& log
       last_print = clock::now();
       log << "campaign: " << finished << "/" << todo.size() << " finished, running";
       for (const auto& [p, r] : running) log << " " << res[r.k].id;
-      log << " (" << fmt(std::chrono::duration<double>(clock::now() - t0).count()) << " so far)" << std::endl;
+      log << " (" << format_duration(std::chrono::duration<double>(clock::now() - t0).count()) << " so far)" << std::endl;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }

@@ -1,5 +1,7 @@
 #include "simulation.h"
 
+#include "duration.h"
+
 #include <algorithm>
 #include <stdexcept>
 
@@ -56,13 +58,6 @@ void Simulation::write_frame(H5Writer& out) {
   for (auto* h : hooks_) h->record(out);
 }
 
-static std::string fmt_duration(double s) {
-  char b[32];
-  if (s < 60) std::snprintf(b, sizeof b, "%.0f s", s);
-  else if (s < 3600) std::snprintf(b, sizeof b, "%.0f min %02.0f s", std::floor(s / 60), std::fmod(s, 60));
-  else std::snprintf(b, sizeof b, "%.1f h", s / 3600);
-  return b;
-}
 
 RunResult Simulation::run(H5Writer* out, std::ostream& log) {
   using clock = std::chrono::steady_clock;
@@ -153,7 +148,7 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
           const double rate = res.steps / el;
           char b[256];
           std::snprintf(b, sizeof b, "step %ld/%ld  t = %.4f s  %.0f steps/s  particles %zu  ETA %s", k + 1, total,
-                        sys_->time(), rate, sys_->particles().size(), fmt_duration((total - k - 1) / rate).c_str());
+                        sys_->time(), rate, sys_->particles().size(), format_duration((total - k - 1) / rate).c_str());
           log << b;
           if (sys_->model().has_bonds()) log << "  bonds " << sys_->bonds().size() << " (" << sys_->bonds().broken() << " broken)";
           log << std::endl;
