@@ -1,6 +1,7 @@
 // Checkpoints of the DEM state: every member that the next step reads, stored exactly (see
 // state_archive.h). Derived data that a step recomputes from these (per-thread buffers, wall
 // planes of the step) is not stored. Keys end in '/' where they are a prefix.
+#include <cmath>
 #include <algorithm>
 #include <sstream>
 #include <stdexcept>
@@ -236,6 +237,42 @@ void System::save(StateArchive& a, const std::string& k) const {
   meshes_.save(a, k + "meshes/");
 }
 
+namespace {
+
+// A checkpoint's arrays must fit together before any loop indexes with them: a damaged or edited
+// file (the checksum catches accidents, not edits) is refused, naming what does not fit, rather
+// than read out of bounds.
+void check_structure(const StateArchive& a, const Particles& p, size_t materials, const NeighborList& nl,
+                     const BondList& b) {
+  const size_t n = p.x.size();
+  auto need = [&](bool ok, const std::string& what) {
+    if (!ok) throw mismatch(a, "damaged: " + what + " (" + std::to_string(n) + " particles)");
+  };
+  for (const auto* v : {&p.v, &p.w, &p.f, &p.t, &p.f_ext}) need(v->size() == n, "a particle vector has another length");
+  for (const auto* v : {&p.r, &p.m, &p.inv_m, &p.inv_i}) need(v->size() == n, "a particle value has another length");
+  need(p.mat.size() == n && p.id.size() == n && p.wall_mask.size() == n, "material, id or wall mask of another length");
+  need(p.wall_stride >= 0 && p.wall_hist.size() == n * static_cast<size_t>(p.wall_stride), "wall history of another length");
+  need(p.mesh_stride >= 0 && (p.mesh_stride == 0 || p.mesh_hist.size() == n * static_cast<size_t>(p.mesh_stride)),
+       "mesh history of another length");
+  for (size_t i = 0; i < n; ++i) {
+    need(p.mat[i] >= 0 && static_cast<size_t>(p.mat[i]) < materials,
+         "particle " + std::to_string(i) + " has material " + std::to_string(p.mat[i]) + ", the scenario " + std::to_string(materials));
+    need(p.r[i] > 0 && std::isfinite(p.r[i]) && std::isfinite(p.x[i].squaredNorm()), "particle " + std::to_string(i) +
+                                                                                      " has a radius <= 0 or a position not finite");
+  }
+  if (!nl.offsets.empty()) {
+    need(nl.offsets.size() == n + 1 && nl.offsets.back() == nl.partner.size(), "neighbour rows do not match the particles");
+    for (size_t i = 0; i < n; ++i) need(nl.offsets[i] <= nl.offsets[i + 1], "neighbour rows out of order");
+    for (uint32_t j : nl.partner) need(j < n, "a neighbour beyond the particles");
+    need(nl.touch.size() == nl.partner.size() && nl.hist.size() == nl.partner.size() * static_cast<size_t>(nl.stride),
+         "neighbour history of another length");
+  }
+  need(b.sj.size() == b.si.size(), "bond ends of other lengths");
+  for (size_t k = 0; k < b.si.size(); ++k) need(b.si[k] < n && b.sj[k] < n, "a bond to a particle beyond the particles");
+}
+
+}  // namespace
+
 std::vector<std::string> System::load(const StateArchive& a, const std::string& k) {
   std::vector<std::string> notes;
   std::vector<double> clock;
@@ -282,6 +319,7 @@ std::vector<std::string> System::load(const StateArchive& a, const std::string& 
     p_.mesh_stride = meshes_.empty() ? 0 : MeshWalls::stride(hist_stride_);
   }
   bonds_.load(a, k + "bonds/", model_);
+  check_structure(a, p_, model_.materials().size(), nl_, bonds_);
   find_wall_candidates(false);  // from x_at_build, as the build made them
   blocks_for_ = 0;              // thread blocks from the loaded list
   std::vector<double> e;

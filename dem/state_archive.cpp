@@ -100,6 +100,22 @@ std::vector<std::string> StateArchive::keys(const std::string& prefix) const {
   return k;
 }
 
+std::string StateArchive::checksum() const {
+  // FNV-1a, 64 bit (Fowler, Noll, Vo; IETF draft-eastlake-fnv), over every key, type and byte.
+  uint64_t h = 0xcbf29ce484222325ull;
+  auto add = [&](const void* p, size_t n) {
+    for (size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(p)[i]) * 0x100000001b3ull;
+  };
+  for (const auto& [key, e] : e_) {
+    add(key.data(), key.size() + 1);
+    add(&e.type, 1);
+    add(e.bytes.data(), e.bytes.size());
+  }
+  char b[24];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+  return b;
+}
+
 // Layout: one dataset per key (groups from the key's slashes) and /index, a text listing
 // "key<TAB>type<TAB>bytes" per line, so reading needs no traversal of the file.
 void StateArchive::save(const std::string& path) const {
@@ -126,8 +142,9 @@ void StateArchive::save(const std::string& path) const {
       write(key, t.mem, t.file, e.bytes.data(), e.bytes.size() / elem_size(e.type));
     }
   }
-  const std::string idx = index.str();
+  const std::string idx = index.str(), sum = checksum();
   write("index", H5T_NATIVE_CHAR, H5T_STD_I8LE, idx.data(), idx.size());
+  write("checksum", H5T_NATIVE_CHAR, H5T_STD_I8LE, sum.data(), sum.size());
   H5Pclose(lcpl);
   ok = H5Fclose(f) >= 0 && ok;
   if (!ok) {
@@ -150,6 +167,17 @@ StateArchive StateArchive::load(const std::string& path) {
     if (ds < 0) {
       H5Fclose(f);
       throw fail(path, "missing dataset '" + name + "' (not a dibble checkpoint?)");
+    }
+    // The dataset must hold what the index says, no more, no less: HDF5 reads the whole dataset
+    // into the buffer sized from the index.
+    hid_t sp = H5Dget_space(ds);
+    const hssize_t points = H5Sget_simple_extent_type(sp) == H5S_NULL ? 0 : H5Sget_simple_extent_npoints(sp);
+    H5Sclose(sp);
+    if (points < 0 || static_cast<size_t>(points) * elem_size(e.type) != bytes) {
+      H5Dclose(ds);
+      H5Fclose(f);
+      throw fail(path, "damaged: '" + name + "' holds " + std::to_string(points) + " values where its index says " +
+                           std::to_string(bytes / std::max<size_t>(elem_size(e.type), 1)));
     }
     const herr_t r = bytes ? H5Dread(ds, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, e.bytes.data()) : 0;
     H5Dclose(ds);
@@ -175,10 +203,32 @@ StateArchive StateArchive::load(const std::string& path) {
     const auto t1 = line.find('\t'), t2 = line.rfind('\t');
     if (t1 == std::string::npos || t2 == t1) throw fail(path, "bad index line '" + line + "'");
     const std::string key = line.substr(0, t1);
+    const char type = line[t1 + 1];
+    if (std::string("dliubs").find(type) == std::string::npos || t2 != t1 + 2 || line.find_first_not_of("0123456789", t2 + 1) != std::string::npos ||
+        t2 + 1 == line.size()) {
+      H5Fclose(f);
+      throw fail(path, "damaged: bad index line '" + line + "'");
+    }
     Entry& e = a.e_[key];
-    e.type = static_cast<Type>(line[t1 + 1]);
+    e.type = static_cast<Type>(type);
     const size_t bytes = std::stoull(line.substr(t2 + 1));
     read(key, e.type == Type::Text ? H5T_NATIVE_CHAR : h5_types(e.type).mem, bytes, e);
+  }
+  // The checksum over every entry (written since issue #16; older checkpoints have none).
+  Entry sum;
+  if (H5Lexists(f, "checksum", H5P_DEFAULT) > 0) {
+    sum.type = Type::Text;
+    hid_t cs = H5Dopen2(f, "checksum", H5P_DEFAULT);
+    hid_t sp = H5Dget_space(cs);
+    const hssize_t m = H5Sget_simple_extent_npoints(sp);
+    H5Sclose(sp);
+    H5Dclose(cs);
+    read("checksum", H5T_NATIVE_CHAR, m > 0 && m < 64 ? static_cast<size_t>(m) : 0, sum);
+    const std::string stored(sum.bytes.begin(), sum.bytes.end()), now = a.checksum();
+    if (stored != now) {
+      H5Fclose(f);
+      throw fail(path, "damaged: its checksum is " + now + ", it was written with " + stored);
+    }
   }
   H5Fclose(f);
   return a;

@@ -4,7 +4,9 @@
 // mechanism) writes and reads back exactly, bit for bit, so a continued run repeats the
 // uninterrupted one. Stored as an HDF5 file with one dataset per key ("dem/particles/x" becomes
 // the dataset x in group dem/particles), readable with h5py. save() writes a temporary file and
-// renames it, so a crash while saving never leaves a truncated checkpoint behind.
+// renames it, so a crash while saving never leaves a truncated checkpoint behind. load() refuses a
+// damaged file (a dataset of another size than its index says, a checksum that differs) with a
+// message naming it, before anything reads out of bounds.
 #include <cstdint>
 #include <cstring>
 #include <map>
@@ -35,6 +37,8 @@ class StateArchive {
   }
 
   bool has(const std::string& key) const { return e_.count(key) > 0; }
+  // FNV-1a of every key, type and byte (hex): saved beside the entries, checked by load().
+  std::string checksum() const;
   void get(const std::string& key, std::vector<double>& v) const { typed(key, Type::F64, v); }
   void get(const std::string& key, std::vector<int64_t>& v) const { typed(key, Type::I64, v); }
   void get(const std::string& key, std::vector<int32_t>& v) const { typed(key, Type::I32, v); }
@@ -55,7 +59,7 @@ class StateArchive {
 
  private:
   struct Entry {
-    Type type;
+    Type type = Type::U8;
     std::vector<unsigned char> bytes;
   };
   void raw(const std::string& key, Type t, const void* data, size_t bytes);

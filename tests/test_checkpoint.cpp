@@ -131,3 +131,69 @@ TEST(Checkpoint, ExtrasMayBeAddedToSettledSoil) {
             std::string::npos)
       << read_text(dir + "/log.txt");
 }
+
+namespace {
+
+// Damage a checkpoint as a disk fault or an edit would: rewrite dataset `name` with `values`
+// (another length when asked), and drop the checksum when asked (an edit that forged it, or a
+// checkpoint from before checksums).
+void damage(const std::string& file, const std::string& name, const std::vector<int32_t>& ints, const std::vector<double>& reals,
+            bool drop_checksum) {
+  hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0) << file;
+  if (!name.empty()) {
+    H5Ldelete(f, name.c_str(), H5P_DEFAULT);
+    const hsize_t n = ints.empty() ? reals.size() : ints.size();
+    hid_t sp = H5Screate_simple(1, &n, nullptr);
+    hid_t ds = H5Dcreate2(f, name.c_str(), ints.empty() ? H5T_IEEE_F64LE : H5T_STD_I32LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    if (ints.empty()) H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, reals.data());
+    else H5Dwrite(ds, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, ints.data());
+    H5Dclose(ds);
+    H5Sclose(sp);
+  }
+  if (drop_checksum) H5Ldelete(f, "checksum", H5P_DEFAULT);
+  H5Fclose(f);
+}
+
+}  // namespace
+
+// A damaged checkpoint is refused with a message that names what is wrong; never a crash, never a
+// run that goes on with particles lost (issue #16).
+TEST(Checkpoint, DamagedCheckpointsAreRefused) {
+  const std::string dir = fresh_dir("dibble_checkpoint_damaged");
+  std::ofstream(dir + "/case.toml") << kSmallPlanting;
+  ASSERT_EQ(run_cli(dir, "run " + dir + "/case.toml --set run.end_time=0.02 --out " + dir + "/a"), 0) << read_text(dir + "/log.txt");
+  const std::string good = dir + "/a/checkpoint.h5";
+  const auto x = dataset(good, "dem/particles/x");
+  const size_t n = x.size() / 3;
+  ASSERT_GT(n, 10u);
+  struct Case {
+    std::string what, dataset;
+    std::vector<int32_t> ints;
+    std::vector<double> reals;
+    bool drop_checksum;
+    std::string message;
+  };
+  std::vector<double> v = dataset(good, "dem/particles/v");
+  v[7] += 1e-3;
+  const std::vector<Case> cases = {
+      {"one velocity changed", "dem/particles/v", {}, v, false, "damaged: its checksum is"},
+      {"positions cut to 10 values", "dem/particles/x", {}, std::vector<double>(x.begin(), x.begin() + 10), true,
+       "damaged: 'dem/particles/x' holds 10 values where its index says " + std::to_string(3 * n)},
+      {"a material index out of range", "dem/particles/mat", std::vector<int32_t>(n, 7), {}, true,
+       "damaged: particle 0 has material 7, the scenario"},
+  };
+  for (const auto& c : cases) {
+    const std::string bad = dir + "/bad.h5";
+    std::filesystem::copy_file(good, bad, std::filesystem::copy_options::overwrite_existing);
+    damage(bad, c.dataset, c.ints, c.reals, c.drop_checksum);
+    const int code = run_cli(dir, "run " + dir + "/case.toml --set run.end_time=0.03 --from " + bad + " --out " + dir + "/b");
+    const std::string log = read_text(dir + "/log.txt");
+    EXPECT_EQ(code, 1) << c.what << "\n" << log;  // an error exit, not a signal
+    EXPECT_NE(log.find(c.message), std::string::npos) << c.what << "\n" << log;
+    EXPECT_NE(log.find(bad), std::string::npos) << c.what << "\n" << log;  // names the file
+  }
+  // The undamaged one continues.
+  EXPECT_EQ(run_cli(dir, "run " + dir + "/case.toml --set run.end_time=0.03 --from " + good + " --out " + dir + "/c"), 0)
+      << read_text(dir + "/log.txt");
+}
