@@ -193,6 +193,13 @@ TEST(Checkpoint, DamagedCheckpointsAreRefused) {
     EXPECT_NE(log.find(c.message), std::string::npos) << c.what << "\n" << log;
     EXPECT_NE(log.find(bad), std::string::npos) << c.what << "\n" << log;  // names the file
   }
+  // Another scenario's soil (another domain: its particles would be dropped) is refused too.
+  EXPECT_EQ(run_cli(dir, "run " + dir + "/case.toml --set run.end_time=0.03 --set \"domain.max=[0.03, 0.031, 0.4]\" --from " + good +
+                             " --out " + dir + "/d"),
+            1);
+  const std::string other = read_text(dir + "/log.txt");
+  EXPECT_NE(other.find("holds soil settled in another container"), std::string::npos) << other;
+  EXPECT_NE(other.find("domain.max: [0.051, 0.031, 0.4] -> [0.03, 0.031, 0.4]"), std::string::npos) << other;
   // The undamaged one continues.
   EXPECT_EQ(run_cli(dir, "run " + dir + "/case.toml --set run.end_time=0.03 --from " + good + " --out " + dir + "/c"), 0)
       << read_text(dir + "/log.txt");
