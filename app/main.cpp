@@ -265,7 +265,8 @@ int main(int argc, char** argv) {
     if (*his) return dibble::loop::history(ledger_dir, std::cout);
     if (*syn) return dibble::loop::synthesize(lo, synth_file, noise_seed, std::cout);
   } catch (const ScenarioError& e) {
-    std::cerr << "error in scenario:\n" << e.what() << "\n";
+    // Each line names its file (a scenario, a measurement file, a library) and line.
+    std::cerr << "error in the input:\n" << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";

@@ -3,6 +3,7 @@
 #include "duration.h"
 
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <fcntl.h>
@@ -88,9 +89,16 @@ pid_t launch(const CampaignSpec& spec, const CampaignCase& c, const std::string&
     for (const auto& a : args) s += a + " ";
     return s + "\n";
   }();
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("campaign: cannot start a process (fork failed)");
   if (pid == 0) {
+    // A case dies with its campaign, however the campaign ends (kill -9 included: no orphan that
+    // rewrites its folder after a rerun), and is a process group of its own, so that the
+    // campaign's signal reaches everything the case started.
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(1);  // the campaign died before the line above
+    setpgid(0, 0);
     const int fd = open((dir + "/log.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) dup2(fd, 1), dup2(fd, 2), close(fd);
     signal(SIGINT, SIG_DFL);
@@ -136,8 +144,46 @@ std::string content_id(const std::string& prefix, const std::vector<std::string>
 std::string case_dir(const CampaignSpec& spec, const std::string& id) { return spec.dir + "/cases/" + id; }
 bool case_done(const std::string& dir) { return fs::exists(dir + "/done"); }
 
+namespace {
+
+std::atomic<bool> g_signalled{false};
+void on_signal(int) { g_signalled = true; }
+
+// While a campaign runs without a caller's stop flag, SIGINT and SIGTERM stop it (its cases are
+// interrupted and it waits for them) instead of killing the campaign alone; the old handlers come
+// back when it returns.
+class SignalGuard {
+ public:
+  explicit SignalGuard(bool own) : own_(own) {
+    if (!own_) return;
+    g_signalled = false;
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~SignalGuard() {
+    if (!own_) return;
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+
+ private:
+  bool own_;
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+void signal_case(pid_t pid, int sig) {
+  if (kill(-pid, sig) != 0) kill(pid, sig);  // its process group; the case alone if it has none yet
+}
+
+}  // namespace
+
 std::vector<CaseResult> run_campaign(const CampaignSpec& spec, std::ostream& log, const std::atomic<bool>* stop) {
   using clock = std::chrono::steady_clock;
+  const SignalGuard guard(stop == nullptr);
+  if (!stop) stop = &g_signalled;
   if (spec.jobs < 1 || spec.threads < 1) throw std::invalid_argument("campaign: jobs and threads must be at least 1");
   check_definition(spec);
   std::vector<CaseResult> res(spec.cases.size());
@@ -165,11 +211,26 @@ std::vector<CaseResult> run_campaign(const CampaignSpec& spec, std::ostream& log
   const auto t0 = clock::now();
   auto last_print = t0;
   bool interrupted = false;
-  while (next < todo.size() || !running.empty()) {
-    if (stop && stop->load() && !interrupted) {
+  clock::time_point stopped_at;
+  int escalation = 0;  // after the SIGINT: 1 = SIGTERM sent, 2 = SIGKILL sent
+  // Until every launched case has ended; when stopped, no more are launched.
+  while ((!interrupted && next < todo.size()) || !running.empty()) {
+    if (stop->load() && !interrupted) {
       interrupted = true;
+      stopped_at = clock::now();
       log << "campaign: stopping (" << running.size() << " running case(s) interrupted; rerun to resume)" << std::endl;
-      for (auto& [pid, r] : running) kill(pid, SIGINT);
+      for (auto& [pid, r] : running) signal_case(pid, SIGINT);
+    }
+    // A case that does not end on SIGINT (it writes its last frame and checkpoint first) gets
+    // SIGTERM after stop_grace and SIGKILL after twice that: a stopped campaign always ends.
+    if (interrupted && escalation < 2 && !running.empty()) {
+      const double since = std::chrono::duration<double>(clock::now() - stopped_at).count();
+      if (since > spec.stop_grace * (escalation + 1)) {
+        ++escalation;
+        log << "campaign: " << running.size() << " case(s) still running; sending " << (escalation == 1 ? "SIGTERM" : "SIGKILL")
+            << std::endl;
+        for (auto& [pid, r] : running) signal_case(pid, escalation == 1 ? SIGTERM : SIGKILL);
+      }
     }
     while (!interrupted && next < todo.size() && static_cast<int>(running.size()) < spec.jobs) {
       const size_t k = todo[next++];
@@ -214,6 +275,9 @@ std::vector<CaseResult> run_campaign(const CampaignSpec& spec, std::ostream& log
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
+  if (interrupted && stop == &g_signalled)
+    throw std::runtime_error("campaign " + spec.dir + ": stopped by a signal; the finished cases are kept: rerun the same command "
+                             "to resume");
   return res;
 }
 

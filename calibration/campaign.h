@@ -34,6 +34,8 @@ struct CampaignSpec {
   // Case ids name their content (a hash of arguments and overrides): the folder is a pool that
   // campaigns add cases to, and a case already done in it is reused by any campaign that needs it.
   bool keyed_by_content = false;
+  // Seconds a stopped case has to end on SIGINT before SIGTERM (and as long again before SIGKILL).
+  double stop_grace = 15;
 };
 
 // An id for a case that names its content: PREFIX-xxxxxxxx (FNV-1a of its arguments and overrides).
@@ -47,7 +49,10 @@ struct CaseResult {
 };
 
 // Runs the cases that are not done yet; returns every case's state. `stop` (e.g. set on Ctrl-C)
-// stops launching new cases; running ones receive SIGINT and end as Interrupted.
+// stops launching new cases; running ones receive SIGINT and end as Interrupted (SIGTERM, then
+// SIGKILL, when they do not end within stop_grace). Without `stop`, the campaign catches SIGINT and
+// SIGTERM itself while it runs, stops so, and then throws (finished cases kept). Every case dies
+// with the campaign's process, even when that is killed with SIGKILL.
 std::vector<CaseResult> run_campaign(const CampaignSpec& spec, std::ostream& log, const std::atomic<bool>* stop = nullptr);
 
 // The path of the running dibble program (/proc/self/exe): what a campaign launches.

@@ -82,6 +82,15 @@ std::vector<Experiment> load_measurements(const std::string& path) {
   };
   const toml::array* exps = root["experiments"].as_array();
   if (!exps || exps->empty()) e.push_back(path + ": no [[experiments]]");
+  else if (!exps->is_array_of_tables()) {
+    std::ostringstream kind;
+    for (const auto& n : *exps)
+      if (!n.is_table()) {
+        kind << n.type();
+        break;
+      }
+    e.push_back(at(path, *exps) + ": experiments must be tables ([[experiments]] with name, type, ...), not " + kind.str() + "s");
+  }
   std::vector<Experiment> out;
   std::set<std::string> names;
   for (size_t i = 0; exps && i < exps->size(); ++i) {
@@ -105,6 +114,9 @@ std::vector<Experiment> load_measurements(const std::string& path) {
     if (x.scenario.empty()) x.scenario = x.kind->default_scenario();  // the type's own (repose, shear: none)
     else if (x.scenario.rfind("builtin:", 0) != 0 && std::filesystem::path(x.scenario).is_relative())
       x.scenario = (std::filesystem::path(path).parent_path() / x.scenario).lexically_normal().string();  // beside the file
+    if ((*t)["conditions"] && !(*t)["conditions"].is_table())
+      e.push_back(at(path, *(*t)["conditions"].node()) + ": experiments.conditions must be a table of overrides "
+                  "({ \"pairs.soil-soil.friction\" = 0.45 }), as --set takes them");
     if (const toml::table* c = (*t)["conditions"].as_table())
       for (const auto& [k, v] : *c) {
         std::ostringstream os;
@@ -168,9 +180,12 @@ std::vector<Experiment> load_measurements(const std::string& path) {
           if (!in) e.push_back(mw + ": series file '" + p + "' cannot be read");
           std::string line;
           int ln = 0;
+          bool data = false;  // a header line may come before the first row, not between rows ("nan,2.0")
           while (std::getline(in, line)) {
             ++ln;
-            if (line.empty() || line[0] == '#' || !(std::isdigit(static_cast<unsigned char>(line[0])) || line[0] == '-' || line[0] == '.')) continue;
+            const bool numeric = !line.empty() && (std::isdigit(static_cast<unsigned char>(line[0])) || line[0] == '-' || line[0] == '.' || line[0] == '+');
+            if (line.empty() || line[0] == '#' || (!numeric && !data)) continue;
+            data = true;
             std::istringstream ls(line);
             double tv, yv, sv;
             char comma;

@@ -757,6 +757,9 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
     ps.b = mats->get(1)->value_or(std::string());
     material_of(sc, ps.a, p.at("materials"), "pairs.materials", e);
     material_of(sc, ps.b, p.at("materials"), "pairs.materials", e);
+    for (const auto& o : sc.pairs)
+      if ((o.a == ps.a && o.b == ps.b) || (o.a == ps.b && o.b == ps.a))
+        e.push_back(p.at("materials") + ": the pair " + ps.a + "-" + ps.b + " is defined twice (one [[pairs]] per pair of materials)");
     ps.choices = pair_choices(*p.t);
     try {
       for (const auto& spec : models::params_for(ps.choices))
@@ -783,6 +786,8 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
       e.push_back(w.at("axis_u") + ": walls.axis_u must not be parallel to the wall normal");
     ws.material = w.str("material");
     ws.wall.material = material_of(sc, ws.material, w.at("material"), "walls.material", e);
+    if (w.node("name") && std::any_of(sc.walls.begin(), sc.walls.end(), [&](const WallSpec& o) { return o.wall.name == ws.wall.name; }))
+      e.push_back(w.at("name") + ": wall name '" + ws.wall.name + "' is used twice (a wall_load sensor names one wall)");
     sc.walls.push_back(ws);
   }
 
@@ -842,6 +847,14 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
       e.push_back(f.at("end") + ": factories.end must be later than start");
     fs.interval = f.num("interval");
     fs.seed = static_cast<uint64_t>(f.integer("seed"));
+    for (const auto& o : sc.factories)
+      if (o.name == fs.name) e.push_back(f.at("name") + ": factory name '" + fs.name + "' is used twice");
+    // A region wholly outside the domain fills nothing: every particle would be removed at once.
+    if (root.contains("domain") && (fs.lo.array() < fs.hi.array()).all() &&
+        ((fs.hi.array() <= sc.solver.domain_lo.array()).any() || (fs.lo.array() >= sc.solver.domain_hi.array()).any()))
+      e.push_back(f.at("region_min") + ": factory '" + fs.name + "' region [" + fmt(fs.lo.x()) + ", " + fmt(fs.lo.y()) + ", " +
+                  fmt(fs.lo.z()) + "] - [" + fmt(fs.hi.x()) + ", " + fmt(fs.hi.y()) + ", " + fmt(fs.hi.z()) +
+                  "] lies outside the domain: its particles would all be removed");
     sc.factories.push_back(fs);
   }
 

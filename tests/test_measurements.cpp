@@ -84,6 +84,15 @@ TEST(Measurements, MistakesNameFileLineAndWhatIsAllowed) {
   EXPECT_NE(e.find("series 'draft': repeatability_dof must be a number > 0 (the degrees of freedom"), std::string::npos) << e;
   e = errors_of(dir, series + "repeatability_dof = 4\n");
   EXPECT_NE(e.find("repeatability_dof without a repeatability"), std::string::npos) << e;
+  e = errors_of(dir, "experiments = [1, 2]\n");  // was "OK, 0 experiments"
+  EXPECT_NE(e.find("m.toml:1: experiments must be tables ([[experiments]] with name, type, ...), not integers"), std::string::npos) << e;
+  e = errors_of(dir, "[[experiments]]\nname = \"a\"\ntype = \"shear\"\nconditions = 5\n[[experiments.scalars]]\nchannel = \"cohesion\"\n"
+                     "value = 1.0\nuncertainty = 1.0\nunit = \"Pa\"\n");  // was dropped silently
+  EXPECT_NE(e.find("m.toml:4: experiments.conditions must be a table of overrides"), std::string::npos) << e;
+  std::ofstream(dir + "/s.csv") << "t,force\n0.0,1.0\nnan,2.0\n0.3,1.0\n";  // the nan row was skipped as a header
+  e = errors_of(dir, "[[experiments]]\nname = \"a\"\ntype = \"penetration\"\n[[experiments.series]]\nchannel = \"force\"\nunit = \"N\"\n"
+                     "uncertainty = 1.0\nfile = \"s.csv\"\n");
+  EXPECT_NE(e.find("s.csv:3: expected 'time,value'"), std::string::npos) << e;
   e = errors_of(dir, "[[experiments]\n");
   EXPECT_NE(e.find("m.toml:1:"), std::string::npos) << e;
 }

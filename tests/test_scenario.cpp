@@ -260,3 +260,19 @@ TEST(Scenario, CouplingNeedsAMechanismAndAMaterial) {
   EXPECT_NO_THROW(app::load_scenario(DIBBLE_SOURCE_DIR "/examples/planting.toml"));
   EXPECT_NO_THROW(app::load_scenario("builtin:planting"));
 }
+
+// Issue #16: inputs that were accepted silently.
+TEST(Scenario, DuplicatesAndAFactoryOutsideTheDomainAreRefused) {
+  std::string e = error_of(std::string(kBase) + "[[walls]]\nname = \"floor\"\npoint = [0.0, 0.0, 0.01]\nnormal = [0.0, 0.0, -1.0]\nmaterial = \"steel\"\n");
+  EXPECT_NE(e.find("case.toml:20:8: wall name 'floor' is used twice"), std::string::npos) << e;
+  e = error_of(std::string(kBase) + "[[factories]]\nname = \"f\"\ntype = \"fill\"\nmaterial = \"soil\"\nregion_min = [-0.005, -0.005, 0.011]\n"
+               "region_max = [0.005, 0.005, 0.015]\nradius = 0.001\ncount = 10\n");
+  EXPECT_NE(e.find("factory name 'f' is used twice"), std::string::npos) << e;
+  e = error_of(std::string(kBase) + "[[pairs]]\nmaterials = [\"soil\", \"steel\"]\n[[pairs]]\nmaterials = [\"steel\", \"soil\"]\n");
+  EXPECT_NE(e.find("the pair steel-soil is defined twice"), std::string::npos) << e;
+  std::string far = kBase;
+  far.replace(far.find("region_min = [-0.005, -0.005, 0.001]"), 36, "region_min = [-0.005, -0.005, 0.031]");
+  far.replace(far.find("region_max = [0.005, 0.005, 0.01]"), 33, "region_max = [0.005, 0.005, 0.04]");
+  e = error_of(far);
+  EXPECT_NE(e.find("factory 'f' region [-0.005, -0.005, 0.031] - [0.005, 0.005, 0.04] lies outside the domain"), std::string::npos) << e;
+}
