@@ -122,20 +122,39 @@ const ShapeRegistrar plate_reg("plate", {"rectangle in the z = 0 plane centred a
   const Vec3 sz = k.vec("size");
   const double edge = k.num("edge");
   return plate(sz.x(), sz.y(), int(std::ceil(sz.x() / edge - 1e-9)), int(std::ceil(sz.y() / edge - 1e-9)));
-}});
+}, [](const ShapeKeys& k) {
+  const Vec3 sz = k.vec("size");
+  return 2 * std::ceil(sz.x() / k.num("edge")) * std::ceil(sz.y() / k.num("edge"));
+}, "edge"});
 const ShapeRegistrar box_reg("box", {"closed box centred at the origin", {"size", "edge", "open_top", "open_bottom"},
                                      [](const ShapeKeys& k) {
                                        return box(k.vec("size"), k.num("edge"), k.flag("open_top"), k.flag("open_bottom"));
-                                     }});
+                                     },
+                                     [](const ShapeKeys& k) {
+                                       const Vec3 c = (k.vec("size") / k.num("edge")).array().ceil();
+                                       return 4 * (c.x() * c.y() + c.x() * c.z() + c.y() * c.z());
+                                     },
+                                     "edge"});
 const ShapeRegistrar cylinder_reg("cylinder", {"wall of radius r from z = 0 to height", {"radius", "height", "segments", "bottom", "top"},
                                                [](const ShapeKeys& k) {
                                                  return cylinder(k.num("radius"), k.num("height"), int(k.integer("segments")),
                                                                  k.flag("bottom"), k.flag("top"));
-                                               }});
+                                               },
+                                               [](const ShapeKeys& k) {  // rings of the segments' width: seg^2
+                                                 const double seg = static_cast<double>(k.integer("segments"));
+                                                 return 2 * seg * std::ceil(k.num("height") * seg / (2 * M_PI * k.num("radius"))) + 2 * seg;
+                                               },
+                                               "segments"});
 const ShapeRegistrar funnel_reg("funnel", {"cone frustum (radius at z = 0, radius_top at height), open both ends",
                                            {"radius", "radius_top", "height", "segments"}, [](const ShapeKeys& k) {
                                              return funnel(k.num("radius"), k.num("radius_top"), k.num("height"), int(k.integer("segments")));
-                                           }});
+                                           },
+                                           [](const ShapeKeys& k) {
+                                             const double seg = static_cast<double>(k.integer("segments"));
+                                             const double r = std::max(k.num("radius"), k.num("radius_top"));
+                                             return 2 * seg * std::ceil(std::hypot(k.num("height"), k.num("radius_top") - k.num("radius")) * seg / (2 * M_PI * r));
+                                           },
+                                           "segments"});
 const ShapeRegistrar jaw_reg("jaw", {"one jaw of a prism-type duckbill (seed Fig. 5) hinged along its top outer edge at z = 0, the tip "
                                      "at z = -length",
                                      {"side", "length", "depth", "width", "tip_width", "divisions"}, [](const ShapeKeys& k) {
@@ -146,7 +165,12 @@ const ShapeRegistrar jaw_reg("jaw", {"one jaw of a prism-type duckbill (seed Fig
                                        d.tip_width = k.num("tip_width");
                                        d.divisions = int(k.integer("divisions"));
                                        return duckbill_jaw(d, k.str("side") == "rear" ? -1 : +1);
-                                     }});
+                                     },
+                                     [](const ShapeKeys& k) {  // three faces of divisions^2 quads
+                                       const double n = static_cast<double>(k.integer("divisions"));
+                                       return 6 * n * n;
+                                     },
+                                     "divisions"});
 
 }  // namespace
 

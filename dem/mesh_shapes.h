@@ -52,7 +52,14 @@ struct ShapeKind {
   std::string doc;                // what it is and where its frame is (one line)
   std::vector<std::string> keys;  // the [[meshes]] keys it reads
   std::function<TriMesh(const ShapeKeys&)> build;
+  // The triangles build() would make, computed without building (checked against
+  // kMaxShapeTriangles before anything is allocated); the key that sets the resolution.
+  std::function<double(const ShapeKeys&)> triangles = {};
+  std::string resolution_key = {};
 };
+// A procedural mesh's largest size: about 0.5 KB per triangle in the mesh and its contact search,
+// 1 GB. A finer one is nearly always a typo (edge = 1e-6); a CAD file is not limited.
+constexpr double kMaxShapeTriangles = 2e6;
 Registry<ShapeKind>& shape_kinds();
 struct ShapeRegistrar {
   ShapeRegistrar(const std::string& name, ShapeKind k) { shape_kinds().add(name, std::move(k)); }

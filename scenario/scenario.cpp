@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "builtin_data.h"
@@ -527,6 +528,7 @@ void extract_bodies(const toml::table& root, const std::string& base_dir, Scenar
   }
   std::vector<std::string> body_names;
   for (const auto& b : sc.bodies) body_names.push_back(b.name);
+  std::set<std::string> named_meshes;  // bodies that some [[meshes]] entry names
   for (const Reader& m : entries(root, "meshes")) {
     const std::string body = m.str("body"), name = m.str("name"), type = m.str("type");
     auto it = std::find_if(sc.bodies.begin(), sc.bodies.end(), [&](const BodySpec& b) { return b.name == body; });
@@ -537,6 +539,7 @@ void extract_bodies(const toml::table& root, const std::string& base_dir, Scenar
       continue;
     }
     dem::TriMesh mesh;
+    named_meshes.insert(body);  // (a mesh that fails below is its own error, not "no [[meshes]]")
     try {
       if (type == "file") {
         const std::string file = m.str("file");
@@ -555,7 +558,16 @@ void extract_bodies(const toml::table& root, const std::string& base_dir, Scenar
         if (rep.ignored)
           sc.notes.push_back("warning: " + path + ": " + std::to_string(rep.ignored) + " points or lines ignored");
       } else {
-        mesh = dem::shapes::shape_kinds().at(type).build(ReaderKeys(m));
+        const auto& kind = dem::shapes::shape_kinds().at(type);
+        const double tris = kind.triangles ? kind.triangles(ReaderKeys(m)) : 0;
+        if (!(tris <= dem::shapes::kMaxShapeTriangles)) {
+          char b[64];
+          std::snprintf(b, sizeof b, "%.3g", tris);
+          e.push_back(m.at(kind.resolution_key) + ": mesh '" + name + "' (" + type + ") would have " + b + " triangles, more than the " +
+                      "2e6 a procedural mesh may have: a larger " + kind.resolution_key + " (or a CAD file)");
+          continue;
+        }
+        mesh = kind.build(ReaderKeys(m));
       }
     } catch (const std::runtime_error& ex) {
       e.push_back(m.at(type == "file" ? "file" : "type") + ": mesh '" + name + "': " + ex.what());
@@ -574,7 +586,8 @@ void extract_bodies(const toml::table& root, const std::string& base_dir, Scenar
   }
   for (auto& b : sc.bodies) {
     if (b.mesh.tris.empty()) {
-      e.push_back("scenario: body '" + b.name + "' has no [[meshes]] (add one with body = \"" + b.name + "\")");
+      if (!named_meshes.count(b.name))
+        e.push_back("scenario: body '" + b.name + "' has no [[meshes]] (add one with body = \"" + b.name + "\")");
       continue;
     }
     b.mesh.finalize();
@@ -704,8 +717,15 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
   sc.run.frame_interval = run.num("frame_interval");
   sc.run.progress_interval = run.num("progress_interval");
   if (run.num("checkpoint_at") > 0) sc.run.checkpoint_times.push_back(run.num("checkpoint_at"));
-  if (const double ci = run.num("checkpoint_interval"); ci > 0)
-    for (double t = ci; t < sc.run.end_time - 1e-12; t += ci) sc.run.checkpoint_times.push_back(t);
+  if (const double ci = run.num("checkpoint_interval"); ci > 0) {
+    // Each checkpoint is the whole state (megabytes): more than a thousand is a typo, not a plan.
+    if (sc.run.end_time / ci > 1000)
+      e.push_back(run.at("checkpoint_interval") + ": run.checkpoint_interval = " + fmt(ci) + " s would write " + fmt(sc.run.end_time / ci) +
+                  " checkpoints before run.end_time = " + fmt(sc.run.end_time) + " s; at most 1000 (an interval >= " +
+                  fmt(sc.run.end_time / 1000) + " s)");
+    else
+      for (double t = ci; t < sc.run.end_time - 1e-12; t += ci) sc.run.checkpoint_times.push_back(t);
+  }
   sc.run.checkpoint_end = run.flag("checkpoint_end");
   sc.run.stop_kinetic_energy = run.num("stop_kinetic_energy");
   sc.run.stop_not_before = run.num("stop_not_before");

@@ -276,3 +276,20 @@ TEST(Scenario, DuplicatesAndAFactoryOutsideTheDomainAreRefused) {
   e = error_of(far);
   EXPECT_NE(e.find("factory 'f' region [-0.005, -0.005, 0.031] - [0.005, 0.005, 0.04] lies outside the domain"), std::string::npos) << e;
 }
+
+// Issue #16: inputs that passed `check` and then allocated without bound.
+TEST(Scenario, SizesThatWouldExhaustMemoryAreRefusedBeforeAnyAllocation) {
+  const std::string lonely = std::string(kBase) + "[[bodies]]\nname = \"tool\"\nmaterial = \"steel\"\n";
+  std::string e = error_of(lonely + "[[meshes]]\nname = \"p\"\nbody = \"tool\"\ntype = \"plate\"\nsize = [0.1, 0.1, 0.0]\nedge = 1e-6\n");
+  EXPECT_NE(e.find("case.toml:27:8: mesh 'p' (plate) would have 2e+10 triangles, more than the 2e6 a procedural mesh may have: a "
+                   "larger edge"),
+            std::string::npos) << e;
+  EXPECT_EQ(e.find("has no [[meshes]]"), std::string::npos) << e;  // one error, not a second about the body
+  e = error_of(lonely + "[[meshes]]\nname = \"c\"\nbody = \"tool\"\ntype = \"cylinder\"\nsegments = 100000\n");
+  EXPECT_NE(e.find("mesh 'c' (cylinder) would have 6.37e+09 triangles"), std::string::npos) << e;
+  // The documented default resolutions stay allowed.
+  EXPECT_EQ(error_of(lonely + "[[meshes]]\nname = \"c\"\nbody = \"tool\"\ntype = \"cylinder\"\n"), "");
+  e = error_of(std::string(kBase) + "[run]\nend_time = 1.0\ncheckpoint_interval = 1e-9\n");
+  EXPECT_NE(e.find("run.checkpoint_interval = 1e-09 s would write 1e+09 checkpoints before run.end_time = 1 s; at most 1000"),
+            std::string::npos) << e;
+}
