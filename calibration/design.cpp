@@ -109,6 +109,11 @@ Design latin_hypercube(const std::vector<Factor>& f, int runs, uint64_t seed) {
 }
 
 std::vector<std::vector<std::string>> ValueGrid::combinations() const {
+  double count = 1;
+  for (const auto& vals : values) count *= static_cast<double>(vals.size());
+  if (count > kMaxCombinations)
+    throw std::invalid_argument("the varied keys make " + num(count) + " combinations; at most " + std::to_string(kMaxCombinations) +
+                                " (each is a run of its own): vary fewer values");
   std::vector<std::vector<std::string>> rows{{}};
   for (const auto& vals : values) {
     std::vector<std::vector<std::string>> next;
@@ -132,6 +137,9 @@ std::vector<std::string> parse_values(const std::string& text) {
     std::istringstream is(text);
     if (!(is >> a >> c1 >> b >> c2 >> n) || c1 != ':' || c2 != ':' || (is >> extra) || n < 2)
       throw std::invalid_argument("'" + text + "' is not a range FROM:TO:COUNT with COUNT >= 2 (e.g. 1.0:1.1:5)");
+    if (n > kMaxValues)
+      throw std::invalid_argument("'" + text + "' asks for " + std::to_string(n) + " values; at most " + std::to_string(kMaxValues) +
+                                  " per key (each is a run of its own)");
     for (int i = 0; i < n; ++i) out.push_back(num(a + (b - a) * i / (n - 1)));
     return out;
   }

@@ -44,7 +44,11 @@ Design central_composite(const std::vector<Factor>& f, int centre_points, bool f
 Design full_factorial(const std::vector<Factor>& f, int levels);
 Design latin_hypercube(const std::vector<Factor>& f, int runs, uint64_t seed);
 
-// A sweep's grid: keys with their listed values; every combination, the first key slowest.
+// A sweep's grid: keys with their listed values; every combination, the first key slowest. Each
+// combination is a run: more than kMaxCombinations (or kMaxValues for one key) is refused, naming
+// the count, before any is listed (a range 1:2:1000000000 was a typo that filled the memory).
+constexpr int kMaxValues = 10000;
+constexpr int kMaxCombinations = 100000;
 struct ValueGrid {
   std::vector<std::string> keys;
   std::vector<std::vector<std::string>> values;  // per key

@@ -71,6 +71,15 @@ TEST(Design, SweepValuesAndGrid) {
   ASSERT_EQ(c.size(), 6u);
   EXPECT_EQ(c[0], (std::vector<std::string>{"1", "x"}));
   EXPECT_EQ(c[5], (std::vector<std::string>{"2", "z"}));
+  // A range that would list a billion runs is refused before it is listed (issue #16).
+  try {
+    calibration::parse_values("1:2:1000000000");
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("asks for 1000000000 values; at most 10000 per key"), std::string::npos) << e.what();
+  }
+  calibration::ValueGrid big{{"a", "b"}, {calibration::parse_values("0:1:1000"), calibration::parse_values("0:1:400")}};
+  EXPECT_THROW(big.combinations(), std::invalid_argument);
 }
 
 // A sweep over lambda on the small planting case: the soil is made once, both cases continue from
