@@ -131,6 +131,19 @@ long Factory::random(System& sys, long target_count, double target_mass) {
   return n;
 }
 
+double estimated_particles(const FactorySpec& s, double density) {
+  const Vec3 e = s.hi - s.lo;
+  if (s.type == "lattice") {  // the points of lattice() (integer multiples of the spacing in the region)
+    const double sp = s.spacing > 0 ? s.spacing : 2 * s.radius.r_max;
+    double n = 1;
+    for (int k = 0; k < 3; ++k) n *= std::max(0.0, std::floor(s.hi[k] / sp) - std::ceil(s.lo[k] / sp) + 1);
+    return n;
+  }
+  if (s.type == "fill") return s.count > 0 ? static_cast<double>(s.count) : s.packing_fraction * e.prod() / s.radius.mean_volume();
+  if (s.type == "pour") return s.mass_rate * std::max(0.0, s.end - s.start) / (density * s.radius.mean_volume());
+  return 0;
+}
+
 long Factory::insert(System& sys) {
   if (done_) return 0;
   long n = 0;

@@ -31,6 +31,11 @@ struct FactorySpec {
   uint64_t seed = 1;
 };
 
+// About how many particles a factory makes, computed from its spec alone (no insertion): the
+// lattice's points, a fill's count or packing fraction, a pour's mass over its window (particles
+// of the material's density at the mean volume). For a memory estimate before anything runs.
+double estimated_particles(const FactorySpec& s, double density);
+
 class Factory {
  public:
   explicit Factory(FactorySpec s);

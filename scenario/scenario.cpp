@@ -5,6 +5,8 @@
 #include <fstream>
 #include <map>
 #include <set>
+
+#include <unistd.h>
 #include <sstream>
 
 #include "builtin_data.h"
@@ -876,6 +878,32 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
                   fmt(fs.lo.z()) + "] - [" + fmt(fs.hi.x()) + ", " + fmt(fs.hi.y()) + ", " + fmt(fs.hi.z()) +
                   "] lies outside the domain: its particles would all be removed");
     sc.factories.push_back(fs);
+  }
+
+  // The particles' memory, estimated before anything is allocated: about 2.5 KB each (measured:
+  // 25 MB for a bed of 10,115 with its neighbour list, history and mesh contacts; 3 KB taken).
+  // More than 80 % of this machine's memory is refused (a lattice of 1.3e8 allocated until killed).
+  {
+    double total = 0, most = 0;
+    std::string where, which;
+    const auto readers = entries(root, "factories");
+    for (size_t k = 0; k < sc.factories.size() && k < readers.size(); ++k) {
+      const auto& f = sc.factories[k];
+      const double rho = f.material >= 0 && static_cast<size_t>(f.material) < sc.materials.size() ? sc.materials[f.material].density : 0;
+      const double n = rho > 0 || f.type != "pour" ? dem::estimated_particles(f, rho) : 0;
+      total += n;
+      if (n > most) most = n, where = readers[k].at("type"), which = f.name;
+    }
+    const double bytes = 3e3 * total, phys = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+    auto g3 = [](double x) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%.3g", x);
+      return std::string(b);
+    };
+    if (phys > 0 && bytes > 0.8 * phys)
+      e.push_back(where + ": the factories would make about " + g3(total) + " particles (factory '" + which + "': " + g3(most) +
+                  "), about " + g3(bytes / 1e9) + " GB at 3 KB each; this machine has " + g3(phys / 1e9) +
+                  " GB: fewer particles (a larger radius or spacing, a smaller region or count)");
   }
 
   for (const Reader& s : entries(root, "sensors")) {

@@ -289,6 +289,11 @@ TEST(Scenario, SizesThatWouldExhaustMemoryAreRefusedBeforeAnyAllocation) {
   EXPECT_NE(e.find("mesh 'c' (cylinder) would have 6.37e+09 triangles"), std::string::npos) << e;
   // The documented default resolutions stay allowed.
   EXPECT_EQ(error_of(lonely + "[[meshes]]\nname = \"c\"\nbody = \"tool\"\ntype = \"cylinder\"\n"), "");
+  // Particles: a fill of 1e9 (3 TB at 3 KB each) is more than any machine this runs on has.
+  e = error_of(kBase, {"factories.f.count=1000000000"});
+  EXPECT_NE(e.find("the factories would make about 1e+09 particles (factory 'f': 1e+09), about 3e+03 GB at 3 KB each; this "
+                   "machine has"),
+            std::string::npos) << e;
   e = error_of(std::string(kBase) + "[run]\nend_time = 1.0\ncheckpoint_interval = 1e-9\n");
   EXPECT_NE(e.find("run.checkpoint_interval = 1e-09 s would write 1e+09 checkpoints before run.end_time = 1 s; at most 1000"),
             std::string::npos) << e;
