@@ -11,7 +11,8 @@
 #   - effects outside the candidate list (the soil 30 % denser; a wider size distribution);
 #   - two at once (cohesion and hinge friction).
 # Every case shares one work folder: the baseline's runs are made once. Resumable (rerun: finished
-# runs are reused). About 40 min on 2 cores. Writes OUT/battery.md.
+# runs are reused). Measured: 4006 s on 2 cores, reusing an earlier pass's probe runs for 12 of the 19
+# cases (from nothing, about 2 h). Writes OUT/battery.md.
 #   bash bench/diagnose_battery.sh [OUT] [JOBS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
