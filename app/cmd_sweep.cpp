@@ -69,6 +69,11 @@ int cmd_sweep(const SweepOptions& o) {
     cases.push_back(cc);
   }
   const Scenario base = load_scenario(o.scenario, o.overrides);
+  // The table is of planting metrics (drive torque, draft, jaw loads, the hole): a scenario without
+  // a coupled planter has none, which is known now, not after every case has run (issue #16).
+  if (!base.coupling)
+    throw std::invalid_argument("sweep: " + o.scenario + " has no [coupling] (a planter in the soil): a sweep tabulates planting "
+                                "results (for a scenario without a planter, run each variant with `dibble run --set`)");
   std::signal(SIGINT, on_sigint);
   std::signal(SIGTERM, on_sigint);
   const std::string program = calibration::this_program();
@@ -93,8 +98,7 @@ int cmd_sweep(const SweepOptions& o) {
       throw std::runtime_error("sweep: the settled-soil run failed (see " + r[0].dir + "/log.txt)");
     from = r[0].dir + "/checkpoint.h5";
   } else if (from.empty()) {
-    std::cout << "sweep: " << (soil_varied ? "a varied key changes the soil, so" : "no coupled planter, so")
-              << " every case runs from the start\n";
+    std::cout << "sweep: a varied key changes the soil, so every case runs from the start\n";
   }
   calibration::CampaignSpec spec;
   spec.dir = o.out;

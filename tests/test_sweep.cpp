@@ -132,6 +132,10 @@ TEST(Sweep, RunsCasesFromOneSoilCheckpointAndResumes) {
   // Another definition in the same folder is refused.
   EXPECT_NE(run_cli(dir, "sweep " + dir + "/case.toml --vary mechanism.lambda=1.1 --out " + dir + "/s"), 0);
   EXPECT_NE(read_text(dir + "/log.txt").find("holds another campaign"), std::string::npos);
+  // A scenario without a planter has no planting table: refused before any case runs (issue #16).
+  EXPECT_EQ(run_cli(dir, "sweep builtin:penetration --vary pairs.soil-soil.friction=0.3,0.4 --out " + dir + "/nocoupling"), 1);
+  EXPECT_NE(read_text(dir + "/log.txt").find("has no [coupling] (a planter in the soil)"), std::string::npos) << read_text(dir + "/log.txt");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/nocoupling/cases"));
   // A bad key fails before anything runs, naming it.
   EXPECT_NE(run_cli(dir, "sweep " + dir + "/case.toml --vary mechanism.lambdaa=1.1 --out " + dir + "/bad"), 0);
   EXPECT_NE(read_text(dir + "/log.txt").find("lambdaa"), std::string::npos);
