@@ -70,8 +70,12 @@ H5Writer::H5Writer(const std::string& path, const std::string& scenario_text, co
                    int threads)
     : path_(path) {
   xdmf_path_ = path.substr(0, path.rfind('.')) + ".xdmf";
+  // Errors are reported as messages of ours (naming the file), not HDF5's stack dump on stderr.
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (file_ < 0) throw std::runtime_error("cannot create results file " + path);
+  if (file_ < 0)
+    throw std::runtime_error("cannot create results file " + path +
+                             " (does its folder exist and is it writable? is the file open in another program, e.g. ParaView?)");
   hid_t meta = H5Gcreate2(file_, "meta", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   attr_text(meta, "program", std::string("dibble ") + DIBBLE_VERSION);
   attr_text(meta, "git", DIBBLE_GIT);

@@ -732,7 +732,9 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
   sc.run.stop_kinetic_energy = run.num("stop_kinetic_energy");
   sc.run.stop_not_before = run.num("stop_not_before");
   sc.output = run.str("output");
-  if (sc.output.find('/') != std::string::npos)
+  if (sc.output.empty() || sc.output == "." || sc.output == "..")
+    e.push_back(run.at("output") + ": run.output = \"" + sc.output + "\" must name a file (e.g. \"results.h5\")");
+  else if (sc.output.find('/') != std::string::npos)
     e.push_back(run.at("output") + ": run.output = \"" + sc.output + "\" must be a file name (use --out for the directory)");
 
   const Reader tm = section(root, "time");

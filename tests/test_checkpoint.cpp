@@ -200,6 +200,14 @@ TEST(Checkpoint, DamagedCheckpointsAreRefused) {
   const std::string other = read_text(dir + "/log.txt");
   EXPECT_NE(other.find("holds soil settled in another container"), std::string::npos) << other;
   EXPECT_NE(other.find("domain.max: [0.051, 0.031, 0.4] -> [0.03, 0.031, 0.4]"), std::string::npos) << other;
+  // A results file that cannot be created (here a folder of that name; a read-only folder or a
+  // file held open alike): one message naming it, no HDF5 stack dump.
+  std::filesystem::create_directories(dir + "/e/results.h5");
+  EXPECT_EQ(run_cli(dir, "run " + dir + "/case.toml --set run.end_time=0.03 --from " + good + " --out " + dir + "/e"), 1);
+  const std::string held = read_text(dir + "/log.txt");
+  EXPECT_NE(held.find("cannot create results file " + dir + "/e/results.h5 (does its folder exist and is it writable?"), std::string::npos)
+      << held;
+  EXPECT_EQ(held.find("HDF5-DIAG"), std::string::npos) << held;
   // The undamaged one continues.
   EXPECT_EQ(run_cli(dir, "run " + dir + "/case.toml --set run.end_time=0.03 --from " + good + " --out " + dir + "/c"), 0)
       << read_text(dir + "/log.txt");

@@ -294,6 +294,8 @@ TEST(Scenario, SizesThatWouldExhaustMemoryAreRefusedBeforeAnyAllocation) {
   EXPECT_NE(e.find("the factories would make about 1e+09 particles (factory 'f': 1e+09), about 3e+03 GB at 3 KB each; this "
                    "machine has"),
             std::string::npos) << e;
+  e = error_of(kBase, {"run.output=\"\""});
+  EXPECT_NE(e.find("run.output = \"\" must name a file"), std::string::npos) << e;
   e = error_of(std::string(kBase) + "[run]\nend_time = 1.0\ncheckpoint_interval = 1e-9\n");
   EXPECT_NE(e.find("run.checkpoint_interval = 1e-09 s would write 1e+09 checkpoints before run.end_time = 1 s; at most 1000"),
             std::string::npos) << e;
