@@ -52,7 +52,10 @@ int cmd_run(const RunOptions& o) {
     r = sim->run(&out, std::cout);
   } catch (const std::exception& e) {
     // The frames so far stay in the file; record why the run stopped, then report the error.
-    out.close("run STOPPED at t = " + std::to_string(sim->system().time()) + " s: " + e.what() + "\n");
+    try {
+      out.close("run STOPPED at t = " + std::to_string(sim->system().time()) + " s: " + e.what() + "\n");
+    } catch (const std::exception&) {  // (a full disk: the first error is the one to report)
+    }
     throw;
   }
   std::signal(SIGINT, SIG_DFL);

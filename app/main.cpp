@@ -8,10 +8,12 @@
 #include "measurements.h"
 #include "mesh_shapes.h"
 #include "dibble_version.h"
+#include "h5_writer.h"
 #include "scenario.h"
 
 int main(int argc, char** argv) {
   using namespace dibble::app;
+  dibble::dem::hdf5_process_setup();
   CLI::App app{"dibble " DIBBLE_VERSION ": rotary duckbill planter in soil (multibody + DEM)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(DIBBLE_VERSION " (" DIBBLE_GIT ")"));

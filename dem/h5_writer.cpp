@@ -59,12 +59,18 @@ void write_array(hid_t loc, const char* name, hid_t mem_type, hid_t file_type, c
   hsize_t dims[2] = {rows, cols};
   hid_t space = H5Screate_simple(cols > 1 ? 2 : 1, dims, nullptr);
   hid_t ds = H5Dcreate2(loc, name, file_type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  if (rows) check(H5Dwrite(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
-  H5Dclose(ds);
+  const bool ok = ds >= 0 && (!rows || H5Dwrite(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0);
+  if (ds >= 0) H5Dclose(ds);
   H5Sclose(space);
+  if (!ok) throw std::runtime_error(std::string("cannot write '") + name + "'");
 }
 
 }  // namespace
+
+void hdf5_process_setup() {
+  H5dont_atexit();
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
 
 H5Writer::H5Writer(const std::string& path, const std::string& scenario_text, const std::string& model_text,
                    int threads)
@@ -100,27 +106,36 @@ void H5Writer::write_frame(const System& sys) {
   char name[32];
   std::snprintf(name, sizeof name, "frames/%06d", frames());
   hid_t g = H5Gcreate2(file_, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  attr_double(g, "time", sys.time());
+  if (g < 0)
+    throw std::runtime_error("results file " + path_ + ": cannot write frame " + std::to_string(frames()) + " at t = " +
+                             std::to_string(sys.time()) + " s (disk full?); the frames before it stay readable");
   const hsize_t n = p.size();
-  write_array(g, "position", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, p.x.data(), n, 3);
-  write_array(g, "velocity", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, p.v.data(), n, 3);
-  write_array(g, "angular_velocity", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, p.w.data(), n, 3);
-  write_array(g, "radius", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, p.r.data(), n, 1);
-  write_array(g, "id", H5T_NATIVE_INT64, H5T_STD_I64LE, p.id.data(), n, 1);
-  write_array(g, "material", H5T_NATIVE_INT, H5T_STD_I32LE, p.mat.data(), n, 1);
   size_t nb = 0;
-  if (sys.model().has_bonds()) {
-    // The bond network: pairs of row indices into this frame's arrays (XDMF Polyline topology).
-    const BondList& b = sys.bonds();
-    nb = b.size();
-    std::vector<int32_t> links(2 * nb);
-    for (size_t k = 0; k < nb; ++k) links[2 * k] = int32_t(b.si[k]), links[2 * k + 1] = int32_t(b.sj[k]);
-    write_array(g, "bonds", H5T_NATIVE_INT32, H5T_STD_I32LE, links.data(), nb, 2);
-    const auto count = b.count_per_particle(n);
-    write_array(g, "bond_count", H5T_NATIVE_INT32, H5T_STD_I32LE, count.data(), n, 1);
-    has_bonds_ = true;
+  try {
+    attr_double(g, "time", sys.time());
+    write_array(g, "position", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, p.x.data(), n, 3);
+    write_array(g, "velocity", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, p.v.data(), n, 3);
+    write_array(g, "angular_velocity", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, p.w.data(), n, 3);
+    write_array(g, "radius", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, p.r.data(), n, 1);
+    write_array(g, "id", H5T_NATIVE_INT64, H5T_STD_I64LE, p.id.data(), n, 1);
+    write_array(g, "material", H5T_NATIVE_INT, H5T_STD_I32LE, p.mat.data(), n, 1);
+    if (sys.model().has_bonds()) {
+      // The bond network: pairs of row indices into this frame's arrays (XDMF Polyline topology).
+      const BondList& b = sys.bonds();
+      nb = b.size();
+      std::vector<int32_t> links(2 * nb);
+      for (size_t k = 0; k < nb; ++k) links[2 * k] = int32_t(b.si[k]), links[2 * k + 1] = int32_t(b.sj[k]);
+      write_array(g, "bonds", H5T_NATIVE_INT32, H5T_STD_I32LE, links.data(), nb, 2);
+      const auto count = b.count_per_particle(n);
+      write_array(g, "bond_count", H5T_NATIVE_INT32, H5T_STD_I32LE, count.data(), n, 1);
+      has_bonds_ = true;
+    }
+    if (!sys.mesh_bodies().empty()) write_meshes(g, sys);
+  } catch (const std::exception& e) {
+    H5Gclose(g);
+    throw std::runtime_error("results file " + path_ + ": frame " + std::to_string(frames()) + " at t = " + std::to_string(sys.time()) +
+                             " s: " + e.what() + " (disk full?); the frames before it stay readable");
   }
-  if (!sys.mesh_bodies().empty()) write_meshes(g, sys);
   H5Gclose(g);
   frame_times_.push_back(sys.time());
   frame_counts_.push_back(n);
@@ -234,13 +249,21 @@ void H5Writer::flush() { H5Fflush(file_, H5F_SCOPE_GLOBAL); }
 
 void H5Writer::close(const std::string& summary) {
   if (file_ < 0) return;
+  // The handles are closed even when the summary cannot be written (a full disk): then the error.
+  std::string failed;
   hid_t meta = H5Gopen2(file_, "meta", H5P_DEFAULT);
-  write_text(meta, "summary", summary);
+  try {
+    write_text(meta, "summary", summary);
+  } catch (const std::exception& e) {
+    failed = e.what();
+  }
   H5Gclose(meta);
   for (auto& [n, s] : series_) H5Dclose(s.ds);
   series_.clear();
-  H5Fclose(file_);
+  if (H5Fclose(file_) < 0 && failed.empty()) failed = "closing failed";
   file_ = -1;
+  if (!failed.empty())
+    throw std::runtime_error("results file " + path_ + ": " + failed + " (disk full?); the frames written before stay readable");
 }
 
 void H5Writer::write_xdmf() const {
@@ -339,6 +362,11 @@ void H5Writer::write_xdmf() const {
   }
   x << " </Domain>\n</Xdmf>\n";
   x.close();
+  // Replaced only by a complete file: a full disk leaves the previous one, not an empty one.
+  if (!x) {
+    std::remove((xdmf_path_ + ".tmp").c_str());
+    throw std::runtime_error("cannot write " + xdmf_path_ + " (disk full?); the previous one is kept");
+  }
   std::rename((xdmf_path_ + ".tmp").c_str(), xdmf_path_.c_str());
 }
 

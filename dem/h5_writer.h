@@ -22,6 +22,12 @@
 
 namespace dibble::dem {
 
+// Call first in main(): HDF5 then installs no exit-time cleanup. After a write fails (a full disk)
+// HDF5 keeps a half-closed file that its exit handler crashed on (SIGSEGV after a clean message);
+// every file of ours is closed (or flushed frame by frame) before exit, so nothing is lost.
+void hdf5_process_setup();
+
+
 class H5Writer {
  public:
   H5Writer(const std::string& path, const std::string& scenario_text, const std::string& model_text,

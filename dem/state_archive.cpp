@@ -121,7 +121,10 @@ std::string StateArchive::checksum() const {
 void StateArchive::save(const std::string& path) const {
   const std::string tmp = path + ".partial";
   hid_t f = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (f < 0) throw fail(path, "cannot create the file (does its folder exist and is it writable?)");
+  if (f < 0) {
+    std::remove(tmp.c_str());
+    throw fail(path, "cannot create the file (does its folder exist, is it writable, is the disk full?)");
+  }
   hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
   H5Pset_create_intermediate_group(lcpl, 1);
   std::ostringstream index;

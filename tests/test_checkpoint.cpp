@@ -212,3 +212,31 @@ TEST(Checkpoint, DamagedCheckpointsAreRefused) {
   EXPECT_EQ(run_cli(dir, "run " + dir + "/case.toml --set run.end_time=0.03 --from " + good + " --out " + dir + "/c"), 0)
       << read_text(dir + "/log.txt");
 }
+
+// A full disk (here a file-size limit: writes fail with EFBIG as with ENOSPC) while frames or the
+// checkpoint are written: one clear message and exit 1, never a signal; the results file stays
+// readable with every frame written before, and the XDMF is never left empty (issue #16).
+TEST(Checkpoint, AFullDiskGivesOneMessageAndAReadableFile) {
+  const std::string dir = fresh_dir("dibble_full_disk");
+  std::ofstream(dir + "/case.toml") << kSmallPlanting;
+  const char* other = std::getenv("DIBBLE_TEST_CLI");
+  for (const char* limit : {"1500", "300"}) {  // blocks of 1 KB: a frame fails; the checkpoint fails
+    const std::string out = dir + "/out" + limit;
+    const std::string cmd = "bash -c \"trap '' XFSZ; ulimit -f " + std::string(limit) + "; exec " + (other ? other : DIBBLE_CLI) + " run " +
+                            dir + "/case.toml --set run.frame_interval=0.002 --out " + out + "\" > " + dir + "/log.txt 2>&1";
+    const int status = std::system(cmd.c_str());
+    const std::string log = read_text(dir + "/log.txt");
+    ASSERT_TRUE(WIFEXITED(status)) << limit << "\n" << log;
+    EXPECT_EQ(WEXITSTATUS(status), 1) << limit << "\n" << log;
+    EXPECT_NE(log.find("(disk full?)"), std::string::npos) << limit << "\n" << log;
+    EXPECT_EQ(log.find("HDF5-DIAG"), std::string::npos) << log;
+    hid_t f = H5Fopen((out + "/results.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    ASSERT_GE(f, 0) << limit << ": results.h5 unreadable";
+    hid_t g = H5Gopen2(f, "frames", H5P_DEFAULT);
+    hsize_t frames = 0;
+    if (g >= 0) H5Gget_num_objs(g, &frames), H5Gclose(g);
+    H5Fclose(f);
+    EXPECT_GE(frames, 1u) << limit;
+    EXPECT_GT(std::filesystem::file_size(out + "/results.xdmf"), 100u) << limit;
+  }
+}
