@@ -57,8 +57,9 @@ struct ShapeKind {
   std::function<double(const ShapeKeys&)> triangles = {};
   std::string resolution_key = {};
 };
-// A procedural mesh's largest size: about 0.5 KB per triangle in the mesh and its contact search,
-// 1 GB. A finer one is nearly always a typo (edge = 1e-6); a CAD file is not limited.
+// A procedural mesh's largest size: 0.62 KB per triangle in a run, mesh and contact search
+// (measured: a plate of 204,800 triangles took 127 MB more than the same run with 64), so 1.2 GB.
+// A finer one is nearly always a typo (edge = 1e-6); a CAD file is not limited.
 constexpr double kMaxShapeTriangles = 2e6;
 Registry<ShapeKind>& shape_kinds();
 struct ShapeRegistrar {
