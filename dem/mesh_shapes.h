@@ -58,7 +58,7 @@ struct ShapeKind {
   std::string resolution_key = {};
 };
 // A procedural mesh's largest size: 0.62 KB per triangle in a run, mesh and contact search
-// (measured: a plate of 204,800 triangles took 127 MB more than the same run with 64), so 1.2 GB.
+// (measured: a plate of 204,800 triangles took 127 MB more than the same run with 128), so 1.2 GB.
 // A finer one is nearly always a typo (edge = 1e-6); a CAD file is not limited.
 constexpr double kMaxShapeTriangles = 2e6;
 Registry<ShapeKind>& shape_kinds();
