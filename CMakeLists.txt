@@ -12,6 +12,27 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 option(DIBBLE_BUILD_TESTS "Build the test suite" ON)
 option(DIBBLE_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(DIBBLE_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; the fuzz preset)" OFF)
+set(DIBBLE_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined or thread (the asan and tsan presets)")
+
+# Sanitizer builds (issue #16): the asan preset (GCC, AddressSanitizer + UBSan, every UB report
+# fatal so that a test fails on it) and the tsan preset (clang with LLVM's libomp, whose Archer
+# tool tells ThreadSanitizer about OpenMP's barriers and tasks: without it every barrier is a
+# false race). scripts/sanitize.sh builds them and runs the tests that fit CI's time.
+if(DIBBLE_SANITIZE)
+  add_compile_options(-fsanitize=${DIBBLE_SANITIZE} -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${DIBBLE_SANITIZE})
+  if(DIBBLE_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)
+  endif()
+endif()
+if(DIBBLE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "DIBBLE_FUZZ needs clang (libFuzzer): cmake --preset fuzz")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
@@ -52,4 +73,7 @@ if(DIBBLE_BUILD_TESTS)
 endif()
 if(DIBBLE_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(DIBBLE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -4,6 +4,7 @@
 // --maximise/--minimise, the optimum; it writes OUT/fit.csv (terms and coefficients) for the plots
 // of examples/plot_response_surface.py.
 #include <algorithm>
+#include "atomic_file.h"
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -58,7 +59,7 @@ int cmd_calibrate_design(const CalibrateOptions& o) {
   else if (o.design == "factorial") d = calibration::full_factorial(f, o.levels);
   else d = calibration::latin_hypercube(f, o.runs, o.seed);
   std::filesystem::create_directories(o.out);
-  std::ofstream csv(o.out + "/design.csv");
+  AtomicFileStream csv(o.out + "/design.csv");
   csv << "# " << d.kind << " design, " << d.runs() << " runs; run with: dibble sweep is per key, a design's runs are "
       << "its cases\nrun,point";
   for (const auto& x : f) csv << ",coded " << x.key;
@@ -70,6 +71,7 @@ int cmd_calibrate_design(const CalibrateOptions& o) {
     for (double a : d.actual(r)) csv << "," << a;
     csv << "\n";
   }
+  csv.commit();
   std::cout << d.kind << " design: " << d.runs() << " runs of " << f.size() << " factors -> " << o.out << "/design.csv\n";
   return 0;
 }
@@ -88,7 +90,7 @@ int cmd_calibrate_fit(const CalibrateOptions& o) {
   if (o.minimise) add(calibration::optimise_extreme(fit, false).message);
   std::cout << text;
   std::filesystem::create_directories(o.out);
-  std::ofstream(o.out + "/fit.txt") << text;
+  write_file_atomically(o.out + "/fit.txt", text);
   calibration::write_fit_files(o.out, fit, runs.x, o.response);
   std::cout << "wrote " << o.out << "/fit.txt, fit.csv, runs.csv (plot: /usr/bin/python3 examples/plot_response_surface.py "
             << o.out << ")\n";
@@ -144,7 +146,7 @@ int cmd_calibrate_verify(const CalibrateOptions& o) {
                 "simulation - prediction %+.2f, simulation - measurement %+.2f\n",
                 opt.value, m, a.size(), o.target, m - opt.value, m - o.target);
   std::cout << b;
-  std::ofstream(o.out + "/verification.txt") << opt.message << "\n" << b;
+  write_file_atomically(o.out + "/verification.txt", opt.message + "\n" + b);
   return rc;
 }
 

@@ -1,4 +1,5 @@
 #include <fstream>
+#include "atomic_file.h"
 #include <iostream>
 
 #include "commands.h"
@@ -30,7 +31,7 @@ int cmd_docs(const std::string& path) {
     std::cout << schema_markdown();
     return 0;
   }
-  std::ofstream(path) << schema_markdown();
+  write_file_atomically(path, schema_markdown());
   std::cout << "wrote " << path << "\n";
   return 0;
 }

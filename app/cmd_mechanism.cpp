@@ -1,6 +1,7 @@
 // `dibble mechanism`: the planter mechanism alone (no soil): body poses, joint angles, drive
 // torque, draft, jaw loads and powers over time into an HDF5 file, with a summary.
 #include <chrono>
+#include "atomic_file.h"
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -91,7 +92,7 @@ int cmd_mechanism(const MechanismOptions& o) {
       << peak_hinge << " N\n";
   out.close(sum.str());
   std::cout << sum.str();
-  std::ofstream(o.out + "/summary.txt") << sum.str();
+  write_file_atomically(o.out + "/summary.txt", sum.str());
   return 0;
 }
 

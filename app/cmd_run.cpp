@@ -1,4 +1,5 @@
 #include <csignal>
+#include "atomic_file.h"
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -63,11 +64,11 @@ int cmd_run(const RunOptions& o) {
   if (sc.coupling && dem::H5Reader(h5).has("series/mechanism")) {  // (none when it ended before the planter started)
     // The planting results a sweep compares (and measurements are compared with): OUT/metrics.csv.
     const auto m = experiments::planting_metrics(h5);
-    std::ofstream(o.out + "/metrics.csv") << experiments::metrics_csv(m);
+    write_file_atomically(o.out + "/metrics.csv", experiments::metrics_csv(m));
     summary += "planting results (" + o.out + "/metrics.csv):\n" + experiments::metrics_text(m);
   }
   std::cout << summary;
-  std::ofstream(o.out + "/summary.txt") << summary;
+  write_file_atomically(o.out + "/summary.txt", summary);
   return r.interrupted ? 130 : 0;
 }
 

@@ -5,6 +5,7 @@
 // varied keys (examples/plot_sweep.py).
 
 #include <cmath>
+#include "atomic_file.h"
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -65,7 +66,18 @@ int cmd_sweep(const SweepOptions& o) {
     for (size_t k = 0; k < grid.keys.size(); ++k) cc.overrides.push_back(grid.keys[k] + "=" + combos[c][k]);
     std::vector<std::string> all = o.overrides;
     all.insert(all.end(), cc.overrides.begin(), cc.overrides.end());
-    load_scenario(o.scenario, all);
+    try {
+      load_scenario(o.scenario, all);
+    } catch (const ScenarioError& e) {
+      // The varied values reach the loader as overrides; say they came from --vary.
+      std::vector<std::string> problems;
+      for (std::string p : e.problems()) {
+        for (const auto& ov : cc.overrides)
+          if (p.rfind("--set " + ov + ":", 0) == 0) p = "--vary " + ov.substr(0, ov.find('=')) + " (case " + cc.id + ": " + ov + ")" + p.substr(6 + ov.size());
+        problems.push_back(p);
+      }
+      throw ScenarioError(problems);
+    }
     cases.push_back(cc);
   }
   const Scenario base = load_scenario(o.scenario, o.overrides);
@@ -141,7 +153,7 @@ int cmd_sweep(const SweepOptions& o) {
     }
     csv << "," << r.wall_time << "\n";
   }
-  std::ofstream(o.out + "/sweep.csv") << csv.str();
+  write_file_atomically(o.out + "/sweep.csv", csv.str());
   std::cout << "\nsweep: " << done << "/" << results.size() << " cases finished; table " << o.out << "/sweep.csv\n" << csv.str();
   if (done) experiments::plot_with("plot_sweep.py", o.out + "/sweep.csv", std::cout);
   if (done < results.size()) {

@@ -270,6 +270,12 @@ int main(int argc, char** argv) {
     // Each line names its file (a scenario, a measurement file, a library) and line.
     std::cerr << "error in the input:\n" << e.what() << "\n";
     return 2;
+  } catch (const std::bad_alloc&) {
+    // The scenario checks estimate memory before a run (particles, triangles, checkpoints); what
+    // still gets here is an allocation the estimates do not know of.
+    std::cerr << "error: out of memory: this command needed more memory than the machine could give "
+                 "(fewer particles, a coarser mesh edge or fewer cases at once need less)\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;

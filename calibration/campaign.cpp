@@ -1,4 +1,5 @@
 #include "campaign.h"
+#include "atomic_file.h"
 
 #include "duration.h"
 
@@ -15,7 +16,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <algorithm>
 #include <map>
+#include <mutex>
 #include <set>
 #include <ostream>
 #include <sstream>
@@ -44,10 +47,12 @@ void check_definition(const CampaignSpec& spec) {
   if (fs::exists(path) && spec.keyed_by_content) {  // a pool: add the cases it does not list yet
     std::ifstream f(path);
     std::set<std::string> have;
-    for (std::string line; std::getline(f, line);) have.insert(line);
-    std::ofstream out(path, std::ios::app);
+    std::string text;
+    for (std::string line; std::getline(f, line);) have.insert(line), text += line + "\n";
+    bool added = false;
     for (const auto& c : spec.cases)
-      if (!have.count(csv_line(c))) out << csv_line(c) << "\n";
+      if (have.insert(csv_line(c)).second) text += csv_line(c) + "\n", added = true;
+    if (added) write_file_atomically(path, text);  // whole, never a half-appended line
     return;
   }
   if (fs::exists(path)) {
@@ -74,8 +79,7 @@ void check_definition(const CampaignSpec& spec) {
     return;
   }
   fs::create_directories(spec.dir);
-  std::ofstream(path + ".partial") << def.str();
-  fs::rename(path + ".partial", path);
+  write_file_atomically(path, def.str());
 }
 
 pid_t launch(const CampaignSpec& spec, const CampaignCase& c, const std::string& dir) {
@@ -84,11 +88,11 @@ pid_t launch(const CampaignSpec& spec, const CampaignCase& c, const std::string&
   args.insert(args.end(), c.args.begin(), c.args.end());
   args.insert(args.end(), {"--out", dir, "--threads", std::to_string(spec.threads)});
   for (const auto& o : c.overrides) args.insert(args.end(), {"--set", o});
-  std::ofstream(dir + "/command.txt") << [&] {
+  write_file_atomically(dir + "/command.txt", [&] {
     std::string s;
     for (const auto& a : args) s += a + " ";
     return s + "\n";
-  }();
+  }());
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("campaign: cannot start a process (fork failed)");
@@ -142,7 +146,89 @@ std::string content_id(const std::string& prefix, const std::vector<std::string>
 }
 
 std::string case_dir(const CampaignSpec& spec, const std::string& id) { return spec.dir + "/cases/" + id; }
-bool case_done(const std::string& dir) { return fs::exists(dir + "/done"); }
+namespace {
+
+// The files of a case folder in a fixed order, with what identifies their state cheaply.
+struct FileState {
+  std::string rel;
+  uintmax_t size;
+  fs::file_time_type mtime;
+  bool operator==(const FileState&) const = default;
+};
+
+std::vector<FileState> case_files(const std::string& dir) {
+  std::vector<FileState> files;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (!it->is_regular_file(ec)) continue;
+    const std::string rel = fs::relative(it->path(), dir, ec).string();
+    if (rel == "done" || rel == "done.partial") continue;
+    files.push_back({rel, it->file_size(ec), it->last_write_time(ec)});
+  }
+  std::sort(files.begin(), files.end(), [](const FileState& a, const FileState& b) { return a.rel < b.rel; });
+  return files;
+}
+
+std::string hash_files(const std::string& dir, const std::vector<FileState>& files) {
+  uint64_t h = 1469598103934665603ull;
+  auto add = [&](const char* p, size_t n) {
+    for (size_t i = 0; i < n; ++i) h = (h ^ static_cast<unsigned char>(p[i])) * 1099511628211ull;
+  };
+  std::vector<char> buf(1 << 20);
+  for (const auto& f : files) {
+    add(f.rel.c_str(), f.rel.size() + 1);
+    const std::string size = std::to_string(f.size);
+    add(size.c_str(), size.size() + 1);
+    std::ifstream in(dir + "/" + f.rel, std::ios::binary);
+    while (in.read(buf.data(), static_cast<std::streamsize>(buf.size())) || in.gcount() > 0) add(buf.data(), static_cast<size_t>(in.gcount()));
+  }
+  char b[20];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+  return b;
+}
+
+// Folders whose hash was checked in this process, with their files' sizes and times then: the
+// loop asks about the same beds many times, and rereading megabytes each time is waste.
+std::mutex g_verified_mutex;
+std::map<std::string, std::vector<FileState>> g_verified;
+
+}  // namespace
+
+std::string case_content_hash(const std::string& dir) { return hash_files(dir, case_files(dir)); }
+
+bool case_done(const std::string& dir) {
+  std::ifstream in(dir + "/done");
+  if (!in) return false;
+  double wall = 0;
+  std::string word, hash;
+  if (!(in >> wall >> word >> hash) || word != "content") return false;  // no hash (before issue #16): not trusted
+  const auto files = case_files(dir);
+  {
+    std::lock_guard<std::mutex> lock(g_verified_mutex);
+    auto it = g_verified.find(dir);
+    if (it != g_verified.end() && it->second == files) return true;
+  }
+  if (hash_files(dir, files) != hash) return false;
+  std::lock_guard<std::mutex> lock(g_verified_mutex);
+  g_verified[dir] = files;
+  return true;
+}
+
+void mark_case_done(const std::string& dir, double wall_time) {
+  const std::string hash = case_content_hash(dir);
+  {
+    std::ofstream out(dir + "/done.partial");
+    out << wall_time << "\ncontent " << hash << "\n";
+    if (!out.flush()) throw std::runtime_error(dir + "/done.partial: cannot write the case's done marker (disk full?)");
+  }
+  fs::rename(dir + "/done.partial", dir + "/done");
+}
+
+double case_wall_time(const std::string& dir) {
+  double wall = 0;
+  std::ifstream(dir + "/done") >> wall;
+  return wall;
+}
 
 namespace {
 
@@ -193,8 +279,11 @@ std::vector<CaseResult> run_campaign(const CampaignSpec& spec, std::ostream& log
     res[k].dir = case_dir(spec, res[k].id);
     if (case_done(res[k].dir)) {
       res[k].state = CaseResult::State::AlreadyDone;
-      std::ifstream(res[k].dir + "/done") >> res[k].wall_time;
+      res[k].wall_time = case_wall_time(res[k].dir);
     } else {
+      if (fs::exists(res[k].dir + "/done"))
+        log << "case " << res[k].id << ": its files differ from those its done marker records (changed after it finished?): it runs again"
+            << std::endl;
       todo.push_back(k);
     }
   }
@@ -248,8 +337,7 @@ std::vector<CaseResult> run_campaign(const CampaignSpec& spec, std::ostream& log
       c.wall_time = std::chrono::duration<double>(clock::now() - r.start).count();
       c.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
       if (c.exit_code == 0) {
-        std::ofstream(c.dir + "/done.partial") << c.wall_time << "\n";
-        fs::rename(c.dir + "/done.partial", c.dir + "/done");
+        mark_case_done(c.dir, c.wall_time);
         c.state = CaseResult::State::Done;
         wall_sum += c.wall_time;
         ++finished;

@@ -60,6 +60,14 @@ std::string this_program();
 
 // The folder of one case.
 std::string case_dir(const CampaignSpec& spec, const std::string& id);
+// A case is done when its `done` marker exists and holds the content hash of the case's files as
+// they were when it finished (a case rewritten later, e.g. by an orphaned process, is not done).
 bool case_done(const std::string& case_dir);
+// FNV-1a (64 bit, hex) over every file of the folder but the marker: relative path, size, bytes.
+std::string case_content_hash(const std::string& case_dir);
+// Writes the marker (wall time, content hash) atomically: written beside it, then renamed.
+void mark_case_done(const std::string& case_dir, double wall_time);
+// The wall time a done case's marker records (0 when there is none).
+double case_wall_time(const std::string& case_dir);
 
 }  // namespace dibble::calibration

@@ -1,5 +1,6 @@
 // The files of `dibble calibrate fit`: the runs table it reads, its report, fit.csv and runs.csv.
 #include "fit_files.h"
+#include "atomic_file.h"
 
 #include <cmath>
 #include <cstdio>
@@ -95,7 +96,7 @@ std::string fit_text(const Fit& fit, const std::string& response, const std::str
 
 void write_fit_files(const std::string& dir, const Fit& fit, const std::vector<std::vector<double>>& x, const std::string& response) {
   const auto L = letters(fit.factors.size());
-  std::ofstream c(dir + "/fit.csv");
+  AtomicFileStream c(dir + "/fit.csv");
   c << "# response surface of " << response << " (coded units); factors";
   for (size_t i = 0; i < fit.factors.size(); ++i) c << " " << L[i] << "=" << fit.factors[i].key << ":" << fit.factors[i].low << ":" << fit.factors[i].high;
   c << "\nterm";
@@ -108,7 +109,8 @@ void write_fit_files(const std::string& dir, const Fit& fit, const std::vector<s
     std::snprintf(b, sizeof b, ",%.12g\n", fit.coef[k]);
     c << b;
   }
-  std::ofstream runs(dir + "/runs.csv");
+  c.commit();
+  AtomicFileStream runs(dir + "/runs.csv");
   runs << "run";
   for (const auto& l : L) runs << ",coded " << l;
   runs << ",actual,predicted,residual,leverage,external studentised,cooks\n";
@@ -119,6 +121,7 @@ void write_fit_files(const std::string& dir, const Fit& fit, const std::vector<s
     runs << "," << d.actual << "," << d.predicted << "," << d.residual << "," << d.leverage << "," << d.student_ext << ","
          << d.cooks << "\n";
   }
+  runs.commit();
 }
 
 // Reads a fit written by `calibrate fit` (OUT/fit.csv) back into a Fit (terms, coefficients,

@@ -39,6 +39,17 @@ TriMesh load_mesh(const std::string& path, const MeshPlacement& place, MeshLoadR
       m.tris.push_back({base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]});
     }
   }
+  // NaN or inf coordinates would otherwise reach the welding and be reported as zero-area triangles.
+  size_t bad = 0, first_bad = 0;
+  for (size_t v = 0; v < m.vertices.size(); ++v)
+    if (!m.vertices[v].allFinite() && bad++ == 0) first_bad = v;
+  if (bad) {
+    const auto& p = m.vertices[first_bad];
+    throw std::runtime_error(path + ": " + std::to_string(bad) + " of " + std::to_string(m.vertices.size()) +
+                             " vertices have non-finite coordinates (NaN or inf), the first vertex " + std::to_string(first_bad) +
+                             " = (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ", " + std::to_string(p.z()) +
+                             "); a mesh file must hold finite coordinates");
+  }
   if (m.tris.empty())
     throw std::runtime_error(path + ": the mesh has no triangles" +
                              (ignored ? " (only " + std::to_string(ignored) + " points or lines)" : std::string()));

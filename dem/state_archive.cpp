@@ -208,7 +208,7 @@ StateArchive StateArchive::load(const std::string& path) {
     const std::string key = line.substr(0, t1);
     const char type = line[t1 + 1];
     if (std::string("dliubs").find(type) == std::string::npos || t2 != t1 + 2 || line.find_first_not_of("0123456789", t2 + 1) != std::string::npos ||
-        t2 + 1 == line.size()) {
+        t2 + 1 == line.size() || line.size() - t2 - 1 > 18) {  // > 18 digits: past any file, and past stoull
       H5Fclose(f);
       throw fail(path, "damaged: bad index line '" + line + "'");
     }

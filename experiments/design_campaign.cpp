@@ -1,5 +1,6 @@
 // `dibble calibrate run`: the cases of a design as a campaign of virtual tests.
 #include "design_campaign.h"
+#include "atomic_file.h"
 
 #include <hdf5.h>
 
@@ -90,7 +91,7 @@ int run_design_campaign(const std::string& design_csv, const std::string& test, 
   std::vector<std::string> columns{"run"};
   columns.insert(columns.end(), keys.begin(), keys.end());
   columns.insert(columns.end(), rnames.begin(), rnames.end());
-  std::ofstream out(t.out + "/responses.csv");
+  AtomicFileStream out(t.out + "/responses.csv");
   for (size_t c = 0; c < columns.size(); ++c) out << (c ? "," : "") << columns[c];
   out << "\n";
   std::vector<double> table;  // rows x columns, for responses.h5
@@ -122,7 +123,7 @@ int run_design_campaign(const std::string& design_csv, const std::string& test, 
     out << "\n";
     ++done;
   }
-  out.close();
+  out.commit();
   write_table_h5(t.out + "/responses.h5", columns, table, design_csv);
   log << done << "/" << res.size() << " cases -> " << t.out << "/responses.csv and responses.h5 (fit it with: "
             << "dibble calibrate fit " << t.out << "/responses.csv --response " << rnames[0] << " --factor KEY=LOW:HIGH ...)\n";

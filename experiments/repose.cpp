@@ -3,6 +3,7 @@
 // from OUT/repose.csv ("angle [deg]", the mean over replicates). No settled bed: every run makes
 // its own heap.
 #include <cmath>
+#include "atomic_file.h"
 #include <filesystem>
 #include <fstream>
 #include <ostream>
@@ -54,7 +55,7 @@ int run_repose_test(const VirtualTestOptions& o, std::ostream& log) {
   ReposeSpec spec;
   for (const auto& a : o.params) set_repose_param(spec, a);
   fs::create_directories(o.out);
-  std::ofstream csv(o.out + "/repose.csv");
+  AtomicFileStream csv(o.out + "/repose.csv");
   csv << "replicate,seed,angle [deg],spread [deg],particles on chassis";
   for (int k = 0; k < spec.slices; ++k) csv << ",slice " << k << " [deg]";
   csv << "\n";
@@ -66,7 +67,7 @@ int run_repose_test(const VirtualTestOptions& o, std::ostream& log) {
     const std::string dir = o.out + "/replicate" + std::to_string(rep);
     fs::create_directories(dir);
     const std::string text = repose_scenario(s);
-    std::ofstream(dir + "/repose.toml") << text;
+    write_file_atomically(dir + "/repose.toml", text);
     app::Scenario sc = app::load_scenario_text(text, dir + "/repose.toml", o.overrides);
     auto sim = app::build_simulation(sc, o.threads);
     dem::H5Writer out(dir + "/results.h5", sc.text, sim->system().model().describe(), o.threads);
@@ -74,17 +75,19 @@ int run_repose_test(const VirtualTestOptions& o, std::ostream& log) {
         << " mm, outlet " << s.outlet * 1e3 << " mm, " << s.mass << " kg of soil\n";
     const dem::RunResult r = sim->run(&out, log);
     const ReposeResult m = measure_repose(sim->system().particles(), s);
-    std::ofstream prof(dir + "/profile.csv");
+    AtomicFileStream prof(dir + "/profile.csv");
     prof << "slice,r [m],z top above chassis [m]\n";
     for (size_t k = 0; k < m.profile.size(); ++k)
       for (size_t i = 0; i + 1 < m.profile[k].size(); i += 2) prof << k << "," << m.profile[k][i] << "," << m.profile[k][i + 1] << "\n";
-    std::ofstream fitf(dir + "/slices.csv");
+    prof.commit();
+    AtomicFileStream fitf(dir + "/slices.csv");
     fitf << "slice,angle [deg],a [m],slope [-]\n";
     for (size_t k = 0; k < m.slice_deg.size(); ++k) fitf << k << "," << m.slice_deg[k] << "," << m.fit_a[k] << "," << m.fit_slope[k] << "\n";
     csv << rep << "," << s.seed << "," << m.angle_deg << "," << m.spread_deg << "," << m.particles_on_chassis;
     for (double d : m.slice_deg) csv << "," << d;
+    fitf.commit();
     csv << "\n";
-    csv.flush();
+    csv.commit();  // after every replicate: the finished ones stay readable if a later one fails
     char b[200];
     std::snprintf(b, sizeof b, "repose angle %.2f deg (spread %.2f over %d slices, %ld particles on the chassis; %s at t = %.3f s)\n",
                   m.angle_deg, m.spread_deg, spec.slices, m.particles_on_chassis, r.at_rest ? "at rest" : "ended", r.sim_time);

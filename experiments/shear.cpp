@@ -2,6 +2,7 @@
 // at each normal stress and the Coulomb line through them. Run as `dibble calibrate shear`; its
 // channels read from OUT/coulomb.csv by column name. No settled bed: every run fills its own box.
 #include <cmath>
+#include "atomic_file.h"
 #include <filesystem>
 #include <fstream>
 #include <ostream>
@@ -47,7 +48,7 @@ int run_shear_test(const VirtualTestOptions& o, std::ostream& log) {
   ShearSpec spec;
   for (const auto& a : o.params) set_shear_param(spec, a);
   fs::create_directories(o.out);
-  std::ofstream table(o.out + "/shear.csv"), curves(o.out + "/curves.csv");
+  AtomicFileStream table(o.out + "/shear.csv"), curves(o.out + "/curves.csv");
   table << "normal stress target [Pa],normal stress measured [Pa],peak shear stress [Pa],at displacement [m]\n";
   curves << "normal stress target [Pa],displacement [m],shear stress [Pa],normal stress [Pa]\n";
   std::vector<double> sig, tau;
@@ -55,7 +56,7 @@ int run_shear_test(const VirtualTestOptions& o, std::ostream& log) {
     const std::string dir = o.out + "/sigma_" + std::to_string(int(std::lround(sigma / 1e3))) + "kPa";
     fs::create_directories(dir);
     const std::string text = shear_scenario(spec, sigma);
-    std::ofstream(dir + "/shear.toml") << text;
+    write_file_atomically(dir + "/shear.toml", text);
     app::Scenario sc = app::load_scenario_text(text, dir + "/shear.toml", o.overrides);
     auto sim = app::build_simulation(sc, o.threads);
     {
@@ -74,14 +75,18 @@ int run_shear_test(const VirtualTestOptions& o, std::ostream& log) {
     log << b;
     sig.push_back(c.mean_sigma), tau.push_back(c.peak_tau);
   }
-  table.close(), curves.close();  // the plot reads them
+  table.commit(), curves.commit();  // the plot reads them
   const calibration::CoulombFit f = calibration::coulomb_fit(sig, tau);
   char b[200];
   std::snprintf(b, sizeof b, "Coulomb fit (seed eq. 1): C = %.2f kPa, phi = %.2f deg, R2 = %.4f (the seed measured C = 20.46 "
                 "kPa, phi = 15.64 deg)\n", f.cohesion / 1e3, f.phi_deg, f.r2);
   log << b;
-  std::ofstream(o.out + "/coulomb.txt") << b;
-  std::ofstream(o.out + "/coulomb.csv") << "cohesion [Pa],phi [deg],r2\n" << f.cohesion << "," << f.phi_deg << "," << f.r2 << "\n";
+  write_file_atomically(o.out + "/coulomb.txt", b);
+  {
+    std::ostringstream csv;
+    csv << "cohesion [Pa],phi [deg],r2\n" << f.cohesion << "," << f.phi_deg << "," << f.r2 << "\n";
+    write_file_atomically(o.out + "/coulomb.csv", csv.str());
+  }
   plot_with("plot_shear.py", o.out, log);
   return 0;
 }

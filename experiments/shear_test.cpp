@@ -1,5 +1,7 @@
 #include "shear_test.h"
 
+#include "csv.h"
+
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -68,12 +70,14 @@ void set_shear_param(ShearSpec& s, const std::string& a) {
   if (k == "stresses") {
     s.stresses.clear();
     std::istringstream is(v);
-    for (std::string x; std::getline(is, x, ',');) s.stresses.push_back(std::stod(x));
+    for (std::string x; std::getline(is, x, ',');) s.stresses.push_back(parse_number(x, "--param stresses"));
     if (s.stresses.size() < 2) throw std::invalid_argument("--param stresses: give two or more, e.g. 100e3,200e3");
     return;
   }
   if (k == "seed") {
-    s.seed = std::stol(v);
+    const double x = parse_number(v, "--param seed");
+    if (!(x >= 0 && x < 9.2e18) || x != std::floor(x)) throw std::invalid_argument("--param seed: '" + v + "' is not a whole number >= 0");
+    s.seed = static_cast<long>(x);
     return;
   }
   const std::map<std::string, double*> m{

@@ -1,6 +1,7 @@
 #pragma once
 // The checks every TOML input of the loop shares (measurement files, declared experiment types):
 // "FILE:LINE", unknown keys with the nearest valid one, arrays of numbers.
+#include <sstream>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -35,7 +36,11 @@ T value_of(const toml::table& t, const std::string& key, T def, const std::strin
   if constexpr (std::is_same_v<T, double>)
     if (auto i = n->value_exact<int64_t>()) return static_cast<double>(*i);  // 1 is 1.0
   const char* type = std::is_same_v<T, std::string> ? "a string" : std::is_same_v<T, double> ? "a number" : "true or false";
-  e.push_back(at(file, *n) + ": " + what + "." + key + " must be " + type);
+  std::ostringstream shown;  // what was given, unless it is a table or a long array
+  if (n->is_table()) shown << "a table";
+  else if (n->is_array()) shown << "an array";
+  else n->visit([&](const auto& v) { shown << v; });
+  e.push_back(at(file, *n) + ": " + what + "." + key + " must be " + type + ", not " + shown.str());
   return def;
 }
 

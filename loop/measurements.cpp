@@ -9,6 +9,7 @@
 
 #include <toml++/toml.h>
 
+#include "csv.h"
 #include "declared_type.h"
 #include "registry.h"
 #include "scenario.h"
@@ -99,9 +100,12 @@ std::vector<Experiment> load_measurements(const std::string& path) {
     const std::string w = at(path, *t);
     check_keys(*t, {"name", "type", "scenario", "conditions", "scalars", "series"}, "[[experiments]]", path, e);
     Experiment x;
-    x.name = (*t)["name"].value_or(std::string());
-    x.type = (*t)["type"].value_or(std::string());
-    x.scenario = (*t)["scenario"].value_or(std::string());
+    // value_of: a value of the wrong type is said to be one, not taken for a missing key.
+    const size_t typed = e.size();
+    x.name = experiments::value_of<std::string>(*t, "name", "", path, "experiments", e);
+    x.type = experiments::value_of<std::string>(*t, "type", "", path, "experiments", e);
+    x.scenario = experiments::value_of<std::string>(*t, "scenario", "", path, "experiments", e);
+    if (e.size() > typed) continue;
     if (x.name.empty()) e.push_back(w + ": experiments.name is required");
     else if (!names.insert(x.name).second) e.push_back(w + ": experiment name '" + x.name + "' is used twice");
     x.kind = type_named(x.type);
@@ -134,10 +138,13 @@ std::vector<Experiment> load_measurements(const std::string& path) {
     const std::vector<std::string> cn = x.kind->channel_names();
     auto channel = [&](const toml::table& m, bool series, std::string& name, std::string& unit, double& unc) {
       const std::string mw = at(path, m);
-      name = m["channel"].value_or(std::string());
-      unit = m["unit"].value_or(std::string());
-      unc = m["uncertainty"].value_or(-1.0);
+      const std::string what = series ? "experiments.series" : "experiments.scalars";
+      const size_t typed = e.size();
+      name = experiments::value_of<std::string>(m, "channel", "", path, what, e);
+      unit = experiments::value_of<std::string>(m, "unit", "", path, what, e);
       if (series && m["uncertainty"].is_array()) unc = 1.0;  // per sample: checked with the series
+      else unc = experiments::value_of<double>(m, "uncertainty", -1.0, path, what, e);
+      if (e.size() > typed) return;  // the wrong type said; what follows would only repeat it
       const ChannelSpec* spec = x.kind->channel(name);
       if (!spec) {
         const std::string near = app::nearest(name, cn);
@@ -161,8 +168,11 @@ std::vector<Experiment> load_measurements(const std::string& path) {
         check_keys(*m, {"channel", "value", "uncertainty", "unit"}, "[[experiments.scalars]]", path, e);
         MeasuredScalar s;
         channel(*m, false, s.channel, s.unit, s.uncertainty);
-        if (auto v = (*m)["value"].value<double>(); v && std::isfinite(*v)) s.value = *v;
-        else e.push_back(at(path, *m) + ": scalar '" + s.channel + "' needs a finite numeric value");
+        const size_t typed = e.size();
+        s.value = experiments::value_of<double>(*m, "value", NAN, path, "experiments.scalars", e);
+        if (e.size() == typed && !std::isfinite(s.value))
+          e.push_back(at(path, *m) + ": scalar '" + s.channel + "' needs a finite numeric value" +
+                      ((*m)["value"] ? " (it is " + std::to_string(s.value) + ")" : ""));
         x.scalars.push_back(s);
       }
     if (const toml::array* se = (*t)["series"].as_array())
@@ -174,27 +184,53 @@ std::vector<Experiment> load_measurements(const std::string& path) {
         MeasuredSeries s;
         channel(*m, true, s.channel, s.unit, s.uncertainty);
         const std::string mw = at(path, *m);
+        const size_t before_file = e.size();
         if (auto file = (*m)["file"].value<std::string>()) {
           const std::string p = (std::filesystem::path(path).parent_path() / *file).string();
           std::ifstream in(p);
-          if (!in) e.push_back(mw + ": series file '" + p + "' cannot be read");
+          if (!in) {
+            e.push_back(mw + ": series file '" + p + "' cannot be read");
+            x.series.push_back(s);
+            continue;  // its samples' checks would only repeat this
+          }
           std::string line;
           int ln = 0;
           bool data = false;  // a header line may come before the first row, not between rows ("nan,2.0")
           while (std::getline(in, line)) {
             ++ln;
-            const bool numeric = !line.empty() && (std::isdigit(static_cast<unsigned char>(line[0])) || line[0] == '-' || line[0] == '.' || line[0] == '+');
-            if (line.empty() || line[0] == '#' || (!numeric && !data)) continue;
-            data = true;
-            std::istringstream ls(line);
-            double tv, yv, sv;
-            char comma;
-            if (ls >> tv >> comma >> yv) {
-              s.t.push_back(tv), s.values.push_back(yv);
-              if (ls >> comma >> sv) s.sigma.push_back(sv);  // a third column: the sample's uncertainty
-            } else {
-              e.push_back(p + ":" + std::to_string(ln) + ": expected 'time,value' or 'time,value,uncertainty'");
+            if (!line.empty() && line.back() == '\r') line.pop_back();
+            if (line.empty() || line[0] == '#') continue;
+            const std::string where = p + ":" + std::to_string(ln);
+            const std::vector<std::string> cells = split_csv(line);
+            bool numeric = true;  // nan and inf are numbers here (and then refused), not a header
+            try {
+              parse_number(cells[0], where);
+            } catch (const std::invalid_argument&) {
+              numeric = false;
             }
+            if (!numeric && !data) continue;  // the header
+            data = true;
+            // Every cell a number, two or three of them: a cell that is not ("0.35,oops") is an
+            // error, never a row silently shortened.
+            if (cells.size() < 2 || cells.size() > 3) {
+              e.push_back(where + ": expected 'time,value' or 'time,value,uncertainty', not '" + line.substr(0, 80) + "'");
+              continue;
+            }
+            try {
+              const double tv = parse_number(cells[0], where), yv = parse_number(cells[1], where);
+              if (!std::isfinite(tv) || !std::isfinite(yv)) {
+                e.push_back(where + ": '" + line.substr(0, 80) + "': every time and value must be a finite number");
+                continue;
+              }
+              s.t.push_back(tv), s.values.push_back(yv);
+              if (cells.size() == 3) s.sigma.push_back(parse_number(cells[2], where));  // the sample's uncertainty
+            } catch (const std::invalid_argument& ex) {
+              e.push_back(ex.what());
+            }
+          }
+          if (e.size() > before_file) {
+            x.series.push_back(s);
+            continue;
           }
         } else {
           s.t = experiments::numbers((*m)["t"].node(), "t", path, mw, e);

@@ -4,6 +4,7 @@
 // surfaces under the correlated-noise model minimised over the design's box, a profile-likelihood
 // interval per key, and an ensemble run at the optimum that verifies it.
 #include <algorithm>
+#include "atomic_file.h"
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -135,7 +136,7 @@ int recalibrate(const Request& c, std::ostream& log) {
        << "," << in.hi_open << "\n";
   }
   log << "surface chi2 at the optimum " << predicted << " over " << d.size() << " samples\n";
-  std::ofstream(dir + "/intervals.csv") << iv.str();
+  write_file_atomically(dir + "/intervals.csv", iv.str());
   report(fitted, next, c, ex, dir, log);
   log << "the recalibrated model: " << dir << "/model.toml\n";
   return 0;

@@ -1,4 +1,5 @@
 #include "runs.h"
+#include "atomic_file.h"
 
 #include <algorithm>
 #include <cmath>
@@ -68,6 +69,10 @@ void run_cases(const std::string& dir, const std::vector<calibration::CampaignCa
                                "/log.txt. Rerun the same command to resume: finished runs are kept.");
 }
 
+// Which model made a bed: beside the bed's case folder, not in it (a case's files are what its
+// done marker's content hash covers, and this is written after the case finished).
+std::string bed_model_file(const LoopOptions& o, const std::string& bed) { return beds_dir(o) + "/models/" + bed + ".txt"; }
+
 std::string bed_key(const std::vector<std::string>& overrides) {
   std::string k;
   for (const auto& x : overrides) k += x + "\n";
@@ -76,7 +81,7 @@ std::string bed_key(const std::vector<std::string>& overrides) {
 
 // The bed run is this model's own run when the same overrides made it.
 bool bed_is_model_run(const LoopOptions& o, const Experiment& e, const ModelVersion& m) {
-  std::ifstream f(beds_dir(o) + "/cases/" + e.name + "/bed_model.txt");
+  std::ifstream f(bed_model_file(o, e.name));
   std::stringstream ss;
   ss << f.rdbuf();
   return f && ss.str() == bed_key(joined({m.overrides_for(e), kQuiet}));
@@ -93,7 +98,8 @@ void make_beds(const std::vector<Experiment>& ex, const ModelVersion& m, const L
   if (!missing) return;
   log << "settling the beds (model " << m.name << ") in " << beds_dir(o) << "\n";
   run_cases(beds_dir(o), cases, o, log);
-  for (const auto& c : cases) std::ofstream(beds_dir(o) + "/cases/" + c.id + "/bed_model.txt") << bed_key(c.overrides);
+  fs::create_directories(beds_dir(o) + "/models");
+  for (const auto& c : cases) write_file_atomically(bed_model_file(o, c.id), bed_key(c.overrides));
 }
 
 }  // namespace

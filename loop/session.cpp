@@ -1,4 +1,5 @@
 #include "session.h"
+#include "atomic_file.h"
 
 #include <cmath>
 #include <cstdio>
@@ -68,13 +69,13 @@ double report(const Response& resp, const ModelVersion& m, const Request& r, con
   const auto rows = misfit_table(resp);
   size_t n = 0;
   const double chi2 = total_chi2(resp, &n);
-  std::ofstream(dir + "/compare.csv") << misfit_csv(rows);
-  std::ofstream(dir + "/overlay.csv") << overlay_csv(resp);
+  write_file_atomically(dir + "/compare.csv", misfit_csv(rows));
+  write_file_atomically(dir + "/overlay.csv", overlay_csv(resp));
   char b[300];
   std::snprintf(b, sizeof b, "model %s: chi2 = %.5g over %zu samples, chi2/n = %.4g (p = %.3g)\n", m.name.c_str(), chi2, n,
                 chi2 / std::max<size_t>(n, 1), calibration::chi2_p_value(chi2, static_cast<double>(n)));
   const std::string text = misfit_text(rows) + "\n" + b;
-  std::ofstream(dir + "/compare.txt") << text;
+  write_file_atomically(dir + "/compare.txt", text);
   log << text;
   if (!r.ledger.empty()) {
     ledger_add(r.ledger, m, r.measurements, rows, chi2, n, describe(ex, m));

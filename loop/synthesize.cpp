@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 
 int synthesize(const Request& c, const std::string& file, uint64_t noise_seed, std::ostream& log) {
   auto [ex, truth, o] = open_session(c);
-  o.beds = c.out + "/" + calibration::content_id("truth-" + truth.name, {}, [&] {
+  o.beds = c.out + "/" + calibration::content_id("truth-" + truth.name, {}, [&truth = truth] {  // clang 14: no bindings in [&]
     std::vector<std::string> all = truth.sets;
     for (const auto& [type, list] : truth.by_type)
       for (const auto& x : list) all.push_back(type + ":" + x);

@@ -1,5 +1,6 @@
 // The loop's verbs: compare, diagnose, history (recalibrate.cpp, synthesize.cpp).
 #include "verbs.h"
+#include "atomic_file.h"
 
 #include <cmath>
 #include <filesystem>
@@ -46,11 +47,11 @@ int diagnose(const Request& c, std::ostream& log) {
   const Diagnosis d = loop::diagnose(ex, m, o, dopt, log, &base);
   const std::string dir = c.out + "/diagnose-" + m.name;
   fs::create_directories(dir);
-  std::ofstream(dir + "/diagnosis.csv") << diagnosis_csv(d);
-  std::ofstream(dir + "/remaining.csv") << remaining_csv(d);
-  std::ofstream(dir + "/signatures.csv") << signatures_csv(d, base);
+  write_file_atomically(dir + "/diagnosis.csv", diagnosis_csv(d));
+  write_file_atomically(dir + "/remaining.csv", remaining_csv(d));
+  write_file_atomically(dir + "/signatures.csv", signatures_csv(d, base));
   const std::string text = diagnosis_text(d);
-  std::ofstream(dir + "/diagnosis.txt") << text;
+  write_file_atomically(dir + "/diagnosis.txt", text);
   log << "\n" << text;
   fs::remove(dir + "/next_model.toml");  // a previous diagnosis' answer is not this one's
   // A model is proposed when the selected candidates are the answer or most of it; never when the

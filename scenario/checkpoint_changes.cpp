@@ -77,7 +77,7 @@ std::vector<std::string> checkpoint_changes(const Scenario& s, const std::string
     throw std::runtime_error("checkpoint " + checkpoint + " holds soil settled in another container; the domain and planar walls "
                              "cannot change on continuation:" + list +
                              "\n(is it this scenario's checkpoint? it was written by scenario '" +
-                             (before.count("name") ? before.at("name") : std::string("?")) + "')");
+                             (before.count("run.name") ? before.at("run.name") : std::string("(no run.name)")) + "')");
   }
   const bool started = a.has("hooks/coupling/started") && a.get_int("hooks/coupling/started");
   if (started && !mechanical.empty()) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -48,10 +49,20 @@ std::string show(const toml::node& n) {
   std::ostringstream os;
   if (auto* s = n.as_string()) os << '"' << s->get() << '"';
   else if (auto* f = n.as_floating_point()) os << f->get();
-  else if (n.is_array()) os << *n.as_array();
+  else if (const auto* a = n.as_array()) {
+    os << "[";  // inline, not toml++'s one element per line
+    for (size_t i = 0; i < a->size() && os.tellp() < 120; ++i) os << (i ? ", " : "") << show(*a->get(i));
+    os << "]";
+  }
   else if (n.is_table()) os << "{table}";
   else n.visit([&](auto&& v) { os << v; });
-  return os.str();
+  // A message quotes a value so that the user sees it, not to echo a million-row table.
+  std::string text = os.str();
+  if (text.size() > 120) {
+    text = text.substr(0, 100) + " ...";
+    if (n.is_array()) text += " (" + std::to_string(n.as_array()->size()) + " values)";
+  }
+  return text;
 }
 
 std::string fmt(double x) {
@@ -63,7 +74,14 @@ std::string fmt(double x) {
 // --- validation of one key's value -------------------------------------------------------------
 
 void check_number(double x, const KeySpec& k, const std::string& key, const toml::node& n, Errors& e) {
-  if (!std::isfinite(x) || x < k.min || x > k.max)
+  if (!std::isfinite(x)) {
+    const bool bounded = std::isfinite(k.min) || std::isfinite(k.max);
+    e.push_back(where(n) + ": " + key + " = " + show(n) + ": " + (std::isnan(x) ? "nan" : "an infinity") +
+                " is not allowed; give a finite number" +
+                (bounded ? " in [" + fmt(k.min) + ", " + fmt(k.max) + "] " + k.unit : std::string()));
+    return;
+  }
+  if (x < k.min || x > k.max)
     e.push_back(where(n) + ": " + key + " = " + show(n) + " is outside the allowed range [" + fmt(k.min) +
                 ", " + fmt(k.max) + "] " + k.unit);
 }
@@ -306,7 +324,7 @@ void apply_override(toml::table& root, const std::string& expr, Errors& e) {
     if (!t) continue;
     const std::string nm = entry_name(*t, s->name);
     names += (names.empty() ? "" : ", ") + nm;
-    if ((numeric && std::stoul(parts[1]) == i) || (!numeric && nm == parts[1])) target = t;
+    if ((numeric && parts[1] == std::to_string(i)) || (!numeric && nm == parts[1])) target = t;
   }
   if (!target) {
     e.push_back(src + ": no " + s->name + " entry '" + parts[1] + "' (there are " + std::to_string(n) +
@@ -345,6 +363,11 @@ void merge_library(toml::table& root, const std::string& base_dir, Errors& e) {
     libt = toml::parse(std::string_view(text), std::string_view("models/data/seed_materials.toml"));
   } else {
     const std::string path = (lib.front() == '/' ? lib : base_dir + "/" + lib);
+    if (!std::filesystem::is_regular_file(path)) {
+      e.push_back(where(*root["library"]["materials"].node()) + ": library.materials = \"" + lib + "\": " + path +
+                  (std::filesystem::exists(path) ? " is not a file" : " does not exist") + " (the path is relative to the scenario)");
+      return;
+    }
     try {
       libt = read_toml_file(path);
     } catch (const ScenarioError& err) {
@@ -361,17 +384,19 @@ void merge_library(toml::table& root, const std::string& base_dir, Errors& e) {
     if (!from) continue;
     toml::array merged;
     toml::array* own = root[sec].as_array();
+    // Moved, not copied: a copied toml++ node loses its source region, and an error in a merged
+    // entry would then say "<scenario>" instead of the file and line it came from.
     for (auto& n : *from) {
-      const auto* t = n.as_table();
+      auto* t = n.as_table();
       if (!t) continue;
       bool replaced = false;
       if (own)
         for (auto& m : *own)
           if (m.is_table() && entry_name(*m.as_table(), sec) == entry_name(*t, sec)) replaced = true;
-      if (!replaced) merged.push_back(*t);
+      if (!replaced) merged.push_back(std::move(*t));
     }
     if (own)
-      for (auto& m : *own) merged.push_back(m);
+      for (auto& m : *own) merged.push_back(std::move(m));
     root.insert_or_assign(sec, std::move(merged));
   }
 }
@@ -420,6 +445,13 @@ struct Reader {
     const toml::node* n = node(key);
     return n ? where(*n) : (t ? where(t->source()) : "scenario");
   }
+  // Where a check of several keys together failed: the first key's place, unless one of them was
+  // set by --set, whose origin the user then needs to see (it is not in the file).
+  std::string at(std::initializer_list<const char*> keys) const {
+    for (const char* k : keys)
+      if (const toml::node* n = node(k); n && g_override_origin.count(n)) return where(*n);
+    return at(*keys.begin());
+  }
 };
 
 struct ReaderKeys final : dem::shapes::ShapeKeys {
@@ -466,9 +498,11 @@ std::string all_names(const std::vector<std::string>& names) {
 // [[bodies]] and their [[meshes]]: motion, then every mesh built or loaded and placed.
 void extract_bodies(const toml::table& root, const std::string& base_dir, Scenario& sc, Errors& e) {
   using Kind = dem::MeshMotion::Kind;
+  std::map<std::string, std::string> body_at;  // where each body is defined, for later messages
   for (const Reader& b : entries(root, "bodies")) {
     BodySpec bs;
     bs.name = b.str("name");
+    body_at.emplace(bs.name, b.at("name"));
     if (bs.name.find('/') != std::string::npos)
       e.push_back(b.at("name") + ": bodies.name = \"" + bs.name + "\" must not contain '/'");
     for (const auto& o : sc.bodies)
@@ -566,7 +600,8 @@ void extract_bodies(const toml::table& root, const std::string& base_dir, Scenar
           char b[64];
           std::snprintf(b, sizeof b, "%.3g", tris);
           e.push_back(m.at(kind.resolution_key) + ": mesh '" + name + "' (" + type + ") would have " + b + " triangles, more than the " +
-                      "2e6 a procedural mesh may have: a larger " + kind.resolution_key + " (or a CAD file)");
+                      "2e6 a procedural mesh may have: a coarser mesh (" + (kind.resolution_key == "edge" ? "a larger " : "fewer ") +
+                      kind.resolution_key + ", or a CAD file)");
           continue;
         }
         mesh = kind.build(ReaderKeys(m));
@@ -589,7 +624,7 @@ void extract_bodies(const toml::table& root, const std::string& base_dir, Scenar
   for (auto& b : sc.bodies) {
     if (b.mesh.tris.empty()) {
       if (!named_meshes.count(b.name))
-        e.push_back("scenario: body '" + b.name + "' has no [[meshes]] (add one with body = \"" + b.name + "\")");
+        e.push_back(body_at[b.name] + ": body '" + b.name + "' has no [[meshes]] (add one with body = \"" + b.name + "\")");
       continue;
     }
     b.mesh.finalize();
@@ -722,7 +757,7 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
   if (const double ci = run.num("checkpoint_interval"); ci > 0) {
     // Each checkpoint is the whole state (megabytes): more than a thousand is a typo, not a plan.
     if (sc.run.end_time / ci > 1000)
-      e.push_back(run.at("checkpoint_interval") + ": run.checkpoint_interval = " + fmt(ci) + " s would write " + fmt(sc.run.end_time / ci) +
+      e.push_back(run.at({"checkpoint_interval", "end_time"}) + ": run.checkpoint_interval = " + fmt(ci) + " s would write " + fmt(sc.run.end_time / ci) +
                   " checkpoints before run.end_time = " + fmt(sc.run.end_time) + " s; at most 1000 (an interval >= " +
                   fmt(sc.run.end_time / 1000) + " s)");
     else
@@ -753,7 +788,7 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
   sc.solver.gravity = dom.vec("gravity");
   if (dom.t && dom.t->contains("min") && dom.t->contains("max") &&
       !(sc.solver.domain_lo.array() < sc.solver.domain_hi.array()).all())
-    e.push_back(dom.at("max") + ": domain.max must exceed domain.min in x, y and z");
+    e.push_back(dom.at({"max", "min"}) + ": domain.max must exceed domain.min in x, y and z");
 
   for (const Reader& m : entries(root, "materials")) {
     models::Material mat;
@@ -848,7 +883,7 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
     fs.lo = f.vec("region_min");
     fs.hi = f.vec("region_max");
     if (!(fs.lo.array() < fs.hi.array()).all())
-      e.push_back(f.at("region_max") + ": factories.region_max must exceed region_min in x, y and z");
+      e.push_back(f.at({"region_max", "region_min"}) + ": factories.region_max must exceed region_min in x, y and z");
     const double r = f.num("radius");
     fs.radius.r_min = r > 0 ? r : f.num("radius_min");
     fs.radius.r_max = r > 0 ? r : f.num("radius_max");
@@ -868,7 +903,7 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
     fs.start = f.num("start");
     fs.end = f.num("end");
     if (fs.type == "pour" && fs.end <= fs.start)
-      e.push_back(f.at("end") + ": factories.end must be later than start");
+      e.push_back(f.at({"end", "start"}) + ": factories.end must be later than start");
     fs.interval = f.num("interval");
     fs.seed = static_cast<uint64_t>(f.integer("seed"));
     for (const auto& o : sc.factories)
@@ -923,7 +958,7 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
     ss.lo = s.vec("region_min");
     ss.hi = s.vec("region_max");
     if ((ss.type == "mass_flow_box" || ss.type == "velocity_region") && !(ss.lo.array() < ss.hi.array()).all())
-      e.push_back(s.at("region_max") + ": sensor '" + ss.name + "' needs region_max > region_min in x, y and z");
+      e.push_back(s.at({"region_max", "region_min"}) + ": sensor '" + ss.name + "' needs region_max > region_min in x, y and z");
     ss.wall = s.str("wall");
     if (ss.type == "wall_load" &&
         std::none_of(sc.walls.begin(), sc.walls.end(), [&](const WallSpec& w) { return w.wall.name == ss.wall; })) {
@@ -988,6 +1023,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     return load_scenario_text(text, path, overrides);
   }
   std::ifstream f(path);
+  if (std::filesystem::is_directory(path))
+    throw ScenarioError({path + ": is a directory; give a scenario file (.toml) or a builtin: name"});
   if (!f) throw ScenarioError({path + ": cannot open the scenario file"});
   std::stringstream ss;
   ss << f.rdbuf();

@@ -111,3 +111,35 @@ TEST(CampaignSignals, WithoutAStopFlagASignalStopsItAndThrows) {
   killer.join();
   EXPECT_FALSE(running(read_pid(dir + "/c/cases/000/pid")));
 }
+
+// A `done` marker is trusted only with the content hash of the case's files (issue #16): a case
+// rewritten after it finished (an orphan of a killed campaign did so 13 s after a rerun's marker)
+// or a marker without a hash runs again; an untouched case does not.
+TEST(CampaignMarkers, ADoneCaseWhoseFilesChangedRunsAgain) {
+  const std::string dir = fresh_dir("dibble_campaign_marker");
+  const CampaignSpec s = shell_campaign(dir + "/c", "echo result-$RANDOM > \"$1/result.txt\"; echo ran >> \"$1/../../runs.txt\"", 2);
+  std::ostringstream log1;
+  run_campaign(s, log1);
+  EXPECT_TRUE(case_done(dir + "/c/cases/000"));
+  EXPECT_TRUE(case_done(dir + "/c/cases/001"));
+  EXPECT_EQ(case_content_hash(dir + "/c/cases/000").size(), 16u);
+  // The same file contents give the same hash, another byte another.
+  const std::string before = case_content_hash(dir + "/c/cases/001");
+  EXPECT_EQ(case_content_hash(dir + "/c/cases/001"), before);
+  std::ofstream(dir + "/c/cases/001/result.txt", std::ios::app) << "x";
+  EXPECT_NE(case_content_hash(dir + "/c/cases/001"), before);
+  EXPECT_FALSE(case_done(dir + "/c/cases/001"));
+  std::ofstream(dir + "/c/cases/000/done") << "0.5\n";  // a marker as written before the hash
+  EXPECT_FALSE(case_done(dir + "/c/cases/000"));
+  std::ostringstream log2;
+  const auto res = run_campaign(s, log2);
+  EXPECT_NE(log2.str().find("2 cases, 0 done before, 2 to run"), std::string::npos) << log2.str();
+  EXPECT_NE(log2.str().find("case 001: its files differ from those its done marker records"), std::string::npos) << log2.str();
+  std::ostringstream log3;
+  run_campaign(s, log3);
+  EXPECT_NE(log3.str().find("2 cases, 2 done before, 0 to run"), std::string::npos) << log3.str();
+  int runs = 0;
+  std::ifstream f(dir + "/c/runs.txt");
+  for (std::string l; std::getline(f, l);) ++runs;
+  EXPECT_EQ(runs, 4);
+}

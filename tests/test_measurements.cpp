@@ -92,7 +92,7 @@ TEST(Measurements, MistakesNameFileLineAndWhatIsAllowed) {
   std::ofstream(dir + "/s.csv") << "t,force\n0.0,1.0\nnan,2.0\n0.3,1.0\n";  // the nan row was skipped as a header
   e = errors_of(dir, "[[experiments]]\nname = \"a\"\ntype = \"penetration\"\n[[experiments.series]]\nchannel = \"force\"\nunit = \"N\"\n"
                      "uncertainty = 1.0\nfile = \"s.csv\"\n");
-  EXPECT_NE(e.find("s.csv:3: expected 'time,value'"), std::string::npos) << e;
+  EXPECT_NE(e.find("s.csv:3: 'nan,2.0': every time and value must be a finite number"), std::string::npos) << e;
   e = errors_of(dir, "[[experiments]\n");
   EXPECT_NE(e.find("m.toml:1:"), std::string::npos) << e;
 }

@@ -282,7 +282,7 @@ TEST(Scenario, SizesThatWouldExhaustMemoryAreRefusedBeforeAnyAllocation) {
   const std::string lonely = std::string(kBase) + "[[bodies]]\nname = \"tool\"\nmaterial = \"steel\"\n";
   std::string e = error_of(lonely + "[[meshes]]\nname = \"p\"\nbody = \"tool\"\ntype = \"plate\"\nsize = [0.1, 0.1, 0.0]\nedge = 1e-6\n");
   EXPECT_NE(e.find("case.toml:27:8: mesh 'p' (plate) would have 2e+10 triangles, more than the 2e6 a procedural mesh may have: a "
-                   "larger edge"),
+                   "coarser mesh (a larger edge"),
             std::string::npos) << e;
   EXPECT_EQ(e.find("has no [[meshes]]"), std::string::npos) << e;  // one error, not a second about the body
   e = error_of(lonely + "[[meshes]]\nname = \"c\"\nbody = \"tool\"\ntype = \"cylinder\"\nsegments = 100000\n");
