@@ -105,7 +105,7 @@ int cmd_calibrate_repose(const CalibrateOptions& o) { return experiments::run_re
 
 // Runs every case of a design CSV as virtual tests (experiments/design_campaign.h).
 int cmd_calibrate_run(const CalibrateOptions& o) {
-  return experiments::run_design_campaign(o.data, o.test, virtual_test(o), o.jobs, std::cout);
+  return experiments::run_design_campaign(o.data, o.test, virtual_test(o), o.jobs, std::cout, o.executor);
 }
 
 // The direct-shear series: one run per normal stress (in this process), the peak shear stress of

@@ -103,6 +103,7 @@ int cmd_sweep(const SweepOptions& o) {
     std::snprintf(t, sizeof t, "run.end_time=%.10g", base.coupling->settings.start_time);
     soil.cases = {{"soil", {t, "run.checkpoint_end=true"}}};
     soil.threads = o.threads * o.jobs;
+    soil.executor = o.executor;
     std::cout << "sweep: the settled soil up to the planter's start (t = " << base.coupling->settings.start_time
               << " s), once, in " << soil.dir << "\n";
     const auto r = calibration::run_campaign(soil, std::cout, &g_stop);
@@ -121,6 +122,7 @@ int cmd_sweep(const SweepOptions& o) {
   spec.cases = cases;
   spec.jobs = o.jobs;
   spec.threads = o.threads;
+  spec.executor = o.executor;
   std::cout << "sweep: " << cases.size() << " cases";
   for (size_t k = 0; k < grid.keys.size(); ++k) std::cout << (k ? " x " : " over ") << grid.keys[k] << " (" << grid.values[k].size() << ")";
   std::cout << "\n";

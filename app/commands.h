@@ -54,6 +54,7 @@ struct SweepOptions {
   std::vector<std::string> vary;       // KEY=a,b,c or KEY=from:to:count
   std::vector<std::string> overrides;  // for every case
   int jobs = 1, threads = 1;
+  calibration::ExecutorSpec executor;
 };
 int cmd_sweep(const SweepOptions& o);
 
@@ -68,6 +69,7 @@ struct CalibrateOptions {
   std::vector<std::string> params, overrides;  // repose: test parameters, scenario overrides
   int replicates = 1, threads = 1, jobs = 1;
   std::string test = "repose";  // calibrate run: repose or shear
+  calibration::ExecutorSpec executor;  // calibrate run
 };
 int cmd_calibrate_repose(const CalibrateOptions& o);
 int cmd_calibrate_run(const CalibrateOptions& o);

@@ -18,6 +18,38 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(DIBBLE_VERSION " (" DIBBLE_GIT ")"));
 
+  // Where a campaign's runs go (issue #18): this machine, or a Slurm cluster.
+  struct {
+    std::string kind, file, partition, time, mem, account;
+    std::vector<std::string> sbatch;
+  } exe;
+  auto executor_options = [&](CLI::App* c) {
+    c->add_option("--executor", exe.kind, "where the runs go: local (this machine, --jobs at a time; the default) or slurm "
+                                          "(job arrays through sbatch; the folder must be on a filesystem the nodes share)")
+        ->check(CLI::IsMember({"local", "slurm"}));
+    c->add_option("--executor-file", exe.file, "a cluster's settings: TOML with an [executor] table (kind, partition, time, "
+                                               "memory, account, sbatch_options); the flags below override it");
+    c->add_option("--partition", exe.partition, "slurm: sbatch --partition");
+    c->add_option("--time-limit", exe.time, "slurm: sbatch --time per case (e.g. 01:30:00)");
+    c->add_option("--mem", exe.mem, "slurm: sbatch --mem per case (e.g. 4G)");
+    c->add_option("--account", exe.account, "slurm: sbatch --account");
+    c->add_option("--sbatch-option", exe.sbatch, "slurm: a further sbatch option, as --sbatch-option=--qos=short (repeatable)");
+  };
+  auto executor_spec = [&]() {
+    dibble::calibration::ExecutorSpec e;
+    if (!exe.file.empty()) e = dibble::calibration::read_executor_file(exe.file);
+    if (!exe.kind.empty()) e.kind = exe.kind;
+    if (!exe.partition.empty()) e.partition = exe.partition;
+    if (!exe.time.empty()) e.time_limit = exe.time;
+    if (!exe.mem.empty()) e.memory = exe.mem;
+    if (!exe.account.empty()) e.account = exe.account;
+    e.sbatch_options.insert(e.sbatch_options.end(), exe.sbatch.begin(), exe.sbatch.end());
+    if (e.kind != "slurm" && (!e.partition.empty() || !e.time_limit.empty() || !e.memory.empty() || !e.account.empty() ||
+                              !e.sbatch_options.empty()))
+      throw std::invalid_argument("--partition, --time-limit, --mem, --account and --sbatch-option are for --executor slurm");
+    return e;
+  };
+
   RunOptions ro;
   auto* run = app.add_subcommand("run", "run a scenario (default: the built-in coupled planting run)");
   run->add_option("scenario", ro.scenario, "scenario file, or builtin:planting / builtin:settle / builtin:bench_bed / builtin:planter");
@@ -87,6 +119,7 @@ int main(int argc, char** argv) {
   sweep->add_option("--jobs", so.jobs, "cases run at a time")->check(CLI::Range(1, 256))->capture_default_str();
   sweep->add_option("--threads", so.threads, "threads per case")->check(CLI::Range(1, 1024))->capture_default_str();
   sweep->add_option("--set", so.overrides, "override section.key=value for every case (repeatable)");
+  executor_options(sweep);
 
   std::string meas_file;
   auto* meas = app.add_subcommand("measurements", "check a measurement file (experiments with measured channels) and "
@@ -106,6 +139,7 @@ int main(int argc, char** argv) {
     c->add_option("--threads", lo.threads, "threads per run");
     c->add_flag("--from-beds", lo.from_beds, "variants continue from the first model's settled beds (fast; only for effects "
                                              "that do not change how the soil settles)");
+    executor_options(c);
     c->add_flag("--no-scatter", lo.no_scatter, "do not estimate the model's packing scatter (a replicate run per experiment)");
   };
   auto* cmp = app.add_subcommand("compare", "run the model on every experiment of a measurement file: RMSE, NRMSE, bias, chi2, "
@@ -181,6 +215,7 @@ int main(int argc, char** argv) {
   test_options(crun, repose_params);
   crun->add_option("--replicates", co.replicates, "repetitions per case (the seed: 3)")->capture_default_str();
   crun->add_option("--jobs", co.jobs, "cases at a time")->capture_default_str();
+  executor_options(crun);
   crun->add_option("--test", co.test, "virtual test per case: repose (angle) or shear (cohesion, friction angle; "
                                       "--param then takes the shear test's parameters)")
       ->check(CLI::IsMember({"repose", "shear"}))
@@ -206,6 +241,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   co.has_target = tgt->count() > 0 || tgt2->count() > 0;
   try {
+    so.executor = co.executor = lo.executor = executor_spec();
     if (*run) return cmd_run(ro);
     if (*check) return cmd_check(check_file, check_over);
     if (*models) return cmd_models();

@@ -51,11 +51,14 @@ for t in "${TARGETS[@]}"; do
   seeds "$t"
   corpus=tests/fuzz/corpus/$t
   mkdir -p "$corpus" "$out/$t/new"
+  rm -f "$out/$t"/crash-* "$out/$t"/leak-* "$out/$t"/timeout-* "$out/$t"/oom-*
   log=$out/$t/fuzz.log
   # -rss_limit_mb: the loaders' memory estimates must refuse what would not fit, well under it;
-  # -timeout: any one input over 20 s is a hang.
+  # -timeout: any one input over 120 s is a hang. (A procedural mesh at the 2e6-triangle cap is
+  # built in 7 s in Release, about 30x that under ASan + UBSan: a 20 s limit flagged such allowed
+  # meshes as hangs.)
   set +e
-  "$bin" "$out/$t/new" "$corpus" "$out/$t/seeds" -max_total_time="$SECONDS_EACH" -timeout=20 -rss_limit_mb=3000 \
+  LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp "$bin" "$out/$t/new" "$corpus" "$out/$t/seeds" -max_total_time="$SECONDS_EACH" -timeout=120 -rss_limit_mb=3000 \
     -max_len=$([ "$t" = checkpoint ] && echo 400000 || echo 16384) -print_final_stats=1 \
     -artifact_prefix="$out/$t/" > "$log" 2>&1
   rc=$?
@@ -64,7 +67,7 @@ for t in "${TARGETS[@]}"; do
   findings=$(find "$out/$t" -maxdepth 1 -name 'crash-*' -o -maxdepth 1 -name 'leak-*' -o -maxdepth 1 -name 'timeout-*' -o -maxdepth 1 -name 'oom-*' | wc -l)
   # Keep what reached new code (small inputs only: checkpoints are regenerated as seeds).
   if [ "$t" != checkpoint ]; then
-    "$bin" -merge=1 "$corpus" "$out/$t/new" > "$out/$t/merge.log" 2>&1 || true
+    LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp "$bin" -merge=1 "$corpus" "$out/$t/new" > "$out/$t/merge.log" 2>&1 || true
   fi
   n=$(find "$corpus" -type f | wc -l)
   printf '%s\t%s\t%s\t%s\t%s\n' "$t" "$SECONDS_EACH" "${executed:-0}" "$n" "$findings"
@@ -72,6 +75,7 @@ for t in "${TARGETS[@]}"; do
   if [ "$rc" -ne 0 ] || [ "$findings" -gt 0 ]; then
     echo "fuzz: $t found a problem (exit $rc); the input and the report: $out/$t/ and $log"
     grep -m5 -E 'ERROR|runtime error|SUMMARY' "$log" || true
-    exit 1
+    failed=1
   fi
 done
+exit ${failed:-0}

@@ -2,6 +2,7 @@
 #include "atomic_file.h"
 
 #include "duration.h"
+#include "slurm_executor.h"
 
 #include <signal.h>
 #include <sys/prctl.h>
@@ -83,16 +84,7 @@ void check_definition(const CampaignSpec& spec) {
 }
 
 pid_t launch(const CampaignSpec& spec, const CampaignCase& c, const std::string& dir) {
-  std::vector<std::string> args{spec.program};
-  args.insert(args.end(), spec.command.begin(), spec.command.end());
-  args.insert(args.end(), c.args.begin(), c.args.end());
-  args.insert(args.end(), {"--out", dir, "--threads", std::to_string(spec.threads)});
-  for (const auto& o : c.overrides) args.insert(args.end(), {"--set", o});
-  write_file_atomically(dir + "/command.txt", [&] {
-    std::string s;
-    for (const auto& a : args) s += a + " ";
-    return s + "\n";
-  }());
+  std::vector<std::string> args = case_command(spec, c, dir);
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("campaign: cannot start a process (fork failed)");
@@ -123,6 +115,20 @@ pid_t launch(const CampaignSpec& spec, const CampaignCase& c, const std::string&
 
 
 }  // namespace
+
+std::vector<std::string> case_command(const CampaignSpec& spec, const CampaignCase& c, const std::string& dir) {
+  std::vector<std::string> args{spec.program};
+  args.insert(args.end(), spec.command.begin(), spec.command.end());
+  args.insert(args.end(), c.args.begin(), c.args.end());
+  args.insert(args.end(), {"--out", dir, "--threads", std::to_string(spec.threads)});
+  for (const auto& o : c.overrides) args.insert(args.end(), {"--set", o});
+  write_file_atomically(dir + "/command.txt", [&] {
+    std::string s;
+    for (const auto& a : args) s += a + " ";
+    return s + "\n";
+  }());
+  return args;
+}
 
 std::string this_program() {
   char b[4096];
@@ -287,9 +293,19 @@ std::vector<CaseResult> run_campaign(const CampaignSpec& spec, std::ostream& log
       todo.push_back(k);
     }
   }
+  const bool slurm = spec.executor.kind == "slurm";
+  if (!slurm && spec.executor.kind != "local")
+    throw std::invalid_argument("campaign: executor '" + spec.executor.kind + "' is not one of local, slurm");
   log << "campaign " << spec.dir << ": " << spec.cases.size() << " cases, " << spec.cases.size() - todo.size()
       << " done before, " << todo.size() << " to run, " << spec.jobs << " at a time x " << spec.threads << " thread(s)"
-      << std::endl;
+      << (slurm ? " on Slurm" : "") << std::endl;
+  if (slurm) {
+    run_on_slurm(spec, res, todo, log, *stop);
+    if (stop->load() && stop == &g_signalled)
+      throw std::runtime_error("campaign " + spec.dir + ": stopped by a signal (its Slurm jobs cancelled); the finished cases are "
+                               "kept: rerun the same command to resume");
+    return res;
+  }
   struct Running {
     size_t k;
     clock::time_point start;

@@ -23,6 +23,23 @@ struct CampaignCase {
   std::vector<std::string> args = {};  // arguments of this case after the campaign's command (its scenario, --from ...)
 };
 
+// Where a campaign's cases run (issue #18). local: processes of this machine, `jobs` at a time.
+// slurm: one job array per batch of unfinished cases, each task the same command line the local
+// executor runs, into the same case folder (slurm_executor.cpp); the campaign folder must be on a
+// filesystem the nodes share with this machine, and the nodes need the same dibble build.
+struct ExecutorSpec {
+  std::string kind = "local";               // local | slurm
+  std::string partition, time_limit, memory, account;  // sbatch --partition --time --mem --account ("": the cluster's default)
+  std::vector<std::string> sbatch_options;  // further sbatch options, passed as given (e.g. "--qos=short")
+  int array_batch = 1000;                   // most tasks in one job array (Slurm's MaxArraySize is 1001 by default)
+  double poll_interval = 5;                 // [s] between squeue polls
+  bool limit_running = true;                // slurm: at most `jobs` tasks of an array at once (--array=...%jobs)
+};
+
+// Reads an executor file: a TOML [executor] table (kind, partition, time, memory, account,
+// sbatch_options, array_batch, poll_interval); errors name the file, line and key.
+ExecutorSpec read_executor_file(const std::string& path);
+
 struct CampaignSpec {
   std::string dir;                     // campaign folder
   std::string program;                 // the dibble executable
@@ -36,7 +53,13 @@ struct CampaignSpec {
   bool keyed_by_content = false;
   // Seconds a stopped case has to end on SIGINT before SIGTERM (and as long again before SIGKILL).
   double stop_grace = 15;
+  ExecutorSpec executor;
 };
+
+// The command line of one case (program, the campaign's command, the case's arguments, --out,
+// --threads, its --set overrides): the same whichever executor runs it. Also written to
+// DIR/command.txt, for the user.
+std::vector<std::string> case_command(const CampaignSpec& spec, const CampaignCase& c, const std::string& dir);
 
 // An id for a case that names its content: PREFIX-xxxxxxxx (FNV-1a of its arguments and overrides).
 std::string content_id(const std::string& prefix, const std::vector<std::string>& args, const std::vector<std::string>& overrides);

@@ -48,7 +48,7 @@ void write_table_h5(const std::string& path, const std::vector<std::string>& col
 // processes (resumable, --jobs at a time), then gathers each case's mean angle over its replicates
 // into OUT/responses.csv, ready for `calibrate fit`.
 int run_design_campaign(const std::string& design_csv, const std::string& test, const VirtualTestOptions& t, int jobs,
-                        std::ostream& log) {
+                        std::ostream& log, const calibration::ExecutorSpec& executor) {
   std::ifstream in(design_csv);
   if (!in) throw std::invalid_argument("calibrate run: cannot read the design " + design_csv);
   std::vector<std::string> keys, head;
@@ -84,6 +84,7 @@ int run_design_campaign(const std::string& design_csv, const std::string& test, 
   for (const auto& s : t.overrides) spec.command.insert(spec.command.end(), {"--set", s});
   spec.cases = cases;
   spec.jobs = jobs, spec.threads = t.threads;
+  spec.executor = executor;
   const auto res = calibration::run_campaign(spec, log);
   const std::vector<std::string> rnames =
       shear ? std::vector<std::string>{"cohesion_kPa", "phi_deg", "coulomb_r2"}

@@ -10,11 +10,12 @@
 #include <iosfwd>
 #include <string>
 
+#include "campaign.h"
 #include "virtual_tests.h"
 
 namespace dibble::experiments {
 
 int run_design_campaign(const std::string& design_csv, const std::string& test, const VirtualTestOptions& t, int jobs,
-                        std::ostream& log);
+                        std::ostream& log, const calibration::ExecutorSpec& executor = {});
 
 }  // namespace dibble::experiments

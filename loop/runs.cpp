@@ -61,6 +61,7 @@ void run_cases(const std::string& dir, const std::vector<calibration::CampaignCa
   spec.program = calibration::this_program();
   spec.cases = cases;
   spec.jobs = o.jobs;
+  spec.executor = o.executor;
   spec.threads = o.threads;
   spec.progress_interval = 30;
   for (const auto& r : calibration::run_campaign(spec, log))

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "campaign.h"
 #include "misfit_table.h"
 #include "model_version.h"
 
@@ -17,6 +18,7 @@ struct LoopOptions {
   std::string out = "loop";  // working folder
   std::string beds;          // settled beds (default OUT/beds): made once by the first model run on it
   int jobs = 2, threads = 1;
+  calibration::ExecutorSpec executor;
   bool scatter = true;       // estimate the model's own scatter from a replicate packing
   // Variants continue from the beds settled by the first model (fast: only the test itself runs).
   // Off by default: a soil effect acts while the soil settles too (cohesion leaves a looser bed),

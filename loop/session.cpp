@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 
 LoopOptions loop_options(const Request& r) {
   LoopOptions o;
-  o.out = r.out, o.beds = r.beds, o.jobs = r.jobs, o.threads = r.threads, o.scatter = !r.no_scatter, o.from_beds = r.from_beds;
+  o.out = r.out, o.beds = r.beds, o.jobs = r.jobs, o.threads = r.threads, o.executor = r.executor, o.scatter = !r.no_scatter, o.from_beds = r.from_beds;
   return o;
 }
 

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "campaign.h"
+
 namespace dibble::loop {
 
 struct Request {
@@ -22,6 +24,7 @@ struct Request {
   int max_effects = 3;              // diagnose: forward selection stops there
   std::vector<std::string> fits;    // recalibrate: KEY=LOW:HIGH
   int jobs = 2, threads = 1;
+  calibration::ExecutorSpec executor;  // where the runs go (local, or a Slurm cluster)
   bool no_scatter = false, from_beds = false;
 };
 

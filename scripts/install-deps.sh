@@ -17,6 +17,8 @@ PACKAGES=(
   libnlopt-cxx-dev libboost-math-dev  # calibration: optimisation, F distribution
   python3-matplotlib python3-h5py     # PNG plots from results files
   liggghts               # the peer code for side-by-side benchmarks
+  clang                  # fuzzing (libFuzzer) and ThreadSanitizer with LLVM's libomp (scripts/sanitize.sh)
+  munge slurmctld slurmd slurm-client  # the Slurm executor; the tests start a one-node cluster
 )
 
 missing=()
