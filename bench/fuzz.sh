@@ -58,7 +58,7 @@ for t in "${TARGETS[@]}"; do
   # built in 7 s in Release, about 30x that under ASan + UBSan: a 20 s limit flagged such allowed
   # meshes as hangs.)
   set +e
-  LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp "$bin" "$out/$t/new" "$corpus" "$out/$t/seeds" -max_total_time="$SECONDS_EACH" -timeout=120 -rss_limit_mb=3000 \
+  LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp "$bin" "$out/$t/new" "$corpus" "$out/$t/seeds" -max_total_time="$SECONDS_EACH" -timeout=120 -rss_limit_mb=3000 \
     -max_len=$([ "$t" = checkpoint ] && echo 400000 || echo 16384) -print_final_stats=1 \
     -artifact_prefix="$out/$t/" > "$log" 2>&1
   rc=$?
@@ -67,7 +67,7 @@ for t in "${TARGETS[@]}"; do
   findings=$(find "$out/$t" -maxdepth 1 -name 'crash-*' -o -maxdepth 1 -name 'leak-*' -o -maxdepth 1 -name 'timeout-*' -o -maxdepth 1 -name 'oom-*' | wc -l)
   # Keep what reached new code (small inputs only: checkpoints are regenerated as seeds).
   if [ "$t" != checkpoint ]; then
-    LSAN_OPTIONS=suppressions=$PWD/tests/fuzz/lsan.supp "$bin" -merge=1 "$corpus" "$out/$t/new" > "$out/$t/merge.log" 2>&1 || true
+    LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp "$bin" -merge=1 "$corpus" "$out/$t/new" > "$out/$t/merge.log" 2>&1 || true
   fi
   n=$(find "$corpus" -type f | wc -l)
   printf '%s\t%s\t%s\t%s\t%s\n' "$t" "$SECONDS_EACH" "${executed:-0}" "$n" "$findings"

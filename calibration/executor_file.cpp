@@ -30,8 +30,9 @@ ExecutorSpec read_executor_file(const std::string& path) {
     if (k.str() != "executor") throw std::invalid_argument(where(v) + ": unknown table or key '" + std::string(k.str()) + "' (only [executor])");
   ExecutorSpec ex;
   const std::set<std::string> known = {"kind", "partition", "time", "memory", "account", "sbatch_options", "array_batch", "poll_interval"};
-  for (const auto& [k, v] : *t) {
-    const std::string key(k.str());
+  for (const auto& entry : *t) {
+    const toml::node& v = entry.second;  // not a structured binding: clang 14 cannot capture those
+    const std::string key(entry.first.str());
     if (!known.count(key))
       throw std::invalid_argument(where(v) + ": unknown key executor." + key +
                                   " (known: kind, partition, time, memory, account, sbatch_options, array_batch, poll_interval)");

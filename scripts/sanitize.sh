@@ -11,7 +11,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 WHAT=${1:-all}
-SUPP=$PWD/tests/fuzz/lsan.supp  # a one-time allocation in Debian's assimp (see the file)
+SUPP=$PWD/tests/sanitizers/lsan.supp  # a one-time allocation in Debian's assimp (see the file)
 
 # Release times over 5 s (ctest in build/): a sanitized run of these is hours, not minutes.
 LONG='Twin|NOT_BUILT|CustomExperiment\.DeclaredPunch|Inference\.IntervalsCover|Inference\.FalseAlarm|Repose\.|Shear\.'
@@ -38,8 +38,18 @@ run_tsan() {
   cmake --preset tsan > build-tsan.configure.log 2>&1 || { cat build-tsan.configure.log; exit 1; }
   rm -f build-tsan.configure.log
   cmake --build --preset tsan --target dibble dibble_tests
-  echo "sanitize: ThreadSanitizer, the tests that step on two OpenMP threads"
-  OMP_TOOL_LIBRARIES=$archer ARCHER_OPTIONS=verbose=0 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+  local tsan="suppressions=$PWD/tests/sanitizers/tsan.supp"
+  # The setup's own check first: a known race must be reported, a reduction not.
+  clang++ -fopenmp=libomp -fsanitize=thread -g -O1 tests/sanitizers/tsan_canary.cpp -o build-tsan/tsan_canary
+  local canary
+  canary=$(OMP_TOOL_LIBRARIES=$archer TSAN_OPTIONS="$tsan" ./build-tsan/tsan_canary 2>&1 || true)
+  if ! grep -q "tsan_canary.cpp:9:" <<< "$canary" || grep -q "tsan_canary.cpp:11:" <<< "$canary"; then
+    echo "sanitize: ThreadSanitizer does not see the canary's race (or reports its reduction): the setup is broken"
+    echo "$canary" | head -30
+    exit 1
+  fi
+  echo "sanitize: ThreadSanitizer, the tests that step on two OpenMP threads (the canary's race is seen)"
+  OMP_TOOL_LIBRARIES=$archer ARCHER_OPTIONS=verbose=0 TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:$tsan" \
     ctest --test-dir build-tsan -j1 -R "$THREADED" -E "NOT_BUILT" --timeout 1800 --output-on-failure
 }
 

@@ -50,8 +50,9 @@ class Slurm : public ::testing::Test {
            " --set run.end_time=0.06 --out " + dir_ + "/" + out + " " + extra;
   }
   static std::string queue() {
-    std::system("squeue -h -o '%i %T' > /tmp/dibble_squeue.txt 2>&1");
-    return read_text("/tmp/dibble_squeue.txt");
+    const std::string f = cluster_ + "/squeue.txt";
+    std::system(("squeue -h -o '%i %T' > " + f + " 2>&1").c_str());
+    return read_text(f);
   }
   static std::string cluster_;
   static bool up_;
