@@ -2,6 +2,7 @@
 # Stops the test cluster of tests/slurm/slurm_up.sh DIR by its pid files (munged stays: it is
 # the machine's).
 DIR=$1
+if [ "$(id -u)" -ne 0 ] && sudo -n true 2> /dev/null; then exec sudo -n bash "$0" "$@"; fi
 for d in slurmd slurmctld; do
   f=$DIR/$d.pid
   [ -s "$f" ] || continue

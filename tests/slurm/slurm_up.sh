@@ -9,7 +9,11 @@ DIR=$(mkdir -p "$1" && cd "$1" && pwd)
 for tool in munged mungekey slurmctld slurmd sbatch squeue scancel sinfo; do
   command -v $tool > /dev/null || { echo "slurm_up: $tool missing (bash scripts/install-deps.sh installs munge, slurmctld, slurmd, slurm-client)" >&2; exit 1; }
 done
-[ "$(id -u)" -eq 0 ] || { echo "slurm_up: the daemons run as root (SlurmUser=root); run the tests as root" >&2; exit 1; }
+# The daemons run as root (SlurmUser=root); a user with password-less sudo starts them through it.
+if [ "$(id -u)" -ne 0 ]; then
+  sudo -n true 2> /dev/null || { echo "slurm_up: the daemons run as root (SlurmUser=root): run as root or with password-less sudo" >&2; exit 1; }
+  exec sudo -n bash "$0" "$@"
+fi
 
 # munge: one daemon for the machine, its key made once.
 if [ ! -s /etc/munge/munge.key ]; then mungekey -c -f > /dev/null 2>&1 || mungekey -c; chown munge:munge /etc/munge/munge.key; chmod 400 /etc/munge/munge.key; fi
