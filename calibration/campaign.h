@@ -5,8 +5,9 @@
 // Layout of the campaign folder DIR:
 //   DIR/cases.csv            id and overrides of every case (the campaign's definition)
 //   DIR/cases/ID/            the case's output (--out), its log.txt, and when it succeeded a
-//                            `done` marker (written by rename after the process exited with 0)
-// Resuming: a case with a `done` marker is never run again; a case without one (killed, failed,
+//                            `done` marker (written by rename after the process exited with 0;
+//                            it holds the content hash of the case's files, see case_done)
+// Resuming: a case with a valid `done` marker is never run again; a case without one (killed, failed,
 // or not started) is run from the beginning into a cleaned folder. So killing the campaign at any
 // moment loses no finished case and repeats none. The definition may not change under an
 // existing folder (refused, naming the first case that differs).
