@@ -17,6 +17,7 @@ SUPP=$PWD/tests/sanitizers/lsan.supp  # a one-time allocation in Debian's assimp
 LONG='Twin|NOT_BUILT|CustomExperiment\.DeclaredPunch|Inference\.IntervalsCover|Inference\.FalseAlarm|Repose\.|Shear\.'
 LONG+='|SurfaceFit\.ProfileIntervals|ResponseSurface\.CalibrateCommands|Sweep\.|Coupling\.FreeBody|MeshBed\.BoxMeshBed'
 LONG+='|NoiseModel\.Whitened|Coupling\.ResultsConverge|MeshContact\.CoarseAndFine|MeshBody\.ExternalDriving|Coupling\.MotorWork'
+LONG+='|Slurm\.SweepAndDesign'  # repose runs on both executors (the other Slurm tests run sanitized)
 # The tests whose systems step on two OpenMP threads (their names say so), and the bonded and
 # mesh-bed determinism runs.
 THREADED='TwoThread|ThreadCount|BitwiseIdentical|Bonds\.DeterministicForAThreadCount|Solver\.TwoRuns|Checkpoint\.'

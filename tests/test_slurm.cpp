@@ -45,6 +45,9 @@ class Slurm : public ::testing::Test {
     // Poll often: the test's cases take seconds, not hours.
     std::ofstream(dir_ + "/cluster.toml") << "[executor]\nkind = \"slurm\"\npoll_interval = 0.3\n";
   }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);  // kept when a test failed, to look at
+  }
   std::string sweep(const std::string& out, const std::string& extra = "", int jobs = 2) const {
     return "sweep " + dir_ + "/case.toml --vary mechanism.lambda=1.0,1.1,1.2 --jobs " + std::to_string(jobs) +
            " --set run.end_time=0.06 --out " + dir_ + "/" + out + " " + extra;
