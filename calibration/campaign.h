@@ -34,7 +34,6 @@ struct ExecutorSpec {
   std::vector<std::string> sbatch_options;  // further sbatch options, passed as given (e.g. "--qos=short")
   int array_batch = 1000;                   // most tasks in one job array (Slurm's MaxArraySize is 1001 by default)
   double poll_interval = 5;                 // [s] between squeue polls
-  bool limit_running = true;                // slurm: at most `jobs` tasks of an array at once (--array=...%jobs)
 };
 
 // Reads an executor file: a TOML [executor] table (kind, partition, time, memory, account,

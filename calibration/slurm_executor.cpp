@@ -223,7 +223,7 @@ void run_on_slurm(const CampaignSpec& spec, std::vector<CaseResult>& res, const 
     write_file_atomically(base + ".txt", list_text);
     write_file_atomically(base + ".sh", batch_script(dir, base + ".txt"));
     std::vector<std::string> argv{"sbatch", "--parsable", "--job-name=dibble-" + fs::path(dir).filename().string(),
-                                  "--array=0-" + std::to_string(to - from - 1) + (ex.limit_running ? "%" + std::to_string(spec.jobs) : ""),
+                                  "--array=0-" + std::to_string(to - from - 1) + "%" + std::to_string(spec.jobs),  // --jobs at once
                                   "--output=" + sdir + "/%A_%a.out", "--cpus-per-task=" + std::to_string(spec.threads)};
     if (!ex.partition.empty()) argv.push_back("--partition=" + ex.partition);
     if (!ex.time_limit.empty()) argv.push_back("--time=" + ex.time_limit);
