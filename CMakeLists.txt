@@ -12,6 +12,7 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 option(DIBBLE_BUILD_TESTS "Build the test suite" ON)
 option(DIBBLE_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(DIBBLE_BUILD_PYTHON "Build the Python module (python/, pybind11)" ON)
 option(DIBBLE_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; the fuzz preset)" OFF)
 set(DIBBLE_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined or thread (the asan and tsan presets)")
 
@@ -32,6 +33,16 @@ if(DIBBLE_FUZZ)
   endif()
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(DIBBLE_SANITIZE OR DIBBLE_FUZZ)
+  set(DIBBLE_BUILD_PYTHON OFF)  # a sanitized extension needs a sanitized interpreter
+endif()
+if(DIBBLE_BUILD_PYTHON)
+  # The libraries go into the Python extension too: position-independent code, without semantic
+  # interposition so that GCC still inlines across the libraries' own functions as before.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -66,6 +77,9 @@ add_subdirectory(scenario)
 add_subdirectory(experiments)
 add_subdirectory(loop)
 add_subdirectory(app)
+if(DIBBLE_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(DIBBLE_BUILD_TESTS)
   enable_testing()

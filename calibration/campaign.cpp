@@ -130,7 +130,14 @@ std::vector<std::string> case_command(const CampaignSpec& spec, const CampaignCa
   return args;
 }
 
+static std::string& program_override() {
+  static std::string p;
+  return p;
+}
+void set_program(const std::string& path) { program_override() = path; }
+
 std::string this_program() {
+  if (!program_override().empty()) return program_override();
   char b[4096];
   const ssize_t n = readlink("/proc/self/exe", b, sizeof b - 1);
   if (n <= 0) throw std::runtime_error("campaign: cannot find the dibble program (/proc/self/exe)");

@@ -79,7 +79,9 @@ struct CaseResult {
 std::vector<CaseResult> run_campaign(const CampaignSpec& spec, std::ostream& log, const std::atomic<bool>* stop = nullptr);
 
 // The path of the running dibble program (/proc/self/exe): what a campaign launches.
+// A process that is not the dibble CLI (the Python module) sets the CLI's path here first.
 std::string this_program();
+void set_program(const std::string& path);
 
 // The folder of one case.
 std::string case_dir(const CampaignSpec& spec, const std::string& id);

@@ -342,6 +342,10 @@ std::vector<std::string> System::load(const StateArchive& a, const std::string& 
 void Factory::save(StateArchive& a, const std::string& k) const {
   a.put(k + "counts", std::vector<int64_t>{inserted_, failed_, done_, static_cast<int64_t>(rng_.state())});
   a.put(k + "sums", std::vector<double>{inserted_mass_, next_time_});
+  if (s_.radius.psd && !report_.count.empty()) {
+    a.put(k + "psd_count", std::vector<int64_t>(report_.count.begin(), report_.count.end()));
+    a.put(k + "psd_mass", report_.mass);
+  }
 }
 
 void Factory::load(const StateArchive& a, const std::string& k) {
@@ -350,6 +354,19 @@ void Factory::load(const StateArchive& a, const std::string& k) {
   a.get(k + "counts", c), a.get(k + "sums", s);
   inserted_ = c.at(0), failed_ = c.at(1), done_ = c.at(2), rng_.set_state(static_cast<uint64_t>(c.at(3)));
   inserted_mass_ = s.at(0), next_time_ = s.at(1);
+  // The size report (absent in checkpoints without a size distribution, or of another one: a
+  // continuation then reports only what it inserts itself).
+  report_ = SizeReport();
+  if (s_.radius.psd && a.has(k + "psd_count")) {
+    std::vector<int64_t> cnt;
+    std::vector<double> m;
+    a.get(k + "psd_count", cnt), a.get(k + "psd_mass", m);
+    if (cnt.size() == s_.radius.psd->bins().size() && m.size() == cnt.size()) {
+      report_.target = s_.radius.psd->bins();
+      report_.count.assign(cnt.begin(), cnt.end());
+      report_.mass = m;
+    }
+  }
 }
 
 void Sensor::save(StateArchive& a, const std::string& k) const {

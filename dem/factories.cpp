@@ -8,6 +8,7 @@
 namespace dibble::dem {
 
 double RadiusDistribution::mean_volume() const {
+  if (psd) return psd->mean_volume();
   // E[4/3 pi r^3] for r uniform in [a, b] = pi (b^4 - a^4) / (3 (b - a)).
   if (r_max == r_min) return 4.0 / 3.0 * M_PI * r_min * r_min * r_min;
   return M_PI * (std::pow(r_max, 4) - std::pow(r_min, 4)) / (3.0 * (r_max - r_min));
@@ -30,6 +31,7 @@ long Factory::lattice(System& sys) {
         const double r = s_.radius.sample(rng_);
         sys.particles().add(Vec3(i * a, j * a, k * a), s_.velocity, r, s_.material, rho);
         inserted_mass_ += sys.particles().m.back();
+        if (s_.radius.psd) report_.add(*s_.radius.psd, 2 * r, sys.particles().m.back());
         ++n;
       }
   return n;
@@ -96,8 +98,15 @@ long Factory::random(System& sys, long target_count, double target_mass) {
   double mass = 0;
   int misses = 0;
   const int max_misses = 2000;
+  // With a size distribution the drawn size is kept until it is placed: redrawing after a miss
+  // would favour the small sizes that fit more easily, and the inserted mass fractions would
+  // drift from the target as the region fills.
+  const bool keep_size = s_.radius.psd != nullptr;
+  double r = 0;
+  bool need_size = true;
   while ((target_count <= 0 || n < target_count) && (target_mass <= 0 || mass < target_mass)) {
-    const double r = s_.radius.sample(rng_);
+    if (need_size || !keep_size) r = s_.radius.sample(rng_);
+    need_size = false;
     const Vec3 ext = s_.hi - s_.lo - Vec3::Constant(2 * r);
     if ((ext.array() < 0).any())
       throw std::invalid_argument("factory '" + s_.name + "': region smaller than a particle");
@@ -122,9 +131,11 @@ long Factory::random(System& sys, long target_count, double target_mass) {
       continue;
     }
     misses = 0;
+    need_size = true;
     const size_t k = p.add(c, s_.velocity, r, s_.material, rho);
     add_to_hash(static_cast<uint32_t>(k));
     mass += p.m[k];
+    if (keep_size) report_.add(*s_.radius.psd, 2 * r, p.m[k]);
     ++n;
   }
   inserted_mass_ += mass;

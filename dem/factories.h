@@ -2,17 +2,26 @@
 // Particle factories: a lattice, a random fill of a box (target count or packing fraction, no
 // overlaps with particles or mesh triangles), and a pour that generates particles at a mass rate over a time window.
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "rng.h"
+#include "size_distribution.h"
 #include "system.h"
 
 namespace dibble::dem {
 
 struct RadiusDistribution {
-  double r_min = 1e-3, r_max = 1e-3;  // radii uniform in [r_min, r_max] [m]
+  double r_min = 1e-3, r_max = 1e-3;  // radii uniform in [r_min, r_max] [m] (with a psd: its bounds / 2)
+  // A size distribution (size_distribution.h); null: radii uniform by number in [r_min, r_max],
+  // drawn anew at every insertion attempt (the original behaviour, kept so that earlier packings
+  // stay bit for bit; near a full region it favours small sizes, which a psd does not).
+  std::shared_ptr<const SizeDistribution> psd;
   double mean_volume() const;         // expected sphere volume [m^3]
-  double sample(Rng& rng) const { return r_min == r_max ? r_min : rng.uniform(r_min, r_max); }
+  double sample(Rng& rng) const {
+    if (psd) return 0.5 * psd->sample_diameter(rng);
+    return r_min == r_max ? r_min : rng.uniform(r_min, r_max);
+  }
 };
 
 struct FactorySpec {
@@ -48,6 +57,8 @@ class Factory {
   long inserted() const { return inserted_; }
   double inserted_mass() const { return inserted_mass_; }
   long failed() const { return failed_; }  // pour: particles that found no free place
+  // With a size distribution: what was inserted per size class against the target.
+  const SizeReport* size_report() const { return s_.radius.psd ? &report_ : nullptr; }
   void save(StateArchive& a, const std::string& key) const;  // checkpoint.cpp
   void load(const StateArchive& a, const std::string& key);
 
@@ -60,6 +71,7 @@ class Factory {
   long inserted_ = 0, failed_ = 0;
   double inserted_mass_ = 0;
   double next_time_ = 0;
+  SizeReport report_;
   bool done_ = false;
 };
 

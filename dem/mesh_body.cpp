@@ -27,6 +27,9 @@ MeshBody::MeshBody(std::string name, TriMesh mesh, int material, const Vec3& ref
   tri_force.assign(mesh_.size(), Vec3::Zero());
   tri_force_total.assign(mesh_.size(), Vec3::Zero());
   move_to(0.0);
+  // An External body stands where placed until its driver first sets it (a fill placed around it
+  // reads its world vertices before any step).
+  if (world_.empty()) update_world();
 }
 
 // Orientation after turning at constant omega for time t: q(t) = exp(omega t) q0 (world-frame spin).

@@ -59,13 +59,31 @@ void Simulation::write_frame(H5Writer& out) {
 }
 
 
+void Simulation::report_sizes(std::ostream& log) {  // each factory with a size distribution, once, when it has finished
+  size_reported_.resize(factories_.size(), false);
+  for (size_t f = 0; f < factories_.size(); ++f)
+    if (!size_reported_[f] && factories_[f].finished() && factories_[f].size_report()) {
+      log << factories_[f].size_report()->text(factories_[f].spec().name) << std::flush;
+      size_reported_[f] = true;
+    }
+}
+
 RunResult Simulation::run(H5Writer* out, std::ostream& log) {
-  using clock = std::chrono::steady_clock;
-  RunResult res;
+  start(out, log);
+  advance(run_.end_time);
+  return finish();
+}
+
+void Simulation::start(H5Writer* out, std::ostream& log) {
+  if (started_) throw std::logic_error("Simulation::start called twice");
+  started_ = true;
+  out_ = out, log_ = &log;
+  res_ = RunResult();
   const double dt = sys_->settings().dt;
-  const long total = std::lround((run_.end_time - sys_->time()) / dt);
-  const auto t0 = clock::now();
-  auto last_print = t0;
+  total_ = std::lround((run_.end_time - sys_->time()) / dt);
+  k_ = 0;
+  t0_ = std::chrono::steady_clock::now();
+  last_print_ = t0_;
   // A restored run keeps the checkpoint's frame schedule (and its valid forces: prepare() is then
   // a no-op, and before_step() sets the same poses the loop's first call sets again).
   if (!restored_) next_frame_ = sys_->time();
@@ -76,16 +94,32 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
     write_frame(*out);
     if (!restored_) next_frame_ += run_.frame_interval;
   }
-  const bool checkpoints = !run_.checkpoint_dir.empty();
-  std::vector<double> ck;
+  report_sizes(log);
+  ck_.clear();
   for (double t : run_.checkpoint_times)
-    if (t > sys_->time() + 0.5 * dt) ck.push_back(t);
-  std::sort(ck.begin(), ck.end());
-  size_t next_ck = 0;
+    if (t > sys_->time() + 0.5 * dt) ck_.push_back(t);
+  std::sort(ck_.begin(), ck_.end());
+  next_ck_ = 0;
+}
+
+// Steps until `until` (at most run.end_time) or until stopped; the loop of one uninterrupted run,
+// so that a run advanced in pieces takes exactly the steps, frames and checkpoints of one in one go.
+bool Simulation::advance(double until, const ProgressCallback& callback, long callback_every) {
+  using clock = std::chrono::steady_clock;
+  if (!started_ || finished_) throw std::logic_error("Simulation::advance outside start()..finish()");
+  H5Writer* out = out_;
+  std::ostream& log = *log_;
+  const double dt = sys_->settings().dt;
+  const long stop_at = std::min(total_, k_ + std::max(0L, std::lround((std::min(until, run_.end_time) - sys_->time()) / dt)));
+  const bool checkpoints = !run_.checkpoint_dir.empty();
+  const long total = total_;
   try {
-    for (long k = 0; k < total; ++k) {
+    for (long& k = k_; k < stop_at; ++k) {
       for (auto& f : factories_)
-        if (f.spec().type == "pour") f.insert(*sys_);
+        if (f.spec().type == "pour" && !f.finished()) {
+          f.insert(*sys_);
+          if (f.finished()) report_sizes(log);
+        }
       for (auto* h : hooks_) h->before_step(*sys_);
       sys_->step();
       bool frame_now = false;
@@ -96,7 +130,7 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
       record_broken_bonds();
       for (auto& s : sensors_) s->after_step(*sys_);
       sample(out);
-      ++res.steps;
+      ++res_.steps;
       if (out && run_.frame_interval > 0 && sys_->time() + 1e-12 >= next_frame_ && k + 1 < total) {
         write_frame(*out);
         next_frame_ += run_.frame_interval;
@@ -105,14 +139,14 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
       }
       // A checkpoint is a frame (so the results file holds everything up to it: the hooks' rows,
       // broken bonds) plus the state.
-      if (checkpoints && next_ck < ck.size() && sys_->time() + 0.5 * dt >= ck[next_ck]) {
+      if (checkpoints && next_ck_ < ck_.size() && sys_->time() + 0.5 * dt >= ck_[next_ck_]) {
         if (out) write_frame(*out);
         char name[64];
-        std::snprintf(name, sizeof name, "/checkpoint_%.6g.h5", ck[next_ck]);
+        std::snprintf(name, sizeof name, "/checkpoint_%.6g.h5", ck_[next_ck_]);
         save(run_.checkpoint_dir + name);
         written_.push_back(run_.checkpoint_dir + name);
         log << "checkpoint at t = " << sys_->time() << " s: " << written_.back() << std::endl;
-        ++next_ck;
+        ++next_ck_;
       }
       // Every 500 steps: is the contact network still stable at this step (see contact_omega_dt)?
       // The Gershgorin bound can overstate, so this warns and records, it does not stop the run.
@@ -129,30 +163,42 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
         }
       }
       if (stop_requested().load()) {
-        res.interrupted = true;
-        break;
+        res_.interrupted = true;
+        ++k;
+        return false;
       }
       if (run_.stop_kinetic_energy > 0 && (k + 1) % 200 == 0 && sys_->time() >= run_.stop_not_before &&
           sys_->particles().size() &&
           sys_->kinetic_energy() < run_.stop_kinetic_energy * double(sys_->particles().size())) {
-        res.at_rest = true;
+        res_.at_rest = true;
         log << "at rest at t = " << sys_->time() << " s (kinetic energy per particle below "
             << run_.stop_kinetic_energy << " J)" << std::endl;
-        break;
+        ++k;
+        total_ = k;  // the run is over: nothing further to step
+        return false;
+      }
+      const auto now = clock::now();
+      const double el = std::chrono::duration<double>(now - t0_).count();
+      const double rate = el > 0 ? res_.steps / el : 0;
+      if (callback && callback_every > 0 && (k + 1) % callback_every == 0) {
+        const Progress pr{k + 1, total, sys_->time(), sys_->particles().size(), rate,
+                          rate > 0 ? (total - k - 1) / rate : 0};
+        if (!callback(pr)) {
+          res_.interrupted = true;
+          ++k;
+          return false;
+        }
       }
       if (run_.progress_interval > 0) {
-        const auto now = clock::now();
-        const double since = std::chrono::duration<double>(now - last_print).count();
+        const double since = std::chrono::duration<double>(now - last_print_).count();
         if (since >= run_.progress_interval) {
-          const double el = std::chrono::duration<double>(now - t0).count();
-          const double rate = res.steps / el;
           char b[256];
           std::snprintf(b, sizeof b, "step %ld/%ld  t = %.4f s  %.0f steps/s  particles %zu  ETA %s", k + 1, total,
                         sys_->time(), rate, sys_->particles().size(), format_duration((total - k - 1) / rate).c_str());
           log << b;
           if (sys_->model().has_bonds()) log << "  bonds " << sys_->bonds().size() << " (" << sys_->bonds().broken() << " broken)";
           log << std::endl;
-          last_print = now;
+          last_print_ = now;
         }
       }
     }
@@ -162,10 +208,25 @@ RunResult Simulation::run(H5Writer* out, std::ostream& log) {
     if (out) for (auto* h : hooks_) h->record(*out);
     throw;
   }
+  return k_ < total_;
+}
+
+RunResult Simulation::finish() {
+  if (!started_ || finished_) throw std::logic_error("Simulation::finish outside start()");
+  finished_ = true;
+  H5Writer* out = out_;
+  RunResult& res = res_;
   res.sim_time = sys_->time();
-  res.wall_time = std::chrono::duration<double>(clock::now() - t0).count();
-  if (out) write_frame(*out);
-  if (checkpoints && run_.checkpoint_end) {
+  res.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  if (k_ < total_ && !res.at_rest) res.interrupted = true;  // finished before run.end_time
+  if (out) {
+    write_frame(*out);
+    // What each factory with a size distribution inserted against its target: /series/psd_NAME.
+    for (const auto& f : factories_)
+      if (f.size_report() && !f.size_report()->count.empty())
+        out->append_rows("psd_" + f.spec().name, SizeReport::columns(), f.size_report()->rows(sys_->time()));
+  }
+  if (!run_.checkpoint_dir.empty() && run_.checkpoint_end) {
     save(run_.checkpoint_dir + "/checkpoint.h5");
     written_.push_back(run_.checkpoint_dir + "/checkpoint.h5");
   }
@@ -201,6 +262,11 @@ std::string Simulation::summary(const RunResult& r) const {
   for (const auto& f : factories_)
     os << "factory " << f.spec().name << " (" << f.spec().type << "): " << f.inserted() << " particles, "
        << f.inserted_mass() << " kg" << (f.failed() ? ", " + std::to_string(f.failed()) + " not placed" : "") << "\n";
+  for (const auto& f : factories_)
+    if (f.size_report() && !f.size_report()->count.empty()) {
+      os << f.size_report()->text(f.spec().name);
+      for (const auto& n : f.spec().radius.psd->notes()) os << "  note: " << n << "\n";
+    }
   for (size_t k = 0; k < sensors_.size(); ++k) {
     os << "sensor " << sensors_[k]->spec().name << " (" << sensors_[k]->spec().type << "):";
     const auto cols = sensors_[k]->columns();

@@ -1,6 +1,8 @@
 #pragma once
 // A run: the solver plus factories, sensors, frame output and progress reporting.
 #include <atomic>
+#include <chrono>
+#include <functional>
 #include <iosfwd>
 #include <memory>
 #include <string>
@@ -55,6 +57,16 @@ class StepHook {
   virtual std::vector<std::string> load(const StateArchive&, const std::string& /*key*/) { return {}; }
 };
 
+// Where a run stands, for a progress callback (the Python module's `progress=`).
+struct Progress {
+  long step = 0, total = 0;      // steps taken of this run's steps
+  double time = 0;               // simulated time [s]
+  size_t particles = 0;
+  double steps_per_second = 0, eta_seconds = 0;
+};
+// Returns false to stop the run (it then ends as interrupted: frame, checkpoint, summary).
+using ProgressCallback = std::function<bool(const Progress&)>;
+
 class Simulation {
  public:
   Simulation(std::unique_ptr<System> sys, std::vector<FactorySpec> factories, std::vector<SensorSpec> sensors,
@@ -62,7 +74,17 @@ class Simulation {
   System& system() { return *sys_; }
   // Runs the instant factories (lattice, fill) and the first pour insertion.
   void setup();
-  RunResult run(H5Writer* out, std::ostream& log);
+  RunResult run(H5Writer* out, std::ostream& log);  // start(), advance(run.end_time), finish()
+  // The same run in pieces (the Python module's run(until=t)): start() once, advance() as often as
+  // wanted (returns false when the run is over or stopped), finish() once. Between advance() calls
+  // a caller may set External bodies' poses or read particles; the steps, frames and checkpoints
+  // are those of one uninterrupted run.
+  void start(H5Writer* out, std::ostream& log);
+  bool advance(double until, const ProgressCallback& callback = {}, long callback_every = 0);
+  RunResult finish();
+  bool started() const { return started_; }
+  bool finished() const { return finished_; }
+  double end_time() const { return run_.end_time; }
   const std::vector<std::unique_ptr<Sensor>>& sensors() const { return sensors_; }
   void add_hook(StepHook* h) { hooks_.push_back(h); }  // not owned ...
   void keep(std::shared_ptr<void> owner) { kept_.push_back(std::move(owner)); }  // ... unless kept here
@@ -78,6 +100,7 @@ class Simulation {
 
  private:
   void sample(H5Writer* out);
+  void report_sizes(std::ostream& log);
   void record_broken_bonds();
   void write_frame(H5Writer& out);  // pending broken bonds, then the particle frame
   std::string summary(const RunResult& r) const;
@@ -96,6 +119,16 @@ class Simulation {
   bool restored_ = false;
   std::vector<std::string> written_;
   std::string scenario_text_;  // stored with checkpoints (what made them)
+  // The run in progress (start() .. finish()).
+  bool started_ = false, finished_ = false;
+  H5Writer* out_ = nullptr;
+  std::ostream* log_ = nullptr;
+  RunResult res_;
+  long total_ = 0, k_ = 0;
+  std::chrono::steady_clock::time_point t0_, last_print_;
+  std::vector<double> ck_;
+  size_t next_ck_ = 0;
+  std::vector<bool> size_reported_;
  public:
   void set_scenario_text(std::string t) { scenario_text_ = std::move(t); }
   void set_run_settings(RunSettings r) { run_ = std::move(r); }

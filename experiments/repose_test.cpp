@@ -1,4 +1,5 @@
 #include "repose_test.h"
+#include "psd_file.h"
 
 #include <cmath>
 #include <cstdio>
@@ -42,8 +43,8 @@ std::string repose_scenario(const ReposeSpec& s) {
     << ", 0.0]\nedge = " << s.outlet / 4 << "\ntranslate = [0.0, 0.0, " << z_out - 1e-4 << "]\n"
     // generated inside the funnel's upper part
     << "[[factories]]\nname = \"soil\"\ntype = \"pour\"\nmaterial = \"soil\"\nregion_min = [" << -a << ", " << -a << ", "
-    << z_out + 0.5 * H << "]\nregion_max = [" << a << ", " << a << ", " << z_top - 0.05 * H << "]\nradius_min = " << 0.95 * s.radius << "\nradius_max = " << 1.05 * s.radius
-    << "\nmass_rate = " << mass / (0.75 * s.fill_time) << "\nstart = 0.0\nend = " << 0.75 * s.fill_time
+    << z_out + 0.5 * H << "]\nregion_max = [" << a << ", " << a << ", " << z_top - 0.05 * H << "]\n" << soil_sizes(s.psd_keys, s.radius)
+    << "mass_rate = " << mass / (0.75 * s.fill_time) << "\nstart = 0.0\nend = " << 0.75 * s.fill_time
     << "\ninterval = " << std::min(0.02, s.fill_time / 40) << "\nseed = " << s.seed << "\n"
     << "[[sensors]]\nname = \"energy\"\ntype = \"kinetic_energy\"\ninterval = 0.02\n";
   return t.str();
@@ -101,6 +102,11 @@ void set_repose_param(ReposeSpec& s, const std::string& a) {
   const auto eq = a.find('=');
   if (eq == std::string::npos) throw std::invalid_argument("--param '" + a + "' is not NAME=VALUE");
   const std::string k = a.substr(0, eq);
+  if (k == "psd_file") {
+    s.psd_file = a.substr(eq + 1);
+    s.psd_keys = read_psd_file(s.psd_file);
+    return;
+  }
   double v;
   try {
     v = std::stod(a.substr(eq + 1));
@@ -123,7 +129,7 @@ void set_repose_param(ReposeSpec& s, const std::string& a) {
   }
   auto it = m.find(k);
   if (it == m.end()) {
-    std::string names = "slices, seed";
+    std::string names = "slices, seed, psd_file";
     for (const auto& [n, p] : m) names += ", " + n;
     throw std::invalid_argument("--param " + k + ": unknown; the repose test has " + names);
   }

@@ -25,6 +25,8 @@ struct ReposeSpec {
   double height = 0.04;          // H: funnel and chassis height [m]
   double outlet = 0.02;          // funnel outlet diameter [m]
   double gap = 0.01;             // outlet above the chassis' top [m]
+  std::string psd_file, psd_keys;  // --param psd_file=FILE: a size distribution (psd_file.h) instead of radius +-5 %;
+                                   // radius then only scales the geometry's margins and the measurement's bins
   double radius = 0.001;         // particle radius [m] (+-5 %)
   double fill_time = 2.0;        // particles generated in the funnel for ... [s] (seed: 2 s)
   double mass = 0;               // soil generated [kg]; 0 = 80 % of the funnel's volume at a solid fraction of

@@ -1,4 +1,5 @@
 #include "shear_test.h"
+#include "psd_file.h"
 
 #include "csv.h"
 
@@ -34,8 +35,8 @@ std::string shear_scenario(const ShearSpec& s, double sigma) {
     << "\ntranslate = [0.0, 0.0, " << lid_z << "]\n"
     << "[[factories]]\nname = \"soil\"\ntype = \"fill\"\nmaterial = \"soil\"\nregion_min = [" << -0.5 * L + s.radius * 1.1
     << ", " << -0.5 * L + s.radius * 1.1 << ", " << s.radius * 1.1 << "]\nregion_max = [" << 0.5 * L - s.radius * 1.1 << ", "
-    << 0.5 * L - s.radius * 1.1 << ", " << std::min(s.fill_height, lid_z - 1.1 * s.radius) << "]\nradius_min = "
-    << 0.95 * s.radius << "\nradius_max = " << 1.05 * s.radius << "\npacking_fraction = " << s.packing << "\nseed = " << s.seed << "\n"
+    << 0.5 * L - s.radius * 1.1 << ", " << std::min(s.fill_height, lid_z - 1.1 * s.radius) << "]\n" << soil_sizes(s.psd_keys, s.radius)
+    << "packing_fraction = " << s.packing << "\nseed = " << s.seed << "\n"
     << "[[sensors]]\nname = \"upper\"\ntype = \"body_load\"\nbody = \"upper\"\ninterval = 0.002\n"
     << "[[sensors]]\nname = \"lid\"\ntype = \"body_load\"\nbody = \"lid\"\ninterval = 0.002\n";
   return t.str();
@@ -67,6 +68,11 @@ void set_shear_param(ShearSpec& s, const std::string& a) {
   const auto eq = a.find('=');
   if (eq == std::string::npos) throw std::invalid_argument("--param '" + a + "' is not NAME=VALUE");
   const std::string k = a.substr(0, eq), v = a.substr(eq + 1);
+  if (k == "psd_file") {
+    s.psd_file = v;
+    s.psd_keys = read_psd_file(v);
+    return;
+  }
   if (k == "stresses") {
     s.stresses.clear();
     std::istringstream is(v);
@@ -87,7 +93,7 @@ void set_shear_param(ShearSpec& s, const std::string& a) {
       {"shear_speed", &s.shear_speed}, {"travel", &s.travel}, {"rayleigh_fraction", &s.rayleigh_fraction}};
   auto it = m.find(k);
   if (it == m.end()) {
-    std::string names = "stresses, seed";
+    std::string names = "stresses, seed, psd_file";
     for (const auto& [n, p] : m) names += ", " + n;
     throw std::invalid_argument("--param " + k + ": unknown; the shear test has " + names);
   }

@@ -25,6 +25,8 @@ struct ShearSpec {
   double lower = 0.01;          // lower half height [m] (the shear plane's height)
   double upper = 0.03;          // upper half height [m] (room for the loose fill above the shear plane)
   double gap = 2e-4;            // between the halves [m]
+  std::string psd_file, psd_keys;  // --param psd_file=FILE: a size distribution (psd_file.h) instead of radius +-5 %;
+                                   // radius then only scales the geometry's margins and the measurement's bins
   double radius = 0.001;        // particle radius [m] (+-5 %)
   double fill_height = 0.038;   // the random fill reaches ... above the floor [m] (at most the lid's height)
   double packing = 0.3;         // solid fraction of the fill (it settles to about 0.6: half the fill height)

@@ -475,6 +475,62 @@ std::vector<Reader> entries(const toml::table& root, const std::string& name) {
   return v;
 }
 
+// A factory's size distribution from its psd_* keys (null with `why` naming the key and what is
+// allowed when they do not make one).
+std::shared_ptr<const dem::SizeDistribution> read_size_distribution(const Reader& f, const std::string& kind, std::string& why) {
+  using SD = dem::SizeDistribution;
+  const SD::Basis basis = f.str("psd_basis") == "number" ? SD::Basis::Number : SD::Basis::Mass;
+  const std::map<std::string, std::vector<std::string>> uses = {
+      {"discrete", {"psd_basis", "psd_sizes"}},
+      {"uniform", {"psd_basis", "psd_min", "psd_max"}},
+      {"normal", {"psd_basis", "psd_mean", "psd_sd", "psd_min", "psd_max"}},
+      {"lognormal", {"psd_basis", "psd_median", "psd_sigma", "psd_min", "psd_max"}},
+      {"sieve", {"psd_basis", "psd_sizes"}}};
+  const auto& mine = uses.at(kind);
+  for (const char* k : {"psd_basis", "psd_sizes", "psd_mean", "psd_sd", "psd_median", "psd_sigma", "psd_min", "psd_max"})
+    if (f.node(k) && std::find(mine.begin(), mine.end(), k) == mine.end()) {
+      std::string list;
+      for (const auto& m : mine) list += (list.empty() ? "" : ", ") + m;
+      why = f.at(k) + ": factories." + k + " does not apply to psd = \"" + kind + "\" (it uses " + list + ")";
+      return nullptr;
+    }
+  for (const auto& k : mine)
+    if (k != "psd_basis" && !f.node(k)) {
+      why = f.at("psd") + ": psd = \"" + kind + "\" needs factories." + k;
+      return nullptr;
+    }
+  std::vector<std::pair<double, double>> rows;
+  if (const toml::node* n = f.node("psd_sizes"))
+    for (const auto& row : *n->as_array()) {
+      const toml::array& r = *row.as_array();
+      if (r.size() != 2) {
+        why = f.at("psd_sizes") + ": factories.psd_sizes rows are [" +
+              (kind == "sieve" ? std::string("sieve size [m], fraction passing") : std::string("diameter [m], fraction")) +
+              "], not " + std::to_string(r.size()) + " values";
+        return nullptr;
+      }
+      rows.push_back({r.get(0)->value<double>().value(), r.get(1)->value<double>().value()});
+    }
+  try {
+    if (kind == "discrete") return std::make_shared<SD>(SD::discrete(rows, basis));
+    if (kind == "sieve") {
+      if (f.node("psd_basis") && basis != SD::Basis::Mass) {
+        why = f.at("psd_basis") + ": a sieve curve is a mass distribution: psd_basis must be \"mass\"";
+        return nullptr;
+      }
+      return std::make_shared<SD>(SD::sieve(rows));
+    }
+    const double lo = f.num("psd_min"), hi = f.num("psd_max");
+    if (kind == "uniform") return std::make_shared<SD>(SD::uniform(lo, hi, basis));
+    if (kind == "normal") return std::make_shared<SD>(SD::normal(f.num("psd_mean"), f.num("psd_sd"), lo, hi, basis));
+    return std::make_shared<SD>(SD::lognormal(f.num("psd_median"), f.num("psd_sigma"), lo, hi, basis));
+  } catch (const std::invalid_argument& ex) {
+    const char* key = kind == "discrete" || kind == "sieve" ? "psd_sizes" : "psd_min";
+    why = f.at(key) + ": factories.psd = \"" + kind + "\": " + ex.what();
+    return nullptr;
+  }
+}
+
 int material_of(const Scenario& s, const std::string& name, const std::string& at, const std::string& key, Errors& e) {
   std::vector<std::string> names;
   for (size_t i = 0; i < s.materials.size(); ++i) {
@@ -884,12 +940,32 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
     fs.hi = f.vec("region_max");
     if (!(fs.lo.array() < fs.hi.array()).all())
       e.push_back(f.at({"region_max", "region_min"}) + ": factories.region_max must exceed region_min in x, y and z");
-    const double r = f.num("radius");
-    fs.radius.r_min = r > 0 ? r : f.num("radius_min");
-    fs.radius.r_max = r > 0 ? r : f.num("radius_max");
-    if (!(fs.radius.r_min > 0 && fs.radius.r_max >= fs.radius.r_min))
-      e.push_back(f.at("radius") + ": factory '" + fs.name +
-                  "' needs radius > 0, or 0 < radius_min <= radius_max");
+    const std::string psd = f.str("psd");
+    if (psd != "none") {
+      for (const char* k : {"radius", "radius_min", "radius_max"})
+        if (f.node(k))
+          e.push_back(f.at(k) + ": factory '" + fs.name + "' has both psd = \"" + psd + "\" and " + k +
+                      ": give one of them (the psd's sizes are diameters)");
+      std::string why;
+      fs.radius.psd = read_size_distribution(f, psd, why);
+      if (fs.radius.psd) {
+        fs.radius.r_min = 0.5 * fs.radius.psd->d_min();
+        fs.radius.r_max = 0.5 * fs.radius.psd->d_max();
+        for (const auto& n : fs.radius.psd->notes()) sc.notes.push_back("factory '" + fs.name + "': " + n);
+      } else {
+        e.push_back(why);
+      }
+    } else {
+      for (const char* k : {"psd_basis", "psd_sizes", "psd_mean", "psd_sd", "psd_median", "psd_sigma", "psd_min", "psd_max"})
+        if (f.node(k))
+          e.push_back(f.at(k) + ": factories." + k + " needs a size distribution: set psd (discrete, uniform, normal, lognormal or sieve)");
+      const double r = f.num("radius");
+      fs.radius.r_min = r > 0 ? r : f.num("radius_min");
+      fs.radius.r_max = r > 0 ? r : f.num("radius_max");
+      if (!(fs.radius.r_min > 0 && fs.radius.r_max >= fs.radius.r_min))
+        e.push_back(f.at("radius") + ": factory '" + fs.name +
+                    "' needs radius > 0, or 0 < radius_min <= radius_max, or a psd");
+    }
     fs.velocity = f.vec("velocity");
     fs.spacing = f.num("spacing");
     if (fs.type == "lattice" && fs.spacing > 0 && fs.spacing < 2 * fs.radius.r_max)

@@ -255,7 +255,24 @@ std::vector<SectionSpec> make_schema() {
                  {"start", K::Float, "s", "0.0", 0, 1e6, "pour: start time"},
                  {"end", K::Float, "s", "1.0", 0, 1e6, "pour: end time"},
                  {"interval", K::Float, "s", "0.01", 1e-6, 1e3, "pour: time between insertions"},
-                 {"seed", K::Int, "-", "1", 0, 9e15, "random seed (same seed, same packing)"}}};
+                 {"seed", K::Int, "-", "1", 0, 9e15, "random seed (same seed, same packing)"},
+                 {"psd", K::String, "-", "\"none\"", -inf, inf,
+                  "particle size distribution by DIAMETER (instead of radius/radius_min/radius_max): discrete: "
+                  "psd_sizes rows [diameter, fraction]; uniform: in [psd_min, psd_max]; normal: psd_mean, psd_sd, "
+                  "truncated to [psd_min, psd_max]; lognormal: psd_median (d50), psd_sigma (of ln d), truncated; sieve: "
+                  "psd_sizes rows [sieve size, cumulative mass fraction passing] (always by mass). The inserted "
+                  "fractions are reported against the target at the end of the fill (log, summary, /series/psd_NAME)",
+                  {"none", "discrete", "uniform", "normal", "lognormal", "sieve"}},
+                 {"psd_basis", K::String, "-", "\"mass\"", -inf, inf,
+                  "what the psd's fractions count: mass (a sieve analysis) or number", {"mass", "number"}},
+                 {"psd_sizes", K::Rows, "m, -", "[]", 0, 10,
+                  "discrete: rows [diameter, fraction] (normalised); sieve: rows [sieve size, fraction passing 0..1]"},
+                 {"psd_mean", K::Float, "m", "0.0", 0, 10, "normal: mean diameter"},
+                 {"psd_sd", K::Float, "m", "0.0", 0, 10, "normal: standard deviation of the diameter"},
+                 {"psd_median", K::Float, "m", "0.0", 0, 10, "lognormal: median diameter d50"},
+                 {"psd_sigma", K::Float, "-", "0.0", 0, 10, "lognormal: standard deviation of ln d"},
+                 {"psd_min", K::Float, "m", "0.0", 0, 10, "uniform, normal, lognormal: smallest diameter (truncation)"},
+                 {"psd_max", K::Float, "m", "0.0", 0, 10, "uniform, normal, lognormal: largest diameter (truncation)"}}};
   f.by_type = {{"lattice", {"spacing"}}, {"fill", {"count", "packing_fraction", "seed"}},
                {"pour", {"mass_rate", "start", "end", "interval", "seed"}}};
   s.push_back(f);

@@ -19,6 +19,9 @@ PACKAGES=(
   liggghts               # the peer code for side-by-side benchmarks
   clang                  # fuzzing (libFuzzer) and ThreadSanitizer with LLVM's libomp (scripts/sanitize.sh)
   munge slurmctld slurmd slurm-client  # the Slurm executor; the tests start a one-node cluster
+  pybind11-dev python3-numpy python3-pytest  # the Python module (import dibble) and its tests
+  python3-pandas         # tables as DataFrames in Python (optional at run time, used by the tests)
+  paraview python3-paraview xvfb xauth  # the ParaView check of results.xdmf (pvbatch under xvfb-run)
 )
 
 missing=()

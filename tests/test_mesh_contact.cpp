@@ -263,3 +263,17 @@ TEST(MeshBody, ExternalDrivingMatchesPrescribedMotionAndRebins) {
   EXPECT_NEAR(xe.z(), 0.05 * 0.4 + r, 5e-6);
   EXPECT_GT(std::hypot(xe.x(), xe.y()), 0.002);
 }
+
+// An External body (driven from outside: coupling, Python) stands where placed until first set:
+// a fill around it reads its world vertices before any step (this segfaulted before).
+TEST(MeshContact, ExternalBodyHasItsWorldPoseBeforeItsDriverSetsIt) {
+  dem::MeshMotion m;
+  m.kind = dem::MeshMotion::Kind::External;
+  dem::TriMesh t = dem::shapes::plate(0.02, 0.02, 2, 2);
+  for (auto& v : t.vertices) v += Vec3(0.1, 0.0, 0.05);
+  const size_t nv = t.vertices.size();
+  const dem::MeshBody b("plate", t, 1, Vec3(0.1, 0.0, 0.05), m);
+  ASSERT_EQ(b.world_vertices().size(), nv);
+  for (size_t k = 0; k < nv; ++k) EXPECT_NEAR((b.world_vertices()[k] - t.vertices[k]).norm(), 0.0, 1e-15);
+  EXPECT_NEAR(b.world_centroid(0).z(), 0.05, 1e-15);
+}
