@@ -204,7 +204,7 @@ int main(int argc, char** argv) {
     c->add_option("--out", co.out, "output directory (a campaign's: rerun to resume)")->capture_default_str();
   };
   const std::string repose_params =
-      "diameter, height, outlet, gap, radius, fill_time, mass, open_time, settle_max, ke_threshold, slices, seed";
+      "diameter, height, outlet, gap, radius, fill_time, mass, open_time, settle_max, ke_threshold, slices, seed, psd_file (a TOML file of psd keys: docs/scenarios.md)";
   auto* crep = cal->add_subcommand("repose", "the virtual repose-angle test (funnel over a cylinder chassis): the angle "
                                             "of the heap on 8+ azimuthal slices, PNG of the profile");
   test_options(crep, repose_params);
@@ -229,7 +229,7 @@ int main(int argc, char** argv) {
   auto* cshe = cal->add_subcommand("shear", "the virtual direct-shear test: peak shear stress at each normal stress, "
                                             "the Coulomb fit (cohesion, friction angle), PNG");
   test_options(cshe, "box, lower, upper, gap, radius, fill_height, packing, settle, shear_start, shear_speed, travel, "
-                     "rayleigh_fraction, stresses (a,b,..), seed");
+                     "rayleigh_fraction, stresses (a,b,..), seed, psd_file (a TOML file of psd keys)");
 
   auto* copt = cal->add_subcommand("optimise", "optimise on a stored fit (its fit.csv): a target, the largest or the "
                                               "smallest response inside the factor bounds, multi-start");

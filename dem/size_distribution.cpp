@@ -14,6 +14,11 @@ std::string mm(double d) {
   std::snprintf(b, sizeof b, "%.4g mm", d * 1e3);
   return b;
 }
+std::string g(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", x);
+  return b;
+}
 std::string pct(double x) {
   char b[32];
   std::snprintf(b, sizeof b, "%.2f %%", 100 * x);
@@ -22,8 +27,8 @@ std::string pct(double x) {
 const char* basis_name(SizeDistribution::Basis b) { return b == SizeDistribution::Basis::Mass ? "mass" : "number"; }
 void check_range(double d_min, double d_max, const char* what) {
   if (!(d_min > 0 && d_max > d_min && std::isfinite(d_max)))
-    throw std::invalid_argument(std::string(what) + " needs 0 < d_min < d_max (diameters in m), got [" + std::to_string(d_min) +
-                                ", " + std::to_string(d_max) + "]");
+    throw std::invalid_argument(std::string(what) + " needs 0 < d_min < d_max (diameters in m), got [" + g(d_min) + ", " +
+                                g(d_max) + "]");
 }
 constexpr int kBins = 10, kCellsPerBin = 256;
 }  // namespace
@@ -169,8 +174,7 @@ SizeDistribution SizeDistribution::lognormal(double median, double sigma, double
   for (const Span& c : cw) d.cells_.push_back({c.a, c.b, sh, c.w});
   d.finish(basis);
   d.make_bins(kCellsPerBin);
-  d.text_ = "log-normal by " + std::string(basis_name(basis)) + ", median " + mm(median) + ", sigma(ln d) " +
-            std::to_string(sigma) + ", truncated to [" + mm(d_min) + ", " + mm(d_max) + "]";
+  d.text_ = "log-normal by " + std::string(basis_name(basis)) + ", median " + mm(median) + ", sigma(ln d) " + g(sigma) + ", truncated to [" + mm(d_min) + ", " + mm(d_max) + "]";
   return d;
 }
 
@@ -180,11 +184,11 @@ SizeDistribution SizeDistribution::sieve(const std::vector<std::pair<double, dou
     const auto [s, p] = curve[k];
     const std::string row = "row " + std::to_string(k + 1) + ": ";
     if (!(s > 0 && std::isfinite(s))) throw std::invalid_argument(row + "sieve size must be > 0 m");
-    if (!(p >= 0 && p <= 1)) throw std::invalid_argument(row + "passing must be a fraction in [0, 1], got " + std::to_string(p));
+    if (!(p >= 0 && p <= 1)) throw std::invalid_argument(row + "passing must be a fraction in [0, 1], got " + g(p));
     if (k && !(s > curve[k - 1].first)) throw std::invalid_argument(row + "sieve sizes must increase");
     if (k && p < curve[k - 1].second)
-      throw std::invalid_argument(row + "passing must not decrease with sieve size (" + std::to_string(p) + " after " +
-                                  std::to_string(curve[k - 1].second) + ")");
+      throw std::invalid_argument(row + "passing must not decrease with sieve size (" + g(p) + " after " +
+                                  g(curve[k - 1].second) + ")");
   }
   SizeDistribution d;
   for (size_t k = 1; k < curve.size(); ++k)

@@ -23,3 +23,5 @@ add_custom_target(dibble_python_files ALL
                   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${DIBBLE_PY_SOURCES} ${DIBBLE_PY_DIR}
                   DEPENDS ${DIBBLE_PY_SOURCES} COMMENT "dibble Python package -> ${DIBBLE_PY_DIR}")
 add_dependencies(dibble_python dibble_python_files)
+# The interpreter the tests run pytest with (tests/CMakeLists.txt).
+set(DIBBLE_PYTHON ${Python_EXECUTABLE} CACHE INTERNAL "the Python interpreter of the module")

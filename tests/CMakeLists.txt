@@ -23,7 +23,7 @@ gtest_discover_tests(dibble_twin_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 5
 # The Python module (python/, issue #20): pytest with Debian's interpreter, against the module and
 # the CLI of this build; tests/python/test_paraview.py also starts ParaView (pvbatch under xvfb-run).
 if(DIBBLE_BUILD_PYTHON)
-  add_test(NAME python COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  add_test(NAME python COMMAND ${DIBBLE_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python PROPERTIES TIMEOUT 2400 COST 50000
                        ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DIBBLE_CLI=$<TARGET_FILE:dibble>;DIBBLE_SOURCE_DIR=${CMAKE_SOURCE_DIR};OMP_WAIT_POLICY=PASSIVE")
   add_dependencies(dibble_tests dibble_python)

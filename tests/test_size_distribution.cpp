@@ -349,3 +349,32 @@ TEST(SizeDistribution, VirtualTestsTakeAPsdFile) {
   }
   EXPECT_THROW(experiments::set_shear_param(s, "psd_file=" + dir + "/none.toml"), std::invalid_argument);
 }
+
+TEST(SizeDistribution, PourInsertsTheTargetOverItsWindowAndReportsAtItsEnd) {
+  // A log-normal soil by mass poured for 0.05 s: the report, printed when the pour ends, counts
+  // every particle, and its mass fractions match the target within the sampling error.
+  std::string text = fill_scenario("psd = \"lognormal\"\npsd_median = 2.5e-3\npsd_sigma = 0.25\npsd_min = 1.6e-3\npsd_max = 4e-3\n");
+  text.replace(text.find("type = \"fill\""), 13, "type = \"pour\"");
+  text.replace(text.find("count = 1500"), 12, "mass_rate = 0.4\nstart = 0.0\nend = 0.05\ninterval = 0.005");
+  text.replace(text.find("end_time = 0.002"), 16, "end_time = 0.06");
+  const auto sc = app::load_scenario_text(text, "pour.toml");
+  auto sim = app::build_simulation(sc, 1);
+  std::ostringstream log;
+  sim->run(nullptr, log);
+  const auto& f = sim->factories()[0];
+  ASSERT_TRUE(f.finished());
+  const auto* rep = f.size_report();
+  ASSERT_NE(rep, nullptr);
+  long n = 0;
+  for (long c : rep->count) n += c;
+  EXPECT_EQ(n, f.inserted());
+  EXPECT_GT(n, 500);
+  EXPECT_NE(log.str().find("factory soil size distribution, inserted against target (" + std::to_string(n) + " particles)"),
+            std::string::npos)
+      << log.str();
+  double mt = 0;
+  for (double m : rep->mass) mt += m;
+  EXPECT_NEAR(mt, f.inserted_mass(), 1e-12 * mt);
+  for (size_t k = 0; k < rep->target.size(); ++k)
+    EXPECT_NEAR(rep->mass[k] / mt, rep->target[k].mass_fraction, 0.05) << "bin " << k;  // sd <= 0.02 here
+}

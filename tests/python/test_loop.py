@@ -40,7 +40,8 @@ def test_compare_from_python_is_the_cli_compare_and_shares_its_runs(tmp_path):
     os.rename(out / "compare-baseline" / "compare.csv", tmp_path / "cli_compare.csv")
     res = dibble.loop.compare(data, out=out, jobs=2, ledger=tmp_path / "ledger", name="again")
     assert res.status == 0, res.log
-    assert "running 0" in res.log or "0 to run" in res.log or "reused" in res.log, res.log
+    campaigns = [l for l in res.log.splitlines() if l.startswith("campaign ")]
+    assert campaigns and all(" 0 to run" in l for l in campaigns), res.log
     assert res["compare"].records == cli_table.records and len(cli_table) > 0
     h = dibble.loop.history(tmp_path / "ledger")
     assert h.status == 0 and "baseline" in h.log
