@@ -39,10 +39,11 @@ void NeighborList::build(const Particles& p, const CellGrid& g, const std::vecto
                          const std::vector<uint32_t>& cell_start, double skin, int hist_stride,
                          int threads) {
   const size_t n = p.size();
-  // Keep the old list (in ids) for the history carry-over.
-  std::vector<uint32_t> old_offsets;
-  std::vector<double> old_hist;
-  std::vector<uint8_t> old_touch;
+  // Keep the old list (in ids) for the history carry-over (the new one is built into the storage of
+  // the one before it).
+  std::vector<uint32_t>& old_offsets = old_offsets_;
+  std::vector<double>& old_hist = old_hist_;
+  std::vector<uint8_t>& old_touch = old_touch_;
   old_offsets.swap(offsets);
   old_hist.swap(hist);
   old_touch.swap(touch);
@@ -69,10 +70,13 @@ void NeighborList::build(const Particles& p, const CellGrid& g, const std::vecto
   };
 
   const int nt = std::max(1, threads);
-  std::vector<std::vector<uint32_t>> t_partner(nt);
-  std::vector<std::vector<double>> t_hist(nt);
-  std::vector<std::vector<uint8_t>> t_touch(nt);
-  std::vector<uint32_t> count(n, 0);
+  auto& t_partner = t_partner_;
+  auto& t_hist = t_hist_;
+  auto& t_touch = t_touch_;
+  t_partner.resize(nt), t_hist.resize(nt), t_touch.resize(nt);
+  for (int t = 0; t < nt; ++t) t_partner[t].clear(), t_hist[t].clear(), t_touch[t].clear();
+  std::vector<uint32_t>& count = count_;
+  count.assign(n, 0);
 
 #pragma omp parallel num_threads(nt)
   {
@@ -118,7 +122,11 @@ void NeighborList::build(const Particles& p, const CellGrid& g, const std::vecto
   partner.clear();
   hist.clear();
   touch.clear();
-  partner.reserve(offsets[n]);
+  // With a quarter to spare: a bed that is still compacting grows its list build after build.
+  const size_t room = offsets[n] + offsets[n] / 4;
+  if (partner.capacity() < offsets[n]) partner.reserve(room);
+  if (hist.capacity() < size_t(offsets[n]) * hist_stride) hist.reserve(room * hist_stride);
+  if (touch.capacity() < offsets[n]) touch.reserve(room);
   for (int t = 0; t < nt; ++t) {  // static schedule: thread t holds a contiguous block of rows
     partner.insert(partner.end(), t_partner[t].begin(), t_partner[t].end());
     hist.insert(hist.end(), t_hist[t].begin(), t_hist[t].end());

@@ -45,6 +45,14 @@ class NeighborList {
   // Previous list, expressed in stable ids, for carrying history over.
   std::vector<int64_t> row_id_, partner_id_;
   std::vector<int32_t> old_row_of_id_;
+  // Buffers kept from build to build (their capacity, not their contents): the previous list's
+  // arrays and each thread's rows.
+  std::vector<uint32_t> old_offsets_, count_;
+  std::vector<double> old_hist_;
+  std::vector<uint8_t> old_touch_;
+  std::vector<std::vector<uint32_t>> t_partner_;
+  std::vector<std::vector<double>> t_hist_;
+  std::vector<std::vector<uint8_t>> t_touch_;
 };
 
 }  // namespace dibble::dem

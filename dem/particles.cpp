@@ -38,16 +38,27 @@ void Particles::set_mesh_stride(int stride) {
   mesh_contacts.assign(size(), 0);
 }
 
+// The re-ordered copy goes into a scratch vector kept per element type, which then takes the old
+// array's storage: re-sorting every few steps reuses memory instead of faulting in fresh pages (a
+// profile of a dense bed showed ~15 % of its time in page faults, memmove and memset).
+template <class T, int Kind = 0>  // Kind 1: the strided histories (n x stride), apart from the n-long arrays
+static std::vector<T>& scratch() {
+  static thread_local std::vector<T> s;
+  return s;
+}
+
 template <class T>
 static void apply_order(std::vector<T>& a, const std::vector<uint32_t>& order) {
-  std::vector<T> out(order.size());
+  std::vector<T>& out = scratch<T>();
+  out.resize(order.size());
   for (size_t k = 0; k < order.size(); ++k) out[k] = a[order[k]];
   a.swap(out);
 }
 
 static void apply_strided(std::vector<double>& a, int stride, const std::vector<uint32_t>& order) {
   if (stride <= 0) return;
-  std::vector<double> out(order.size() * stride);
+  std::vector<double>& out = scratch<double, 1>();
+  out.resize(order.size() * stride);
   for (size_t k = 0; k < order.size(); ++k)
     std::copy_n(a.begin() + static_cast<long>(order[k]) * stride, stride, out.begin() + static_cast<long>(k) * stride);
   a.swap(out);

@@ -41,6 +41,11 @@ class Series:
         return f"<dibble.Series {self.name!r}: {len(self)} rows, {', '.join(self.labels)}>"
 
 
+# The units of a frame's arrays (dem/h5_writer.h).
+FRAME_UNITS = {"position": "m", "velocity": "m/s", "angular_velocity": "rad/s", "radius": "m", "id": "-",
+               "material": "-", "bonds": "-", "bond_count": "-", "time": "s"}
+
+
 class Results:
     """A results file written by `dibble run` or ``dibble.Run(out=...)``.
 
@@ -89,8 +94,11 @@ class Results:
     def frame_times(self):
         return np.array([float(self._f["frames"][k].attrs["time"]) for k in self._frames()])
 
+    frame_units = FRAME_UNITS
+
     def frame(self, i):
-        """Frame `i` (negative counts from the end) as a dict of NumPy arrays, with its time."""
+        """Frame `i` (negative counts from the end) as a dict of NumPy arrays, with its time
+        (units: ``Results.frame_units``)."""
         names = self._frames()
         g = self._f["frames"][names[i]]
         d = {k: g[k][()] for k in g.keys() if hasattr(g[k], "shape")}
