@@ -21,7 +21,7 @@ PACKAGES=(
   munge slurmctld slurmd slurm-client  # the Slurm executor; the tests start a one-node cluster
   pybind11-dev python3-numpy python3-pytest  # the Python module (import dibble) and its tests
   python3-pandas         # tables as DataFrames in Python (optional at run time, used by the tests)
-  paraview python3-paraview xvfb xauth  # the ParaView check of results.xdmf (pvbatch under xvfb-run)
+  paraview python3-paraview xvfb xauth libgl1-mesa-dri  # the ParaView check of results.xdmf (pvbatch on Xvfb, Mesa software GL)
 )
 
 missing=()
