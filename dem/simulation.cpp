@@ -177,10 +177,13 @@ bool Simulation::advance(double until, const ProgressCallback& callback, long ca
         total_ = k;  // the run is over: nothing further to step
         return false;
       }
+      // The clock is read only when a callback or a progress line may be due (not every step).
+      const bool call_now = callback && callback_every > 0 && (k + 1) % callback_every == 0;
+      if (!call_now && run_.progress_interval <= 0) continue;
       const auto now = clock::now();
       const double el = std::chrono::duration<double>(now - t0_).count();
       const double rate = el > 0 ? res_.steps / el : 0;
-      if (callback && callback_every > 0 && (k + 1) % callback_every == 0) {
+      if (call_now) {
         const Progress pr{k + 1, total, sys_->time(), sys_->particles().size(), rate,
                           rate > 0 ? (total - k - 1) / rate : 0};
         if (!callback(pr)) {

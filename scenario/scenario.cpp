@@ -486,7 +486,12 @@ std::shared_ptr<const dem::SizeDistribution> read_size_distribution(const Reader
       {"normal", {"psd_basis", "psd_mean", "psd_sd", "psd_min", "psd_max"}},
       {"lognormal", {"psd_basis", "psd_median", "psd_sigma", "psd_min", "psd_max"}},
       {"sieve", {"psd_basis", "psd_sizes"}}};
-  const auto& mine = uses.at(kind);
+  const auto found = uses.find(kind);
+  if (found == uses.end()) {  // (the schema's choices report it too; never index an unknown kind)
+    why = f.at("psd") + ": factories.psd = \"" + kind + "\" is not a size distribution";
+    return nullptr;
+  }
+  const auto& mine = found->second;
   for (const char* k : {"psd_basis", "psd_sizes", "psd_mean", "psd_sd", "psd_median", "psd_sigma", "psd_min", "psd_max"})
     if (f.node(k) && std::find(mine.begin(), mine.end(), k) == mine.end()) {
       std::string list;
