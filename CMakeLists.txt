@@ -58,6 +58,9 @@ find_package(NLopt REQUIRED)            # calibration: optimisation on response 
 find_package(Boost 1.74 REQUIRED)       # calibration: F distribution (Boost.Math, header only)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Neither changes a result (no errno is read after a math call, no floating-point trap is enabled);
+# both let GCC vectorise loops with square roots and selects (core/simd_variants.h).
+add_compile_options(-fno-math-errno -fno-trapping-math)
 
 # Version string and git describe, recorded in every results file.
 execute_process(COMMAND git describe --always --dirty WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}

@@ -1,5 +1,7 @@
 #include "system.h"
 
+#include "simd_variants.h"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -259,34 +261,131 @@ inline void System::wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T
   load[w].torque += (cp - wp).cross(-fi) - out.torque;
 }
 
-// One bond (models::BondEffect), at the bond centre (bonds.h); the contact effects act separately.
-inline void System::bond_force(size_t b, Vec3* F, Vec3* T, double* E) {
-  const size_t i = bonds_.si[b], j = bonds_.sj[b];
-  const Vec3 d = p_.x[i] - p_.x[j];
-  models::BondInput in;
-  in.dist = d.norm();
-  in.n = d / in.dist;
-  in.ri = p_.r[i];
-  in.rj = p_.r[j];
-  const auto [li, lj] = bond_lever_arms(in.ri, in.rj, in.dist);
-  in.v_rel = (p_.v[i] + p_.w[i].cross(-li * in.n)) - (p_.v[j] + p_.w[j].cross(lj * in.n));
-  in.w_rel = p_.w[i] - p_.w[j];
-  in.dt = s_.dt;
-  in.energy = s_.track_energy;
-  models::BondOutput out;
-  const models::BondBreak br =
-      bonds_.law[b]->bond()->step(in, out, bonds_.state.data() + b * bonds_.stride());
-  if (br != models::BondBreak::None) {
-    bonds_.breaking[b] = static_cast<uint8_t>(br);
-    E[kEReleased] += out.stored;
-    return;
+namespace {
+constexpr int kB = models::BondBatch::kMax;
+
+// What the bond loop reads of the two particles of each bond in a batch, and what it adds to them.
+struct BondEnds {
+  alignas(32) double xi[3][kB], xj[3][kB], vi[3][kB], vj[3][kB], wi[3][kB], wj[3][kB];
+  alignas(32) double li[kB], lj[kB];            // lever arms to the bond centre
+  alignas(32) double f[3][kB], ti[3][kB], tj[3][kB];  // force on i (j gets -f), torques on i, j
+};
+
+// The bond axis, lever arms and relative motion at the bond centre (as System's contacts: the
+// operations are Eigen's, in its order: dot (x + y) + z, cross a1 b2 - a2 b1, ...).
+DIBBLE_LANES inline void bond_kinematics_lanes(models::BondBatch& b, BondEnds& e) {
+  const int nb = b.count;
+  for (int k = 0; k < nb; ++k) {
+    const double dx = e.xi[0][k] - e.xj[0][k], dy = e.xi[1][k] - e.xj[1][k], dz = e.xi[2][k] - e.xj[2][k];
+    const double dist = std::sqrt((dx * dx + dy * dy) + dz * dz);
+    const double nx = dx / dist, ny = dy / dist, nz = dz / dist;
+    const double half_delta = 0.5 * (b.ri[k] + b.rj[k] - dist);  // bond_lever_arms (bonds.h)
+    const double li = b.ri[k] - half_delta, lj = b.rj[k] - half_delta;
+    b.n[0][k] = nx, b.n[1][k] = ny, b.n[2][k] = nz;
+    b.dist[k] = dist;
+    e.li[k] = li, e.lj[k] = lj;
   }
-  E[kEStored] += out.stored;
-  const Vec3 fi = out.fn * in.n + out.ft;
-  F[i] += fi;
-  F[j] -= fi;
-  T[i] += (-li * in.n).cross(out.ft) + out.torque;
-  T[j] += (lj * in.n).cross(-out.ft) - out.torque;
+  for (int k = 0; k < nb; ++k) {
+    const double nx = b.n[0][k], ny = b.n[1][k], nz = b.n[2][k], li = e.li[k], lj = e.lj[k];
+    const double ux = -li * nx, uy = -li * ny, uz = -li * nz;  // from i's centre to the bond centre
+    const double qx = lj * nx, qy = lj * ny, qz = lj * nz;     // from j's centre
+    // v_i + w_i x u - (v_j + w_j x q)
+    b.v_rel[0][k] = (e.vi[0][k] + (e.wi[1][k] * uz - e.wi[2][k] * uy)) - (e.vj[0][k] + (e.wj[1][k] * qz - e.wj[2][k] * qy));
+    b.v_rel[1][k] = (e.vi[1][k] + (e.wi[2][k] * ux - e.wi[0][k] * uz)) - (e.vj[1][k] + (e.wj[2][k] * qx - e.wj[0][k] * qz));
+    b.v_rel[2][k] = (e.vi[2][k] + (e.wi[0][k] * uy - e.wi[1][k] * ux)) - (e.vj[2][k] + (e.wj[0][k] * qy - e.wj[1][k] * qx));
+    for (int d = 0; d < 3; ++d) b.w_rel[d][k] = e.wi[d][k] - e.wj[d][k];
+  }
+}
+
+// Force and torques from the law's output: f = F_n n + F_t on i; T_i = (-l_i n) x F_t + M,
+// T_j = (l_j n) x (-F_t) - M.
+DIBBLE_LANES inline void bond_loads_lanes(const models::BondBatch& b, BondEnds& e) {
+  const int nb = b.count;
+  for (int k = 0; k < nb; ++k) {
+    double u[3], q[3], t[3], m[3];
+    for (int d = 0; d < 3; ++d) {
+      e.f[d][k] = b.fn[k] * b.n[d][k] + b.ft[d][k];
+      u[d] = -e.li[k] * b.n[d][k], q[d] = e.lj[k] * b.n[d][k];
+      t[d] = b.ft[d][k], m[d] = b.torque[d][k];
+    }
+    for (int d = 0; d < 3; ++d) {
+      const int d1 = (d + 1) % 3, d2 = (d + 2) % 3;
+      e.ti[d][k] = (u[d1] * t[d2] - u[d2] * t[d1]) + m[d];
+      e.tj[d][k] = (q[d1] * -t[d2] - q[d2] * -t[d1]) - m[d];
+    }
+  }
+}
+
+DIBBLE_SIMD_VARIANTS(bond_kinematics, (models::BondBatch & b, BondEnds & e), bond_kinematics_lanes, (b, e))
+DIBBLE_SIMD_VARIANTS(bond_loads, (const models::BondBatch& b, BondEnds& e), bond_loads_lanes, (b, e))
+}  // namespace
+
+// Bonds [b0, b1) (models::BondEffect), at the bond centre (bonds.h); the contact effects act
+// separately. Runs of consecutive bonds of one law go to the law as one batch: gather, kinematics,
+// the law's step_batch, loads, then forces and energies added in bond order, so every sum is that of
+// one bond at a time, bit for bit. Scalar code on arrays: with Eigen's 3-vectors here GCC spilled
+// temporaries as two 8-byte stores read back by one 16-byte load (a store-forwarding stall a bond).
+void System::bond_forces(size_t b0, size_t b1, Vec3* F, Vec3* T, double* E) {
+  models::BondBatch batch;
+  BondEnds ends;
+  batch.dt = s_.dt;
+  batch.energy = s_.track_energy;
+  const double* X = p_.x.front().data();
+  const double* V = p_.v.front().data();
+  const double* W = p_.w.front().data();
+  double* Fd = F->data();
+  double* Td = T->data();
+  // The bonds are sorted by si: particle i's force and torque stay in registers over its run.
+  size_t cur = SIZE_MAX;
+  double fi[3] = {}, ti[3] = {};
+  for (size_t first = b0; first < b1;) {
+    const models::PairLaw* law = bonds_.law[first];
+    int nk = 0;
+    for (; nk < kB && first + nk < b1 && bonds_.law[first + nk] == law; ++nk) {
+      const size_t b = first + nk, i = bonds_.si[b], j = bonds_.sj[b];
+      for (int d = 0; d < 3; ++d) {
+        ends.xi[d][nk] = X[3 * i + d], ends.xj[d][nk] = X[3 * j + d];
+        ends.vi[d][nk] = V[3 * i + d], ends.vj[d][nk] = V[3 * j + d];
+        ends.wi[d][nk] = W[3 * i + d], ends.wj[d][nk] = W[3 * j + d];
+      }
+      batch.ri[nk] = p_.r[i], batch.rj[nk] = p_.r[j];
+    }
+    batch.count = nk;
+    // The next batch's bond states (64 bytes a bond, a stream of several MB that the hardware
+    // prefetcher here did not keep ahead of): asked for now, used a batch later.
+    {
+      const size_t next = std::min(first + nk + kB, b1);
+      const char* from = reinterpret_cast<const char*>(bonds_.state.data() + (first + nk) * bonds_.stride());
+      const char* to = reinterpret_cast<const char*>(bonds_.state.data() + next * bonds_.stride());
+      for (const char* a = from; a < to; a += 64) __builtin_prefetch(a, 1);
+    }
+    bond_kinematics(batch, ends);
+    law->bond()->step_batch(batch, bonds_.state.data() + first * bonds_.stride(), bonds_.stride());
+    bond_loads(batch, ends);
+    for (int k = 0; k < nk; ++k) {
+      const size_t b = first + k;
+      if (batch.brk[k] != models::BondBreak::None) {
+        bonds_.breaking[b] = static_cast<uint8_t>(batch.brk[k]);
+        E[kEReleased] += batch.stored[k];
+        continue;
+      }
+      E[kEStored] += batch.stored[k];
+      if (bonds_.si[b] != cur) {
+        if (cur != SIZE_MAX)
+          for (int d = 0; d < 3; ++d) Fd[3 * cur + d] = fi[d], Td[3 * cur + d] = ti[d];
+        cur = bonds_.si[b];
+        for (int d = 0; d < 3; ++d) fi[d] = Fd[3 * cur + d], ti[d] = Td[3 * cur + d];
+      }
+      const size_t j = 3 * size_t(bonds_.sj[b]);
+      for (int d = 0; d < 3; ++d) {
+        fi[d] += ends.f[d][k], ti[d] += ends.ti[d][k];
+        Fd[j + d] -= ends.f[d][k], Td[j + d] += ends.tj[d][k];
+      }
+    }
+    first += nk;
+  }
+  if (cur != SIZE_MAX)
+    for (int d = 0; d < 3; ++d) Fd[3 * cur + d] = fi[d], Td[3 * cur + d] = ti[d];
 }
 
 void System::check_bond_time_step() const {
@@ -388,8 +487,10 @@ void System::forces_and_kick(double h) {
     if (meshes)
       for (size_t i = b; i < e; ++i) meshes_.particle(i, p_, model_, hist_stride_, s_.dt, F, T, mesh_acc_[tid]);
     if (nb) {
-#pragma omp for schedule(static, 256) nowait
-      for (size_t bd = 0; bd < nb; ++bd) bond_force(bd, F, T, E);
+      // Chunks of 256 bonds dealt round the threads (what schedule(static, 256) over bonds gives).
+      const size_t chunks = (nb + kBondChunk - 1) / kBondChunk;
+#pragma omp for schedule(static, 1) nowait
+      for (size_t c = 0; c < chunks; ++c) bond_forces(c * kBondChunk, std::min(nb, (c + 1) * kBondChunk), F, T, E);
     }
     std::copy(E, E + kEStride, te_.begin() + size_t(tid) * kEStride);
     // Add the buffers that hold this block's slots, in thread order.

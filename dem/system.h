@@ -128,7 +128,8 @@ class System {
                     Vec3* Tj, double* E);
   void flush(PairBatch& b, double* E);  // evaluates the batch's contact law and adds its forces
   void wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts, double* E);
-  void bond_force(size_t b, Vec3* F, Vec3* T, double* E);
+  static constexpr size_t kBondChunk = 256;  // bonds a thread takes at a time
+  void bond_forces(size_t b0, size_t b1, Vec3* F, Vec3* T, double* E);
   enum { kEDiss = 0, kEStored, kEWork, kEReleased, kEStride = 4 };
   void check_bond_time_step() const;  // throws std::invalid_argument when unsafe and not forced
 

@@ -12,7 +12,7 @@ add_library(dibble_models_impl STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_data.cpp
   ${DIBBLE_EFFECT_SOURCES})
 target_include_directories(dibble_models_impl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dibble_models_impl PUBLIC Eigen3::Eigen)
+target_link_libraries(dibble_models_impl PUBLIC Eigen3::Eigen dibble_core)
 set_target_properties(dibble_models_impl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(dibble_models INTERFACE)

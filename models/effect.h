@@ -102,6 +102,21 @@ struct BondStiffness {
 
 enum class BondBreak : uint8_t { None = 0, Tension = 1, Shear = 2 };
 
+// Up to kMax consecutive bonds of one law as arrays (structure of arrays, component c of bond k at
+// [c][k], so that each stage is a loop the compiler vectorises): the solver fills the inputs (as
+// BondInput), the law the outputs (as BondOutput) and brk (BondBreak::None for an intact bond).
+struct BondBatch {
+  static constexpr int kMax = 32;
+  int count = 0;
+  double dt = 0.0;
+  bool energy = false;
+  alignas(32) double n[3][kMax], v_rel[3][kMax], w_rel[3][kMax];
+  alignas(32) double dist[kMax], ri[kMax], rj[kMax];
+  alignas(32) double fn[kMax], stored[kMax];
+  alignas(32) double ft[3][kMax], torque[3][kMax];
+  BondBreak brk[kMax];
+};
+
 class BondEffect : public Effect {
  public:
   // Contact-list evaluation does nothing: the bond acts through the bond list.
@@ -112,6 +127,12 @@ class BondEffect : public Effect {
   virtual double contact_radius(double r) const = 0;  // [m]
   // Advances the bond by one step; returns why it broke (then the output is zero and the bond is gone).
   virtual BondBreak step(const BondInput& in, BondOutput& out, double* state) const = 0;
+  // The same for a batch of consecutive bonds of this law, bond k's state at state + k * stride.
+  // Outputs, break flags and the intact bonds' states must equal step()'s bit for bit (the solver
+  // calls only this; the test BondBatch.EqualsOneByOne holds each law to it); a broken bond's state
+  // is left unspecified (the solver removes it). Laws override it to run each stage as one loop over
+  // the batch (SIMD lanes across bonds).
+  virtual void step_batch(BondBatch& b, double* state, int stride) const;
   // The bond's stiffnesses, for the time-step check.
   virtual BondStiffness stiffness() const = 0;
 };

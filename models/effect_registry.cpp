@@ -62,3 +62,23 @@ std::vector<std::string> Registry::names(Role role) const {
 }
 
 }  // namespace dibble::models
+
+namespace dibble::models {
+
+// One bond after another: the reference every law's own batch is held to.
+void BondEffect::step_batch(BondBatch& b, double* state, int stride) const {
+  for (int k = 0; k < b.count; ++k) {
+    BondInput in;
+    in.n = Vec3(b.n[0][k], b.n[1][k], b.n[2][k]);
+    in.dist = b.dist[k], in.ri = b.ri[k], in.rj = b.rj[k];
+    in.v_rel = Vec3(b.v_rel[0][k], b.v_rel[1][k], b.v_rel[2][k]);
+    in.w_rel = Vec3(b.w_rel[0][k], b.w_rel[1][k], b.w_rel[2][k]);
+    in.dt = b.dt, in.energy = b.energy;
+    BondOutput out;
+    b.brk[k] = step(in, out, state + size_t(k) * stride);
+    b.fn[k] = out.fn, b.stored[k] = out.stored;
+    for (int c = 0; c < 3; ++c) b.ft[c][k] = out.ft[c], b.torque[c][k] = out.torque[c];
+  }
+}
+
+}  // namespace dibble::models

@@ -22,10 +22,97 @@
 #include <cmath>
 
 #include "../effect.h"
+#include "simd_variants.h"
 #include "tangent_plane.h"
 
 namespace dibble::models {
 namespace {
+
+// The batch path (ParallelBond::step_batch): step()'s operations, in its order, on arrays over the
+// bonds of a batch (component d of bond k at [d][k]), each stage one loop with independent lanes
+// (core/simd_variants.h: an SSE2 and an AVX2 clone, same bits). Grouping kept from step(): fn and mn
+// take ((v * S) * A) * dt, the vectors v * (S A dt) with one factor.
+struct Constants {
+  double kt_area_dt, kn_half_polar_dt;  // S_t A dt, S_n J/2 dt
+  double sn, st, area, polar, sigma, tau, rb, kb;
+};
+
+struct Work {
+  alignas(32) double fn[BondBatch::kMax], mn[BondBatch::kMax];
+  alignas(32) double f[3][BondBatch::kMax], m[3][BondBatch::kMax];  // F_t, M_t
+  alignas(32) double a[BondBatch::kMax], b[BondBatch::kMax];        // break-test margins
+  alignas(32) double tension[BondBatch::kMax], shear[BondBatch::kMax], b2area2[BondBatch::kMax];
+  Vec3 ft(int k) const { return Vec3(f[0][k], f[1][k], f[2][k]); }
+  Vec3 mt(int k) const { return Vec3(m[0][k], m[1][k], m[2][k]); }
+};
+
+void load_state(int nb, const double* state, int stride, Work& w) {
+  for (int k = 0; k < nb; ++k) {
+    const double* s = state + size_t(k) * stride;
+    w.fn[k] = s[0], w.mn[k] = s[4];
+    for (int d = 0; d < 3; ++d) w.f[d][k] = s[1 + d], w.m[d][k] = s[5 + d];
+  }
+}
+
+void store_state(int nb, const Work& w, double* state, int stride) {
+  for (int k = 0; k < nb; ++k) {
+    double* s = state + size_t(k) * stride;
+    s[0] = w.fn[k], s[4] = w.mn[k];
+    for (int d = 0; d < 3; ++d) s[1 + d] = w.f[d][k], s[5 + d] = w.m[d][k];
+  }
+}
+
+// rotate_into_plane (tangent_plane.h) without branches: unchanged when v.n == 0, zero when nothing
+// is left after the projection, else projected and rescaled to its old length.
+DIBBLE_LANES inline void rotate_lanes(int nb, double (&v)[3][BondBatch::kMax], const double (&n)[3][BondBatch::kMax]) {
+  for (int k = 0; k < nb; ++k) {
+    const double c = (v[0][k] * n[0][k] + v[1][k] * n[1][k]) + v[2][k] * n[2][k];
+    const double l2 = (v[0][k] * v[0][k] + v[1][k] * v[1][k]) + v[2][k] * v[2][k];
+    const double p2 = l2 - c * c;
+    const double f = std::sqrt(l2 / p2);  // NaN where p2 <= 0: not selected then
+    const bool keep = c == 0.0, zero = p2 <= 1e-12 * l2;
+    for (int d = 0; d < 3; ++d) {
+      const double rotated = (v[d][k] - c * n[d][k]) * f;  // computed in every lane, then selected
+      v[d][k] = keep ? v[d][k] : zero ? 0.0 : rotated;
+    }
+  }
+}
+
+// Tangent-plane rotation, the increments of seed eq. 5, the outputs and the margins of eq. 6.
+DIBBLE_LANES inline void advance_lanes(const Constants& c, BondBatch& b, Work& w) {
+  const int nb = b.count;
+  rotate_lanes(nb, w.f, b.n);
+  rotate_lanes(nb, w.m, b.n);
+  // Constants as locals: read through a reference, they could alias the arrays written below, and
+  // GCC would not vectorise.
+  const double dt = b.dt, sn = c.sn, st = c.st, area = c.area, polar = c.polar, rb = c.rb;
+  const double kt = c.kt_area_dt, kb = c.kn_half_polar_dt, sigma = c.sigma, tau = c.tau, k2 = c.kb * c.kb;
+  for (int k = 0; k < nb; ++k) {
+    const double vn = (b.v_rel[0][k] * b.n[0][k] + b.v_rel[1][k] * b.n[1][k]) + b.v_rel[2][k] * b.n[2][k];
+    const double wn = (b.w_rel[0][k] * b.n[0][k] + b.w_rel[1][k] * b.n[1][k]) + b.w_rel[2][k] * b.n[2][k];
+    w.fn[k] -= vn * sn * area * dt;
+    w.mn[k] -= wn * st * polar * dt;
+    for (int d = 0; d < 3; ++d) {
+      w.f[d][k] -= (b.v_rel[d][k] - vn * b.n[d][k]) * kt;
+      w.m[d][k] -= (b.w_rel[d][k] - wn * b.n[d][k]) * kb;
+    }
+  }
+  for (int k = 0; k < nb; ++k) {
+    // sigma_max < -F_n/A + 2 |M_t| R_B/J <=> (2 R_B/J)^2 |M_t|^2 > a^2, a = sigma_max + F_n/A >= 0;
+    // tau_max < |F_t|/A + |M_n| R_B/J <=> |F_t|^2 > b^2 A^2, b = tau_max - |M_n| R_B/J >= 0.
+    w.a[k] = sigma + w.fn[k] / area;
+    w.b[k] = tau - std::fabs(w.mn[k]) * rb / polar;
+    w.tension[k] = k2 * ((w.m[0][k] * w.m[0][k] + w.m[1][k] * w.m[1][k]) + w.m[2][k] * w.m[2][k]);
+    w.shear[k] = (w.f[0][k] * w.f[0][k] + w.f[1][k] * w.f[1][k]) + w.f[2][k] * w.f[2][k];
+    w.b2area2[k] = w.b[k] * w.b[k] * area * area;
+  }
+  for (int k = 0; k < nb; ++k) {
+    b.fn[k] = w.fn[k];
+    for (int d = 0; d < 3; ++d) b.ft[d][k] = w.f[d][k], b.torque[d][k] = w.mn[k] * b.n[d][k] + w.m[d][k];
+  }
+}
+
+DIBBLE_SIMD_VARIANTS(advance, (const Constants& c, BondBatch& b, Work& w), advance_lanes, (c, b, w))
 
 class ParallelBond final : public BondEffect {
  public:
@@ -35,6 +122,7 @@ class ParallelBond final : public BondEffect {
         t_form_(p.at("bond_time")), rc_(p.at("bond_contact_radius")), rb_(p.at("bond_disc_radius")) {
     area_ = M_PI * rb_ * rb_;
     polar_ = 0.5 * M_PI * rb_ * rb_ * rb_ * rb_;
+    kb_ = 2.0 * rb_ / polar_;
   }
 
   double formation_time() const override { return t_form_; }
@@ -58,8 +146,8 @@ class ParallelBond final : public BondEffect {
     mt -= wt * (sn_ * 0.5 * polar_ * in.dt);
     // sigma_max < -F_n/A + 2 |M_t| R_B/J  <=>  2 R_B/J |M_t| > a = sigma_max + F_n/A (no square root);
     // tau_max < |F_t|/A + |M_n| R_B/J    <=>  |F_t|/A > b = tau_max - |M_n| R_B/J.
-    const double a = sigma_ + fn / area_, kb = 2.0 * rb_ / polar_;
-    if (a < 0.0 || kb * kb * mt.squaredNorm() > a * a) return BondBreak::Tension;
+    const double a = sigma_ + fn / area_;
+    if (a < 0.0 || kb_ * kb_ * mt.squaredNorm() > a * a) return BondBreak::Tension;
     const double b = tau_ - std::fabs(mn) * rb_ / polar_;
     if (b < 0.0 || ft.squaredNorm() > b * b * area_ * area_) return BondBreak::Shear;
     out.fn = fn;
@@ -72,6 +160,28 @@ class ParallelBond final : public BondEffect {
     return BondBreak::None;
   }
 
+  void step_batch(BondBatch& b, double* state, int stride) const override {
+    const Constants c{st_ * area_ * b.dt, sn_ * 0.5 * polar_ * b.dt, sn_, st_, area_, polar_, sigma_, tau_, rb_, kb_};
+    Work w;
+    load_state(b.count, state, stride, w);
+    if (b.energy)  // what a bond that breaks now releases
+      for (int k = 0; k < b.count; ++k) b.stored[k] = energy(w.fn[k], w.ft(k), w.mn[k], w.mt(k));
+    advance(c, b, w);
+    for (int k = 0; k < b.count; ++k) {  // which bonds break (seed eq. 6, as in step())
+      b.brk[k] = (w.a[k] < 0.0 || w.tension[k] > w.a[k] * w.a[k])     ? BondBreak::Tension
+                 : (w.b[k] < 0.0 || w.shear[k] > w.b2area2[k]) ? BondBreak::Shear
+                                                               : BondBreak::None;
+      if (b.brk[k] == BondBreak::None) {
+        b.stored[k] = b.energy ? energy(w.fn[k], w.ft(k), w.mn[k], w.mt(k)) : 0.0;
+        continue;
+      }
+      b.fn[k] = 0.0;  // a broken bond gives nothing (its state is left as advanced: it is removed)
+      for (int d = 0; d < 3; ++d) b.ft[d][k] = 0.0, b.torque[d][k] = 0.0;
+      if (!b.energy) b.stored[k] = 0.0;
+    }
+    store_state(b.count, w, state, stride);
+  }
+
  private:
   // Elastic energy of the four linear springs, F^2 / (2 k) each: normal k = S_n A, shear S_t A,
   // torsion S_t J, bending S_n J / 2 (the stiffnesses of the increments above).
@@ -81,7 +191,7 @@ class ParallelBond final : public BondEffect {
            e(mt.squaredNorm(), sn_ * 0.5 * polar_);
   }
   double sn_, st_, sigma_, tau_, t_form_, rc_, rb_;
-  double area_, polar_;
+  double area_, polar_, kb_;
 };
 
 const Registrar reg({

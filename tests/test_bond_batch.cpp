@@ -1,0 +1,134 @@
+// The bond loop runs bonds in batches (BondEffect::step_batch, structure of arrays, SSE2 and AVX2
+// variants: core/simd_variants.h). Each variant must give exactly what step() gives one bond at a
+// time: outputs, break flags and the intact bonds' states, bit for bit, on random bonds that cover
+// every branch (fresh bonds with zero state, tangential state along the axis, bonds that break in
+// tension and in shear, energy tracked or not).
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+
+#include "effect.h"
+#include "simd_variants.h"
+
+using namespace dibble;
+using namespace dibble::models;
+
+namespace {
+
+std::unique_ptr<BondEffect> parallel_bond(double sigma, double tau) {
+  const EffectInfo* info = Registry::instance().find(Role::Bond, "parallel");
+  ParamValues p;
+  for (const auto& s : info->params) p[s.name] = s.def;
+  p["bond_normal_stiffness"] = 2.4e9, p["bond_shear_stiffness"] = 1.7e9;
+  p["bond_normal_strength"] = sigma, p["bond_shear_strength"] = tau;
+  return std::unique_ptr<BondEffect>(static_cast<BondEffect*>(info->make(p).release()));
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+struct Case {
+  BondBatch batch;
+  std::vector<double> state;
+};
+
+// A batch of n random bonds; kind picks the special cases of bond k by k % 8.
+Case random_batch(std::mt19937_64& rng, int n, bool energy) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  Case c;
+  BondBatch& b = c.batch;
+  b.count = n, b.dt = 1e-5, b.energy = energy;
+  c.state.assign(size_t(n) * 8, 0.0);
+  for (int k = 0; k < n; ++k) {
+    Vec3 n3(g(rng), g(rng), g(rng));
+    n3.normalize();
+    for (int d = 0; d < 3; ++d) {
+      b.n[d][k] = n3[d];
+      b.v_rel[d][k] = 0.01 * g(rng);
+      b.w_rel[d][k] = 5.0 * g(rng);
+    }
+    b.dist[k] = 2.2e-3, b.ri[k] = 1e-3, b.rj[k] = 1e-3;
+    double* s = c.state.data() + size_t(k) * 8;
+    switch (k % 8) {
+      case 0: break;  // a fresh bond: F_t . n == 0 exactly (rotate_into_plane returns early)
+      case 1:         // tangential force and moment along the axis: nothing is left after projection
+        for (int d = 0; d < 3; ++d) s[1 + d] = 0.3 * n3[d], s[5 + d] = 1e-6 * n3[d];
+        s[0] = 0.1;
+        break;
+      default:
+        for (int j = 0; j < 8; ++j) s[j] = (j == 0 || j >= 4 ? 1e-5 : 1.0) * g(rng) * (k % 8 == 7 ? 40 : 1);
+    }
+  }
+  return c;
+}
+
+// One bond at a time through step(), the reference: the base class's loop (what a law without a
+// batch of its own gets).
+Case one_by_one(const BondEffect& law, Case c) {
+  law.BondEffect::step_batch(c.batch, c.state.data(), 8);
+  return c;
+}
+
+// Compares outputs and intact states; returns the number of broken bonds seen.
+int expect_same(const Case& ref, const Case& got, const char* what) {
+  int broken = 0;
+  for (int k = 0; k < ref.batch.count; ++k) {
+    SCOPED_TRACE(testing::Message() << what << ", bond " << k);
+    EXPECT_EQ(ref.batch.brk[k], got.batch.brk[k]);
+    if (ref.batch.brk[k] != got.batch.brk[k]) continue;
+    EXPECT_TRUE(same_bits(ref.batch.fn[k], got.batch.fn[k])) << ref.batch.fn[k] << " vs " << got.batch.fn[k];
+    EXPECT_TRUE(same_bits(ref.batch.stored[k], got.batch.stored[k]));
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_TRUE(same_bits(ref.batch.ft[d][k], got.batch.ft[d][k])) << d;
+      EXPECT_TRUE(same_bits(ref.batch.torque[d][k], got.batch.torque[d][k])) << d;
+    }
+    if (ref.batch.brk[k] != BondBreak::None) {
+      ++broken;
+      continue;  // a broken bond's state is unspecified (it is removed)
+    }
+    for (int j = 0; j < 8; ++j) EXPECT_TRUE(same_bits(ref.state[k * 8 + j], got.state[k * 8 + j])) << "slot " << j;
+  }
+  return broken;
+}
+
+}  // namespace
+
+TEST(BondBatch, EqualsOneByOneInBothSimdVariants) {
+  std::mt19937_64 rng(20261215);
+  // Strengths that about a third of the random bonds exceed, in tension or in shear.
+  const auto law = parallel_bond(2e5, 2e5);
+  const bool had = simd_use_avx2;
+  int broken = 0, cases = 0;
+  for (bool avx2 : {false, true}) {
+    if (avx2 && !simd_has_avx2()) continue;  // this machine runs the baseline variant only
+    simd_use_avx2 = avx2;
+    for (bool energy : {false, true})
+      for (int n : {1, 3, 8, 31, 32}) {
+        const Case in = random_batch(rng, n, energy);
+        const Case ref = one_by_one(*law, in);
+        Case got = in;
+        law->step_batch(got.batch, got.state.data(), 8);
+        broken += expect_same(ref, got, avx2 ? "avx2" : "baseline");
+        ++cases;
+      }
+  }
+  simd_use_avx2 = had;
+  EXPECT_GT(broken, cases);  // both branches of the break test were exercised
+}
+
+// A wider stride (a bond list holding a law with more state) leaves the other slots alone.
+TEST(BondBatch, WiderStrideKeepsTheOtherSlots) {
+  std::mt19937_64 rng(7);
+  const auto law = parallel_bond(1e12, 1e12);
+  const Case in = random_batch(rng, 5, false);
+  const Case ref = one_by_one(*law, in);
+  BondBatch b = in.batch;
+  std::vector<double> wide(5 * 10, -7.0);
+  for (int k = 0; k < 5; ++k) std::copy_n(in.state.begin() + k * 8, 8, wide.begin() + k * 10);
+  law->step_batch(b, wide.data(), 10);
+  for (int k = 0; k < 5; ++k) {
+    for (int j = 0; j < 8; ++j) EXPECT_TRUE(same_bits(ref.state[k * 8 + j], wide[k * 10 + j]));
+    EXPECT_EQ(wide[k * 10 + 8], -7.0);
+    EXPECT_EQ(wide[k * 10 + 9], -7.0);
+  }
+}
