@@ -1,5 +1,7 @@
 // `dibble bench`: the settled-bed case, timed after a warm-up, reported as particle-steps per second
 // with the final bed height and kinetic energy (to check the physics against the peer code).
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -28,6 +30,18 @@ int cmd_bench(const BenchOptions& o) {
   std::printf("particle-steps/s %.4g  (per thread %.4g)\n", n * o.steps / wall, n * o.steps / wall / o.threads);
   std::printf("final t %.6g s  bed top %.6g m  kinetic energy %.6g J  coordination %.4g  rebuilds %ld\n", sys.time(),
               top, sys.kinetic_energy(), sys.coordination_number(), sys.rebuilds());
+  // Memory: the process's peak resident set (getrusage; includes the binary and libraries, about
+  // 20 MB) and what the per-pair and per-bond records hold, so that bytes per particle and per
+  // contact can be read off (bench/scaling.sh).
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  const dem::NeighborList& nl = sys.neighbors();
+  const size_t pairs = nl.pairs();
+  const double hist_per_pair = pairs ? 8.0 * nl.hist.size() / pairs : 0.0;
+  std::printf("memory: peak RSS %.1f MiB (%.0f B per particle); neighbour list %zu pairs, %zu touching, "
+              "%.0f B per pair (slot 4, flag 1, history %.0f), %.3g pairs per touching contact\n",
+              ru.ru_maxrss / 1024.0, ru.ru_maxrss * 1024.0 / n, pairs, nl.touching(), 5.0 + hist_per_pair,
+              hist_per_pair, nl.touching() ? double(pairs) / nl.touching() : 0.0);
   if (sys.model().has_bonds())
     std::printf("bonds %zu intact (%.3g per particle), %ld broken\n", sys.bonds().size(), sys.bonds().size() / n,
                 sys.bonds().broken());

@@ -185,8 +185,19 @@ struct System::PairBatch {
   const double Ii = 0.4 * mi * ri * ri + mi * ri * ri, Ij = 0.4 * mj * rj * rj + mj * rj * rj;
   in.roll_inertia = Ii * Ij / (Ii + Ij);
   const double li = ri - 0.5 * in.delta, lj = rj - 0.5 * in.delta;
-  in.v_rel = (p_.v[i] + p_.w[i].cross(-li * in.n)) - (p_.v[j] + p_.w[j].cross(lj * in.n));
-  in.w_rel = p_.w[i] - p_.w[j];
+  // v_i + w_i x (-l_i n) - (v_j + w_j x (l_j n)), on scalars (Eigen's order: cross a1 b2 - a2 b1,
+  // ...): Eigen's temporaries here were spilled as two 8-byte stores read back by one 16-byte load.
+  {
+    const double* n = in.n.data();
+    const double *vi = p_.v[i].data(), *vj = p_.v[j].data(), *wi = p_.w[i].data(), *wj = p_.w[j].data();
+    const double u[3] = {-li * n[0], -li * n[1], -li * n[2]}, q[3] = {lj * n[0], lj * n[1], lj * n[2]};
+    double* vr = in.v_rel.data();
+    double* wr = in.w_rel.data();
+    vr[0] = (vi[0] + (wi[1] * u[2] - wi[2] * u[1])) - (vj[0] + (wj[1] * q[2] - wj[2] * q[1]));
+    vr[1] = (vi[1] + (wi[2] * u[0] - wi[0] * u[2])) - (vj[1] + (wj[2] * q[0] - wj[0] * q[2]));
+    vr[2] = (vi[2] + (wi[0] * u[1] - wi[1] * u[0])) - (vj[2] + (wj[0] * q[1] - wj[1] * q[0]));
+    wr[0] = wi[0] - wj[0], wr[1] = wi[1] - wj[1], wr[2] = wi[2] - wj[2];
+  }
   in.dt = s_.dt;
   in.energy = s_.track_energy;
   b.out[k] = models::ContactOutput{};
@@ -203,11 +214,21 @@ void System::flush(PairBatch& b, double* E) {
     const models::ContactOutput& out = b.out[k];
     E[kEDiss] += out.dissipated;
     E[kEStored] += out.stored;
-    const Vec3 fi = out.fn * in.n + out.ft;
-    c.Fi[c.i] += fi;
-    c.Fj[c.j] -= fi;
-    c.Ti[c.i] += (-c.li * in.n).cross(out.ft) + out.torque;
-    c.Tj[c.j] += (c.lj * in.n).cross(-out.ft) - out.torque;
+    // F_i += f, F_j -= f (f = F_n n + F_t), T_i += (-l_i n) x F_t + M, T_j += (l_j n) x (-F_t) - M,
+    // on scalars for the reason given in pair_contact.
+    const double *n = in.n.data(), *t = out.ft.data(), *m = out.torque.data();
+    const double f[3] = {out.fn * n[0] + t[0], out.fn * n[1] + t[1], out.fn * n[2] + t[2]};
+    const double u[3] = {-c.li * n[0], -c.li * n[1], -c.li * n[2]};
+    const double q[3] = {c.lj * n[0], c.lj * n[1], c.lj * n[2]};
+    double *fi = c.Fi[c.i].data(), *fj = c.Fj[c.j].data(), *ti = c.Ti[c.i].data(), *tj = c.Tj[c.j].data();
+    for (int d = 0; d < 3; ++d) fi[d] += f[d];
+    for (int d = 0; d < 3; ++d) fj[d] -= f[d];
+    ti[0] += (u[1] * t[2] - u[2] * t[1]) + m[0];
+    ti[1] += (u[2] * t[0] - u[0] * t[2]) + m[1];
+    ti[2] += (u[0] * t[1] - u[1] * t[0]) + m[2];
+    tj[0] += (q[1] * -t[2] - q[2] * -t[1]) - m[0];
+    tj[1] += (q[2] * -t[0] - q[0] * -t[2]) - m[1];
+    tj[2] += (q[0] * -t[1] - q[1] * -t[0]) - m[2];
   }
   b.n = 0;
 }
