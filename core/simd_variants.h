@@ -17,8 +17,10 @@
 namespace dibble {
 // Whether the AVX2 variants run: the machine has AVX2 and DIBBLE_NO_AVX2 is unset (tests switch it to
 // compare the two variants; both give the same bits).
-inline bool simd_use_avx2 = __builtin_cpu_supports("avx2") && !std::getenv("DIBBLE_NO_AVX2");
-inline bool simd_has_avx2() { return __builtin_cpu_supports("avx2"); }
+// (__builtin_cpu_init first: this runs among the static constructors, and GCC documents the call
+// as needed there.)
+inline bool simd_has_avx2() { return __builtin_cpu_init(), __builtin_cpu_supports("avx2"); }
+inline bool simd_use_avx2 = simd_has_avx2() && !std::getenv("DIBBLE_NO_AVX2");
 }  // namespace dibble
 #define DIBBLE_LANES __attribute__((always_inline))
 #define DIBBLE_SIMD_VARIANTS(name, params, body, args)                             \
