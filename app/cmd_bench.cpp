@@ -37,10 +37,12 @@ int cmd_bench(const BenchOptions& o) {
   getrusage(RUSAGE_SELF, &ru);
   const dem::NeighborList& nl = sys.neighbors();
   const size_t pairs = nl.pairs();
+  // Per listed pair: partner slot, partner id (kept for the history carry-over at the next build),
+  // touching flag, contact history.
   const double hist_per_pair = pairs ? 8.0 * nl.hist.size() / pairs : 0.0;
   std::printf("memory: peak RSS %.1f MiB (%.0f B per particle); neighbour list %zu pairs, %zu touching, "
-              "%.0f B per pair (slot 4, flag 1, history %.0f), %.3g pairs per touching contact\n",
-              ru.ru_maxrss / 1024.0, ru.ru_maxrss * 1024.0 / n, pairs, nl.touching(), 5.0 + hist_per_pair,
+              "%.0f B per pair (slot 4, partner id 8, flag 1, history %.0f), %.3g pairs per touching contact\n",
+              ru.ru_maxrss / 1024.0, ru.ru_maxrss * 1024.0 / n, pairs, nl.touching(), 13.0 + hist_per_pair,
               hist_per_pair, nl.touching() ? double(pairs) / nl.touching() : 0.0);
   if (sys.model().has_bonds())
     std::printf("bonds %zu intact (%.3g per particle), %ld broken\n", sys.bonds().size(), sys.bonds().size() / n,

@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <tuple>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -154,6 +155,18 @@ struct System::PairBatch {
 // i relative to j) then keep their meaning when a rebuild stores the pair under the other
 // particle's row.
 // Inlined into the pair loop (worth 9 % of the bed benchmark: GCC keeps it a call otherwise).
+namespace {
+// a x b on plain arrays, in Eigen's order (a1 b2 - a2 b1, a2 b0 - a0 b2, a0 b1 - a1 b0), so results
+// equal Vec3::cross bit for bit. The contact and bond loops use it instead of Eigen's 3-vectors: GCC
+// spilled those temporaries as two 8-byte stores read back by one 16-byte load, a store-forwarding
+// stall per contact or bond.
+[[gnu::always_inline]] inline void cross(const double* a, const double* b, double* out) {
+  out[0] = a[1] * b[2] - a[2] * b[1];
+  out[1] = a[2] * b[0] - a[0] * b[2];
+  out[2] = a[0] * b[1] - a[1] * b[0];
+}
+}  // namespace
+
 [[gnu::always_inline]] inline void System::pair_contact(size_t i, size_t j, double* hist, uint8_t& touch,
                                                         PairBatch& b, Vec3* Fi, Vec3* Ti, Vec3* Fj, Vec3* Tj,
                                                         double* E) {
@@ -185,18 +198,15 @@ struct System::PairBatch {
   const double Ii = 0.4 * mi * ri * ri + mi * ri * ri, Ij = 0.4 * mj * rj * rj + mj * rj * rj;
   in.roll_inertia = Ii * Ij / (Ii + Ij);
   const double li = ri - 0.5 * in.delta, lj = rj - 0.5 * in.delta;
-  // v_i + w_i x (-l_i n) - (v_j + w_j x (l_j n)), on scalars (Eigen's order: cross a1 b2 - a2 b1,
-  // ...): Eigen's temporaries here were spilled as two 8-byte stores read back by one 16-byte load.
-  {
+  {  // v_i + w_i x (-l_i n) - (v_j + w_j x (l_j n)), on scalars (see cross)
     const double* n = in.n.data();
-    const double *vi = p_.v[i].data(), *vj = p_.v[j].data(), *wi = p_.w[i].data(), *wj = p_.w[j].data();
+    const double *vi = p_.v[i].data(), *vj = p_.v[j].data();
     const double u[3] = {-li * n[0], -li * n[1], -li * n[2]}, q[3] = {lj * n[0], lj * n[1], lj * n[2]};
-    double* vr = in.v_rel.data();
-    double* wr = in.w_rel.data();
-    vr[0] = (vi[0] + (wi[1] * u[2] - wi[2] * u[1])) - (vj[0] + (wj[1] * q[2] - wj[2] * q[1]));
-    vr[1] = (vi[1] + (wi[2] * u[0] - wi[0] * u[2])) - (vj[1] + (wj[2] * q[0] - wj[0] * q[2]));
-    vr[2] = (vi[2] + (wi[0] * u[1] - wi[1] * u[0])) - (vj[2] + (wj[0] * q[1] - wj[1] * q[0]));
-    wr[0] = wi[0] - wj[0], wr[1] = wi[1] - wj[1], wr[2] = wi[2] - wj[2];
+    double wu[3], wq[3];
+    cross(p_.w[i].data(), u, wu);
+    cross(p_.w[j].data(), q, wq);
+    for (int d = 0; d < 3; ++d) in.v_rel[d] = (vi[d] + wu[d]) - (vj[d] + wq[d]);
+    in.w_rel = p_.w[i] - p_.w[j];
   }
   in.dt = s_.dt;
   in.energy = s_.track_energy;
@@ -214,21 +224,21 @@ void System::flush(PairBatch& b, double* E) {
     const models::ContactOutput& out = b.out[k];
     E[kEDiss] += out.dissipated;
     E[kEStored] += out.stored;
-    // F_i += f, F_j -= f (f = F_n n + F_t), T_i += (-l_i n) x F_t + M, T_j += (l_j n) x (-F_t) - M,
-    // on scalars for the reason given in pair_contact.
+    // F_i += f, F_j -= f (f = F_n n + F_t), T_i += (-l_i n) x F_t + M, T_j += (l_j n) x (-F_t) - M
     const double *n = in.n.data(), *t = out.ft.data(), *m = out.torque.data();
-    const double f[3] = {out.fn * n[0] + t[0], out.fn * n[1] + t[1], out.fn * n[2] + t[2]};
-    const double u[3] = {-c.li * n[0], -c.li * n[1], -c.li * n[2]};
-    const double q[3] = {c.lj * n[0], c.lj * n[1], c.lj * n[2]};
+    const double u[3] = {-c.li * n[0], -c.li * n[1], -c.li * n[2]}, q[3] = {c.lj * n[0], c.lj * n[1], c.lj * n[2]};
+    const double mt[3] = {-t[0], -t[1], -t[2]};
+    double ut[3], qt[3];
+    cross(u, t, ut);
+    cross(q, mt, qt);
     double *fi = c.Fi[c.i].data(), *fj = c.Fj[c.j].data(), *ti = c.Ti[c.i].data(), *tj = c.Tj[c.j].data();
-    for (int d = 0; d < 3; ++d) fi[d] += f[d];
-    for (int d = 0; d < 3; ++d) fj[d] -= f[d];
-    ti[0] += (u[1] * t[2] - u[2] * t[1]) + m[0];
-    ti[1] += (u[2] * t[0] - u[0] * t[2]) + m[1];
-    ti[2] += (u[0] * t[1] - u[1] * t[0]) + m[2];
-    tj[0] += (q[1] * -t[2] - q[2] * -t[1]) - m[0];
-    tj[1] += (q[2] * -t[0] - q[0] * -t[2]) - m[1];
-    tj[2] += (q[0] * -t[1] - q[1] * -t[0]) - m[2];
+    for (int d = 0; d < 3; ++d) {
+      const double f = out.fn * n[d] + t[d];
+      fi[d] += f;
+      fj[d] -= f;
+      ti[d] += ut[d] + m[d];
+      tj[d] += qt[d] - m[d];
+    }
   }
   b.n = 0;
 }
@@ -299,22 +309,23 @@ DIBBLE_LANES inline void bond_kinematics_lanes(models::BondBatch& b, BondEnds& e
   for (int k = 0; k < nb; ++k) {
     const double dx = e.xi[0][k] - e.xj[0][k], dy = e.xi[1][k] - e.xj[1][k], dz = e.xi[2][k] - e.xj[2][k];
     const double dist = std::sqrt((dx * dx + dy * dy) + dz * dz);
-    const double nx = dx / dist, ny = dy / dist, nz = dz / dist;
-    const double half_delta = 0.5 * (b.ri[k] + b.rj[k] - dist);  // bond_lever_arms (bonds.h)
-    const double li = b.ri[k] - half_delta, lj = b.rj[k] - half_delta;
-    b.n[0][k] = nx, b.n[1][k] = ny, b.n[2][k] = nz;
+    b.n[0][k] = dx / dist, b.n[1][k] = dy / dist, b.n[2][k] = dz / dist;
     b.dist[k] = dist;
-    e.li[k] = li, e.lj[k] = lj;
+    std::tie(e.li[k], e.lj[k]) = bond_lever_arms(b.ri[k], b.rj[k], dist);
   }
+  // (A second loop: as one loop GCC did not vectorise it.)
   for (int k = 0; k < nb; ++k) {
-    const double nx = b.n[0][k], ny = b.n[1][k], nz = b.n[2][k], li = e.li[k], lj = e.lj[k];
-    const double ux = -li * nx, uy = -li * ny, uz = -li * nz;  // from i's centre to the bond centre
-    const double qx = lj * nx, qy = lj * ny, qz = lj * nz;     // from j's centre
-    // v_i + w_i x u - (v_j + w_j x q)
-    b.v_rel[0][k] = (e.vi[0][k] + (e.wi[1][k] * uz - e.wi[2][k] * uy)) - (e.vj[0][k] + (e.wj[1][k] * qz - e.wj[2][k] * qy));
-    b.v_rel[1][k] = (e.vi[1][k] + (e.wi[2][k] * ux - e.wi[0][k] * uz)) - (e.vj[1][k] + (e.wj[2][k] * qx - e.wj[0][k] * qz));
-    b.v_rel[2][k] = (e.vi[2][k] + (e.wi[0][k] * uy - e.wi[1][k] * ux)) - (e.vj[2][k] + (e.wj[0][k] * qy - e.wj[1][k] * qx));
-    for (int d = 0; d < 3; ++d) b.w_rel[d][k] = e.wi[d][k] - e.wj[d][k];
+    double u[3], q[3], wi[3], wj[3], wu[3], wq[3];
+    for (int d = 0; d < 3; ++d) {
+      u[d] = -e.li[k] * b.n[d][k], q[d] = e.lj[k] * b.n[d][k];  // centres of i and j -> bond centre
+      wi[d] = e.wi[d][k], wj[d] = e.wj[d][k];
+    }
+    cross(wi, u, wu);
+    cross(wj, q, wq);
+    for (int d = 0; d < 3; ++d) {
+      b.v_rel[d][k] = (e.vi[d][k] + wu[d]) - (e.vj[d][k] + wq[d]);  // v_i + w_i x u - (v_j + w_j x q)
+      b.w_rel[d][k] = wi[d] - wj[d];
+    }
   }
 }
 
@@ -323,17 +334,15 @@ DIBBLE_LANES inline void bond_kinematics_lanes(models::BondBatch& b, BondEnds& e
 DIBBLE_LANES inline void bond_loads_lanes(const models::BondBatch& b, BondEnds& e) {
   const int nb = b.count;
   for (int k = 0; k < nb; ++k) {
-    double u[3], q[3], t[3], m[3];
+    double u[3], q[3], t[3], mt[3], ut[3], qt[3];
     for (int d = 0; d < 3; ++d) {
       e.f[d][k] = b.fn[k] * b.n[d][k] + b.ft[d][k];
       u[d] = -e.li[k] * b.n[d][k], q[d] = e.lj[k] * b.n[d][k];
-      t[d] = b.ft[d][k], m[d] = b.torque[d][k];
+      t[d] = b.ft[d][k], mt[d] = -b.ft[d][k];
     }
-    for (int d = 0; d < 3; ++d) {
-      const int d1 = (d + 1) % 3, d2 = (d + 2) % 3;
-      e.ti[d][k] = (u[d1] * t[d2] - u[d2] * t[d1]) + m[d];
-      e.tj[d][k] = (q[d1] * -t[d2] - q[d2] * -t[d1]) - m[d];
-    }
+    cross(u, t, ut);
+    cross(q, mt, qt);
+    for (int d = 0; d < 3; ++d) e.ti[d][k] = ut[d] + b.torque[d][k], e.tj[d][k] = qt[d] - b.torque[d][k];
   }
 }
 
@@ -344,8 +353,7 @@ DIBBLE_SIMD_VARIANTS(bond_loads, (const models::BondBatch& b, BondEnds& e), bond
 // Bonds [b0, b1) (models::BondEffect), at the bond centre (bonds.h); the contact effects act
 // separately. Runs of consecutive bonds of one law go to the law as one batch: gather, kinematics,
 // the law's step_batch, loads, then forces and energies added in bond order, so every sum is that of
-// one bond at a time, bit for bit. Scalar code on arrays: with Eigen's 3-vectors here GCC spilled
-// temporaries as two 8-byte stores read back by one 16-byte load (a store-forwarding stall a bond).
+// one bond at a time, bit for bit (scalar code on arrays: see cross).
 void System::bond_forces(size_t b0, size_t b1, Vec3* F, Vec3* T, double* E) {
   models::BondBatch batch;
   BondEnds ends;

@@ -61,9 +61,6 @@ std::vector<std::string> Registry::names(Role role) const {
   return v;
 }
 
-}  // namespace dibble::models
-
-namespace dibble::models {
 
 // One bond after another: the reference every law's own batch is held to.
 void BondEffect::step_batch(BondBatch& b, double* state, int stride) const {
