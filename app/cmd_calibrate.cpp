@@ -97,8 +97,14 @@ int cmd_calibrate_fit(const CalibrateOptions& o) {
   return 0;
 }
 
+// An override "test.NAME=VALUE" is the test parameter NAME=VALUE (as --param): the way a
+// measurement file's conditions, a model version's sets or a design's factors reach the test's
+// own parameters (its particle size, box, stresses), which are not scenario keys.
 experiments::VirtualTestOptions virtual_test(const CalibrateOptions& o) {
-  return {o.params, o.overrides, o.out, o.threads, o.replicates};
+  experiments::VirtualTestOptions v{o.params, {}, o.out, o.threads, o.replicates};
+  for (const auto& x : o.overrides)
+    (x.rfind("test.", 0) == 0 ? v.params : v.overrides).push_back(x.rfind("test.", 0) == 0 ? x.substr(5) : x);
+  return v;
 }
 
 int cmd_calibrate_repose(const CalibrateOptions& o) { return experiments::run_repose_test(virtual_test(o), std::cout); }

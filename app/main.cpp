@@ -199,7 +199,8 @@ int main(int argc, char** argv) {
   // The options every virtual-test verb shares: test parameters, scenario overrides, threads, output.
   const auto test_options = [&co](CLI::App* c, const std::string& params) {
     c->add_option("--param", co.params, "test parameter NAME=VALUE: " + params + " (repeatable)");
-    c->add_option("--set", co.overrides, "scenario override, e.g. pairs.soil-steel.rolling_friction=0.2 (repeatable)");
+    c->add_option("--set", co.overrides, "scenario override, e.g. pairs.soil-steel.rolling_friction=0.2; test.NAME=VALUE is the test "
+                                         "parameter NAME (as --param: how a measurement file's conditions set it) (repeatable)");
     c->add_option("--threads", co.threads, "OpenMP threads (per case)")->capture_default_str();
     c->add_option("--out", co.out, "output directory (a campaign's: rerun to resume)")->capture_default_str();
   };

@@ -20,6 +20,45 @@ bool is_flow_plane(const dem::SeriesData& s) {
   return s.column("flow") > 0 && s.column("cumulative") > 0 && s.column("crossings") > 0;
 }
 
+// The mean interface mass flow in each phase of cup 0's pass (the seed's Fig. 9 describes the flow
+// phase by phase: slight from entry to the lowest point, rising while the duckbill opens, wave-like
+// while it leaves, then steady at -0.00187 kg/s) and its steady value after the exit: the mean over
+// the second half of the time from the exit to the run's end (the soil has had the first half to
+// come to rest). NaN where the run lacks the events or the sensor.
+void add_flow_phases(std::vector<Metric>& out, const dem::H5Reader& f, const std::string& plane, const std::vector<RunEvent>& ev) {
+  Series flow;
+  if (!plane.empty()) {
+    const dem::SeriesData s = f.series(plane);
+    flow = {s.column_values(0), s.column_values(s.column("flow"))};
+  }
+  auto mean = [&](double from, double to) {
+    return flow.t.empty() || std::isnan(from) || std::isnan(to) || !(to > from) ? kNaN : series_mean(flow, from, to);
+  };
+  const double entry = first_event(ev, "entry"), lowest = first_event(ev, "lowest point"), open = first_event(ev, "max opening"),
+               exit = first_event(ev, "exit"), end = flow.t.empty() ? kNaN : flow.t.back();
+  const std::string of = plane.empty() ? "" : " of the mass-flow plane '" + plane + "'";
+  out.push_back({"mass_flow_entry_lowest", "kg/s", mean(entry, lowest), "mean flow" + of + " from cup 0's entry to its lowest point"});
+  out.push_back({"mass_flow_lowest_opening", "kg/s", mean(lowest, open), "mean flow" + of + " from the lowest point to the largest opening"});
+  out.push_back({"mass_flow_opening_exit", "kg/s", mean(open, exit), "mean flow" + of + " from the largest opening to the exit"});
+  out.push_back({"mass_flow_final", "kg/s", mean(0.5 * (exit + end), end),
+                 "steady flow" + of + " after the exit: its mean over the second half of the time from the exit to the end"});
+}
+
+// The soil's speed at cup 0's lowest point and largest opening (the seed's Figs. 7-8: "the maximum
+// velocity of soil particles at the contact interface", 0.10279 and 0.26138 m/s), read three ways
+// (planting_observer.cpp): touching the cup, within one diameter of it, within 60 mm of the tip.
+void add_event_speeds(std::vector<Metric>& out, const std::string& path) {
+  const std::pair<const char*, const char*> events[] = {{"lowest point", "lowest"}, {"max opening", "max_opening"}};
+  const std::pair<const char*, const char*> readings[] = {
+      {"interface", "max speed touching cup"}, {"layer", "max speed within one diameter of cup"}, {"tip", "max speed near tip"}};
+  const char* where[] = {"touching cup 0 (its jaws included)", "within one particle diameter of cup 0's surfaces",
+                         "within 60 mm of cup 0's tip"};
+  for (const auto& [event, tag] : events)
+    for (int k = 0; k < 3; ++k)
+      out.push_back({std::string(readings[k].first) + "_speed_" + tag, "m/s", event_value(path, event, readings[k].second),
+                     std::string("largest soil speed ") + where[k] + " at its " + event});
+}
+
 }  // namespace
 
 std::vector<Metric> planting_metrics(const std::string& path, const std::string& flow_sensor) {
@@ -81,6 +120,8 @@ std::vector<Metric> planting_metrics(const std::string& path, const std::string&
   out.push_back({"reflux_mass", "kg", reflux,
                  "soil flowing back down through the mass-flow plane" + (sensor.empty() ? std::string() : " '" + sensor + "'") +
                      " after the tip's exit (net, downwards positive)"});
+  add_flow_phases(out, f, planes.empty() ? std::string() : planes.front(), events);
+  add_event_speeds(out, path);
   return out;
 }
 

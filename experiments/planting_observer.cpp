@@ -4,8 +4,9 @@
 //     mechanism starts;
 //   - the entry and exit of the driver's focus (cup 0's tip) through that surface: the events
 //     "entry" and "exit";
-//   - at every event, the soil's speed within 60 mm of the tip (largest and mean): the "max speed
-//     near tip" and "mean speed" of /series/events, and a summary line;
+//   - at every event, the soil's speed (event_speeds below): at the contact interface (the particles
+//     touching cup 0 and its jaws, the seed's Figs. 7-8), one diameter off it, and within 60 mm of
+//     the tip: columns of /series/events, and a summary line;
 //   - the hole left behind: /series/hole (depth, length, width, columns) and a summary line.
 #include <algorithm>
 #include <cmath>
@@ -13,12 +14,59 @@
 #include <sstream>
 
 #include "observer.h"
+#include "tri_closest.h"
 #include "surface_map.h"
 
 namespace dibble::experiments {
 namespace {
 
 constexpr double kSpeedRadius = 0.06;  // [m] around the tip: the soil a planting cup sets moving
+
+// The soil's speed at an event. The seed (Zeng et al. 2021, Figs. 7-8) reports "the maximum velocity
+// of soil particles at the contact interface" from EDEM's speed colouring: the lab-frame speed of
+// the soil the duckbill touches. "At the contact interface" is read three ways, so that a result's
+// sensitivity to the reading shows: touching (the centre within its radius of cup 0's or its jaws'
+// surfaces: the particles in contact), one layer (within 3 radii: the touching ones and the next
+// diameter), and the older 60 mm sphere around the tip.
+struct EventSpeeds {
+  double touch_max = 0, touch_mean = 0, layer_max = 0, near_max = 0, near_mean = 0;
+  long touching = 0, near = 0;
+};
+
+// Distance from x to the nearest surface of the bodies, when below `reach` (else +inf).
+double distance_to(const std::vector<const dem::MeshBody*>& bodies, const Vec3& x, double reach) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const dem::MeshBody* b : bodies) {
+    const auto& v = b->world_vertices();
+    const auto& tris = b->mesh().tris;
+    for (size_t t = 0; t < tris.size(); ++t) {
+      if ((x - b->world_centroid(t)).norm() > b->bounding_radius(t) + std::min(reach, best)) continue;
+      best = std::min(best, (x - dem::closest_on_triangle(x, v[tris[t][0]], v[tris[t][1]], v[tris[t][2]]).q).norm());
+    }
+  }
+  return best;
+}
+
+EventSpeeds event_speeds(const dem::System& sys, const Vec3& tip) {
+  std::vector<const dem::MeshBody*> cup;  // cup 0 and its jaws (mechanism/planter.cpp's link names)
+  for (const char* n : {"cup0", "cup0_jaw_front", "cup0_jaw_rear"})
+    if (const dem::MeshBody* b = sys.meshes().find(n)) cup.push_back(b);
+  EventSpeeds s;
+  double touch_sum = 0, near_sum = 0;
+  const auto& p = sys.particles();
+  for (size_t i = 0; i < p.size(); ++i) {
+    const double speed = p.v[i].norm();
+    if ((p.x[i] - tip).norm() < kSpeedRadius) s.near_max = std::max(s.near_max, speed), near_sum += speed, ++s.near;
+    if (cup.empty()) continue;
+    const double d = distance_to(cup, p.x[i], 3 * p.r[i]);
+    if (d <= 3 * p.r[i]) s.layer_max = std::max(s.layer_max, speed);
+    if (d <= p.r[i]) s.touch_max = std::max(s.touch_max, speed), touch_sum += speed, ++s.touching;
+  }
+  s.touch_mean = s.touching ? touch_sum / s.touching : 0.0;
+  s.near_mean = s.near ? near_sum / s.near : 0.0;
+  if (cup.empty()) s.touch_max = s.touch_mean = s.layer_max = std::numeric_limits<double>::quiet_NaN();
+  return s;
+}
 
 class PlantingObserver final : public coupling::CouplingObserver {
  public:
@@ -36,18 +84,18 @@ class PlantingObserver final : public coupling::CouplingObserver {
     return {};
   }
 
-  std::vector<std::string> event_columns() const override { return {"max speed near tip [m/s]", "mean speed [m/s]"}; }
+  std::vector<std::string> event_columns() const override {
+    return {"max speed near tip [m/s]", "mean speed [m/s]", "max speed touching cup [m/s]", "mean speed touching cup [m/s]",
+            "particles touching cup [-]", "max speed within one diameter of cup [m/s]"};
+  }
 
   coupling::EventRecord on_event(const dem::System& sys, const Vec3& tip, const std::string&) override {
-    double vmax = 0, vsum = 0;
-    long n = 0;
-    const auto& p = sys.particles();
-    for (size_t i = 0; i < p.size(); ++i)
-      if ((p.x[i] - tip).norm() < kSpeedRadius) vmax = std::max(vmax, p.v[i].norm()), vsum += p.v[i].norm(), ++n;
+    const EventSpeeds s = event_speeds(sys, tip);
     std::ostringstream os;
-    os << "largest particle speed within 60 mm of the tip " << vmax << " m/s (mean " << (n ? vsum / n : 0) << " m/s over " << n
-       << " particles)";
-    return {os.str(), {vmax, n ? vsum / n : 0.0}};
+    os << "largest particle speed touching cup 0 " << s.touch_max << " m/s (mean " << s.touch_mean << " m/s over " << s.touching
+       << " particles), within one diameter of it " << s.layer_max << " m/s, within 60 mm of the tip " << s.near_max << " m/s (mean "
+       << s.near_mean << " m/s over " << s.near << " particles)";
+    return {os.str(), {s.near_max, s.near_mean, s.touch_max, s.touch_mean, double(s.touching), s.layer_max}};
   }
 
   void record(dem::H5Writer& out, const dem::System& sys) override {

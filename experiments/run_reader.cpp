@@ -77,9 +77,20 @@ std::vector<RunEvent> run_events(const std::string& h5) {
   for (size_t r = 0; r < s.rows(); ++r) {
     const int code = static_cast<int>(s.at(r, 1));
     for (const auto& [c, n] : names)
-      if (c == code) out.push_back({n, s.at(r, 0)});
+      if (c == code) out.push_back({n, s.at(r, 0), r});
   }
   return out;
+}
+
+double event_value(const std::string& h5, const std::string& name, const std::string& column) {
+  const auto events = run_events(h5);
+  const auto e = std::find_if(events.begin(), events.end(), [&](const RunEvent& x) { return x.name == name; });
+  if (e == events.end()) return NAN;
+  dem::H5Reader f(h5);
+  const dem::SeriesData s = f.series("events");
+  for (size_t k = 2; k < s.columns.size(); ++k)
+    if (s.columns[k] == column || s.columns[k].substr(0, s.columns[k].find(" [")) == column) return s.at(e->row, static_cast<int>(k));
+  return NAN;
 }
 
 double first_event(const std::vector<RunEvent>& events, const std::string& name) {

@@ -23,10 +23,15 @@ double csv_column(const std::string& path, const std::string& column, bool mean_
 struct RunEvent {
   std::string name;
   double t;
+  size_t row = 0;  // of /series/events
 };
 std::vector<RunEvent> run_events(const std::string& h5);
 // The first time event `name` happened; NaN when it did not.
 double first_event(const std::vector<RunEvent>& events, const std::string& name);
+// Column `column` of /series/events (an observer's, e.g. "max speed touching cup [m/s]"; matched
+// with or without its " [unit]") at the first row of event `name`; NaN when the run has no such
+// event or column (older runs recorded fewer columns).
+double event_value(const std::string& h5, const std::string& name, const std::string& column);
 
 // Reductions of a series (t increasing) over [from, to] (inclusive, NaN bounds: the whole series).
 double series_max(const Series& s, double from = NAN, double to = NAN);

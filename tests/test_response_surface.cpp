@@ -350,3 +350,14 @@ TEST(Shear, PeakShearStressRisesWithNormalStress) {
   EXPECT_NE(read_text(dir + "/log.txt").find("Coulomb fit (seed eq. 1): C = "), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(dir + "/s/shear.png"));
 }
+
+// A scenario override test.NAME=VALUE is the virtual test's parameter NAME (how a measurement
+// file's conditions set a test's particle size or box): its checks are the --param ones.
+TEST(ResponseSurface, TestPrefixedOverridesAreTheVirtualTestsParameters) {
+  const std::string dir = fresh_dir("dibble_test_overrides");
+  EXPECT_NE(run_cli(dir, "calibrate shear --set test.box=-0.03 --out " + dir + "/a"), 0);
+  EXPECT_NE(read_text(dir + "/log.txt").find("--param box must be positive"), std::string::npos) << read_text(dir + "/log.txt");
+  EXPECT_NE(run_cli(dir, "calibrate repose --set test.funnel=0.03 --out " + dir + "/b"), 0);
+  EXPECT_NE(read_text(dir + "/log.txt").find("funnel"), std::string::npos) << read_text(dir + "/log.txt");
+  EXPECT_NE(read_text(dir + "/log.txt").find("outlet"), std::string::npos) << read_text(dir + "/log.txt");  // what is allowed
+}
