@@ -132,6 +132,7 @@ int main(int argc, char** argv) {
     auto* m = c->add_option("--model", lo.model, "model version file (TOML: name, parent, sets; default: the scenarios as they are)");
     if (model_required) m->required();
     c->add_option("--set", lo.sets, "extra section.key=value for every experiment (repeatable)");
+    c->add_option("--only", lo.only, "use only these experiments of the file, by name (repeatable, or a,b)")->delimiter(',');
     c->add_option("--out", lo.out, "working folder (runs, reports)");
     c->add_option("--beds", lo.beds, "folder of settled beds shared by every model version (default OUT/beds)");
     c->add_option("--ledger", lo.ledger, "model ledger folder: record this version's errors");

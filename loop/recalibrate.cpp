@@ -109,7 +109,7 @@ int recalibrate(const Request& c, std::ostream& log) {
   const double predicted = sf.chi2(best);
   const Response fitted = ensemble_response(ex, m, sets_at(fits, best), o, "recalibrate-" + tag + "-verify", log);
   ModelVersion next = m;
-  next.parent = m.name, next.name = tag, next.fitted_to = c.measurements;
+  next.parent = m.name, next.name = tag, next.fitted_to = data_label(c);
   next.note = "dibble recalibrate:";
   for (const auto& f : fits) next.note += " " + f.key + " in [" + std::to_string(f.low) + ", " + std::to_string(f.high) + "]";
   for (const auto& f : fits)  // the fitted keys replace the model's values

@@ -1,6 +1,7 @@
 #include "session.h"
 #include "atomic_file.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -48,9 +49,30 @@ void check_scenarios(const std::vector<Experiment>& ex, const ModelVersion& m, c
   }
 }
 
+// --only: the named experiments of the file, in the file's order; a name it lacks is an error
+// that lists what it has.
+std::vector<Experiment> only_named(std::vector<Experiment> ex, const Request& r) {
+  if (r.only.empty()) return ex;
+  std::string names;
+  for (const auto& e : ex) names += (names.empty() ? "" : ", ") + e.name;
+  for (const auto& n : r.only)
+    if (std::none_of(ex.begin(), ex.end(), [&](const Experiment& e) { return e.name == n; }))
+      throw std::invalid_argument("--only " + n + ": " + r.measurements + " has no experiment of that name (it has: " + names + ")");
+  ex.erase(std::remove_if(ex.begin(), ex.end(),
+                          [&](const Experiment& e) { return std::find(r.only.begin(), r.only.end(), e.name) == r.only.end(); }),
+           ex.end());
+  return ex;
+}
+
 Session open_session(const Request& r) {
-  Session s{load_measurements(r.measurements), model_of(r), loop_options(r)};
+  Session s{only_named(load_measurements(r.measurements), r), model_of(r), loop_options(r)};
   check_scenarios(s.ex, s.m, r.measurements);
+  return s;
+}
+
+std::string data_label(const Request& r) {
+  std::string s = r.measurements;
+  for (size_t k = 0; k < r.only.size(); ++k) s += (k ? ", " : " (experiments ") + r.only[k] + (k + 1 == r.only.size() ? ")" : "");
   return s;
 }
 
@@ -78,7 +100,7 @@ double report(const Response& resp, const ModelVersion& m, const Request& r, con
   write_file_atomically(dir + "/compare.txt", text);
   log << text;
   if (!r.ledger.empty()) {
-    ledger_add(r.ledger, m, r.measurements, rows, chi2, n, describe(ex, m));
+    ledger_add(r.ledger, m, data_label(r), rows, chi2, n, describe(ex, m));
     log << "ledger " << r.ledger << ": model " << m.name << " recorded\n";
   }
   experiments::plot_with("plot_compare.py", dir, log);

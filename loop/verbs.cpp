@@ -61,7 +61,7 @@ int diagnose(const Request& c, std::ostream& log) {
     std::string added;
     for (size_t k : d.r.selected) added += "+" + (d.candidates[k].parameter() ? d.candidates[k].param : d.candidates[k].effect);
     next.name = c.name.empty() ? m.name + added : c.name;
-    next.fitted_to = c.measurements;
+    next.fitted_to = data_label(c);
     save_model(next, dir + "/next_model.toml");
     log << "the model with it: " << dir << "/next_model.toml (compare it, or refine with dibble recalibrate)\n";
   }

@@ -23,10 +23,15 @@ struct Request {
   double alpha = 0.05;              // diagnose: false-alarm rate of each selection step
   int max_effects = 3;              // diagnose: forward selection stops there
   std::vector<std::string> fits;    // recalibrate: KEY=LOW:HIGH
+  std::vector<std::string> only;    // the measurement file's experiments to use, by name (default: all)
   int jobs = 2, threads = 1;
   calibration::ExecutorSpec executor;  // where the runs go (local, or a Slurm cluster)
   bool no_scatter = false, from_beds = false;
 };
+
+// What the request's models are fitted to and judged by, for the ledger: the measurement file,
+// with the experiments named when --only picked some.
+std::string data_label(const Request& r);
 
 int compare(const Request& r, std::ostream& log);
 int diagnose(const Request& r, std::ostream& log);

@@ -111,3 +111,37 @@ TEST(Measurements, WrittenElsewhereTheyNameTheSameScenario) {
   EXPECT_EQ(back[0].scenario, a + "/s.toml");
   EXPECT_EQ(back[0].kind, ex[0].kind);  // the same registered type
 }
+
+// The seed end to end (issue #19): its lab tests at the planting's particle size and its planting
+// results in one file; every channel is one its type has, every scenario loads (dibble measurements).
+TEST(Measurements, TheSeedsLabAndPlantingResultsInOneFile) {
+  const std::string file = std::string(DIBBLE_SOURCE_DIR) + "/examples/seed/measurements.toml";
+  const auto ex = load_measurements(file);
+  ASSERT_EQ(ex.size(), 3u);
+  EXPECT_EQ(ex[0].scalars[0].value, 36.23);
+  EXPECT_EQ(ex[1].scalars[0].value, 20.46e3);
+  EXPECT_EQ(ex[1].scalars[1].value, 15.64);
+  EXPECT_EQ(ex[2].scalars[0].channel, "interface_speed_lowest");
+  EXPECT_EQ(ex[2].scalars[0].value, 0.10279);
+  EXPECT_EQ(ex[2].scalars[1].value, 0.26138);
+  EXPECT_EQ(ex[2].scalars[2].value, -0.00187);
+  for (const auto& e : ex)
+    for (const auto& s : e.scalars) EXPECT_GT(s.uncertainty, 0) << e.name << " " << s.channel;
+  // The lab tests run at the planting's 3 mm particles (test parameters through test.NAME).
+  for (size_t k : {0u, 1u})
+    EXPECT_NE(std::find(ex[k].conditions.begin(), ex[k].conditions.end(), "test.radius=0.003"), ex[k].conditions.end()) << ex[k].name;
+  const std::string dir = fresh_dir("dibble_measurements_seed");
+  ASSERT_EQ(run_cli(dir, "measurements " + file), 0) << read_text(dir + "/log.txt");
+}
+
+// --only picks experiments of a file by name; a name the file lacks is refused before any run,
+// with the names it has.
+TEST(Measurements, OnlyNamesExperimentsTheFileHas) {
+  const std::string dir = fresh_dir("dibble_measurements_only");
+  const std::string file = std::string(DIBBLE_SOURCE_DIR) + "/examples/seed/measurements.toml";
+  EXPECT_NE(run_cli(dir, "compare " + file + " --only direct-shear-seed,shear --out " + dir + "/w"), 0);
+  const std::string log = read_text(dir + "/log.txt");
+  EXPECT_NE(log.find("--only shear: "), std::string::npos) << log;
+  EXPECT_NE(log.find("(it has: repose-seed, direct-shear-seed, planting-seed)"), std::string::npos) << log;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/w/runs"));
+}
