@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# The seed end to end (issue #19; examples/seed/README.md): the seed's Table 4/5 refit, its soil
+# calibrated at the planting's 3 mm particles (bonds fitted to its direct shear test), the loop
+# asked about what stays out of reach, its planting run with the calibrated soil compared with
+# its planting results, and a report: OUT/REPORT.md with PNGs.
+#
+#   bash examples/seed/reproduce.sh [--quick] [OUT]
+#
+# --quick: cheaper tests and the short planting run (examples/seed/measurements_quick.toml), so
+# that it finishes in minutes (CI runs it); default OUT: seed_out (seed_quick with --quick).
+# Resumable: every run lives in OUT/loop/runs under an id naming its content, so a second call
+# reuses every finished run (kill it at any time; rerun the same command). JOBS (default 2) runs
+# at a time, THREADS (default 1) each; DIBBLE names the binary (default ./build/app/dibble).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+
+QUICK=0
+OUT=""
+for a in "$@"; do
+  case "$a" in
+    --quick) QUICK=1 ;;
+    -h | --help) sed -n '2,13p' "$0"; exit 0 ;;
+    -*) echo "reproduce.sh: unknown option $a (allowed: --quick, --help)" >&2; exit 2 ;;
+    *) OUT="$a" ;;
+  esac
+done
+D=${DIBBLE:-./build/app/dibble}
+[ -x "$D" ] || bash scripts/build.sh
+JOBS=${JOBS:-2}
+THREADS=${THREADS:-1}
+HAND=examples/seed/bonded_soil.toml
+LAB=repose-seed,direct-shear-seed
+if [ "$QUICK" = 1 ]; then
+  M=examples/seed/measurements_quick.toml
+  OUT=${OUT:-seed_quick}
+  # The bonds' two strengths (3 x 3 runs; the stiffness as hand-picked).
+  FITS=(--fit pairs.soil-soil.bond_normal_strength=1e4:4e4 --fit pairs.soil-soil.bond_shear_strength=2e4:8e4)
+  DIAGNOSE=(--candidates soil-soil.rolling_friction,soil-steel.rolling_friction)
+else
+  M=examples/seed/measurements.toml
+  OUT=${OUT:-seed_out}
+  # Both strengths and the normal stiffness (Box-Behnken, 13 runs).
+  FITS=(--fit pairs.soil-soil.bond_normal_strength=1e4:4e4 --fit pairs.soil-soil.bond_shear_strength=1e4:4e4
+        --fit pairs.soil-soil.bond_normal_stiffness=5e7:2e8)
+  DIAGNOSE=(--candidates parameters)
+fi
+W=$OUT/loop
+L=$OUT/ledger
+CAL=seed-bonded-shear
+COMMON=(--out "$W" --jobs "$JOBS" --threads "$THREADS")
+mkdir -p "$OUT"
+step() { echo; echo "== $(date +%H:%M:%S) $*"; }
+
+step "1/6 the seed's Table 4 refit (its Box-Behnken design, 29 runs; the target 36.23 deg)"
+"$D" calibrate fit calibration/data/seed_table4.csv --model seed-cubic --snap-levels --response repose_angle_deg \
+  --factor pairs.soil-soil.restitution=0.15:0.75 --factor pairs.soil-steel.restitution=0.2:0.5 \
+  --factor pairs.soil-steel.friction=0.5:1.2 --factor pairs.soil-steel.rolling_friction=0.05:0.2 \
+  --target 36.23 --out "$OUT/table4" | tee "$OUT/table4.log"
+# The same data with a plain quadratic (15 terms): the seed's 25-term model leaves 4 degrees of
+# freedom, all pure error, and passes through every one of its 24 edge runs.
+"$D" calibrate fit calibration/data/seed_table4.csv --model quadratic --response repose_angle_deg \
+  --factor pairs.soil-soil.restitution=0.15:0.75 --factor pairs.soil-steel.restitution=0.2:0.5 \
+  --factor pairs.soil-steel.friction=0.5:1.2 --factor pairs.soil-steel.rolling_friction=0.05:0.2 \
+  --target 36.23 --out "$OUT/table4_quadratic" > "$OUT/table4_quadratic.log"
+
+step "2/6 the hand-picked bonded soil on the lab tests (repose, shear at 3 mm)"
+"$D" compare "$M" --only "$LAB" --model "$HAND" --no-scatter --ledger "$L" "${COMMON[@]}"
+
+step "3/6 the bonds recalibrated to the seed's direct shear test"
+"$D" recalibrate "$M" --only direct-shear-seed --model "$HAND" "${FITS[@]}" --name "$CAL" --no-scatter --ledger "$L" "${COMMON[@]}"
+MODEL=$W/recalibrate-$CAL/model.toml
+
+step "4/6 the calibrated soil on both lab tests"
+"$D" compare "$M" --only "$LAB" --model "$MODEL" --no-scatter --ledger "$L" "${COMMON[@]}"
+
+step "5/6 the loop asked what the repose test lacks (${DIAGNOSE[*]})"
+"$D" diagnose "$M" --only repose-seed --model "$MODEL" "${DIAGNOSE[@]}" "${COMMON[@]}" | tee "$OUT/diagnose.log"
+
+step "6/6 planting: the hand-picked and the calibrated soil against the seed's planting results"
+# One run at a time, with every thread the jobs would have had (--quick: the calibrated soil only).
+PLANT=(--out "$W" --jobs 1 --threads $((JOBS * THREADS)))
+[ "$QUICK" = 1 ] || "$D" compare "$M" --only planting-seed --model "$HAND" --no-scatter --ledger "$L" "${PLANT[@]}"
+"$D" compare "$M" --only planting-seed --model "$MODEL" --no-scatter --ledger "$L" "${PLANT[@]}"
+
+step "report"
+"$D" history "$L" > "$OUT/history.txt"
+/usr/bin/python3 examples/seed/report.py "$OUT" "$M" $([ "$QUICK" = 1 ] && echo --quick)
+echo "wrote $OUT/REPORT.md"
