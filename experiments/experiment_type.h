@@ -53,6 +53,16 @@ class ExperimentType {
   // Before anything runs: throws std::invalid_argument naming `file`, the experiment and the
   // channel when one of its channels cannot be compared.
   virtual void check(const Experiment& e, const std::string& file) const {}
+  // The scenario a type without a scenario file generates for experiment `e` under `overrides`
+  // (the virtual lab tests: their test.NAME overrides set the test's parameters), as TOML; "" for
+  // types that run e.scenario. What the loop reads the model's soil pairs and materials from.
+  virtual std::string generated_scenario(const Experiment& e, const std::vector<std::string>& overrides) const { return ""; }
+  // For a type that packs its own soil (no bed): the overrides that give replicate r = 1, 2, ...
+  // another packing under `overrides` (the loop's model scatter); none: it is not replicated.
+  // Types with a bed are replicated through their scenario's factory seeds instead.
+  virtual std::vector<std::string> packing_sets(const Experiment& e, const std::vector<std::string>& overrides, int r) const {
+    return {};
+  }
 
   const ChannelSpec* channel(const std::string& name) const;
   std::vector<std::string> channel_names() const;

@@ -26,6 +26,19 @@ class Repose final : public ExperimentType {
   Repose()
       : ExperimentType({"repose", "angle of repose of a heap from a funnel (dibble calibrate repose)", "", false, false,
                         {{"repose_angle", "deg", "angle of repose of the heap"}}}) {}
+  std::string generated_scenario(const Experiment&, const std::vector<std::string>& overrides) const override {
+    ReposeSpec spec;
+    for (const auto& o : overrides)
+      if (o.rfind("test.", 0) == 0) set_repose_param(spec, o.substr(5));
+    return repose_scenario(spec);
+  }
+  // Replicate r packs with test seed + 1000 r (the seed a condition gives, or the test's default).
+  std::vector<std::string> packing_sets(const Experiment&, const std::vector<std::string>& overrides, int r) const override {
+    ReposeSpec spec;
+    for (const auto& o : overrides)
+      if (o.rfind("test.seed=", 0) == 0) set_repose_param(spec, o.substr(5));
+    return {"test.seed=" + std::to_string(spec.seed + 1000L * r)};
+  }
   std::vector<std::string> run_args(const Experiment&) const override { return {"calibrate", "repose"}; }
   double model_scalar(const Experiment&, const std::string&, const std::string& dir) const override {
     return csv_column(dir + "/repose.csv", "angle", true);

@@ -28,6 +28,19 @@ class Shear final : public ExperimentType {
                         {{"cohesion", "Pa", "Coulomb cohesion C"},
                          {"friction_angle", "deg", "internal friction angle phi"},
                          {"peak_shear_stress", "Pa", "peak shear stress at the experiment's normal stress"}}}) {}
+  std::string generated_scenario(const Experiment&, const std::vector<std::string>& overrides) const override {
+    ShearSpec spec;
+    for (const auto& o : overrides)
+      if (o.rfind("test.", 0) == 0) set_shear_param(spec, o.substr(5));
+    return shear_scenario(spec, spec.stresses.front());
+  }
+  // Replicate r packs with test seed + 1000 r (the seed a condition gives, or the test's default).
+  std::vector<std::string> packing_sets(const Experiment&, const std::vector<std::string>& overrides, int r) const override {
+    ShearSpec spec;
+    for (const auto& o : overrides)
+      if (o.rfind("test.seed=", 0) == 0) set_shear_param(spec, o.substr(5));
+    return {"test.seed=" + std::to_string(spec.seed + 1000L * r)};
+  }
   std::vector<std::string> run_args(const Experiment&) const override { return {"calibrate", "shear"}; }
   double model_scalar(const Experiment&, const std::string& channel, const std::string& dir) const override {
     return csv_column(dir + "/coulomb.csv", channel == "cohesion" ? "cohesion" : "phi", false);

@@ -202,7 +202,7 @@ Diagnosis diagnose(const std::vector<Experiment>& ex, const ModelVersion& m, con
   if (base_out) *base_out = base;
   const Response rep = replicate_response(ex, m, o, log);
   for (const auto& e : ex)
-    if (!e.type_of().has_bed())
+    if (!e.type_of().has_bed() && e.type_of().packing_sets(e, m.overrides_for(e), 1).empty())
       log << "diagnosis: experiment '" << e.name << "' (" << e.type << ") makes its own packing: its model scatter is not estimated, "
           << "its stated uncertainty alone counts\n";
 

@@ -1,5 +1,6 @@
 #include "model_info.h"
 
+#include <optional>
 #include <set>
 
 #include <toml++/toml.h>
@@ -12,12 +13,31 @@ namespace dibble::loop {
 using app::load_scenario;
 using app::Scenario;
 
+namespace {
+// The scenario experiment `e` runs under model `m`: its file, or the one its type generates (the
+// virtual lab tests, whose test.NAME overrides are the test's parameters, not scenario keys).
+// None for a type that neither has a bed nor generates one.
+std::optional<Scenario> model_scenario(const Experiment& e, const ModelVersion& m) {
+  const auto over = m.overrides_for(e);
+  const std::string text = e.type_of().generated_scenario(e, over);
+  if (!text.empty()) {
+    std::vector<std::string> rest;
+    for (const auto& o : over)
+      if (o.rfind("test.", 0) != 0) rest.push_back(o);
+    return app::load_scenario_text(text, e.name + " (" + e.type + " test, generated)", rest);
+  }
+  if (!e.type_of().has_bed()) return std::nullopt;
+  return load_scenario(e.scenario, over);
+}
+}  // namespace
+
 std::vector<PairInfo> soil_pairs(const std::vector<Experiment>& ex, const ModelVersion& m) {
   std::vector<PairInfo> out;
   std::set<std::string> seen;
   for (const auto& e : ex) {
-    if (!e.type_of().has_bed()) continue;
-    const Scenario sc = load_scenario(e.scenario, m.overrides_for(e));
+    const auto scenario = model_scenario(e, m);
+    if (!scenario) continue;
+    const Scenario& sc = *scenario;
     std::set<std::string> soil;
     for (const auto& f : sc.factories) soil.insert(sc.materials[f.material].name);
     for (const auto& p : sc.pairs) {
@@ -37,10 +57,10 @@ std::vector<std::pair<std::string, double>> soil_moduli(const std::vector<Experi
   std::vector<std::pair<std::string, double>> out;
   std::set<std::string> seen;
   for (const auto& e : ex) {
-    if (!e.type_of().has_bed()) continue;
-    const Scenario sc = load_scenario(e.scenario, m.overrides_for(e));
-    for (const auto& f : sc.factories) {
-      const auto mat = models::complete_material(sc.materials[f.material]);
+    const auto sc = model_scenario(e, m);
+    if (!sc) continue;
+    for (const auto& f : sc->factories) {
+      const auto mat = models::complete_material(sc->materials[f.material]);
       if (seen.insert(mat.name).second) out.push_back({mat.name, mat.shear_modulus});
     }
   }

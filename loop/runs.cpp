@@ -219,18 +219,22 @@ std::vector<Variant> replicate_variants(const std::vector<Experiment>& ex, const
                                         const std::vector<std::string>& extra_sets, int replicates) {
   std::vector<Variant> v;
   std::vector<std::string> types;
+  auto own_seed = [&](const Experiment& e) { return !e.type_of().packing_sets(e, m.overrides_for(e), 1).empty(); };
   for (const auto& e : ex)
-    if (e.type_of().has_bed()) types.push_back(e.type);
-  if (types.empty()) return v;  // repose and shear tests only: their packings are their own
+    if (e.type_of().has_bed() || own_seed(e)) types.push_back(e.type);
+  if (types.empty()) return v;  // no experiment can be packed again
   for (int r = 1; r <= replicates; ++r) {
-    // Tests without a bed (repose, shear: their own seeds) take the model's own run, which is the
-    // right one only without extra sets; with them they run again (the same run: no spread).
+    // A type that can be packed neither way takes the model's own run, which is the right one
+    // only without extra sets; with them it runs again (the same run: no spread).
     Variant x{"rep" + std::to_string(r), extra_sets, extra_sets.empty() ? types : std::vector<std::string>{}};
     x.fresh_packing = true;
     for (const auto& e : ex)
-      if (e.type_of().has_bed())
+      if (e.type_of().has_bed()) {
         for (const auto& f : load_scenario(e.scenario, m.overrides_for(e)).factories)
           x.by_experiment[e.name].push_back("factories." + f.name + ".seed=" + std::to_string(f.seed + 1000 * r));
+      } else {  // the lab tests pack their own soil: their seed (repose, shear)
+        for (const auto& s : e.type_of().packing_sets(e, m.overrides_for(e), r)) x.by_experiment[e.name].push_back(s);
+      }
     v.push_back(x);
   }
   return v;
@@ -278,8 +282,8 @@ Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, 
     s[c] = local_spread(runs);
     for (size_t i = 0; i < s[c].size(); ++i) out << base[c].experiment << "," << base[c].channel << "," << i << "," << s[c][i] << "\n";
   }
-  std::ofstream(cache + ".partial") << out.str();
-  fs::rename(cache + ".partial", cache);
+  fs::create_directories(beds_dir(o));  // lab tests alone settle no beds: the folder may not exist yet
+  write_file_atomically(cache, out.str());
   return s;
 }
 

@@ -70,6 +70,12 @@ Session open_session(const Request& r) {
   return s;
 }
 
+std::string folder_suffix(const Request& r) {
+  std::string s;
+  for (size_t k = 0; k < r.only.size(); ++k) s += (k ? "+" : "-") + r.only[k];
+  return s;
+}
+
 std::string data_label(const Request& r) {
   std::string s = r.measurements;
   for (size_t k = 0; k < r.only.size(); ++k) s += (k ? ", " : " (experiments ") + r.only[k] + (k + 1 == r.only.size() ? ")" : "");

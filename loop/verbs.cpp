@@ -21,8 +21,9 @@ namespace fs = std::filesystem;
 int compare(const Request& c, std::ostream& log) {
   const auto [ex, m, o] = open_session(c);
   const Response r = ensemble_response(ex, m, {}, o, "compare-" + m.name, log);
-  report(r, m, c, ex, c.out + "/compare-" + m.name, log);
-  log << "wrote " << c.out << "/compare-" << m.name << "/compare.csv, compare.txt, overlay.csv, compare.png\n";
+  const std::string dir = c.out + "/compare-" + m.name + folder_suffix(c);
+  report(r, m, c, ex, dir, log);
+  log << "wrote " << dir << "/compare.csv, compare.txt, overlay.csv, compare.png\n";
   return 0;
 }
 
@@ -45,7 +46,7 @@ int diagnose(const Request& c, std::ostream& log) {
   dopt.null_draws = std::max(1000, static_cast<int>(std::ceil(20 / c.alpha)));
   Response base;
   const Diagnosis d = loop::diagnose(ex, m, o, dopt, log, &base);
-  const std::string dir = c.out + "/diagnose-" + m.name;
+  const std::string dir = c.out + "/diagnose-" + m.name + folder_suffix(c);
   fs::create_directories(dir);
   write_file_atomically(dir + "/diagnosis.csv", diagnosis_csv(d));
   write_file_atomically(dir + "/remaining.csv", remaining_csv(d));

@@ -32,6 +32,10 @@ struct Request {
 // What the request's models are fitted to and judged by, for the ledger: the measurement file,
 // with the experiments named when --only picked some.
 std::string data_label(const Request& r);
+// The end of a verb's report folder (compare-MODEL..., diagnose-MODEL...): "" for the whole file,
+// "-" and the --only names joined by "+" otherwise, so that one model judged on two subsets keeps
+// both reports.
+std::string folder_suffix(const Request& r);
 
 int compare(const Request& r, std::ostream& log);
 int diagnose(const Request& r, std::ostream& log);

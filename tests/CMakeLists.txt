@@ -28,3 +28,9 @@ if(DIBBLE_BUILD_PYTHON)
                        ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DIBBLE_CLI=$<TARGET_FILE:dibble>;DIBBLE_SOURCE_DIR=${CMAKE_SOURCE_DIR};OMP_WAIT_POLICY=PASSIVE")
   add_dependencies(dibble_tests dibble_python)
 endif()
+
+# The seed end to end, quick variant (issue #19): examples/seed/reproduce.sh --quick, then its
+# report and calibration checked (tests/seed/check_report.py). Started early (COST) beside the rest.
+add_test(NAME seed_quick COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/seed/check_report.py ${CMAKE_SOURCE_DIR}
+                                 ${CMAKE_BINARY_DIR}/seed_quick $<TARGET_FILE:dibble>)
+set_tests_properties(seed_quick PROPERTIES TIMEOUT 3600 COST 90000 ENVIRONMENT "JOBS=1;THREADS=1;OMP_WAIT_POLICY=PASSIVE")

@@ -4,7 +4,9 @@ wrote (the Table 4 refit, the loop's compare/recalibrate/diagnose folders, the l
 runs' results.h5). It computes nothing the pipeline did not: it reads, tabulates and plots, and
 states for every seed number whether ours lies within two standard deviations of it.
 
-Usage: /usr/bin/python3 examples/seed/report.py OUT MEASUREMENTS [--quick]
+Usage: /usr/bin/python3 examples/seed/report.py OUT MEASUREMENTS FINAL_MODEL [--quick]
+(FINAL_MODEL: the model version the planting ran with: the calibrated one, or the diagnosis' next
+model when it proposed one.)
 (Debian's /usr/bin/python3 has h5py and matplotlib from python3-h5py and python3-matplotlib.)
 """
 import csv
@@ -25,6 +27,8 @@ import matplotlib.pyplot as plt
 HAND = "seed-bonded-handpicked"
 CAL = "seed-bonded-shear"
 SEED_FINAL_FLOW = -0.00187  # kg/s, the seed's Fig. 9 after the planter left
+LAB = "-repose-seed+direct-shear-seed"  # the report folders' ends (dibble compare --only ...)
+PLANT = "-planting-seed"
 
 
 def read_csv(path):
@@ -50,6 +54,11 @@ def model_sets(path):
     return re.findall(r"['\"]([^'\"]+=[^'\"]*)['\"]", m.group(1)) if m else []
 
 
+def model_name(path):
+    m = re.search(r'^name\s*=\s*["\']([^"\']*)["\']', open(path).read(), re.M)
+    return m.group(1) if m else os.path.basename(path)
+
+
 def find_run(work, scenario, sets):
     """The folder of the model's own run of `scenario`: its command line holds every set and no
     other packing seed (the loop's pool and its beds; the newest when several match)."""
@@ -69,6 +78,7 @@ def find_run(work, scenario, sets):
 def fmt(x, unit=""):
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "n/a"
+    x = x + 0.0  # no "-0"
     a = abs(x)
     s = f"{x:.4g}" if (a == 0 or 1e-3 <= a < 1e5) else f"{x:.3e}"
     return s + (" " + unit if unit else "")
@@ -130,7 +140,8 @@ def table(rows, header):
 def main():
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     quick = "--quick" in sys.argv
-    out, meas = args[0], args[1]
+    out, meas, final_file = args[0], args[1], args[2]
+    final = model_name(final_file)
     work = os.path.join(out, "loop")
     md = []
     md.append("# The seed end to end" + (" (quick variant)" if quick else ""))
@@ -143,7 +154,7 @@ def main():
     if quick:
         md.append("")
         md.append("**Quick variant**: cheaper tests (the shear test at two stresses, half the repose soil, the short "
-                  "planting run of `examples/planting.toml`), the bonds' normal strength the only fitted key. These "
+                  "planting run of `examples/planting_test.toml`, 10 mm particles), no replicate packings. These "
                   "numbers show that the pipeline runs end to end; they are not the comparison with the seed (the "
                   "full run's are in the README).")
 
@@ -166,7 +177,7 @@ def main():
     # 2. Calibration of the bonds.
     md.append("\n## 2. The soil calibrated at 3 mm\n")
     rows = []
-    for name, folder in ((HAND, f"compare-{HAND}"), (CAL, f"compare-{CAL}")):
+    for name, folder in [(HAND, f"compare-{HAND}{LAB}"), (CAL, f"compare-{CAL}{LAB}")] + ([(final, f"compare-{final}{LAB}")] if final != CAL else []):
         ov = overlay(os.path.join(work, folder))
         for (e, ch), (m, y, s, unit) in sorted(ov.items()):
             if e == "planting-seed":
@@ -187,7 +198,7 @@ def main():
 
     # 3. The loop on what is out of reach.
     md.append("\n## 3. What the loop says the repose test lacks\n")
-    dia = glob.glob(os.path.join(work, "diagnose-*", "diagnosis.txt"))
+    dia = glob.glob(os.path.join(work, "diagnose-*-repose-seed", "diagnosis.txt"))
     if dia:
         text = open(sorted(dia)[-1]).read()
         md.append("```\n" + "\n".join(text.splitlines()[:40]) + "\n```")
@@ -197,8 +208,8 @@ def main():
     # 4. Planting.
     md.append("\n## 4. Planting with the calibrated soil against the seed's planting results\n")
     rows = []
-    for name in (HAND, CAL):
-        ov = overlay(os.path.join(work, f"compare-{name}"))
+    for name in (HAND, final):
+        ov = overlay(os.path.join(work, f"compare-{name}{PLANT}"))
         for (e, ch), (m, y, s, unit) in sorted(ov.items()):
             if e != "planting-seed":
                 continue
@@ -207,8 +218,8 @@ def main():
     if rows:
         md.append(table(rows, ["model", "channel", "seed", "sigma", "ours", "ours - seed", "z", "verdict"]))
     runs = []
-    sc = "planting.toml" if quick else "planting_seed.toml"
-    for name, model_file in ((HAND, "examples/seed/bonded_soil.toml"), (CAL, os.path.join(work, f"recalibrate-{CAL}", "model.toml"))):
+    sc = "planting_test.toml" if quick else "planting_seed.toml"
+    for name, model_file in ((HAND, "examples/seed/bonded_soil.toml"), (final, final_file)):
         if os.path.exists(model_file):
             d = find_run(work, sc, model_sets(model_file))
             if d:
@@ -231,20 +242,24 @@ def main():
         plot_flow(runs, os.path.join(out, "mass_flow.png"))
         md.append("\n![mass flow against the seed's Fig. 9](mass_flow.png)")
 
-    # 5. The ledger.
-    md.append("\n## 5. The error, version by version (the ledger)\n")
-    hist = os.path.join(out, "history.txt")
-    if os.path.exists(hist):
-        md.append("```\n" + open(hist).read().strip() + "\n```")
-    if os.path.exists(os.path.join(out, "ledger", "history.png")):
-        md.append("\n![history](ledger/history.png)")
+    # 5. The ledgers: the lab tests, and planting (each compares versions on the same data).
+    md.append("\n## 5. The error, version by version (the ledgers)\n")
+    for title, txt, png in (("lab tests (repose, shear)", "history.txt", "ledger/history.png"),
+                            ("planting", "history_planting.txt", "ledger_planting/history.png")):
+        md.append(f"**{title}**\n")
+        if os.path.exists(os.path.join(out, txt)):
+            md.append("```\n" + "\n".join(l for l in open(os.path.join(out, txt)).read().strip().splitlines()
+                                            if not l.startswith(("wrote", "plot:"))) + "\n```")
+        if os.path.exists(os.path.join(out, png)):
+            md.append(f"\n![history]({png})\n")
 
     # 6. Verdict, from the tables above.
     md.append("\n## 6. Verdict\n")
-    cal = overlay(os.path.join(work, f"compare-{CAL}"))
+    cal = overlay(os.path.join(work, f"compare-{final}{LAB}"))
+    cal.update(overlay(os.path.join(work, f"compare-{final}{PLANT}")))
     agree = [f"{e} {ch}" for (e, ch), (m, y, s, _) in sorted(cal.items()) if abs((y - m) / s) <= 2]
     differ = [f"{e} {ch} (z = {(y - m) / s:+.1f})" for (e, ch), (m, y, s, _) in sorted(cal.items()) if abs((y - m) / s) > 2]
-    md.append("With the calibrated soil, within two standard deviations of the seed: " + (", ".join(agree) or "nothing") + ".")
+    md.append(f"With the final soil ({final}), within two standard deviations of the seed: " + (", ".join(agree) or "nothing") + ".")
     md.append("\nOutside them: " + (", ".join(differ) or "nothing") + ".")
     if dia:
         v = [l for l in open(sorted(dia)[-1]).read().splitlines() if re.match(r"^(EXPLAINED|PARTIAL|UNEXPLAINED|NOTHING MISSING)", l)]

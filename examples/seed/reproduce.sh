@@ -6,8 +6,8 @@
 #
 #   bash examples/seed/reproduce.sh [--quick] [OUT]
 #
-# --quick: cheaper tests and the short planting run (examples/seed/measurements_quick.toml), so
-# that it finishes in minutes (CI runs it); default OUT: seed_out (seed_quick with --quick).
+# --quick: cheaper tests and a small planting run (examples/seed/measurements_quick.toml), so that
+# it finishes in minutes (CI runs it); default OUT: seed_out (seed_quick with --quick).
 # Resumable: every run lives in OUT/loop/runs under an id naming its content, so a second call
 # reuses every finished run (kill it at any time; rerun the same command). JOBS (default 2) runs
 # at a time, THREADS (default 1) each; DIBBLE names the binary (default ./build/app/dibble).
@@ -35,7 +35,9 @@ if [ "$QUICK" = 1 ]; then
   OUT=${OUT:-seed_quick}
   # The bonds' two strengths (3 x 3 runs; the stiffness as hand-picked).
   FITS=(--fit pairs.soil-soil.bond_normal_strength=1e4:4e4 --fit pairs.soil-soil.bond_shear_strength=2e4:8e4)
-  DIAGNOSE=(--candidates soil-soil.rolling_friction,soil-steel.rolling_friction)
+  # One candidate (the full run: every parameter).
+  DIAGNOSE=(--candidates soil-soil.rolling_friction)
+  PLANT_DIAGNOSE=()
 else
   M=examples/seed/measurements.toml
   OUT=${OUT:-seed_out}
@@ -43,6 +45,9 @@ else
   FITS=(--fit pairs.soil-soil.bond_normal_strength=1e4:4e4 --fit pairs.soil-soil.bond_shear_strength=1e4:4e4
         --fit pairs.soil-soil.bond_normal_stiffness=5e7:2e8)
   DIAGNOSE=(--candidates parameters)
+  # Planting probes continue from the settled, bonded bed at 5 s (--from-beds): the friction of
+  # the soil on the planter and the bonds' strength, the soil's own parameters the shear test fixed.
+  PLANT_DIAGNOSE=(--candidates soil-steel.friction,soil-steel.rolling_friction)
 fi
 W=$OUT/loop
 L=$OUT/ledger
@@ -51,7 +56,7 @@ COMMON=(--out "$W" --jobs "$JOBS" --threads "$THREADS")
 mkdir -p "$OUT"
 step() { echo; echo "== $(date +%H:%M:%S) $*"; }
 
-step "1/6 the seed's Table 4 refit (its Box-Behnken design, 29 runs; the target 36.23 deg)"
+step "1/7 the seed's Table 4 refit (its Box-Behnken design, 29 runs; the target 36.23 deg)"
 "$D" calibrate fit calibration/data/seed_table4.csv --model seed-cubic --snap-levels --response repose_angle_deg \
   --factor pairs.soil-soil.restitution=0.15:0.75 --factor pairs.soil-steel.restitution=0.2:0.5 \
   --factor pairs.soil-steel.friction=0.5:1.2 --factor pairs.soil-steel.rolling_friction=0.05:0.2 \
@@ -63,26 +68,43 @@ step "1/6 the seed's Table 4 refit (its Box-Behnken design, 29 runs; the target 
   --factor pairs.soil-steel.friction=0.5:1.2 --factor pairs.soil-steel.rolling_friction=0.05:0.2 \
   --target 36.23 --out "$OUT/table4_quadratic" > "$OUT/table4_quadratic.log"
 
-step "2/6 the hand-picked bonded soil on the lab tests (repose, shear at 3 mm)"
-"$D" compare "$M" --only "$LAB" --model "$HAND" --no-scatter --ledger "$L" "${COMMON[@]}"
+step "2/7 the hand-picked bonded soil on the lab tests (repose, shear at 3 mm)"
+# With 5 replicate packings of each test (the model's own scatter, kept for every later version:
+# each is judged with the same uncertainty, and the model is the mean of 3 packings).
+"$D" compare "$M" --only "$LAB" --model "$HAND" --ledger "$L" "${COMMON[@]}"
 
-step "3/6 the bonds recalibrated to the seed's direct shear test"
+step "3/7 the bonds recalibrated to the seed's direct shear test"
 "$D" recalibrate "$M" --only direct-shear-seed --model "$HAND" "${FITS[@]}" --name "$CAL" --no-scatter --ledger "$L" "${COMMON[@]}"
 MODEL=$W/recalibrate-$CAL/model.toml
 
-step "4/6 the calibrated soil on both lab tests"
-"$D" compare "$M" --only "$LAB" --model "$MODEL" --no-scatter --ledger "$L" "${COMMON[@]}"
+step "4/7 the calibrated soil on both lab tests"
+"$D" compare "$M" --only "$LAB" --model "$MODEL" --ledger "$L" "${COMMON[@]}"
 
-step "5/6 the loop asked what the repose test lacks (${DIAGNOSE[*]})"
+step "5/7 the loop asked what the repose test lacks (${DIAGNOSE[*]})"
 "$D" diagnose "$M" --only repose-seed --model "$MODEL" "${DIAGNOSE[@]}" "${COMMON[@]}" | tee "$OUT/diagnose.log"
+# The answer used: the model with what the diagnosis supports (when it proposes one) goes on.
+NEXT=$W/diagnose-$CAL-repose-seed/next_model.toml
+FINAL=$MODEL
+if [ -f "$NEXT" ]; then
+  FINAL=$NEXT
+  "$D" compare "$M" --only "$LAB" --model "$FINAL" --ledger "$L" "${COMMON[@]}"
+fi
 
-step "6/6 planting: the hand-picked and the calibrated soil against the seed's planting results"
-# One run at a time, with every thread the jobs would have had (--quick: the calibrated soil only).
+step "6/7 planting: the hand-picked and the final soil against the seed's planting results"
+# One run at a time, with every thread the jobs would have had (--quick: the final soil only).
 PLANT=(--out "$W" --jobs 1 --threads $((JOBS * THREADS)))
-[ "$QUICK" = 1 ] || "$D" compare "$M" --only planting-seed --model "$HAND" --no-scatter --ledger "$L" "${PLANT[@]}"
-"$D" compare "$M" --only planting-seed --model "$MODEL" --no-scatter --ledger "$L" "${PLANT[@]}"
+# Their own ledger: a ledger compares versions on the same data.
+[ "$QUICK" = 1 ] || "$D" compare "$M" --only planting-seed --model "$HAND" --no-scatter --ledger "$L"_planting "${PLANT[@]}"
+"$D" compare "$M" --only planting-seed --model "$FINAL" --no-scatter --ledger "$L"_planting "${PLANT[@]}"
+
+step "7/7 the loop asked where planting differs from the seed (full run only: ${PLANT_DIAGNOSE[*]:-skipped})"
+if [ "$QUICK" = 0 ]; then
+  "$D" diagnose "$M" --only planting-seed --model "$FINAL" "${PLANT_DIAGNOSE[@]}" --from-beds "${PLANT[@]}" \
+    | tee "$OUT/diagnose_planting.log"
+fi
 
 step "report"
 "$D" history "$L" > "$OUT/history.txt"
-/usr/bin/python3 examples/seed/report.py "$OUT" "$M" $([ "$QUICK" = 1 ] && echo --quick)
+"$D" history "$L"_planting > "$OUT/history_planting.txt"
+/usr/bin/python3 examples/seed/report.py "$OUT" "$M" "$FINAL" $([ "$QUICK" = 1 ] && echo --quick)
 echo "wrote $OUT/REPORT.md"
