@@ -13,7 +13,6 @@ namespace dibble::loop {
 using app::load_scenario;
 using app::Scenario;
 
-namespace {
 // The scenario experiment `e` runs under model `m`: its file, or the one its type generates (the
 // virtual lab tests, whose test.NAME overrides are the test's parameters, not scenario keys).
 // None for a type that neither has a bed nor generates one.
@@ -29,7 +28,6 @@ std::optional<Scenario> model_scenario(const Experiment& e, const ModelVersion& 
   if (!e.type_of().has_bed()) return std::nullopt;
   return load_scenario(e.scenario, over);
 }
-}  // namespace
 
 std::vector<PairInfo> soil_pairs(const std::vector<Experiment>& ex, const ModelVersion& m) {
   std::vector<PairInfo> out;

@@ -1,11 +1,13 @@
 #pragma once
 // What a model holds that a diagnosis can add to: the pairs of the particles' materials with their
 // effects and values, and the planter's mechanism effects.
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "model_version.h"
+#include "scenario.h"
 
 namespace dibble::loop {
 
@@ -17,6 +19,9 @@ struct PairInfo {
   std::vector<std::pair<std::string, double>> values;  // its parameter values
 };
 std::vector<PairInfo> soil_pairs(const std::vector<Experiment>& ex, const ModelVersion& m);
+// The scenario experiment `e` runs under model `m`: its file, or the one its type generates (the
+// virtual lab tests); none for a type that neither has a bed nor generates one.
+std::optional<app::Scenario> model_scenario(const Experiment& e, const ModelVersion& m);
 // The particles' materials with their shear modulus G [Pa] (a stiffness a diagnosis may recalibrate).
 std::vector<std::pair<std::string, double>> soil_moduli(const std::vector<Experiment>& ex, const ModelVersion& m);
 // The planter's mechanism effects switched on, with their values, in the first experiment whose

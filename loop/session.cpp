@@ -12,6 +12,7 @@
 #include "channels.h"
 #include "experiment_type.h"
 #include "ledger.h"
+#include "model_info.h"
 #include "scenario.h"
 #include "plot.h"
 
@@ -83,10 +84,11 @@ std::string data_label(const Request& r) {
 }
 
 namespace {
-// The contact model of the first experiment with a bed (what the ledger records of the model).
+// The contact model of the first experiment with a scenario (its file's, or the one a lab test
+// generates): what the ledger records of the model.
 std::string describe(const std::vector<Experiment>& ex, const ModelVersion& m) {
   for (const auto& e : ex)
-    if (e.type_of().has_bed()) return app::build_contact_model(app::load_scenario(e.scenario, m.overrides_for(e))).describe();
+    if (const auto sc = model_scenario(e, m)) return app::build_contact_model(*sc).describe();
   return "";
 }
 }  // namespace

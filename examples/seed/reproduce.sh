@@ -45,8 +45,8 @@ else
   FITS=(--fit pairs.soil-soil.bond_normal_strength=1e4:4e4 --fit pairs.soil-soil.bond_shear_strength=1e4:4e4
         --fit pairs.soil-soil.bond_normal_stiffness=5e7:2e8)
   DIAGNOSE=(--candidates parameters)
-  # Planting probes continue from the settled, bonded bed at 5 s (--from-beds): the friction of
-  # the soil on the planter and the bonds' strength, the soil's own parameters the shear test fixed.
+  # Planting probes continue from the settled, bonded bed at 5 s (--from-beds): the soil-steel
+  # contact (the planter's), which the lab tests here do not see; the soil's own the shear test fixed.
   PLANT_DIAGNOSE=(--candidates soil-steel.friction,soil-steel.rolling_friction)
 fi
 W=$OUT/loop
