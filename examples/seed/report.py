@@ -156,7 +156,7 @@ def main():
         md.append("**Quick variant**: cheaper tests (the shear test at two stresses, half the repose soil, the short "
                   "planting run of `examples/planting_test.toml`, 10 mm particles), no replicate packings. These "
                   "numbers show that the pipeline runs end to end; they are not the comparison with the seed (the "
-                  "full run's are in the README).")
+                  "full run's are in docs/seed.md).")
 
     # 1. Table 4/5 refit.
     md.append("\n## 1. The seed's Table 4 refit\n")

@@ -8,7 +8,7 @@ and reads what it wrote. Fails (exit 1, naming what) unless
   - the loop's verdict on the repose test is in the report, and the ledger holds both models.
 It does not assert that the quick variant's calibrated soil reproduces its targets within their
 uncertainties: on its small shear test (511 particles, two stresses) it does not (measured: z =
-+3.5 and -3.3, README); the seed-scale calibration does (z = -0.26 and +0.95 on its verification run).
++3.5 and -3.3, docs/seed.md); the seed-scale calibration does (z = -0.26 and +0.95 on its verification run).
 Usage: /usr/bin/python3 tests/seed/check_report.py SOURCE_DIR OUT [DIBBLE]
 """
 import csv
