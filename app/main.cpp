@@ -161,6 +161,11 @@ int main(int argc, char** argv) {
   loop_common(rec, true);
   rec->add_option("--fit", lo.fits, "KEY=LOW:HIGH to fit (repeatable: 3^k runs per experiment)")->required();
   rec->add_option("--name", lo.name, "name of the recalibrated model (default MODEL-recal)");
+  rec->add_option("--replicates", lo.replicates, "packings per design point, their mean fitted (the seed: 3; default 1)")
+      ->check(CLI::Range(1, 100));
+  rec->add_option("--correct", lo.correct, "up to N runs at the optimum, each shifting the surfaces by their error there "
+                                          "(default 0)")
+      ->check(CLI::Range(0, 10));
   std::string synth_file;
   uint64_t noise_seed = 1;
   auto* syn = app.add_subcommand("synthesize", "twin experiment: measurements made by a model (e.g. with a hidden effect) on "

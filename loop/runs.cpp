@@ -210,8 +210,6 @@ std::vector<double> scatter_dof(const std::vector<double>& t, double tau) {
   return spread_dof(t, tau, kReplicates + 1, static_cast<int>(kWindow));
 }
 
-namespace {
-
 // The model on other packings: replicate r has every factory's seed + 1000 r, from t = 0 (never
 // from a bed: a new packing is the point). One set of runs for the scatter of a diagnosis, the
 // noise reference and the ensemble of compare: the same ids in the pool, made once.
@@ -239,8 +237,6 @@ std::vector<Variant> replicate_variants(const std::vector<Experiment>& ex, const
   }
   return v;
 }
-
-}  // namespace
 
 Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, const Response& base, const LoopOptions& o,
                       std::ostream& log) {

@@ -65,6 +65,11 @@ std::vector<double> spread_dof(const std::vector<double>& t, double tau, int run
 // With replicates = 0 (or o.scatter off) the single run with the scatter of model_scatter.
 Response ensemble_response(const std::vector<Experiment>& ex, const ModelVersion& m, const std::vector<std::string>& extra_sets,
                            const LoopOptions& o, const std::string& batch, std::ostream& log, int replicates = 2);
+// The model with extra_sets on `replicates` other packings (ids rep1, rep2, ...): replicate r
+// has every factory's seed + 1000 r (experiments with a bed) or the lab test's own packing seed
+// (ExperimentType::packing_sets). Empty when no experiment can be packed again.
+std::vector<Variant> replicate_variants(const std::vector<Experiment>& ex, const ModelVersion& m,
+                                        const std::vector<std::string>& extra_sets, int replicates);
 // The first replicate packing's response (the runs model_scatter and ensemble_response make too):
 // the correlation time of the model's packing noise in a diagnosis. Experiments without a bed
 // (repose, shear) take the model's own run; empty when no experiment has a bed.

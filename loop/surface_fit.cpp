@@ -28,19 +28,22 @@ SurfaceFit::SurfaceFit(const calibration::Design& design, const std::vector<Vec>
   }
 }
 
-double SurfaceFit::chi2(const std::vector<double>& u) const {
+Vec SurfaceFit::predict(const std::vector<double>& u) const {
   Vec tv;  // the terms at u: the same for every sample
   for (const auto& t : terms_) tv.push_back(calibration::term_value(t, u));
-  Vec r(d_.size());
+  Vec y(d_.size(), NAN);
   for (size_t i = 0; i < d_.size(); ++i) {
-    if (!std::isfinite(coef_[i][0])) {
-      r[i] = NAN;  // no value in some run: left out (whitened as 0)
-      continue;
-    }
-    double y = 0;
-    for (size_t k = 0; k < terms_.size(); ++k) y += coef_[i][k] * tv[k];
-    r[i] = d_[i] - y;
+    if (!std::isfinite(coef_[i][0])) continue;  // no value in some run
+    y[i] = 0;
+    for (size_t k = 0; k < terms_.size(); ++k) y[i] += coef_[i][k] * tv[k];
   }
+  return y;
+}
+
+double SurfaceFit::chi2(const std::vector<double>& u) const {
+  const Vec y = predict(u);
+  Vec r(d_.size());
+  for (size_t i = 0; i < d_.size(); ++i) r[i] = d_[i] - y[i];  // NaN: left out (whitened as 0)
   return noise_.chi2(r) - leverage(u) * noise_chi2_;
 }
 
@@ -112,6 +115,34 @@ SurfaceFit::Interval SurfaceFit::profile_interval(size_t f, const std::vector<do
 
 calibration::Design recalibration_design(const std::vector<calibration::Factor>& f) {
   return f.size() <= 2 ? calibration::full_factorial(f, 3) : calibration::box_behnken(f, 1);
+}
+
+CorrectedOptimum correct_optimum(const calibration::Design& design, const std::vector<Vec>& runs, const Vec& d, const NoiseModel& noise,
+                                 const std::vector<double>& u0, int max_corrections,
+                                 const std::function<Vec(const std::vector<double>&)>& run) {
+  const SurfaceFit sf(design, runs, d, noise, true);
+  CorrectedOptimum c;
+  c.accept = boost::math::quantile(boost::math::chi_squared(static_cast<double>(d.size())), 0.95);
+  std::vector<double> u = u0;
+  Vec target = d;  // the measurements less the shift whose surfaces gave u
+  double surface = sf.chi2(u), best_run = INFINITY;
+  for (int it = 0; it <= max_corrections; ++it) {
+    const Vec y = run(u);
+    Vec r(d.size());
+    for (size_t i = 0; i < d.size(); ++i) r[i] = d[i] - y[i];
+    const double chi = noise.chi2(r);
+    c.steps.push_back({u, surface, chi});
+    if (chi < best_run) best_run = chi, c.best = u, c.target = target;
+    if (chi <= c.accept || it == max_corrections) break;
+    // The surfaces plus their error e at u: chi2 of (s(u') + e - d) = chi2 of (s(u') - (d - e)).
+    const Vec s_u = sf.predict(u);
+    for (size_t i = 0; i < d.size(); ++i) target[i] = d[i] - (y[i] - s_u[i]);
+    SurfaceFit shifted(design, runs, target, noise, true);
+    u = shifted.fit();
+    surface = shifted.chi2(u);
+  }
+  c.accepted = best_run <= c.accept;
+  return c;
 }
 
 }  // namespace dibble::loop

@@ -13,6 +13,7 @@
 // design is sparse): a bowl of its own that would pull the optimum to the design's centre and make
 // the intervals too narrow. It is subtracted (a bias-corrected chi2, as in errors-in-variables
 // least squares; Fuller, Measurement Error Models, 1987, sec. 2.2).
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,7 @@ class SurfaceFit {
   // u, and the noise model is used as it is (no leverage scaling, no bias correction).
   SurfaceFit(const calibration::Design& design, const std::vector<Vec>& runs, Vec d, NoiseModel noise, bool relative = false);
   double chi2(const std::vector<double>& coded) const;
+  Vec predict(const std::vector<double>& coded) const;  // the surfaces at u, per sample (NaN where a run had none)
   // The coded optimum in [-1, 1]^k; the noise model's model part is then scaled to the surface's
   // prediction variance there (and the optimum searched again with it).
   std::vector<double> fit();
@@ -51,6 +53,26 @@ class SurfaceFit {
   bool relative_ = false;
   Eigen::MatrixXd xtx_inv_;
 };
+
+// A surface-predicted optimum checked and corrected by runs of the model there (recalibrate
+// --correct): run(u) gives the model's samples at coded u; each step shifts the surfaces by their
+// error at the last run point and searches the optimum again (output space mapping, zero-order
+// correction: Bandler et al., IEEE Trans. MTT 52 (2004) 337). Stops when a run's chi2 is within
+// the chi2(n) 95 % point or after `max_corrections`; the answer is the run point of least chi2.
+struct CorrectionStep {
+  std::vector<double> u;  // coded
+  double surface_chi2, run_chi2;
+};
+struct CorrectedOptimum {
+  std::vector<double> best;  // coded: the run point of least chi2
+  Vec target;                // the measurements less the shift whose surfaces gave it
+  double accept = 0;         // the chi2(n) 95 % point
+  bool accepted = false;     // its run's chi2 <= accept
+  std::vector<CorrectionStep> steps;
+};
+CorrectedOptimum correct_optimum(const calibration::Design& design, const std::vector<Vec>& runs, const Vec& d, const NoiseModel& noise,
+                                 const std::vector<double>& u0, int max_corrections,
+                                 const std::function<Vec(const std::vector<double>&)>& run);
 
 // The design recalibrate uses for k keys: a 3-level full factorial for one or two (3 or 9 runs),
 // Box-Behnken with one centre point for three or more (13, 25, 41 runs instead of 27, 81, 243).

@@ -23,6 +23,8 @@ struct Request {
   double alpha = 0.05;              // diagnose: false-alarm rate of each selection step
   int max_effects = 3;              // diagnose: forward selection stops there
   std::vector<std::string> fits;    // recalibrate: KEY=LOW:HIGH
+  int replicates = 1;               // recalibrate: packings per design point (their mean is fitted)
+  int correct = 0;                  // recalibrate: corrections of the surfaces by a run at the optimum
   std::vector<std::string> only;    // the measurement file's experiments to use, by name (default: all)
   int jobs = 2, threads = 1;
   calibration::ExecutorSpec executor;  // where the runs go (local, or a Slurm cluster)

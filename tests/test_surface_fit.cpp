@@ -80,3 +80,45 @@ TEST(SurfaceFit, ProfileIntervalsCoverTheTruth) {
     EXPECT_LT(err, 0.1);
   }
 }
+
+namespace {
+// Two keys, two targets, no noise in the runs: a "cohesion" that rises steeply and saturates in a
+// (a knee, as the bonds' normal strength gives in the quick shear test) and a "friction angle"
+// linear in b. Over a in [1, 4] a quadratic through the 3-level design cannot follow the knee.
+Vec knee(const std::vector<double>& p) {
+  return {28 * std::tanh(1.2 * (p[0] - 0.8)) + 0.5 * p[1], 10 + 2.5 * p[1] - 0.3 * p[0]};
+}
+}  // namespace
+
+TEST(SurfaceFit, CorrectionRunsLeadToTheMeasuredPointWhereTheQuadraticCannotFollow) {
+  const std::vector<calibration::Factor> f{{"a", 1, 4}, {"b", 2, 8}};
+  const calibration::Design design = recalibration_design(f);
+  const std::vector<double> truth{1.3, 3.4};
+  const Vec d = knee(truth);
+  const NoiseModel noise({0.0, 1.0}, {1.0, 0.5}, {0.0, 0.0}, {{0, 2, 0.0, 0.0}});
+  std::vector<Vec> runs;
+  for (size_t p = 0; p < design.runs(); ++p) runs.push_back(knee(design.actual(p)));
+  SurfaceFit sf(design, runs, d, noise, true);
+  const auto u0 = sf.fit();
+  EXPECT_LT(sf.chi2(u0), 1e-6);  // the surfaces think they fit exactly ...
+  int calls = 0;
+  auto run = [&](const std::vector<double>& u) {
+    ++calls;
+    return knee({f[0].actual(u[0]), f[1].actual(u[1])});
+  };
+  const auto none = correct_optimum(design, runs, d, noise, u0, 0, run);
+  ASSERT_EQ(none.steps.size(), 1u);
+  EXPECT_GT(none.steps[0].run_chi2, none.accept);  // ... and the model there misses by more than the 95 % point
+  EXPECT_FALSE(none.accepted);
+  EXPECT_EQ(none.best, u0);
+  calls = 0;
+  const auto c = correct_optimum(design, runs, d, noise, u0, 8, run);
+  EXPECT_TRUE(c.accepted) << "chi2 of the last run " << c.steps.back().run_chi2;
+  EXPECT_EQ(static_cast<size_t>(calls), c.steps.size());  // stops at the first accepted run
+  EXPECT_LT(c.steps.size(), 9u);
+  EXPECT_NEAR(f[0].actual(c.best[0]), truth[0], 0.05);
+  EXPECT_NEAR(f[1].actual(c.best[1]), truth[1], 0.2);
+  std::printf("knee: uncorrected a = %.3f b = %.3f (run chi2 %.3g); corrected in %zu runs: a = %.3f b = %.3f (chi2 %.3g)\n",
+              f[0].actual(u0[0]), f[1].actual(u0[1]), none.steps[0].run_chi2, c.steps.size(), f[0].actual(c.best[0]),
+              f[1].actual(c.best[1]), c.steps.back().run_chi2);
+}

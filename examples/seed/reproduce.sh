@@ -34,7 +34,12 @@ if [ "$QUICK" = 1 ]; then
   M=examples/seed/measurements_quick.toml
   OUT=${OUT:-seed_quick}
   # The bonds' two strengths (3 x 3 runs; the stiffness as hand-picked).
-  FITS=(--fit pairs.soil-soil.bond_normal_strength=1e4:4e4 --fit pairs.soil-soil.bond_shear_strength=2e4:8e4)
+  # Each design point the mean of 3 packings (as the seed ran its design): one packing's noise in
+  # this 511-particle test is larger than the bonds' effect over the design's steps. The optimum
+  # checked by a run there, and corrected (at most twice) when that run misses. The normal
+  # strength's range reaches down to 5e3: over 1e4-4e4 it ended at the lower end ("widen it").
+  FITS=(--fit pairs.soil-soil.bond_normal_strength=5e3:3.5e4 --fit pairs.soil-soil.bond_shear_strength=2e4:6e4
+        --replicates 3 --correct 2)
   # One candidate (the full run: every parameter).
   DIAGNOSE=(--candidates soil-soil.rolling_friction)
   PLANT_DIAGNOSE=()
@@ -43,7 +48,7 @@ else
   OUT=${OUT:-seed_out}
   # Both strengths and the normal stiffness (Box-Behnken, 13 runs).
   FITS=(--fit pairs.soil-soil.bond_normal_strength=1e4:4e4 --fit pairs.soil-soil.bond_shear_strength=1e4:4e4
-        --fit pairs.soil-soil.bond_normal_stiffness=5e7:2e8)
+        --fit pairs.soil-soil.bond_normal_stiffness=5e7:2e8 --correct 2)
   DIAGNOSE=(--candidates parameters)
   # Planting probes continue from the settled, bonded bed at 5 s (--from-beds): the soil-steel
   # contact (the planter's), which the lab tests here do not see; the soil's own the shear test fixed.

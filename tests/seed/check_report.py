@@ -6,9 +6,11 @@ and reads what it wrote. Fails (exit 1, naming what) unless
     and friction angle; sigma: the stated uncertainty and the model's own packing scatter, the model
     the mean of 3 packings), every number of it finite;
   - the loop's verdict on the repose test is in the report, and the ledger holds both models.
-It does not assert that the quick variant's calibrated soil reproduces its targets within their
-uncertainties: on its small shear test (511 particles, two stresses) it does not (measured: z =
-+3.5 and -3.3, docs/seed.md); the seed-scale calibration does (z = -0.26 and +0.95 on its verification run).
+  - the calibrated soil reproduces what it was fitted to within the uncertainties: |z| <= 2 for the
+    shear test's cohesion and friction angle, z = (ours - seed) / sigma, sigma the stated
+    uncertainty combined with the scatter of the 3-packing mean (a 95 % band). The quick
+    calibration fits the mean of 3 packings at every design point (reproduce.sh --quick:
+    recalibrate --replicates 3); with one packing per point it missed (z = +3.5, -3.3).
 Usage: /usr/bin/python3 tests/seed/check_report.py SOURCE_DIR OUT [DIBBLE]
 """
 import csv
@@ -71,6 +73,11 @@ def main():
     print(f"shear test chi2: hand-picked {chi2['hand-picked']:.4g}, calibrated {chi2['calibrated']:.4g}")
     if not chi2["calibrated"] < chi2["hand-picked"]:
         fail(f"the calibration did not lower the shear test's chi2 ({chi2['hand-picked']:.4g} -> {chi2['calibrated']:.4g})")
+    # The calibrated soil on its targets (the model: the mean of 3 packings, judged with their scatter).
+    for ch in ("cohesion", "friction_angle"):
+        m, y, sg = cal[("direct-shear-seed", ch)]
+        if not abs(y - m) <= 2 * sg:
+            fail(f"the calibrated soil misses the seed's {ch}: ours {y:.5g}, seed {m:.5g} +- {sg:.3g} (|z| = {abs(y - m) / sg:.2f} > 2)")
     # The repose angle is out of the seed's own reach: the loop must have been asked, and answered.
     if not re.search(r"The loop on the repose test: (EXPLAINED|PARTIAL|UNEXPLAINED|NOTHING MISSING)", report):
         fail("REPORT.md lacks the loop's verdict on the repose test")

@@ -1,0 +1,84 @@
+// `dibble recalibrate --replicates K` (issue #19): each design point runs on K packings and the
+// surfaces are fitted to their mean, as the seed ran each of its design points 3 times. On the
+// declared punch test of examples/custom_experiment (a bed made by a factory: packing k is the
+// factory seed + 1000 k): design.csv holds every packing and the mean fitted; the mean is the
+// packings' mean at every sample, the packings are distinct soils, packing 0 is the run a plain
+// recalibration makes, and a count below 1 is refused before anything runs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <string>
+#include <tuple>
+
+#include "cli_helpers.h"
+
+namespace {
+
+const std::string kDir = std::string(DIBBLE_SOURCE_DIR) + "/examples/custom_experiment";
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> c;
+  std::stringstream ss(line);
+  for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+  return c;
+}
+
+// design.csv as (point, packing, experiment, channel, sample) -> value.
+using Key = std::tuple<std::string, std::string, std::string, std::string, std::string>;
+std::map<Key, double> design_values(const std::string& file) {
+  std::stringstream in(read_text(file));
+  std::string line;
+  std::getline(in, line);
+  const auto head = split(line);
+  EXPECT_EQ(head.front(), "point");
+  std::map<Key, double> v;
+  while (std::getline(in, line)) {
+    const auto c = split(line);
+    const size_t n = c.size();
+    v[{c[0], c[1], c[n - 4], c[n - 3], c[n - 2]}] = std::stod(c[n - 1]);
+  }
+  return v;
+}
+
+}  // namespace
+
+TEST(RecalibrateReplicates, DesignPointsAreTheMeanOfTheirPackings) {
+  const std::string dir = fresh_dir("dibble_recal_replicates");
+  const std::string common = " --out " + dir + "/loop --jobs 2 --no-scatter --model " + kDir +
+                             "/with_cohesion.toml --fit pairs.soil-soil.cohesion_energy_density=1e4:4e4";
+  const std::string m = kDir + "/template.toml";
+  ASSERT_EQ(run_cli(dir, "recalibrate " + m + common + " --replicates 2 --name two"), 0) << read_text(dir + "/log.txt");
+  EXPECT_NE(read_text(dir + "/log.txt").find("3 points per experiment, each the mean of 2 packings"), std::string::npos)
+      << read_text(dir + "/log.txt");
+  ASSERT_EQ(run_cli(dir, "recalibrate " + m + common + " --name one"), 0) << read_text(dir + "/log.txt");
+  const auto two = design_values(dir + "/loop/recalibrate-two/design.csv");
+  const auto one = design_values(dir + "/loop/recalibrate-one/design.csv");
+  size_t samples = 0, differ = 0;
+  for (const auto& [k, mean] : two) {
+    const auto& [point, packing, e, ch, i] = k;
+    if (packing != "mean") continue;
+    ++samples;
+    const double a = two.at({point, "0", e, ch, i}), b = two.at({point, "1", e, ch, i});
+    ASSERT_FALSE(two.count({point, "2", e, ch, i})) << "a third packing of point " << point;
+    if (std::isfinite(a) && std::isfinite(b)) {
+      EXPECT_NEAR(mean, 0.5 * (a + b), 1e-9 * (1 + std::fabs(mean))) << point << " " << e << "/" << ch << "[" << i << "]";
+      if (std::fabs(a - b) > 1e-6 * (1 + std::fabs(a))) ++differ;
+    }
+    // Packing 0 is the plain recalibration's run (the same soil, the same pool entry).
+    EXPECT_EQ(one.at({point, "0", e, ch, i}), a) << point << " " << e << "/" << ch << "[" << i << "]";
+    EXPECT_EQ(one.at({point, "mean", e, ch, i}), a);
+  }
+  EXPECT_GT(samples, 30u);
+  EXPECT_GT(differ, samples / 4) << "the second packing gives the same soil as the first";
+  EXPECT_NE(read_text(dir + "/loop/recalibrate-two/model.toml").find("design points the mean of 2 packings"), std::string::npos);
+}
+
+TEST(RecalibrateReplicates, ACountBelowOneIsRefusedBeforeAnyRun) {
+  const std::string dir = fresh_dir("dibble_recal_replicates_bad");
+  const int rc = run_cli(dir, "recalibrate " + kDir + "/template.toml --out " + dir + "/loop --model " + kDir +
+                                  "/with_cohesion.toml --fit pairs.soil-soil.cohesion_energy_density=1e4:4e4 --replicates 0");
+  EXPECT_TRUE(rc > 0 && rc < 128) << "exit code " << rc << " (an error, not a signal)";  // CLI11's validation error: 105
+  EXPECT_NE(read_text(dir + "/log.txt").find("--replicates: Value 0 not in range 1 to 100"), std::string::npos) << read_text(dir + "/log.txt");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/loop/runs"));
+}
