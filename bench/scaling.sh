@@ -11,6 +11,7 @@
 # Usage: bench/scaling.sh [WARMUP MEASURED] [THREADS...]   (default 1500 1000, threads 1 2; REPEAT=n)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source bench/scaled_bed.sh
 WARM=${1:-1500}
 MEAS=${2:-1000}
 shift $(( $# >= 2 ? 2 : $# ))
@@ -25,12 +26,7 @@ runs=bench_out/scaling_runs.txt
 : > "$runs"
 echo "scale,particles,threads,warmup,steps,wall_s,particle_steps_per_s,ns_per_particle_step,peak_rss_mib,bytes_per_particle,pairs,touching,coordination,bytes_per_pair,pairs_per_contact,all_rates" > "$csv.partial"
 for s in 1 3.16228 10; do
-  f() { awk -v a="$1" -v s="$s" 'BEGIN {printf "%.6f", a * s}'; }
-  sets=(--set "domain.min=[-$(f 0.021),-$(f 0.021),-0.001]" --set "domain.max=[$(f 0.021),$(f 0.021),0.1]"
-        --set "walls.x-.point=[-$(f 0.02),0,0]" --set "walls.x+.point=[$(f 0.02),0,0]"
-        --set "walls.y-.point=[0,-$(f 0.02),0]" --set "walls.y+.point=[0,$(f 0.02),0]"
-        --set "factories.lattice.region_min=[-$(f 0.0185),-$(f 0.0185),0.002]"
-        --set "factories.lattice.region_max=[$(f 0.0185),$(f 0.0185),0.075]")
+  scaled_bed_sets "$s"
   declare -A best=()
   for rep in $(seq "$REPEAT"); do
     for t in "${THREADS[@]}"; do

@@ -76,6 +76,7 @@ void CellGrid::load(const StateArchive& a, const std::string& k) {
   a.get(k + "lo_h", d), a.get(k + "n", n);
   lo = Vec3(d.at(0), d.at(1), d.at(2)), h = d.at(3);
   nx = static_cast<int>(n.at(0)), ny = static_cast<int>(n.at(1)), nz = static_cast<int>(n.at(2));
+  rank_cells();
 }
 
 void NeighborList::save(StateArchive& a, const std::string& k) const {

@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <string>
+#include <utility>
 
 namespace dibble::dem {
 
@@ -20,6 +23,43 @@ void CellGrid::setup(const Vec3& lo_, const Vec3& hi, double min_cell, size_t n_
     if (static_cast<double>(nx) * ny * nz <= cap) break;
     h *= 1.25;
   }
+  rank_cells();
+}
+
+namespace {
+// The bits of v spread to every third bit (v < 2^21): the Morton code's one axis.
+uint64_t spread3(uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+}  // namespace
+
+void CellGrid::rank_cells() {
+  const size_t n = static_cast<size_t>(ncells());
+  static const bool linear = [] {
+    const char* e = std::getenv("DIBBLE_CELL_ORDER");
+    return !(e && std::string(e) == "morton");
+  }();
+  if (rank.size() == n && rank_nx_ == nx && rank_ny_ == ny) return;  // the same grid: the same order
+  rank.resize(n);
+  rank_nx_ = nx, rank_ny_ = ny;
+  if (linear) {
+    for (size_t c = 0; c < n; ++c) rank[c] = static_cast<uint32_t>(c);
+    return;
+  }
+  std::vector<std::pair<uint64_t, uint32_t>> code(n);
+  for (int z = 0, c = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x, ++c)
+        code[c] = {spread3(static_cast<uint64_t>(x)) | spread3(static_cast<uint64_t>(y)) << 1 | spread3(static_cast<uint64_t>(z)) << 2,
+                   static_cast<uint32_t>(c)};
+  std::sort(code.begin(), code.end());  // codes are distinct: a total order
+  for (size_t k = 0; k < n; ++k) rank[code[k].second] = static_cast<uint32_t>(k);
 }
 
 int CellGrid::cell_of(const Vec3& x) const {
@@ -99,7 +139,7 @@ void NeighborList::build(const Particles& p, const CellGrid& g, const std::vecto
             const int x = cx + dx;
             if (x < 0 || x >= g.nx) continue;
             const int cc = (z * g.ny + y) * g.nx + x;
-            for (uint32_t j = cell_start[cc]; j < cell_start[cc + 1]; ++j) {
+            for (uint32_t j = cell_start[g.rank[cc]]; j < cell_start[g.rank[cc] + 1]; ++j) {
               if (j <= i) continue;
               const double cut = p.r[i] + p.r[j] + skin;
               if ((p.x[i] - p.x[j]).squaredNorm() < cut * cut) mp.push_back(j);

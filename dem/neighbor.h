@@ -4,6 +4,7 @@
 // History slots live beside each pair entry; on every rebuild they are carried over by the pair's
 // stable ids, so contact springs survive rebuilds and the spatial re-sorting of slots.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "particles.h"
@@ -19,13 +20,25 @@ struct CellGrid {
   void setup(const Vec3& lo, const Vec3& hi, double min_cell, size_t n_particles);
   int cell_of(const Vec3& x) const;
   int ncells() const { return nx * ny * nz; }
+  // rank[c]: cell c's place in the order particles are stored in: x fastest, then y, then z (the
+  // cell index itself). DIBBLE_CELL_ORDER=morton in the environment stores them along the Morton
+  // (Z-order) curve of the cells' (x, y, z) indices instead, so that a cell's neighbours above and
+  // below lie near it in memory too (x fastest puts them nx * ny cells away). Measured on the
+  // scaling bed (docs/benchmarks.md): Morton is 0.71x as fast at 1e5 particles: x fastest walks
+  // its partners' cells as 9 forward streams, which the hardware prefetcher follows, and their
+  // window (3 cell layers) still fits the cache; hence the default.
+  std::vector<uint32_t> rank;
   void save(StateArchive& a, const std::string& key) const;  // checkpoint.cpp
   void load(const StateArchive& a, const std::string& key);
+
+ private:
+  int rank_nx_ = 0, rank_ny_ = 0;  // the grid the ranks were made for
+  void rank_cells();
 };
 
 class NeighborList {
  public:
-  // Sorts nothing; assumes `cell_start`/`cell_order` describe particles grouped by cell (as after
+  // Sorts nothing; assumes `cell_start` (indexed by the grid's rank) describes particles grouped by cell (as after
   // System::sort_by_cell). Carries the history of touching pairs over from the previous list.
   void build(const Particles& p, const CellGrid& grid, const std::vector<int>& cell_of_slot,
              const std::vector<uint32_t>& cell_start, double skin, int hist_stride, int threads);

@@ -30,14 +30,17 @@ void System::sort_by_cell() {
   if (s_.skin <= 0) s_.skin = 0.5 * rmin;
   grid_.setup(s_.domain_lo, s_.domain_hi, 2.0 * rmax + s_.skin, n);
   std::vector<int> cells(n);
-  for (size_t i = 0; i < n; ++i) cells[i] = grid_.cell_of(p_.x[i]);
-  // Counting sort by cell: slots of one cell become contiguous (cache locality for the pair loop).
+  std::vector<uint32_t> ranks(n);
+  for (size_t i = 0; i < n; ++i) cells[i] = grid_.cell_of(p_.x[i]), ranks[i] = grid_.rank[cells[i]];
+  // Counting sort by the cells' rank (CellGrid::rank: x fastest, or their Morton order): slots of
+  // one cell become contiguous (cache locality for the pair and bond loops). cell_start_ is
+  // indexed by rank.
   cell_start_.assign(grid_.ncells() + 1, 0);
-  for (int c : cells) ++cell_start_[c + 1];
+  for (uint32_t c : ranks) ++cell_start_[c + 1];
   for (int c = 0; c < grid_.ncells(); ++c) cell_start_[c + 1] += cell_start_[c];
   if (s_.sort) {
     std::vector<uint32_t> order(n), fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (size_t i = 0; i < n; ++i) order[fill[cells[i]]++] = static_cast<uint32_t>(i);
+    for (size_t i = 0; i < n; ++i) order[fill[ranks[i]]++] = static_cast<uint32_t>(i);
     p_.permute(order);
     cell_of_slot_.resize(n);
     for (size_t k = 0; k < n; ++k) cell_of_slot_[k] = cells[order[k]];
