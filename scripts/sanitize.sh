@@ -19,6 +19,7 @@ LONG+='|SurfaceFit\.ProfileIntervals|ResponseSurface\.CalibrateCommands|Sweep\.|
 LONG+='|NoiseModel\.Whitened|Coupling\.ResultsConverge|MeshContact\.CoarseAndFine|MeshBody\.ExternalDriving|Coupling\.MotorWork'
 LONG+='|Slurm\.SweepAndDesign'  # repose runs on both executors (the other Slurm tests run sanitized)
 LONG+='|seed_quick'  # the seed end to end (examples/seed/reproduce.sh --quick): 13 min in Release
+LONG+='|RecalibrateReplicates\.DesignPoints'  # 16 s in Release (9 punch runs)
 # The tests whose systems step on two OpenMP threads (their names say so), and the bonded and
 # mesh-bed determinism runs.
 THREADED='TwoThread|ThreadCount|BitwiseIdentical|Bonds\.DeterministicForAThreadCount|Solver\.TwoRuns|Checkpoint\.'
