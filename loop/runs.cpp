@@ -103,6 +103,53 @@ void make_beds(const std::vector<Experiment>& ex, const ModelVersion& m, const L
   for (const auto& c : cases) write_file_atomically(bed_model_file(o, c.id), bed_key(c.overrides));
 }
 
+// A finished run of the same content under another variant's name: the pool's id is
+// EXPERIMENT.VARIANT-HASH and the hash alone names what ran (the case's arguments and overrides);
+// the variant's name is a label. So recalibrate's verification at the optimum takes the
+// correction run made there, and one diagnosis' probe another's. The command file is checked too
+// (the hash has 32 bits). "" when there is none.
+class PoolTwins {
+ public:
+  explicit PoolTwins(std::string cases) : cases_(std::move(cases)) {}
+  std::string find(const std::string& experiment, const calibration::CampaignCase& c) {
+    const std::string hash = c.id.substr(c.id.rfind('-') + 1);
+    if (!listed_) list();
+    const auto it = by_hash_.find(hash);
+    if (it == by_hash_.end()) return "";
+    std::string sets;
+    for (const auto& o : c.overrides) sets += " --set " + o;
+    std::string args;
+    for (const auto& a : c.args) args += " " + a;
+    for (const auto& name : it->second) {
+      if (name == c.id || name.rfind(experiment + ".", 0) != 0) continue;
+      const std::string dir = cases_ + "/" + name;
+      std::ifstream f(dir + "/command.txt");
+      std::stringstream ss;
+      ss << f.rdbuf();
+      std::string cmd = ss.str();
+      while (!cmd.empty() && (cmd.back() == '\n' || cmd.back() == ' ')) cmd.pop_back();
+      const bool same = cmd.size() >= sets.size() && cmd.compare(cmd.size() - sets.size(), sets.size(), sets) == 0 &&
+                        cmd.find(args + " --out " + dir + " ") != std::string::npos;
+      if (same && calibration::case_done(dir)) return dir;
+    }
+    return "";
+  }
+
+ private:
+  void list() {
+    listed_ = true;
+    std::error_code ec;
+    for (const auto& f : fs::directory_iterator(cases_, ec)) {  // no pool yet: no twins
+      const std::string name = f.path().filename().string();
+      const auto dash = name.rfind('-');
+      if (dash != std::string::npos) by_hash_[name.substr(dash + 1)].push_back(name);
+    }
+  }
+  std::string cases_;
+  bool listed_ = false;
+  std::map<std::string, std::vector<std::string>> by_hash_;
+};
+
 }  // namespace
 
 std::vector<Response> run_variants(const std::vector<Experiment>& ex, const ModelVersion& m, const std::vector<Variant>& v,
@@ -115,6 +162,7 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
   // Every run lives in the pool OUT/runs under an id naming its content: a run that another
   // command (or another diagnosis) already made is reused, never repeated.
   std::map<std::pair<std::string, std::string>, std::string> dir_of;  // (experiment, variant) -> run folder
+  PoolTwins twins(o.out + "/runs/cases");
   for (const auto& x : v)
     for (const auto& e : ex) {
       if (from_bed(e, x)) {
@@ -131,7 +179,15 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
       const auto over = joined({m.overrides_for(e), x.sets, more, kQuiet});
       const std::string id = calibration::content_id(e.name + "." + x.id, args, over);
       dir_of[{e.name, x.id}] = o.out + "/runs/cases/" + id;
-      cases.push_back({id, over, args});
+      calibration::CampaignCase cc{id, over, args};
+      if (!calibration::case_done(dir_of[{e.name, x.id}])) {
+        const std::string twin = twins.find(e.name, cc);
+        if (!twin.empty()) {
+          dir_of[{e.name, x.id}] = twin;
+          continue;
+        }
+      }
+      cases.push_back(cc);
     }
   if (!cases.empty()) {
     log << batch << ": " << cases.size() << " runs (pool " << o.out << "/runs)\n";

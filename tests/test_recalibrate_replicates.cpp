@@ -3,13 +3,15 @@
 // declared punch test of examples/custom_experiment (a bed made by a factory: packing k is the
 // factory seed + 1000 k): design.csv holds every packing and the mean fitted; the mean is the
 // packings' mean at every sample, the packings are distinct soils, packing 0 is the run a plain
-// recalibration makes, and a count below 1 is refused before anything runs.
+// recalibration makes, the verification reuses the correction runs at the optimum, and a count
+// below 1 is refused before anything runs.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
 #include <string>
 #include <tuple>
+#include <vector>
 
 #include "cli_helpers.h"
 
@@ -48,7 +50,7 @@ TEST(RecalibrateReplicates, DesignPointsAreTheMeanOfTheirPackings) {
   const std::string common = " --out " + dir + "/loop --jobs 2 --no-scatter --model " + kDir +
                              "/with_cohesion.toml --fit pairs.soil-soil.cohesion_energy_density=1e4:4e4";
   const std::string m = kDir + "/template.toml";
-  ASSERT_EQ(run_cli(dir, "recalibrate " + m + common + " --replicates 2 --name two"), 0) << read_text(dir + "/log.txt");
+  ASSERT_EQ(run_cli(dir, "recalibrate " + m + common + " --replicates 2 --correct 1 --name two"), 0) << read_text(dir + "/log.txt");
   EXPECT_NE(read_text(dir + "/log.txt").find("3 points per experiment, each the mean of 2 packings"), std::string::npos)
       << read_text(dir + "/log.txt");
   ASSERT_EQ(run_cli(dir, "recalibrate " + m + common + " --name one"), 0) << read_text(dir + "/log.txt");
@@ -72,6 +74,19 @@ TEST(RecalibrateReplicates, DesignPointsAreTheMeanOfTheirPackings) {
   EXPECT_GT(samples, 30u);
   EXPECT_GT(differ, samples / 4) << "the second packing gives the same soil as the first";
   EXPECT_NE(read_text(dir + "/loop/recalibrate-two/model.toml").find("design points the mean of 2 packings"), std::string::npos);
+  // The correction runs at the optimum (2 packings each) and the verification there are runs the
+  // pool already holds (here the optimum is a design point: the measurements are zeros, the
+  // cohesion at its lower end): found under their other variant names, none made twice.
+  const std::string corrections = read_text(dir + "/loop/recalibrate-two/corrections.csv");
+  EXPECT_NE(corrections.find("\n0,"), std::string::npos) << corrections;
+  std::map<std::string, std::vector<std::string>> by_content;  // the id's hash -> folders
+  for (const auto& f : std::filesystem::directory_iterator(dir + "/loop/runs/cases")) {
+    const std::string n = f.path().filename().string();
+    by_content[n.substr(n.rfind('-') + 1)].push_back(n);
+  }
+  EXPECT_GE(by_content.size(), 6u);  // the design's 3 points x 2 packings at least
+  for (const auto& [hash, folders] : by_content)
+    EXPECT_EQ(folders.size(), 1u) << "the same run made twice: " << folders.front() << " and " << folders.back();
 }
 
 TEST(RecalibrateReplicates, ACountBelowOneIsRefusedBeforeAnyRun) {
