@@ -7,12 +7,17 @@
 # Usage: bench/compare_liggghts.sh [--mesh] [WARMUP MEASURED]   (default 4000 10000; REPEAT=n in the environment)
 #   --mesh: the same bed inside an open-top box mesh of 2,496 triangles (issue #3): dibble's mesh
 #           walls vs LIGGGHTS fix mesh/surface + wall/gran on the same STL, which dibble exports.
+#   --dense: the dense polydisperse case (issue #17; examples/bench_dense.toml, default 10000 5000):
+#           8,550 spheres of radii 0.75-1.25 mm collapse from a lattice into a random bed, then a
+#           cylinder punch (a mesh) presses in; LIGGGHTS reads the same particles (a data file from
+#           dibble's frame at t = 0) and the same punch STL.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 CASE=planar
 if [ "${1:-}" = "--mesh" ]; then CASE=mesh; shift; fi
-WARM=${1:-4000}
-MEAS=${2:-10000}
+if [ "${1:-}" = "--dense" ]; then CASE=dense; shift; fi
+# dense: the punch's motion table fixes the warm-up and the measured steps.
+if [ "$CASE" = dense ]; then WARM=10000; MEAS=5000; else WARM=${1:-4000}; MEAS=${2:-10000}; fi
 REPEAT=${REPEAT:-3}
 DIBBLE=./build/app/dibble
 [ -x "$DIBBLE" ] || { echo "build dibble first (bash scripts/build.sh)"; exit 1; }
@@ -24,6 +29,16 @@ if [ "$CASE" = mesh ]; then
   LIN=bench/liggghts/in.bench_bed_mesh
   "$DIBBLE" mesh export "$SCEN" --out "$work" > /dev/null   # writes $work/box.stl
   LVARS=(-var meshfile "$work/box.stl")
+elif [ "$CASE" = dense ]; then
+  SCEN=examples/bench_dense.toml
+  LIN=bench/liggghts/in.bench_dense
+  "$DIBBLE" mesh export "$SCEN" --out "$work" > /dev/null   # writes $work/punch.stl
+  # The particles at t = 0 (the random fill) as LIGGGHTS' data file.
+  "$DIBBLE" run "$SCEN" --set run.end_time=0 --set run.frame_interval=1 --out "$work/t0" > /dev/null
+  /usr/bin/python3 bench/liggghts/h5_to_data.py "$work/t0/results.h5" "$work/bed.data" 1452 \
+      -0.021 0.021 -0.021 0.021 -0.001 0.14 > /dev/null
+  N=$(grep -m1 ' atoms$' "$work/bed.data" | awk '{print $1}')
+  LVARS=(-var meshfile "$work/punch.stl" -var datafile "$work/bed.data")
 else
   SCEN=builtin:bench_bed
   LIN=bench/liggghts/in.bench_bed
@@ -47,6 +62,8 @@ for n in 1 2; do
   echo "runs at $n: dibble ${dr[*]}; LIGGGHTS ${lr[*]}" >> "$work/runs.txt"
   r=$(median "${dr[@]}")
   top=$(awk '/bed top/ {for (i=1;i<=NF;i++) if ($i=="top") print $(i+1)*1000}' "$work/d$n.txt")
+  coord=$(awk '/coordination/ {for (i=1;i<=NF;i++) if ($i=="coordination") print $(i+1)}' "$work/d$n.txt")
+  echo "dibble at $n: coordination $coord at the end" >> "$work/runs.txt"
   ke=$(awk '/kinetic energy/ {for (i=1;i<=NF;i++) if ($i=="energy") print $(i+1)}' "$work/d$n.txt")
   rate[d$n]=$r
   printf "| dibble | %d | %.4g | %.4g | %.4f | %.4g |\n" "$n" "$r" "$(awk -v a="$r" -v b="$n" 'BEGIN {print a / b}')" "$top" "$ke"

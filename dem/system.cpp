@@ -134,19 +134,33 @@ std::pair<size_t, size_t> System::block(int tid, size_t n) const {
   return {n * tid / nt, n * (tid + 1) / nt};
 }
 
-// Touching pairs wait in a batch and their contact law is evaluated for the whole batch in one call
-// (PairLaw::apply_batch): the law's chain of square roots and divisions then overlaps from one
-// contact to the next. Forces are added in the order the pairs came, so the sums are the same.
+namespace detail {
+// What the pair loop gathers of the two particles of each touching pair in a batch (i the lower id),
+// the lever arms and the loads computed from it, as arrays (one lane per pair).
+struct PairEnds {
+  static constexpr int kSize = models::ContactLanes::kMax;
+  alignas(32) double d[3][kSize], dist2[kSize], rs[kSize], ri[kSize], rj[kSize], mi[kSize], mj[kSize];
+  alignas(32) double vi[3][kSize], vj[3][kSize], wi[3][kSize], wj[3][kSize];
+  alignas(32) double li[kSize], lj[kSize];                   // lever arms r - delta/2
+  alignas(32) double f[3][kSize], ti[3][kSize], tj[3][kSize];  // force on i (j gets -f), torques on i, j
+};
+}  // namespace detail
+
+// Touching pairs wait in a batch and their contact law is evaluated for the whole batch in one call:
+// the law's chain of square roots and divisions then overlaps from one contact to the next, and a
+// law with a lane form (models/contact_lanes.h) runs the batch as vector instructions, its geometry
+// and loads here too. Forces are added in the order the pairs came, so the sums are the same.
 struct System::PairBatch {
-  static constexpr int kSize = 16;
+  static constexpr int kSize = detail::PairEnds::kSize;
   struct Pending {
     uint32_t i, j;
-    double li, lj;  // lever arms
     Vec3 *Fi, *Ti, *Fj, *Tj;
   };
   const models::PairLaw* law = nullptr;
   int n = 0;
-  models::ContactInput in[kSize];
+  detail::PairEnds ends;
+  models::ContactLanes lanes;
+  models::ContactInput in[kSize];  // the laws without a lane form, or with the energy bookkeeping
   models::ContactOutput out[kSize];
   double* hist[kSize];
   Pending pending[kSize];
@@ -168,14 +182,71 @@ namespace {
   out[1] = a[2] * b[0] - a[0] * b[2];
   out[2] = a[0] * b[1] - a[1] * b[0];
 }
+
+// The contact geometry of every pair of the batch (Eigen's operations, in its order, as System's
+// contacts always had them): normal n = d / |d| (j -> i), overlap, R*, m*, I_r, lever arms, and the
+// relative motion at the contact point, v_i + w_i x (-l_i n) - (v_j + w_j x (l_j n)).
+DIBBLE_LANES inline void pair_geometry_lanes(detail::PairEnds& __restrict e, models::ContactLanes& __restrict L) {
+  const int nb = L.count;
+  for (int k = 0; k < nb; ++k) {
+    const double dist = std::sqrt(e.dist2[k]);
+    L.n[0][k] = e.d[0][k] / dist, L.n[1][k] = e.d[1][k] / dist, L.n[2][k] = e.d[2][k] / dist;
+    const double delta = e.rs[k] - dist;
+    L.delta[k] = delta;
+    const double ri = e.ri[k], rj = e.rj[k], mi = e.mi[k], mj = e.mj[k];
+    L.r_eff[k] = ri * rj / e.rs[k];
+    L.m_eff[k] = mi * mj / (mi + mj);
+    const double Ii = 0.4 * mi * ri * ri + mi * ri * ri, Ij = 0.4 * mj * rj * rj + mj * rj * rj;
+    L.roll_inertia[k] = Ii * Ij / (Ii + Ij);
+    e.li[k] = ri - 0.5 * delta, e.lj[k] = rj - 0.5 * delta;
+  }
+  // (A second loop: as one loop GCC did not vectorise the bonds' equivalent.)
+  for (int k = 0; k < nb; ++k) {
+    double u[3], q[3], wi[3], wj[3], wu[3], wq[3];
+    for (int d = 0; d < 3; ++d) {
+      u[d] = -e.li[k] * L.n[d][k], q[d] = e.lj[k] * L.n[d][k];
+      wi[d] = e.wi[d][k], wj[d] = e.wj[d][k];
+    }
+    cross(wi, u, wu);
+    cross(wj, q, wq);
+    for (int d = 0; d < 3; ++d) {
+      L.v_rel[d][k] = (e.vi[d][k] + wu[d]) - (e.vj[d][k] + wq[d]);
+      L.w_rel[d][k] = wi[d] - wj[d];
+    }
+  }
+}
+
+// Force and torques from a contact law's or bond law's output (Out: ContactLanes or BondBatch; Ends:
+// the gathered lever arms and where the loads go): f = F_n n + F_t on i (j gets -f);
+// T_i = (-l_i n) x F_t + M, T_j = (l_j n) x (-F_t) - M.
+template <class Out, class Ends>
+DIBBLE_LANES inline void loads_lanes(const Out& __restrict b, Ends& __restrict e) {
+  const int nb = b.count;
+  for (int k = 0; k < nb; ++k) {
+    double u[3], q[3], t[3], mt[3], ut[3], qt[3];
+    for (int d = 0; d < 3; ++d) {
+      e.f[d][k] = b.fn[k] * b.n[d][k] + b.ft[d][k];
+      u[d] = -e.li[k] * b.n[d][k], q[d] = e.lj[k] * b.n[d][k];
+      t[d] = b.ft[d][k], mt[d] = -b.ft[d][k];
+    }
+    cross(u, t, ut);
+    cross(q, mt, qt);
+    for (int d = 0; d < 3; ++d) e.ti[d][k] = ut[d] + b.torque[d][k], e.tj[d][k] = qt[d] - b.torque[d][k];
+  }
+}
+
+DIBBLE_SIMD_VARIANTS(pair_geometry, (detail::PairEnds & e, models::ContactLanes& L), pair_geometry_lanes, (e, L))
+DIBBLE_SIMD_VARIANTS(pair_loads, (const models::ContactLanes& L, detail::PairEnds& e), loads_lanes, (L, e))
 }  // namespace
 
 [[gnu::always_inline]] inline void System::pair_contact(size_t i, size_t j, double* hist, uint8_t& touch,
                                                         PairBatch& b, Vec3* Fi, Vec3* Ti, Vec3* Fj, Vec3* Tj,
                                                         double* E) {
-  Vec3 d = p_.x[i] - p_.x[j];
+  const double* xi = p_.x[i].data();
+  const double* xj = p_.x[j].data();
+  double d[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
   const double rs = p_.r[i] + p_.r[j];
-  const double dist2 = d.squaredNorm();
+  const double dist2 = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2];  // Eigen's squaredNorm
   if (dist2 >= rs * rs) {  // most listed pairs: decided without reading more of j
     if (touch) {
       touch = 0;
@@ -183,64 +254,67 @@ namespace {
     }
     return;
   }
-  if (p_.id[i] > p_.id[j])  // -(a - b) is (b - a) exactly
-    std::swap(i, j), std::swap(Fi, Fj), std::swap(Ti, Tj), d = -d;
+  if (p_.id[i] > p_.id[j]) {  // -(a - b) is (b - a) exactly
+    std::swap(i, j), std::swap(Fi, Fj), std::swap(Ti, Tj);
+    for (double& c : d) c = -c;
+  }
   touch = 1;
   const models::PairLaw* law = model_.law(p_.mat[i], p_.mat[j]);
   if (b.n == PairBatch::kSize || (b.n > 0 && law != b.law)) flush(b, E);
   b.law = law;
   const int k = b.n++;
-  const double dist = std::sqrt(dist2);
-  models::ContactInput& in = b.in[k];
-  in.n = d / dist;
-  in.delta = rs - dist;
-  const double ri = p_.r[i], rj = p_.r[j];
-  const double mi = p_.m[i], mj = p_.m[j];
-  in.r_eff = ri * rj / rs;
-  in.m_eff = mi * mj / (mi + mj);
-  const double Ii = 0.4 * mi * ri * ri + mi * ri * ri, Ij = 0.4 * mj * rj * rj + mj * rj * rj;
-  in.roll_inertia = Ii * Ij / (Ii + Ij);
-  const double li = ri - 0.5 * in.delta, lj = rj - 0.5 * in.delta;
-  {  // v_i + w_i x (-l_i n) - (v_j + w_j x (l_j n)), on scalars (see cross)
-    const double* n = in.n.data();
-    const double *vi = p_.v[i].data(), *vj = p_.v[j].data();
-    const double u[3] = {-li * n[0], -li * n[1], -li * n[2]}, q[3] = {lj * n[0], lj * n[1], lj * n[2]};
-    double wu[3], wq[3];
-    cross(p_.w[i].data(), u, wu);
-    cross(p_.w[j].data(), q, wq);
-    for (int d = 0; d < 3; ++d) in.v_rel[d] = (vi[d] + wu[d]) - (vj[d] + wq[d]);
-    in.w_rel = p_.w[i] - p_.w[j];
+  detail::PairEnds& e = b.ends;
+  const double *vi = p_.v[i].data(), *vj = p_.v[j].data(), *wi = p_.w[i].data(), *wj = p_.w[j].data();
+  for (int c = 0; c < 3; ++c) {
+    e.d[c][k] = d[c];
+    e.vi[c][k] = vi[c], e.vj[c][k] = vj[c], e.wi[c][k] = wi[c], e.wj[c][k] = wj[c];
   }
-  in.dt = s_.dt;
-  in.energy = s_.track_energy;
-  b.out[k] = models::ContactOutput{};
+  e.dist2[k] = dist2, e.rs[k] = rs;
+  e.ri[k] = p_.r[i], e.rj[k] = p_.r[j], e.mi[k] = p_.m[i], e.mj[k] = p_.m[j];
   b.hist[k] = hist;
-  b.pending[k] = {static_cast<uint32_t>(i), static_cast<uint32_t>(j), li, lj, Fi, Ti, Fj, Tj};
+  b.pending[k] = {static_cast<uint32_t>(i), static_cast<uint32_t>(j), Fi, Ti, Fj, Tj};
 }
 
 void System::flush(PairBatch& b, double* E) {
   if (b.n == 0) return;
-  b.law->apply_batch(b.in, b.out, b.hist, b.n);
+  models::ContactLanes& L = b.lanes;
+  detail::PairEnds& e = b.ends;
+  L.count = b.n;
+  L.dt = s_.dt;
+  pair_geometry(e, L);
+  for (int k = 0; k < b.n; ++k) {
+    L.fn[k] = 0.0, L.kn[k] = 0.0;
+    for (int d = 0; d < 3; ++d) L.ft[d][k] = 0.0, L.torque[d][k] = 0.0;
+  }
+  if (b.law->has_lanes() && !s_.track_energy) {
+    b.law->apply_lanes(L, b.hist);
+  } else {  // contact by contact (the same geometry)
+    for (int k = 0; k < b.n; ++k) {
+      models::ContactInput& in = b.in[k];
+      for (int d = 0; d < 3; ++d) in.n[d] = L.n[d][k], in.v_rel[d] = L.v_rel[d][k], in.w_rel[d] = L.w_rel[d][k];
+      in.delta = L.delta[k], in.r_eff = L.r_eff[k], in.m_eff = L.m_eff[k], in.roll_inertia = L.roll_inertia[k];
+      in.dt = s_.dt;
+      in.energy = s_.track_energy;
+      b.out[k] = models::ContactOutput{};
+    }
+    b.law->apply_batch(b.in, b.out, b.hist, b.n);
+    for (int k = 0; k < b.n; ++k) {
+      const models::ContactOutput& out = b.out[k];
+      L.fn[k] = out.fn;
+      for (int d = 0; d < 3; ++d) L.ft[d][k] = out.ft[d], L.torque[d][k] = out.torque[d];
+      E[kEDiss] += out.dissipated;
+      E[kEStored] += out.stored;
+    }
+  }
+  pair_loads(L, e);
   for (int k = 0; k < b.n; ++k) {
     const PairBatch::Pending& c = b.pending[k];
-    const models::ContactInput& in = b.in[k];
-    const models::ContactOutput& out = b.out[k];
-    E[kEDiss] += out.dissipated;
-    E[kEStored] += out.stored;
-    // F_i += f, F_j -= f (f = F_n n + F_t), T_i += (-l_i n) x F_t + M, T_j += (l_j n) x (-F_t) - M
-    const double *n = in.n.data(), *t = out.ft.data(), *m = out.torque.data();
-    const double u[3] = {-c.li * n[0], -c.li * n[1], -c.li * n[2]}, q[3] = {c.lj * n[0], c.lj * n[1], c.lj * n[2]};
-    const double mt[3] = {-t[0], -t[1], -t[2]};
-    double ut[3], qt[3];
-    cross(u, t, ut);
-    cross(q, mt, qt);
     double *fi = c.Fi[c.i].data(), *fj = c.Fj[c.j].data(), *ti = c.Ti[c.i].data(), *tj = c.Tj[c.j].data();
     for (int d = 0; d < 3; ++d) {
-      const double f = out.fn * n[d] + t[d];
-      fi[d] += f;
-      fj[d] -= f;
-      ti[d] += ut[d] + m[d];
-      tj[d] += qt[d] - m[d];
+      fi[d] += e.f[d][k];
+      fj[d] -= e.f[d][k];
+      ti[d] += e.ti[d][k];
+      tj[d] += e.tj[d][k];
     }
   }
   b.n = 0;
@@ -332,25 +406,8 @@ DIBBLE_LANES inline void bond_kinematics_lanes(models::BondBatch& b, BondEnds& e
   }
 }
 
-// Force and torques from the law's output: f = F_n n + F_t on i; T_i = (-l_i n) x F_t + M,
-// T_j = (l_j n) x (-F_t) - M.
-DIBBLE_LANES inline void bond_loads_lanes(const models::BondBatch& b, BondEnds& e) {
-  const int nb = b.count;
-  for (int k = 0; k < nb; ++k) {
-    double u[3], q[3], t[3], mt[3], ut[3], qt[3];
-    for (int d = 0; d < 3; ++d) {
-      e.f[d][k] = b.fn[k] * b.n[d][k] + b.ft[d][k];
-      u[d] = -e.li[k] * b.n[d][k], q[d] = e.lj[k] * b.n[d][k];
-      t[d] = b.ft[d][k], mt[d] = -b.ft[d][k];
-    }
-    cross(u, t, ut);
-    cross(q, mt, qt);
-    for (int d = 0; d < 3; ++d) e.ti[d][k] = ut[d] + b.torque[d][k], e.tj[d][k] = qt[d] - b.torque[d][k];
-  }
-}
-
 DIBBLE_SIMD_VARIANTS(bond_kinematics, (models::BondBatch & b, BondEnds & e), bond_kinematics_lanes, (b, e))
-DIBBLE_SIMD_VARIANTS(bond_loads, (const models::BondBatch& b, BondEnds& e), bond_loads_lanes, (b, e))
+DIBBLE_SIMD_VARIANTS(bond_loads, (const models::BondBatch& b, BondEnds& e), loads_lanes, (b, e))
 }  // namespace
 
 // Bonds [b0, b1) (models::BondEffect), at the bond centre (bonds.h); the contact effects act

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "contact_lanes.h"
 #include "effect.h"
 #include "material.h"
 
@@ -43,6 +44,14 @@ class PairLaw {
     for (const auto& c : contact_) c.effect->apply_batch(in, out, hist, c.history_offset, n);
   }
   bool fused() const { return fused_ != nullptr; }
+  // The lane form of the whole law (contact_lanes.h), when its fusion has one: L's inputs but a
+  // (and e_eff, g_eff) filled in by the caller; the same bits as apply_batch with energy off.
+  bool has_lanes() const { return fused_ && fused_->has_lanes(); }
+  void apply_lanes(ContactLanes& L, double* const* hist) const {
+    L.e_eff = e_eff_, L.g_eff = g_eff_;
+    for (int k = 0; k < L.count; ++k) L.a[k] = std::sqrt(L.r_eff[k] * L.delta[k]);
+    fused_->apply_lanes(L, hist, 0);
+  }
   // The pair's bond effect, or nullptr when the pair does not bond.
   const BondEffect* bond() const { return bond_; }
   int bond_slots() const { return bond_slots_; }  // state doubles per bond

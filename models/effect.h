@@ -18,6 +18,8 @@
 
 namespace dibble::models {
 
+struct ContactLanes;  // contact_lanes.h
+
 // Bond: a cohesive link between two particles that acts whether or not they touch (see BondEffect).
 enum class Role { Normal, Tangential, Rolling, Extra, Bond };
 const char* role_name(Role r);
@@ -70,6 +72,10 @@ class Effect {
   virtual void apply_batch(const ContactInput* in, ContactOutput* out, double* const* hist, int offset, int n) const {
     for (int k = 0; k < n; ++k) apply(in[k], out[k], hist[k] + offset);
   }
+  // A lane form (contact_lanes.h: the whole batch as arrays, the same bits as apply on each, energy
+  // bookkeeping off): only fused laws of kernels that all have one (kernel_effect.h).
+  virtual bool has_lanes() const { return false; }
+  virtual void apply_lanes(ContactLanes& /*L*/, double* const* /*hist*/, int /*offset*/) const {}
 };
 
 // --- bonds ---------------------------------------------------------------------------------------

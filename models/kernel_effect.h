@@ -13,6 +13,7 @@
 // A PairLaw uses a fusion when its contact effects, in evaluation order, are exactly a registered
 // fusion's (FusionRegistrar, models/effects/fusions.cpp); otherwise it calls them one by one.
 #include <array>
+#include <concepts>
 #include <cstddef>
 #include <functional>
 #include <memory>
@@ -21,7 +22,9 @@
 #include <utility>
 #include <vector>
 
+#include "contact_lanes.h"
 #include "effect.h"
+#include "simd_variants.h"
 
 namespace dibble::models {
 
@@ -39,6 +42,20 @@ class KernelEffect final : public Effect {
   K k_;
 };
 
+// Kernels with a lane form (contact_lanes.h): apply_lanes(ContactLanes&, history offset), and
+// lane_slots, how many history slots from its offset the lane form reads and writes.
+template <class K>
+concept HasLanes = requires(const K& k, ContactLanes& L) {
+  k.apply_lanes(L, 0);
+  { K::lane_slots } -> std::convertible_to<int>;
+};
+
+template <class K>
+constexpr int lane_slots_of() {
+  if constexpr (HasLanes<K>) return K::lane_slots;
+  else return 0;
+}
+
 template <class... K>
 class Fused final : public Effect {
  public:
@@ -51,10 +68,73 @@ class Fused final : public Effect {
     apply_all(in, out, hist, std::index_sequence_for<K...>{});
   }
   void apply_batch(const ContactInput* in, ContactOutput* out, double* const* hist, int offset, int n) const override {
+    if constexpr ((HasLanes<K> && ...)) {
+      // Lanes: all kernels at once over the batch, vectorised (the same bits; the energy
+      // bookkeeping has no lane form).
+      if (n > 1 && n <= ContactLanes::kMax && !in[0].energy) return apply_lanes(in, out, hist, offset, n);
+    }
     for (int k = 0; k < n; ++k) apply_all(in[k], out[k], hist[k] + offset, std::index_sequence_for<K...>{});
   }
 
  private:
+  // Gather the batch into lanes, run every kernel's lane form, scatter the outputs back.
+  void apply_lanes(const ContactInput* in, ContactOutput* out, double* const* hist, int offset, int n) const {
+    ContactLanes L;
+    L.count = n;
+    L.e_eff = in[0].e_eff, L.g_eff = in[0].g_eff, L.dt = in[0].dt;
+    for (int k = 0; k < n; ++k) {
+      const ContactInput& c = in[k];
+      for (int d = 0; d < 3; ++d) L.n[d][k] = c.n[d], L.v_rel[d][k] = c.v_rel[d], L.w_rel[d][k] = c.w_rel[d];
+      L.delta[k] = c.delta, L.r_eff[k] = c.r_eff, L.m_eff[k] = c.m_eff, L.roll_inertia[k] = c.roll_inertia;
+      L.a[k] = c.a;
+      const ContactOutput& o = out[k];
+      L.fn[k] = o.fn, L.kn[k] = o.kn;
+      for (int d = 0; d < 3; ++d) L.ft[d][k] = o.ft[d], L.torque[d][k] = o.torque[d];
+    }
+    apply_lanes(L, hist, offset);
+    for (int k = 0; k < n; ++k) {
+      ContactOutput& o = out[k];
+      o.fn = L.fn[k], o.kn = L.kn[k];
+      for (int d = 0; d < 3; ++d) o.ft[d] = L.ft[d][k], o.torque[d] = L.torque[d][k];
+    }
+  }
+
+ public:
+  bool has_lanes() const override { return (HasLanes<K> && ...); }
+  // L's inputs and outputs filled in by the caller; the history is gathered and scattered here.
+  void apply_lanes(ContactLanes& L, double* const* hist, int offset) const override {
+    if constexpr ((HasLanes<K> && ...)) {
+      const int n = L.count;
+      for_slots([&](int s) {
+        for (int k = 0; k < n; ++k) L.h[s][k] = hist[k][offset + s];
+      });
+      if (::dibble::simd_use_avx2) lanes_avx2(L);
+      else lanes_base(L);
+      for_slots([&](int s) {
+        for (int k = 0; k < n; ++k) hist[k][offset + s] = L.h[s][k];
+      });
+    }
+  }
+
+ private:
+  // f(s) for each history slot s (relative to the law's offset) some kernel's lane form uses.
+  template <class F>
+  void for_slots(F&& f) const {
+    constexpr int slots[] = {lane_slots_of<K>()...};
+    for (size_t i = 0; i < sizeof...(K); ++i)
+      for (int s = 0; s < slots[i]; ++s) f(off_[i] + s);
+  }
+  template <size_t... I>
+  [[gnu::always_inline]] void lanes_all(ContactLanes& L, std::index_sequence<I...>) const {
+    if constexpr ((HasLanes<K> && ...)) (std::get<I>(k_).apply_lanes(L, off_[I]), ...);
+  }
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(DIBBLE_NO_SIMD_VARIANTS)
+  [[gnu::target("avx2"), gnu::noinline]] void lanes_avx2(ContactLanes& L) const { lanes_all(L, std::index_sequence_for<K...>{}); }
+#else
+  void lanes_avx2(ContactLanes& L) const { lanes_all(L, std::index_sequence_for<K...>{}); }
+#endif
+  [[gnu::noinline]] void lanes_base(ContactLanes& L) const { lanes_all(L, std::index_sequence_for<K...>{}); }
+
   template <size_t... I>
   static std::tuple<K...> copy(const std::vector<const Effect*>& parts, std::index_sequence<I...>) {
     return {dynamic_cast<const KernelEffect<K>&>(*parts.at(I)).kernel()...};  // std::bad_cast if mis-registered

@@ -255,7 +255,7 @@ std::vector<SectionSpec> make_schema() {
                  {"start", K::Float, "s", "0.0", 0, 1e6, "pour: start time"},
                  {"end", K::Float, "s", "1.0", 0, 1e6, "pour: end time"},
                  {"interval", K::Float, "s", "0.01", 1e-6, 1e3, "pour: time between insertions"},
-                 {"seed", K::Int, "-", "1", 0, 9e15, "random seed (same seed, same packing)"},
+                 {"seed", K::Int, "-", "1", 0, 9e15, "random seed (same seed, same packing; a lattice: the same radii)"},
                  {"psd", K::String, "-", "\"none\"", -inf, inf,
                   "particle size distribution by DIAMETER (instead of radius/radius_min/radius_max): discrete: "
                   "psd_sizes rows [diameter, fraction]; uniform: in [psd_min, psd_max]; normal: psd_mean, psd_sd, "
@@ -273,7 +273,7 @@ std::vector<SectionSpec> make_schema() {
                  {"psd_sigma", K::Float, "-", "0.0", 0, 10, "lognormal: standard deviation of ln d"},
                  {"psd_min", K::Float, "m", "0.0", 0, 10, "uniform, normal, lognormal: smallest diameter (truncation)"},
                  {"psd_max", K::Float, "m", "0.0", 0, 10, "uniform, normal, lognormal: largest diameter (truncation)"}}};
-  f.by_type = {{"lattice", {"spacing"}}, {"fill", {"count", "packing_fraction", "seed"}},
+  f.by_type = {{"lattice", {"spacing", "seed"}}, {"fill", {"count", "packing_fraction", "seed"}},
                {"pour", {"mass_rate", "start", "end", "interval", "seed"}}};
   s.push_back(f);
   SectionSpec se{"sensors", true, "Sampled time series, written to /series/NAME in the results file.",

@@ -10,6 +10,7 @@
 // A kernel (kernel_effect.h); registered in hertz.cpp.
 #include <cmath>
 
+#include "../contact_lanes.h"
 #include "../effect.h"
 #include "damping.h"
 
@@ -27,6 +28,18 @@ struct HertzKernel {
     if (in.energy) {
       out.dissipated += resisted_work(c * std::fabs(vn), std::fabs(vn), in.m_eff, in.dt);  // dashpot work
       out.stored += 0.4 * fe * in.delta;  // integral of F_e d(delta) = 8/15 E* sqrt(R*) delta^(5/2)
+    }
+  }
+  // The same as apply() for every lane (contact_lanes.h), energy bookkeeping off.
+  static constexpr int lane_slots = 0;  // history slots apply_lanes reads and writes
+  [[gnu::always_inline]] void apply_lanes(ContactLanes& L, int /*hist_offset*/) const {
+    for (int k = 0; k < L.count; ++k) {
+      const double sn = 2.0 * L.e_eff * L.a[k];
+      const double fe = (2.0 / 3.0) * sn * L.delta[k];
+      const double vn = lane_dot(L.v_rel[0][k], L.v_rel[1][k], L.v_rel[2][k], L.n[0][k], L.n[1][k], L.n[2][k]);
+      const double c = restitution_damping(beta, sn, L.m_eff[k]);
+      L.fn[k] += fe - c * vn;
+      L.kn[k] += sn;
     }
   }
   double beta;

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "../contact_lanes.h"
 #include "../effect.h"
 
 namespace dibble::models {
@@ -33,6 +34,22 @@ struct CdtKernel {
     }
     out.torque += m;
     if (in.energy) h[0] = m.x(), h[1] = m.y(), h[2] = m.z(), h[3] = m.dot(wr);
+  }
+  // The same as apply() for every lane (contact_lanes.h), energy bookkeeping off (its 4 history
+  // slots are then left alone, as apply() does).
+  static constexpr int lane_slots = 0;  // history slots apply_lanes reads and writes
+  [[gnu::always_inline]] void apply_lanes(ContactLanes& L, int /*hist_offset*/) const {
+    for (int k = 0; k < L.count; ++k) {
+      const double n[3] = {L.n[0][k], L.n[1][k], L.n[2][k]};
+      const double wn = lane_dot(L.w_rel[0][k], L.w_rel[1][k], L.w_rel[2][k], n[0], n[1], n[2]);
+      double wr[3];
+      for (int d = 0; d < 3; ++d) wr[d] = L.w_rel[d][k] - wn * n[d];
+      const double w = std::sqrt(lane_dot(wr[0], wr[1], wr[2], wr[0], wr[1], wr[2]));
+      const double m_cdt = mu_r * L.r_eff[k] * std::fabs(L.fn[k]);
+      const double m_stop = L.roll_inertia[k] * w / L.dt;
+      const double f = -std::min(m_cdt, m_stop) / w;
+      for (int d = 0; d < 3; ++d) L.torque[d][k] += w > 0.0 ? f * wr[d] : 0.0;
+    }
   }
   double mu_r;
 };

@@ -1,0 +1,96 @@
+// The fused Hertz-Mindlin-CDT law's lane form (models/contact_lanes.h, Fused::apply_batch) against
+// the same effects called one contact at a time: the same bits in both SIMD variants (SSE2, AVX2),
+// over batches that cover every branch the lane form turns into a select: sticking and sliding,
+// a fresh spring (xi = 0: rotate_into_plane's c = 0 exit), a spring along the normal (its p2 ~ 0
+// exit), no relative rolling (w = 0), and batches of every length up to the batch size.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "contact_lanes.h"
+#include "contact_law.h"
+#include "simd_variants.h"
+
+using namespace dibble;
+
+namespace {
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+struct Batch {
+  std::vector<models::ContactInput> in;
+  std::vector<std::vector<double>> hist;
+};
+
+// n random touching contacts; kind selects the special cases above for some lanes.
+Batch random_batch(std::mt19937_64& rng, int n, int hs) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Batch b;
+  for (int k = 0; k < n; ++k) {
+    models::ContactInput in;
+    in.n = Vec3(0.2 * u(rng), 0.2 * u(rng), 1.0).normalized();
+    in.delta = 1e-6 * (1.05 + u(rng));
+    in.r_eff = 5e-4 * (1.5 + u(rng)), in.m_eff = 3e-6 * (1.5 + u(rng)), in.roll_inertia = 1.2e-12 * (1.5 + u(rng));
+    in.v_rel = Vec3(2e-3 * u(rng), 2e-3 * u(rng), 1e-2 * u(rng));
+    in.w_rel = Vec3(20 * u(rng), 20 * u(rng), 5 * u(rng));
+    in.dt = 5e-5;
+    std::vector<double> h(hs, 0.0);
+    const int kind = static_cast<int>(rng() % 5);
+    const double scale = kind == 1 ? 1e-4 : 1e-7;  // a long spring slides, a short one sticks
+    if (kind != 2) h[0] = scale * u(rng), h[1] = scale * u(rng), h[2] = scale * u(rng);  // kind 2: fresh
+    if (kind == 3) h[0] = 1e-7 * in.n.x(), h[1] = 1e-7 * in.n.y(), h[2] = 1e-7 * in.n.z();  // along n
+    if (kind == 4) in.w_rel = Vec3::Zero();  // no relative rotation: w = 0
+    for (int s = 3; s < hs; ++s) h[s] = u(rng);  // CDT's energy slots: left as they are
+    b.in.push_back(in);
+    b.hist.push_back(h);
+  }
+  return b;
+}
+
+}  // namespace
+
+TEST(ContactLanes, FusedBatchEqualsEffectsOneByOneInBothSimdVariants) {
+  models::Material soil = models::complete_material({"soil", 1452, 1e6, 0, 0.42});
+  const models::ParamValues v{{"restitution", 0.45}, {"friction", 0.4}, {"rolling_friction", 0.3}};
+  using models::Role;
+  const std::vector<models::EffectChoice> hmc{{Role::Normal, "hertz"}, {Role::Tangential, "mindlin"}, {Role::Rolling, "cdt"}};
+  const models::PairLaw fused(soil, soil, hmc, v), plain(soil, soil, hmc, v, false);
+  ASSERT_TRUE(fused.fused());
+  const int hs = fused.history_slots();
+  ASSERT_EQ(hs, 7);
+  std::mt19937_64 rng(20261221);
+  const bool had = simd_use_avx2;
+  int slides = 0, sticks = 0, variants = 0;
+  for (bool avx2 : {false, true}) {
+    if (avx2 && !simd_has_avx2()) continue;  // this machine runs the baseline variant only
+    simd_use_avx2 = avx2;
+    ++variants;
+    for (int n = 1; n <= models::ContactLanes::kMax; ++n)
+      for (int rep = 0; rep < 20; ++rep) {
+        Batch a = random_batch(rng, n, hs), b = a;
+        std::vector<models::ContactOutput> oa(n), ob(n);
+        std::vector<double*> pa(n);
+        for (int k = 0; k < n; ++k) pa[k] = a.hist[k].data();
+        fused.apply_batch(a.in.data(), oa.data(), pa.data(), n);  // lanes when n > 1
+        for (int k = 0; k < n; ++k) plain.apply(b.in[k], ob[k], b.hist[k].data());
+        for (int k = 0; k < n; ++k) {
+          const std::string where = std::string(avx2 ? "avx2" : "baseline") + " n " + std::to_string(n) + " lane " +
+                                    std::to_string(k);
+          ASSERT_TRUE(same_bits(oa[k].fn, ob[k].fn)) << where << ": " << oa[k].fn << " vs " << ob[k].fn;
+          ASSERT_TRUE(same_bits(oa[k].kn, ob[k].kn)) << where;
+          for (int d = 0; d < 3; ++d) {
+            ASSERT_TRUE(same_bits(oa[k].ft[d], ob[k].ft[d])) << where << " ft " << d << ": " << oa[k].ft[d] << " vs " << ob[k].ft[d];
+            ASSERT_TRUE(same_bits(oa[k].torque[d], ob[k].torque[d])) << where << " torque " << d;
+          }
+          for (int s = 0; s < hs; ++s) ASSERT_TRUE(same_bits(a.hist[k][s], b.hist[k][s])) << where << " slot " << s;
+          (ob[k].ft.norm() >= 0.4 * std::fabs(ob[k].fn) * (1 - 1e-12) ? slides : sticks)++;
+        }
+      }
+  }
+  simd_use_avx2 = had;
+  EXPECT_GT(slides, 100 * variants);  // both sides of the Coulomb select were compared
+  EXPECT_GT(sticks, 100 * variants);
+}
