@@ -57,6 +57,41 @@ seed = 3
   EXPECT_EQ(again->system().particles().x[17], p.x[17]);
 }
 
+// A lattice with a radius range draws its radii from its seed (factories.seed applies to lattices):
+// the same seed gives the same radii, another seed others, every one within the range, on the
+// lattice's points either way.
+TEST(Factories, LatticeRadiiFollowTheirSeed) {
+  auto lattice = [](int seed) {
+    const std::string t = std::string(kBox) + R"([[factories]]
+type = "lattice"
+material = "soil"
+region_min = [-0.01, -0.01, 0.001]
+region_max = [0.01, 0.01, 0.02]
+radius_min = 0.0008
+radius_max = 0.0012
+spacing = 0.0025
+seed = )" + std::to_string(seed) + "\n";
+    auto sim = app::build_simulation(app::load_scenario_text(t, "lattice"), 1);
+    std::vector<double> r;
+    const auto& p = sim->system().particles();
+    for (size_t i = 0; i < p.size(); ++i) {
+      r.push_back(p.r[i]);
+      EXPECT_NEAR(std::remainder(p.x[i].x(), 0.0025), 0.0, 1e-12);
+    }
+    return r;
+  };
+  const auto a = lattice(5), b = lattice(5), c = lattice(6);
+  ASSERT_EQ(a.size(), 9u * 9u * 8u);  // x, y: -4..4 x 2.5 mm; z: 1..8 x 2.5 mm
+  EXPECT_EQ(a, b);
+  size_t differ = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    differ += a[i] != c[i];
+    EXPECT_GE(a[i], 0.0008);
+    EXPECT_LE(a[i], 0.0012);
+  }
+  EXPECT_GT(differ, a.size() / 2);
+}
+
 // A pour generates mass_rate x window; every particle crosses a plane below the pour region, so the
 // plane's cumulative signed flow equals the poured mass, and falls through it read positive.
 TEST(Sensors, PourMassAndPlaneMassFlow) {

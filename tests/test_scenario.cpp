@@ -181,7 +181,7 @@ TEST(Scenario, BuiltinsAndExamplesAreValid) {
   EXPECT_NO_THROW(app::load_scenario("builtin:bench_bed"));
   EXPECT_NO_THROW(app::load_scenario(DIBBLE_SOURCE_DIR "/examples/settle.toml"));
   EXPECT_NO_THROW(app::load_scenario(DIBBLE_SOURCE_DIR "/examples/bonded_cut.toml"));
-  for (const char* ex : {"bench_bed_mesh", "blade_draft", "funnel_discharge"})
+  for (const char* ex : {"bench_bed_mesh", "bench_dense", "blade_draft", "funnel_discharge"})
     EXPECT_NO_THROW(app::load_scenario(std::string(DIBBLE_SOURCE_DIR "/examples/") + ex + ".toml")) << ex;
 }
 
