@@ -166,12 +166,6 @@ struct System::PairBatch {
   Pending pending[kSize];
 };
 
-// One particle-particle pair of the list. n points from j to i; lever arms r - delta/2 (contact
-// point at the middle of the overlap). i's force and torque go to Fi, Ti, j's to Fj, Tj
-// (compute_forces). The pair is always evaluated with the lower id as i: history slots (springs of
-// i relative to j) then keep their meaning when a rebuild stores the pair under the other
-// particle's row.
-// Inlined into the pair loop (worth 9 % of the bed benchmark: GCC keeps it a call otherwise).
 namespace {
 // a x b on plain arrays, in Eigen's order (a1 b2 - a2 b1, a2 b0 - a0 b2, a0 b1 - a1 b0), so results
 // equal Vec3::cross bit for bit. The contact and bond loops use it instead of Eigen's 3-vectors: GCC
@@ -239,6 +233,13 @@ DIBBLE_SIMD_VARIANTS(pair_geometry, (detail::PairEnds & e, models::ContactLanes&
 DIBBLE_SIMD_VARIANTS(pair_loads, (const models::ContactLanes& L, detail::PairEnds& e), loads_lanes, (L, e))
 }  // namespace
 
+// One particle-particle pair of the list. n points from j to i; lever arms r - delta/2 (contact
+// point at the middle of the overlap). i's force and torque go to Fi, Ti, j's to Fj, Tj
+// (compute_forces). The pair is always evaluated with the lower id as i: history slots (springs of
+// i relative to j) then keep their meaning when a rebuild stores the pair under the other
+// particle's row.
+// A touching pair is gathered into the batch (PairEnds); flush computes its contact.
+// Inlined into the pair loop (worth 9 % of the bed benchmark: GCC keeps it a call otherwise).
 [[gnu::always_inline]] inline void System::pair_contact(size_t i, size_t j, double* hist, uint8_t& touch,
                                                         PairBatch& b, Vec3* Fi, Vec3* Ti, Vec3* Fj, Vec3* Tj,
                                                         double* E) {
