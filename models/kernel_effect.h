@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -63,6 +64,9 @@ class Fused final : public Effect {
   Fused(const std::vector<const Effect*>& parts, const std::vector<int>& offsets)
       : k_(copy(parts, std::index_sequence_for<K...>{})) {
     for (size_t i = 0; i < sizeof...(K); ++i) off_[i] = offsets.at(i);
+    for_slots([](int s) {  // the lane form gathers these slots into ContactLanes::h
+      if (s >= ContactLanes::kMaxSlots) throw std::logic_error("fused law: history slot beyond ContactLanes::kMaxSlots");
+    });
   }
   void apply(const ContactInput& in, ContactOutput& out, double* hist) const override {
     apply_all(in, out, hist, std::index_sequence_for<K...>{});

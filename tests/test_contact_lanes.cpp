@@ -1,4 +1,4 @@
-// The fused Hertz-Mindlin-CDT law's lane form (models/contact_lanes.h, Fused::apply_batch) against
+// The fused Hertz-Mindlin(-CDT) laws' lane form (models/contact_lanes.h, Fused::apply_batch) against
 // the same effects called one contact at a time: the same bits in both SIMD variants (SSE2, AVX2),
 // over batches that cover every branch the lane form turns into a select: sticking and sliding,
 // a fresh spring (xi = 0: rotate_into_plane's c = 0 exit), a spring along the normal (its p2 ~ 0
@@ -52,15 +52,20 @@ Batch random_batch(std::mt19937_64& rng, int n, int hs) {
 
 }  // namespace
 
-TEST(ContactLanes, FusedBatchEqualsEffectsOneByOneInBothSimdVariants) {
+// Both fusions with a lane form: hertz + mindlin + cdt and hertz + mindlin.
+class ContactLanes : public ::testing::TestWithParam<bool> {};
+
+TEST_P(ContactLanes, FusedBatchEqualsEffectsOneByOneInBothSimdVariants) {
   models::Material soil = models::complete_material({"soil", 1452, 1e6, 0, 0.42});
   const models::ParamValues v{{"restitution", 0.45}, {"friction", 0.4}, {"rolling_friction", 0.3}};
   using models::Role;
-  const std::vector<models::EffectChoice> hmc{{Role::Normal, "hertz"}, {Role::Tangential, "mindlin"}, {Role::Rolling, "cdt"}};
-  const models::PairLaw fused(soil, soil, hmc, v), plain(soil, soil, hmc, v, false);
+  std::vector<models::EffectChoice> law{{Role::Normal, "hertz"}, {Role::Tangential, "mindlin"}};
+  if (GetParam()) law.push_back({Role::Rolling, "cdt"});
+  const models::PairLaw fused(soil, soil, law, v), plain(soil, soil, law, v, false);
   ASSERT_TRUE(fused.fused());
+  ASSERT_TRUE(fused.has_lanes());
   const int hs = fused.history_slots();
-  ASSERT_EQ(hs, 7);
+  ASSERT_EQ(hs, GetParam() ? 7 : 3);
   std::mt19937_64 rng(20261221);
   const bool had = simd_use_avx2;
   int slides = 0, sticks = 0, variants = 0;
@@ -94,3 +99,6 @@ TEST(ContactLanes, FusedBatchEqualsEffectsOneByOneInBothSimdVariants) {
   EXPECT_GT(slides, 100 * variants);  // both sides of the Coulomb select were compared
   EXPECT_GT(sticks, 100 * variants);
 }
+
+INSTANTIATE_TEST_SUITE_P(Fusions, ContactLanes, ::testing::Values(true, false),
+                         [](const auto& info) { return info.param ? "HertzMindlinCdt" : "HertzMindlin"; });
