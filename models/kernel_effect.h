@@ -72,38 +72,8 @@ class Fused final : public Effect {
     apply_all(in, out, hist, std::index_sequence_for<K...>{});
   }
   void apply_batch(const ContactInput* in, ContactOutput* out, double* const* hist, int offset, int n) const override {
-    if constexpr ((HasLanes<K> && ...)) {
-      // Lanes: all kernels at once over the batch, vectorised (the same bits; the energy
-      // bookkeeping has no lane form).
-      if (n > 1 && n <= ContactLanes::kMax && !in[0].energy) return apply_lanes(in, out, hist, offset, n);
-    }
     for (int k = 0; k < n; ++k) apply_all(in[k], out[k], hist[k] + offset, std::index_sequence_for<K...>{});
   }
-
- private:
-  // Gather the batch into lanes, run every kernel's lane form, scatter the outputs back.
-  void apply_lanes(const ContactInput* in, ContactOutput* out, double* const* hist, int offset, int n) const {
-    ContactLanes L;
-    L.count = n;
-    L.e_eff = in[0].e_eff, L.g_eff = in[0].g_eff, L.dt = in[0].dt;
-    for (int k = 0; k < n; ++k) {
-      const ContactInput& c = in[k];
-      for (int d = 0; d < 3; ++d) L.n[d][k] = c.n[d], L.v_rel[d][k] = c.v_rel[d], L.w_rel[d][k] = c.w_rel[d];
-      L.delta[k] = c.delta, L.r_eff[k] = c.r_eff, L.m_eff[k] = c.m_eff, L.roll_inertia[k] = c.roll_inertia;
-      L.a[k] = c.a;
-      const ContactOutput& o = out[k];
-      L.fn[k] = o.fn, L.kn[k] = o.kn;
-      for (int d = 0; d < 3; ++d) L.ft[d][k] = o.ft[d], L.torque[d][k] = o.torque[d];
-    }
-    apply_lanes(L, hist, offset);
-    for (int k = 0; k < n; ++k) {
-      ContactOutput& o = out[k];
-      o.fn = L.fn[k], o.kn = L.kn[k];
-      for (int d = 0; d < 3; ++d) o.ft[d] = L.ft[d][k], o.torque[d] = L.torque[d][k];
-    }
-  }
-
- public:
   bool has_lanes() const override { return (HasLanes<K> && ...); }
   // L's inputs and outputs filled in by the caller; the history is gathered and scattered here.
   void apply_lanes(ContactLanes& L, double* const* hist, int offset) const override {

@@ -1,4 +1,4 @@
-// The fused Hertz-Mindlin(-CDT) laws' lane form (models/contact_lanes.h, Fused::apply_batch) against
+// The fused Hertz-Mindlin(-CDT) laws' lane form (models/contact_lanes.h, PairLaw::apply_lanes) against
 // the same effects called one contact at a time: the same bits in both SIMD variants (SSE2, AVX2),
 // over batches that cover every branch the lane form turns into a select: sticking and sliding,
 // a fresh spring (xi = 0: rotate_into_plane's c = 0 exit), a spring along the normal (its p2 ~ 0
@@ -50,6 +50,27 @@ Batch random_batch(std::mt19937_64& rng, int n, int hs) {
   return b;
 }
 
+// The batch through the law's lane form, as dem/system.cpp's flush does: inputs gathered into
+// lanes, outputs zeroed, the law's lane form, outputs scattered back.
+void fused_lanes(const models::PairLaw& law, const std::vector<models::ContactInput>& in,
+                 std::vector<models::ContactOutput>& out, std::vector<double*>& hist) {
+  models::ContactLanes L;
+  L.count = static_cast<int>(in.size());
+  L.dt = in[0].dt;
+  for (int k = 0; k < L.count; ++k) {
+    const models::ContactInput& c = in[k];
+    for (int d = 0; d < 3; ++d) L.n[d][k] = c.n[d], L.v_rel[d][k] = c.v_rel[d], L.w_rel[d][k] = c.w_rel[d];
+    L.delta[k] = c.delta, L.r_eff[k] = c.r_eff, L.m_eff[k] = c.m_eff, L.roll_inertia[k] = c.roll_inertia;
+    L.fn[k] = 0.0, L.kn[k] = 0.0;
+    for (int d = 0; d < 3; ++d) L.ft[d][k] = 0.0, L.torque[d][k] = 0.0;
+  }
+  law.apply_lanes(L, hist.data());
+  for (int k = 0; k < L.count; ++k) {
+    out[k].fn = L.fn[k], out[k].kn = L.kn[k];
+    for (int d = 0; d < 3; ++d) out[k].ft[d] = L.ft[d][k], out[k].torque[d] = L.torque[d][k];
+  }
+}
+
 }  // namespace
 
 // Both fusions with a lane form: hertz + mindlin + cdt and hertz + mindlin.
@@ -79,7 +100,7 @@ TEST_P(ContactLanes, FusedBatchEqualsEffectsOneByOneInBothSimdVariants) {
         std::vector<models::ContactOutput> oa(n), ob(n);
         std::vector<double*> pa(n);
         for (int k = 0; k < n; ++k) pa[k] = a.hist[k].data();
-        fused.apply_batch(a.in.data(), oa.data(), pa.data(), n);  // lanes when n > 1
+        fused_lanes(fused, a.in, oa, pa);
         for (int k = 0; k < n; ++k) plain.apply(b.in[k], ob[k], b.hist[k].data());
         for (int k = 0; k < n; ++k) {
           const std::string where = std::string(avx2 ? "avx2" : "baseline") + " n " + std::to_string(n) + " lane " +
