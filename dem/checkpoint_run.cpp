@@ -42,6 +42,7 @@ std::vector<std::string> Simulation::restore(const std::string& path) {
     throw std::runtime_error("checkpoint " + path + " has format " + std::to_string(format) + " (" +
                              (a.has("meta/program") ? a.get_text("meta/program") : std::string("an older dibble")) +
                              "); this dibble reads format " + std::to_string(kCheckpointFormat) + ": rerun the run that wrote it");
+  sys_->set_dt(dt_at(a.get_double("meta/time")));  // the step the schedule takes there
   std::vector<std::string> notes = sys_->load(a, "dem/");
   std::vector<double> clock;
   a.get("run/clock", clock);

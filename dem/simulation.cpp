@@ -20,10 +20,26 @@ std::atomic<bool>& stop_requested() {
 
 Simulation::Simulation(std::unique_ptr<System> sys, std::vector<FactorySpec> factories,
                        std::vector<SensorSpec> sensors, RunSettings run)
-    : sys_(std::move(sys)), run_(run) {
+    : sys_(std::move(sys)), run_(run), dt_main_(sys_->settings().dt) {
   for (auto& f : factories) factories_.emplace_back(std::move(f));
   for (auto& s : sensors) sensors_.push_back(make_sensor(s));
   last_.resize(sensors_.size());
+}
+
+// The time-step schedule: run.settle_dt while t is before run.settle_until (to within half a step),
+// the solver's dt after. Velocity Verlet takes a new dt between two steps as it is: each step
+// (half kick, drift, forces, half kick) uses one dt, and the contact springs' increments are the
+// relative motion over that step (LIGGGHTS changes its step the same way, with `timestep`
+// between two `run` commands).
+double Simulation::dt_at(double t) const {
+  return run_.settle_dt > 0 && t + 0.5 * run_.settle_dt < run_.settle_until ? run_.settle_dt : dt_main_;
+}
+
+long Simulation::steps_to(double until) const {
+  const double u = std::min(until, run_.end_time);
+  if (switch_k_ > k_ && u > switch_t_)  // settling now, the solver's dt after the switch
+    return (switch_k_ - k_) + std::max(0L, std::lround((u - switch_t_) / dt_main_));
+  return std::max(0L, std::lround((u - sys_->time()) / sys_->settings().dt));
 }
 
 void Simulation::setup() {
@@ -79,9 +95,17 @@ void Simulation::start(H5Writer* out, std::ostream& log) {
   started_ = true;
   out_ = out, log_ = &log;
   res_ = RunResult();
-  const double dt = sys_->settings().dt;
-  total_ = std::lround((run_.end_time - sys_->time()) / dt);
+  const double t_start = sys_->time(), dt = dt_at(t_start);
+  sys_->set_dt(dt);
   k_ = 0;
+  switch_k_ = -1;
+  if (dt != dt_main_ && run_.end_time > run_.settle_until) {
+    switch_k_ = std::lround((run_.settle_until - t_start) / dt);
+    switch_t_ = t_start + static_cast<double>(switch_k_) * dt;  // where the settling steps end, to round-off
+    total_ = switch_k_ + std::lround((run_.end_time - switch_t_) / dt_main_);
+  } else {
+    total_ = std::lround((run_.end_time - t_start) / dt);
+  }
   t0_ = std::chrono::steady_clock::now();
   last_print_ = t0_;
   // A restored run keeps the checkpoint's frame schedule (and its valid forces: prepare() is then
@@ -109,8 +133,7 @@ bool Simulation::advance(double until, const ProgressCallback& callback, long ca
   if (!started_ || finished_) throw std::logic_error("Simulation::advance outside start()..finish()");
   H5Writer* out = out_;
   std::ostream& log = *log_;
-  const double dt = sys_->settings().dt;
-  const long stop_at = std::min(total_, k_ + std::max(0L, std::lround((std::min(until, run_.end_time) - sys_->time()) / dt)));
+  const long stop_at = std::min(total_, k_ + steps_to(until));
   const bool checkpoints = !run_.checkpoint_dir.empty();
   const long total = total_;
   try {
@@ -122,6 +145,12 @@ bool Simulation::advance(double until, const ProgressCallback& callback, long ca
         }
       for (auto* h : hooks_) h->before_step(*sys_);
       sys_->step();
+      if (k + 1 == switch_k_) {
+        sys_->set_dt(dt_main_);
+        log << "time step " << dt_main_ << " s from t = " << sys_->time() << " s (" << run_.settle_dt
+            << " s before)" << std::endl;
+      }
+      const double dt = sys_->settings().dt;
       bool frame_now = false;
       for (auto* h : hooks_) {
         h->after_step(*sys_);

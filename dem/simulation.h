@@ -24,6 +24,9 @@ struct RunSettings {
   std::string checkpoint_dir;            // where (empty: no checkpoints); files checkpoint_<t>.h5, checkpoint.h5
   double stop_kinetic_energy = 0;        // end early once the kinetic energy per particle is below [J] ...
   double stop_not_before = 0;            // ... after this time [s]
+  // A larger step before settle_until [s] (filling and settling, before bonds and tools act; the
+  // solver's own dt from then on); 0 = one step throughout. See Simulation::dt_at.
+  double settle_dt = 0, settle_until = 0;
 };
 
 struct RunResult {
@@ -104,6 +107,8 @@ class Simulation {
   void record_broken_bonds();
   void write_frame(H5Writer& out);  // pending broken bonds, then the particle frame
   std::string summary(const RunResult& r) const;
+  double dt_at(double t) const;      // the step the schedule takes at time t
+  long steps_to(double until) const; // steps from now to min(until, run.end_time)
 
   std::unique_ptr<System> sys_;
   std::vector<Factory> factories_;
@@ -125,6 +130,9 @@ class Simulation {
   std::ostream* log_ = nullptr;
   RunResult res_;
   long total_ = 0, k_ = 0;
+  double dt_main_ = 0;  // the solver's dt (after settle_until)
+  long switch_k_ = -1;  // the step after which dt_main_ takes over (-1: no change in this run) ...
+  double switch_t_ = 0; // ... at about this time [s]
   std::chrono::steady_clock::time_point t0_, last_print_;
   std::vector<double> ck_;
   size_t next_ck_ = 0;

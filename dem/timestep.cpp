@@ -43,6 +43,20 @@ TimeStepReport choose_time_step(const TimeStepPolicy& pol, const models::Contact
       const double m = mats[k].density * 4.0 / 3.0 * M_PI * std::pow(rmin[k], 3);
       rep.bond_omega = std::max(rep.bond_omega, std::sqrt(bond_omega2_bound(law->bond()->stiffness(), m, rmin[k])));
     }
+  // The settling step must be over before any bond forms (a bonded particle's stability bound is
+  // checked at formation with the step then in use, and bonds are what the small dt is for).
+  if (pol.settle_dt > 0)
+    for (size_t a = 0; a < mats.size(); ++a)
+      for (size_t b = a; b < mats.size(); ++b) {
+        const models::PairLaw* law = model.law(a, b);
+        if (!law || !law->bond() || rmin[a] <= 0 || rmin[b] <= 0) continue;
+        const double tf = law->bond()->formation_time();
+        if (pol.settle_until + pol.settle_dt > tf * (1 + 1e-12))
+          throw std::invalid_argument("time.settle_until = " + std::to_string(pol.settle_until) + " s: the " +
+                                      mats[a].name + "-" + mats[b].name + " bonds form at bond_time = " +
+                                      std::to_string(tf) + " s; end the settling step at least one time.settle_dt (" +
+                                      std::to_string(pol.settle_dt) + " s) before the bonds form");
+      }
   if (!std::isfinite(rep.rayleigh)) rep.rayleigh = 0;
   rep.dt = pol.dt > 0 ? pol.dt : pol.rayleigh_fraction * rep.rayleigh;
   char buf[512];
@@ -57,13 +71,22 @@ TimeStepReport choose_time_step(const TimeStepPolicy& pol, const models::Contact
                   "checked when they form)", rep.bond_omega * rep.dt, pol.max_bond_omega_dt);
     rep.message += buf;
   }
+  rep.settle_dt = pol.settle_dt;
+  if (rep.settle_dt > 0) {  // the settling step: the same contact checks; bonds form after it
+    std::snprintf(buf, sizeof buf, "; until t = %.4g s: dt = %.4g s = %.1f %% of the Rayleigh time, %.1f steps per contact",
+                  pol.settle_until, rep.settle_dt, 100 * rep.settle_dt / rep.rayleigh, rep.contact_time / rep.settle_dt);
+    rep.message += buf;
+  }
   if (rep.rayleigh <= 0) return rep;  // no particles yet
-  rep.safe = rep.dt <= pol.max_rayleigh_fraction * rep.rayleigh * (1 + 1e-12) &&
-             rep.contact_time / rep.dt >= pol.min_steps_per_contact * (1 - 1e-12) &&
-             rep.bond_omega * rep.dt <= pol.max_bond_omega_dt;
+  const auto contacts_ok = [&](double dt) {
+    return dt <= pol.max_rayleigh_fraction * rep.rayleigh * (1 + 1e-12) &&
+           rep.contact_time / dt >= pol.min_steps_per_contact * (1 - 1e-12);
+  };
+  rep.safe = contacts_ok(rep.dt) && rep.bond_omega * rep.dt <= pol.max_bond_omega_dt &&
+             (rep.settle_dt <= 0 || contacts_ok(rep.settle_dt));
   if (!rep.safe && !pol.force)
     throw std::invalid_argument("unsafe time step: " + rep.message +
-                                ". Reduce time.dt, or set time.force = true to run anyway");
+                                ". Reduce time.dt (or time.settle_dt), or set time.force = true to run anyway");
   return rep;
 }
 

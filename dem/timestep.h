@@ -15,6 +15,8 @@ struct TimeStepPolicy {
   double min_steps_per_contact = 8; // Hertz contact duration / dt must be at least this
   double max_bond_omega_dt = 1.5;   // bonded particles: omega_max dt at most this (Verlet: < 2)
   bool force = false;               // accept an unsafe step anyway
+  double settle_dt = 0;             // a larger step before settle_until [s] (0: none) ...
+  double settle_until = 0;          // ... [s]; checked as dt is, except for bonds (formed later)
 };
 
 struct TimeStepReport {
@@ -22,6 +24,7 @@ struct TimeStepReport {
   double rayleigh = 0;      // smallest T_R over the materials in use [s]
   double contact_time = 0;  // shortest Hertz contact duration at impact_speed [s]
   double bond_omega = 0;    // stability bound of the stiffest single bond [1/s] (0 = no bonds)
+  double settle_dt = 0;     // the step before settle_until (0: none)
   bool safe = true;
   std::string message;      // the numbers, and why it is unsafe
 };

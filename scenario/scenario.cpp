@@ -841,6 +841,13 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
   sc.time.min_steps_per_contact = tm.num("min_steps_per_contact");
   sc.time.max_bond_omega_dt = tm.num("max_bond_omega_dt");
   sc.time.force = tm.flag("force");
+  sc.time.settle_dt = tm.num("settle_dt");
+  sc.time.settle_until = tm.num("settle_until");
+  if ((sc.time.settle_dt > 0) != (sc.time.settle_until > 0))
+    e.push_back(tm.at({"settle_dt", "settle_until"}) + ": time.settle_dt = " + fmt(sc.time.settle_dt) +
+                " and time.settle_until = " + fmt(sc.time.settle_until) + " s go together (both 0: one step throughout)");
+  sc.run.settle_dt = sc.time.settle_dt;
+  sc.run.settle_until = sc.time.settle_until;
 
   const Reader dom = section(root, "domain");
   sc.solver.domain_lo = dom.vec("min");
@@ -918,6 +925,10 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
     CouplingSpec cs;
     cs.settings.substeps = static_cast<int>(c.integer("substeps"));
     cs.settings.start_time = c.num("start_time");
+    if (sc.time.settle_until > cs.settings.start_time)  // the coupling keeps dt from its start
+      e.push_back(c.at("start_time") + ": coupling.start_time = " + fmt(cs.settings.start_time) +
+                  " s is before time.settle_until = " + fmt(sc.time.settle_until) +
+                  " s: the planter runs at time.dt; end the settling step before it starts");
     cs.settings.instantaneous = c.flag("instantaneous");
     cs.settings.record_interval = c.num("record_interval");
     cs.observers = {"planting"};

@@ -85,7 +85,15 @@ std::vector<SectionSpec> make_schema() {
                  "frequency of a particle held by its bonds (velocity Verlet is unstable beyond 2); checked "
                  "when bonds form. Also the level above which `dibble run` warns about the contact network "
                  "(Hertz and Mindlin springs, checked every 500 steps; a second warning above 2)"},
-                {"force", K::Bool, "-", "false", -inf, inf, "run even when the time step is unsafe"}}});
+                {"force", K::Bool, "-", "false", -inf, inf, "run even when the time step is unsafe"},
+                {"settle_dt", K::Float, "s", "0.0", 0, 1,
+                 "a larger time step for the filling and settling before settle_until (checked against the "
+                 "Rayleigh time and the contact duration as dt is; dt takes over at settle_until); 0 = dt "
+                 "throughout. The settled bed is another packing of the same statistics, not the same bits "
+                 "(docs/benchmarks.md, \"A larger step for settling\")"},
+                {"settle_until", K::Float, "s", "0.0", 0, 1e6,
+                 "when settle_dt ends: at most coupling.start_time (the planter runs at dt) and at least one "
+                 "settle_dt before any bond_time (bonds form and are checked at dt)"}}});
   s.push_back({"domain", false, "The simulated region. Particles that leave it are removed (and counted).",
                {{"min", K::Vec3, "m", "", -inf, inf, "lower corner", {}, true},
                 {"max", K::Vec3, "m", "", -inf, inf, "upper corner", {}, true},

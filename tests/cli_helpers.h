@@ -1,5 +1,6 @@
 #pragma once
 // Helpers of the tests that run the dibble CLI and read its results files.
+#include <gtest/gtest.h>
 #include <hdf5.h>
 #include <sys/wait.h>
 
@@ -45,6 +46,25 @@ inline int run_cli(const std::string& dir, const std::string& args) {
   const std::string cmd = std::string(other ? other : DIBBLE_CLI) + " " + args + " > " + dir + "/log.txt 2>&1";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// A whole dataset of a file as doubles; a missing file or dataset fails the test (and gives empty).
+inline std::vector<double> file_dataset(const std::string& file, const std::string& name) {
+  hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_GE(f, 0) << file;
+  std::vector<double> v;
+  if (f < 0) return v;
+  hid_t ds = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
+  EXPECT_GE(ds, 0) << file << ": " << name;
+  if (ds >= 0) {
+    hid_t sp = H5Dget_space(ds);
+    v.resize(H5Sget_simple_extent_npoints(sp));
+    H5Sclose(sp);
+    H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Dclose(ds);
+  }
+  H5Fclose(f);
+  return v;
 }
 
 // A whole dataset as doubles (empty when it does not exist).

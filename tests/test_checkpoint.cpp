@@ -5,29 +5,6 @@
 #include "cli_helpers.h"
 #include "small_planting.h"
 
-namespace {
-
-
-std::vector<double> dataset(const std::string& file, const std::string& name) {
-  hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  EXPECT_GE(f, 0) << file;
-  std::vector<double> v;
-  if (f < 0) return v;
-  hid_t ds = H5Dopen2(f, name.c_str(), H5P_DEFAULT);
-  EXPECT_GE(ds, 0) << file << ": " << name;
-  if (ds >= 0) {
-    hid_t sp = H5Dget_space(ds);
-    v.resize(H5Sget_simple_extent_npoints(sp));
-    H5Sclose(sp);
-    H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-    H5Dclose(ds);
-  }
-  H5Fclose(f);
-  return v;
-}
-
-}  // namespace
-
 // Uninterrupted 0 -> 0.08 s (writing a checkpoint at 0.05 s, after the planter started and while
 // the pour still runs) vs continued from that checkpoint: the final states are identical.
 TEST(Checkpoint, ContinuationRepeatsTheUninterruptedRunBitwise) {
@@ -46,12 +23,12 @@ TEST(Checkpoint, ContinuationRepeatsTheUninterruptedRunBitwise) {
   for (const char* key : {"dem/particles/x", "dem/particles/v", "dem/particles/w", "dem/particles/mesh_hist",
                           "dem/neighbors/hist", "dem/bonds/state", "dem/clock", "hooks/coupling/mechanism",
                           "hooks/coupling/dem_impulse", "run/sensors/flow/last", "run/factories/rain/sums"}) {
-    const auto x = dataset(a, key), y = dataset(b, key);
+    const auto x = file_dataset(a, key), y = file_dataset(b, key);
     ASSERT_FALSE(x.empty()) << key;
     EXPECT_EQ(x, y) << key;  // bit for bit
   }
   // The test means something: the pour was still pouring, bonds had formed, the soil pushed the jaws.
-  EXPECT_GT(dataset(a, "run/factories/rain/sums")[0], dataset(dir + "/a/checkpoint_0.05.h5", "run/factories/rain/sums")[0]);
+  EXPECT_GT(file_dataset(a, "run/factories/rain/sums")[0], file_dataset(dir + "/a/checkpoint_0.05.h5", "run/factories/rain/sums")[0]);
   hid_t f = H5Fopen(a.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   std::vector<int64_t> bonds(5);
   hid_t ds = H5Dopen2(f, "dem/bonds/counts", H5P_DEFAULT);
@@ -59,13 +36,13 @@ TEST(Checkpoint, ContinuationRepeatsTheUninterruptedRunBitwise) {
   H5Dclose(ds);
   H5Fclose(f);
   EXPECT_GT(bonds[1], 100);  // formed
-  const auto imp = dataset(a, "hooks/coupling/dem_impulse");
+  const auto imp = file_dataset(a, "hooks/coupling/dem_impulse");
   double sum = 0;
   for (double v : imp) sum += std::abs(v);
   EXPECT_GT(sum, 1e-4);  // N s: the jaws are in the soil
   // The continued run's mechanism series equals the uninterrupted one's rows after 0.05 s.
-  const auto ra = dataset(dir + "/a/results.h5", "series/mechanism/data");
-  const auto rb = dataset(dir + "/b/results.h5", "series/mechanism/data");
+  const auto ra = file_dataset(dir + "/a/results.h5", "series/mechanism/data");
+  const auto rb = file_dataset(dir + "/b/results.h5", "series/mechanism/data");
   ASSERT_FALSE(rb.empty());
   ASSERT_LE(rb.size(), ra.size());
   EXPECT_TRUE(std::equal(rb.begin(), rb.end(), ra.end() - rb.size()));
@@ -86,7 +63,7 @@ TEST(Checkpoint, WhatIfRunsStartFromTheSettledSoil) {
   EXPECT_NE(log.find("changed mechanism.lambda: 1.068 -> 1.2"), std::string::npos) << log;
   EXPECT_NE(log.find("the mechanism had not started"), std::string::npos) << log;
   // The frame then moves at the new v = R omega / lambda from t = 0.03 s.
-  const auto rows = dataset(dir + "/w/results.h5", "series/mechanism/data");
+  const auto rows = file_dataset(dir + "/w/results.h5", "series/mechanism/data");
   const size_t cols = 1 + 8 + 2 * (2 + 2 * 8);
   ASSERT_GE(rows.size(), cols);
   const double* last = rows.data() + rows.size() - cols;
@@ -121,8 +98,8 @@ TEST(Checkpoint, ExtrasMayBeAddedToSettledSoil) {
       << read_text(dir + "/log.txt");
   // Without the extras the same continuation is bitwise the uninterrupted run; with them it differs.
   ASSERT_EQ(run_cli(dir, "run " + dir + "/case.toml --set run.end_time=0.03" + from + " --out " + dir + "/same"), 0);
-  const auto x0 = dataset(dir + "/soil/checkpoint.h5", "dem/particles/x"), x1 = dataset(dir + "/same/checkpoint.h5", "dem/particles/x"),
-             x2 = dataset(dir + "/p/checkpoint.h5", "dem/particles/x");
+  const auto x0 = file_dataset(dir + "/soil/checkpoint.h5", "dem/particles/x"), x1 = file_dataset(dir + "/same/checkpoint.h5", "dem/particles/x"),
+             x2 = file_dataset(dir + "/p/checkpoint.h5", "dem/particles/x");
   ASSERT_FALSE(x0.empty());
   EXPECT_EQ(x0, x1);
   EXPECT_NE(x0, x2);
@@ -164,7 +141,7 @@ TEST(Checkpoint, DamagedCheckpointsAreRefused) {
   std::ofstream(dir + "/case.toml") << kSmallPlanting;
   ASSERT_EQ(run_cli(dir, "run " + dir + "/case.toml --set run.end_time=0.02 --out " + dir + "/a"), 0) << read_text(dir + "/log.txt");
   const std::string good = dir + "/a/checkpoint.h5";
-  const auto x = dataset(good, "dem/particles/x");
+  const auto x = file_dataset(good, "dem/particles/x");
   const size_t n = x.size() / 3;
   ASSERT_GT(n, 10u);
   struct Case {
@@ -174,7 +151,7 @@ TEST(Checkpoint, DamagedCheckpointsAreRefused) {
     bool drop_checksum;
     std::string message;
   };
-  std::vector<double> v = dataset(good, "dem/particles/v");
+  std::vector<double> v = file_dataset(good, "dem/particles/v");
   v[7] += 1e-3;
   const std::vector<Case> cases = {
       {"one velocity changed", "dem/particles/v", {}, v, false, "damaged: its checksum is"},
