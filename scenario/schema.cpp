@@ -89,8 +89,10 @@ std::vector<SectionSpec> make_schema() {
                 {"settle_dt", K::Float, "s", "0.0", 0, 1,
                  "a larger time step for the filling and settling before settle_until (checked against the "
                  "Rayleigh time and the contact duration as dt is; dt takes over at settle_until); 0 = dt "
-                 "throughout. The settled bed is another packing of the same statistics, not the same bits "
-                 "(docs/benchmarks.md, \"A larger step for settling\")"},
+                 "throughout. The settled bed is another packing, and not always of the same statistics: on the "
+                 "seed-scale bin, twice dt kept the bed height and the bonds formed within the packing scatter "
+                 "but raised the coordination number by 1 %; 28 % of the Rayleigh time gave a 2 % denser bed "
+                 "(docs/benchmarks.md, \"A larger step for settling\"; bench/settle_step.sh measures a case)"},
                 {"settle_until", K::Float, "s", "0.0", 0, 1e6,
                  "when settle_dt ends: at most coupling.start_time (the planter runs at dt) and at least one "
                  "settle_dt before any bond_time (bonds form and are checked at dt)"}}});
