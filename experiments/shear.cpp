@@ -64,6 +64,9 @@ int run_shear_test(const VirtualTestOptions& o, std::ostream& log) {
   AtomicFileStream table(o.out + "/shear.csv"), curves(o.out + "/curves.csv");
   table << "normal stress target [Pa],normal stress measured [Pa],peak shear stress [Pa],at displacement [m]\n";
   curves << "normal stress target [Pa],displacement [m],shear stress [Pa],normal stress [Pa]\n";
+  AtomicFileStream sample(o.out + "/sample.csv");  // the consolidated sample per stress (shear_sample)
+  sample << "normal stress target [Pa],sample top [m],shear plane [m],layers above the plane,solid fraction,warnings\n";
+  std::vector<std::string> warnings;
   std::vector<double> sig, tau;
   for (double sigma : spec.stresses) {
     const std::string dir = o.out + "/sigma_" + std::to_string(int(std::lround(sigma / 1e3))) + "kPa";
@@ -72,11 +75,22 @@ int run_shear_test(const VirtualTestOptions& o, std::ostream& log) {
     write_file_atomically(dir + "/shear.toml", text);
     app::Scenario sc = app::load_scenario_text(text, dir + "/shear.toml", o.overrides);
     auto sim = app::build_simulation(sc, o.threads);
+    ShearSample q;
     {
       dem::H5Writer out(dir + "/results.h5", sc.text, sim->system().model().describe(), o.threads);
       log << "direct shear at " << sigma / 1e3 << " kPa: " << sim->system().particles().size() << " particles\n";
-      const dem::RunResult r = sim->run(&out, log);
+      sim->start(&out, log);
+      // The sample as the lid left it, before the lower half moves.
+      if (sim->advance(spec.shear_start)) q = shear_sample(sim->system().particles().x, sim->system().particles().r, spec);
+      sim->advance(sim->end_time());
+      const dem::RunResult r = sim->finish();
       if (r.interrupted) return 130;
+    }
+    sample << sigma << "," << q.top << "," << q.plane << "," << q.layers_above << "," << q.solid_fraction << "," << q.warnings.size()
+           << "\n";
+    for (const auto& w : q.warnings) {
+      log << "  warning at " << sigma / 1e3 << " kPa: " << w << "\n";
+      warnings.push_back("at " + std::to_string(int(std::lround(sigma / 1e3))) + " kPa: " + w);
     }
     dem::H5Reader rd(dir + "/results.h5");
     const ShearCurve c = shear_curve(rd.series("upper"), rd.series("lid"), spec);
@@ -88,13 +102,19 @@ int run_shear_test(const VirtualTestOptions& o, std::ostream& log) {
     log << b;
     sig.push_back(c.mean_sigma), tau.push_back(c.peak_tau);
   }
-  table.commit(), curves.commit();  // the plot reads them
+  table.commit(), curves.commit(), sample.commit();  // the plot reads them
   const calibration::CoulombFit f = calibration::coulomb_fit(sig, tau);
   char b[200];
   std::snprintf(b, sizeof b, "Coulomb fit (seed eq. 1): C = %.2f kPa, phi = %.2f deg, R2 = %.4f (the seed measured C = 20.46 "
                 "kPa, phi = 15.64 deg)\n", f.cohesion / 1e3, f.phi_deg, f.r2);
   log << b;
-  write_file_atomically(o.out + "/coulomb.txt", b);
+  // The test's own verdict on itself goes with its result (the loop's runs keep coulomb.txt).
+  std::string summary = b;
+  for (const auto& w : warnings) summary += "warning " + w + "\n";
+  if (!warnings.empty())
+    log << "warning: the shear test's result is not the soil's strength where the sample failed its checks (" << o.out
+        << "/sample.csv)\n";
+  write_file_atomically(o.out + "/coulomb.txt", summary);
   {
     std::ostringstream csv;
     csv << "cohesion [Pa],phi [deg],r2\n" << f.cohesion << "," << f.phi_deg << "," << f.r2 << "\n";

@@ -7,7 +7,8 @@
 // Coulomb line tau = C + sigma tan(phi) (calibration/lab.h).
 // Defaults (all parameters of `dibble calibrate shear --param`): a 30 mm box (15 diameters of the
 // seed's 1 mm particles), halves of 10 and 30 mm with a 0.2 mm gap, filled loosely (solid fraction
-// 0.3) to 38 mm so that the settled sample stands about 19 mm, twice the shear plane's height; the lid
+// 0.3) to 38 mm so that the settled sample stands about 19 mm, twice the shear plane's height (before
+// the lid presses it: at 200-400 kPa the seed's soil sinks to the plane, see ShearSample); the lid
 // 1 mm short of the walls each side, pressing from 0.25 s (at most 0.1 m/s); 4 mm of travel at
 // 20 mm/s from 1.0 s; the seed's stresses 100-400 kPa. At these stresses the
 // seed's soft soil (G = 1 MPa) overlaps by 15-40 % of a radius (Hertz contact far from small
@@ -15,6 +16,8 @@
 // time keeps the stiffened contacts stable.
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "h5_reader.h"
 
@@ -49,5 +52,20 @@ struct ShearCurve {
 ShearCurve shear_curve(const dem::SeriesData& upper, const dem::SeriesData& lid, const ShearSpec& s);
 
 void set_shear_param(ShearSpec& s, const std::string& assignment);
+
+// The consolidated sample when shearing starts. A direct shear test measures the soil's strength
+// only when soil stands on both sides of the shear plane; a soft soil (the seed's G = 1 MPa) pressed
+// at the seed's 100-400 kPa can sink below it (found in issue #19: at 3 mm, 400 kPa, the top stood at
+// 15.6 mm under a 20 mm lower half, and the upper half carried no load: the lid sheared the soil).
+struct ShearSample {
+  double top = 0;             // the highest particle surface [m] (under the lid)
+  double plane = 0;           // the shear plane: where the upper half starts (lower + gap) [m]
+  double layers_above = 0;    // (top - plane) / mean particle diameter
+  double solid_fraction = 0;  // sphere volume / (L^2 top): over 0.74 (the densest packing of equal
+                              // spheres, Kepler) only with overlaps of a large part of a radius
+  std::vector<std::string> warnings;  // what makes the test's result not the soil's strength
+};
+// From the particles' centres and radii (those inside the box's footprint count).
+ShearSample shear_sample(const std::vector<Eigen::Vector3d>& x, const std::vector<double>& r, const ShearSpec& s);
 
 }  // namespace dibble::experiments

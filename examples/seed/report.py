@@ -59,9 +59,9 @@ def model_name(path):
     return m.group(1) if m else os.path.basename(path)
 
 
-def find_run(work, scenario, sets):
+def find_run(work, scenario, sets, need="results.h5"):
     """The folder of the model's own run of `scenario`: its command line holds every set and no
-    other packing seed (the loop's pool and its beds; the newest when several match)."""
+    other packing seed (the loop's pool and its beds; the newest when several match), with `need` in it."""
     found = []
     for cmd in glob.glob(os.path.join(work, "runs/cases/*/command.txt")) + glob.glob(os.path.join(work, "beds/cases/*/command.txt")):
         c = open(cmd).read()
@@ -70,9 +70,16 @@ def find_run(work, scenario, sets):
         # The last value of each key on the command line is the one in force.
         given = dict(m.split("=", 1) for m in re.findall(r"--set (\S+)", c))
         wanted = dict(s.split("=", 1) for s in sets)
-        if all(given.get(k) == v for k, v in wanted.items()) and os.path.exists(os.path.join(os.path.dirname(cmd), "results.h5")):
+        if all(given.get(k) == v for k, v in wanted.items()) and os.path.exists(os.path.join(os.path.dirname(cmd), need)):
             found.append(os.path.dirname(cmd))
-    return max(found, key=lambda d: os.path.getmtime(os.path.join(d, "results.h5"))) if found else None
+    return max(found, key=lambda d: os.path.getmtime(os.path.join(d, need))) if found else None
+
+
+def sample_checks(work, model_file):
+    """The shear test's checks of its consolidated sample (sample.csv of the model's own run:
+    experiments/shear_test.h, shear_sample): rows of stress, top, plane, layers above, solid fraction, warnings."""
+    d = find_run(work, "calibrate shear", model_sets(model_file), need="sample.csv")
+    return read_csv(os.path.join(d, "sample.csv")) if d else []
 
 
 def fmt(x, unit=""):
@@ -154,7 +161,7 @@ def main():
     if quick:
         md.append("")
         md.append("**Quick variant**: cheaper tests (the shear test at two stresses, half the repose soil, the short "
-                  "planting run of `examples/planting_test.toml`, 10 mm particles), no replicate packings. These "
+                  "planting run of `examples/planting_test.toml`, 10 mm particles), 3 packings per design point. These "
                   "numbers show that the pipeline runs end to end; they are not the comparison with the seed (the "
                   "full run's are in docs/seed.md).")
 
@@ -195,6 +202,30 @@ def main():
                         ["key", "value", "lower", "upper"]))
         if os.path.exists(os.path.join(work, f"recalibrate-{CAL}", "compare.png")):
             md.append(f"\n![after the recalibration](loop/recalibrate-{CAL}/compare.png)")
+
+    # The shear test's checks of its own sample: where it fails them, C and phi are not the soil's.
+    failed = {}
+    rows = []
+    for name, model_file in ((HAND, "examples/seed/bonded_soil.toml"), (final, final_file)):
+        for r in sample_checks(work, model_file):
+            bad = int(r["warnings"]) > 0
+            rows.append([name, fmt(float(r["normal stress target [Pa]"]) / 1e3, "kPa"), fmt(1e3 * float(r["sample top [m]"]), "mm"),
+                         fmt(1e3 * float(r["shear plane [m]"]), "mm"), f'{float(r["layers above the plane"]):+.2f}',
+                         f'{float(r["solid fraction"]):.2f}', "FAILS" if bad else "ok"])
+            if bad:
+                failed.setdefault(name, []).append(fmt(float(r["normal stress target [Pa]"]) / 1e3, "kPa"))
+    if rows:
+        md.append("\nThe shear test's own checks of the consolidated sample when shearing starts (`sample.csv`: "
+                  "soil must stand above the shear plane, at least one particle diameter, and the solid fraction "
+                  "stay below 0.74, the densest packing of equal spheres, or the overlaps are a large part of a radius):\n")
+        md.append(table(rows, ["model", "normal stress", "sample top", "shear plane", "diameters above the plane",
+                               "solid fraction", "check"]))
+        if failed:
+            md.append("\n**The shear test fails its own checks** (" + "; ".join(f"{n} at {', '.join(v)}" for n, v in failed.items())
+                      + "): the seed's soft soil (shear modulus 1 MPa) pressed at the seed's stresses sinks to or below "
+                      "the shear plane, the upper half carries no load and the lid shears the soil. The cohesion and "
+                      "friction angle above, and the bonds calibrated to them, are those of this test, not of the "
+                      "seed's soil: the calibration matches numbers, not the physics of a direct shear test.")
 
     # 3. The loop on what is out of reach.
     md.append("\n## 3. What the loop says the repose test lacks\n")
@@ -261,6 +292,9 @@ def main():
     differ = [f"{e} {ch} (z = {(y - m) / s:+.1f})" for (e, ch), (m, y, s, _) in sorted(cal.items()) if abs((y - m) / s) > 2]
     md.append(f"With the final soil ({final}), within two standard deviations of the seed: " + (", ".join(agree) or "nothing") + ".")
     md.append("\nOutside them: " + (", ".join(differ) or "nothing") + ".")
+    if failed.get(final):
+        md.append("\nThe shear test's agreement does not count: its sample fails the test's own checks at "
+                  + ", ".join(failed[final]) + " (section 2).")
     if dia:
         v = [l for l in open(sorted(dia)[-1]).read().splitlines() if re.match(r"^(EXPLAINED|PARTIAL|UNEXPLAINED|NOTHING MISSING)", l)]
         md.append("\nThe loop on the repose test: " + (v[0] if v else "(see section 3)"))

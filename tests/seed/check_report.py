@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """CI's check of the seed end to end (issue #19): runs `bash examples/seed/reproduce.sh --quick OUT`
 and reads what it wrote. Fails (exit 1, naming what) unless
-  - OUT/REPORT.md holds the table of the seed's numbers beside ours, every number in it finite;
+  - OUT/REPORT.md holds the table of the seed's numbers beside ours and the shear test's checks of
+    its sample, every number in them finite;
   - the calibration lowered the misfit of what it was fitted to (the direct shear test's cohesion
     and friction angle; sigma: the stated uncertainty and the model's own packing scatter, the model
     the mean of 3 packings), every number of it finite;
@@ -52,6 +53,8 @@ def main():
         fail("REPORT.md lacks the planting table (model | channel | seed | ...)")
     if not any(l.startswith("| model | experiment | channel | seed |") for l in tables):
         fail("REPORT.md lacks the lab-test table")
+    if not any(l.startswith("| model | normal stress | sample top |") for l in tables):
+        fail("REPORT.md lacks the shear test's checks of its sample (sample.csv)")
     for l in tables:
         if re.search(r"\b(nan|inf|n/a)\b", l, re.I):
             fail("a number in REPORT.md is not finite: " + l)
@@ -78,6 +81,12 @@ def main():
         m, y, sg = cal[("direct-shear-seed", ch)]
         if not abs(y - m) <= 2 * sg:
             fail(f"the calibrated soil misses the seed's {ch}: ours {y:.5g}, seed {m:.5g} +- {sg:.3g} (|z| = {abs(y - m) / sg:.2f} > 2)")
+    # A shear test whose sample fails its own checks (experiments/shear_test.h: shear_sample) must
+    # not be announced as the soil's strength: the verdict says its agreement does not count.
+    fails = any(l.startswith("| seed-bonded-shear |") and l.rstrip().endswith("| FAILS |") for l in tables)
+    if fails and "The shear test's agreement does not count" not in report:
+        fail("the calibrated soil's shear samples fail their checks, and the verdict does not say so")
+    print("shear test's own checks of its sample: " + ("failed (the report says its agreement does not count)" if fails else "passed"))
     # The repose angle is out of the seed's own reach: the loop must have been asked, and answered.
     if not re.search(r"The loop on the repose test: (EXPLAINED|PARTIAL|UNEXPLAINED|NOTHING MISSING)", report):
         fail("REPORT.md lacks the loop's verdict on the repose test")
