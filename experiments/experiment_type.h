@@ -50,6 +50,10 @@ class ExperimentType {
   virtual Series model_series(const Experiment& e, const std::string& channel, const std::string& dir) const;
   // The phases of measured series `m` (default: the one phase "all").
   virtual std::vector<Phase> phases(const Experiment& e, const MeasuredSeries& m, const std::string& dir) const;
+  // What the finished run in `dir` says against its own result (a virtual test whose sample failed
+  // its checks): a line each, none when it has nothing to say. The loop prints them with the
+  // experiment's name, so that a number its run cannot stand behind is never taken silently.
+  virtual std::vector<std::string> run_warnings(const Experiment& e, const std::string& dir) const { return {}; }
   // Before anything runs: throws std::invalid_argument naming `file`, the experiment and the
   // channel when one of its channels cannot be compared.
   virtual void check(const Experiment& e, const std::string& file) const {}

@@ -45,6 +45,14 @@ class Shear final : public ExperimentType {
   double model_scalar(const Experiment&, const std::string& channel, const std::string& dir) const override {
     return csv_column(dir + "/coulomb.csv", channel == "cohesion" ? "cohesion" : "phi", false);
   }
+  // The lines run_shear_test wrote into coulomb.txt for a sample that failed its checks.
+  std::vector<std::string> run_warnings(const Experiment&, const std::string& dir) const override {
+    std::vector<std::string> out;
+    std::ifstream in(dir + "/coulomb.txt");
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("warning ", 0) == 0) out.push_back(line.substr(8));
+    return out;
+  }
   void check(const Experiment& e, const std::string& file) const override {
     for (const auto& c : e.scalars)
       if (c.channel == "peak_shear_stress")

@@ -204,14 +204,30 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
     return o.out + "/runs/cases/" + id;
   };
   std::vector<Response> out;
+  // What the runs say against their own results (ExperimentType::run_warnings): the first such run
+  // of each experiment in full, then how many of its runs did.
+  std::set<std::string> read;
+  std::map<std::string, std::pair<int, int>> flagged;  // experiment -> (runs with warnings, runs read)
   for (const auto& x : v) {
     Response r;
     for (const auto& e : ex) {
-      auto c = read_channels(e, run_dir(e, x));
+      const std::string d = run_dir(e, x);
+      auto c = read_channels(e, d);
       r.insert(r.end(), c.begin(), c.end());
+      if (!read.insert(d).second) continue;
+      const auto w = e.type_of().run_warnings(e, d);
+      auto& [bad, all] = flagged[e.name];
+      ++all;
+      if (w.empty()) continue;
+      if (bad++ == 0)
+        for (const auto& line : w) log << "warning: experiment '" << e.name << "' (" << d << "): " << line << "\n";
     }
     out.push_back(r);
   }
+  for (const auto& [name, n] : flagged)
+    if (n.first > 0)
+      log << "warning: experiment '" << name << "': " << n.first << " of " << n.second
+          << " runs read here doubt their own result (above: the first); its numbers are the test's, not the soil's\n";
   return out;
 }
 

@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 
+#include "cli_helpers.h"
+#include "experiment_type.h"
 #include "shear_test.h"
 
 using dibble::experiments::ShearSpec;
@@ -65,4 +68,19 @@ TEST(ShearSample, AnEmptyBoxSaysSo) {
   const auto q = shear_sample({}, {}, ShearSpec{});
   ASSERT_EQ(q.warnings.size(), 1u);
   EXPECT_NE(q.warnings[0].find("no particle"), std::string::npos);
+}
+
+// What the loop is told: the shear experiment type reads the warnings its run wrote into
+// coulomb.txt (and nothing from a run whose sample passed).
+TEST(ShearSample, TheShearTypeHandsTheRunsWarningsToTheLoop) {
+  const auto& shear = *dibble::experiments::experiment_types().at("shear");
+  const dibble::experiments::Experiment e{"direct-shear-seed", "shear", "", {}, {}, {}, nullptr};
+  const std::string dir = fresh_dir("dibble_shear_warnings");
+  std::ofstream(dir + "/coulomb.txt") << "Coulomb fit (seed eq. 1): C = 21.75 kPa, phi = 12.67 deg, R2 = 1.0000\n"
+                                          "warning at 400 kPa: solid fraction 1.04 > 0.74\n";
+  const auto w = shear.run_warnings(e, dir);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0], "at 400 kPa: solid fraction 1.04 > 0.74");
+  std::ofstream(dir + "/coulomb.txt") << "Coulomb fit (seed eq. 1): C = 21.75 kPa, phi = 12.67 deg, R2 = 1.0000\n";
+  EXPECT_TRUE(shear.run_warnings(e, dir).empty());
 }

@@ -6,7 +6,9 @@ and reads what it wrote. Fails (exit 1, naming what) unless
   - the calibration lowered the misfit of what it was fitted to (the direct shear test's cohesion
     and friction angle; sigma: the stated uncertainty and the model's own packing scatter, the model
     the mean of 3 packings), every number of it finite;
-  - the loop's verdict on the repose test is in the report, and the ledger holds both models.
+  - the loop's verdict on the repose test is in the report, and the ledger holds both models;
+  - where the shear test's sample fails its own checks, the report's verdict and the loop's output
+    (a "warning: experiment 'direct-shear-seed'" line) both say so.
   - the calibrated soil reproduces what it was fitted to within the uncertainties: |z| <= 2 for the
     shear test's cohesion and friction angle, z = (ours - seed) / sigma, sigma the stated
     uncertainty combined with the scatter of the 3-packing mean (a 95 % band). The quick
@@ -38,15 +40,26 @@ def chi2_of(compare_txt):
     return float(m.group(1)) if m else math.nan
 
 
+def run_reproduce(src, out, env):
+    """Runs reproduce.sh --quick, echoing what it says; returns its lines."""
+    p = subprocess.Popen(["bash", os.path.join(src, "examples/seed/reproduce.sh"), "--quick", out], env=env,
+                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    said = []
+    for line in p.stdout:
+        sys.stdout.write(line)
+        said.append(line)
+    if p.wait() != 0:
+        fail(f"reproduce.sh --quick exited with {p.returncode}")
+    return said
+
+
 def main():
     src, out = sys.argv[1], sys.argv[2]
     shutil.rmtree(out, ignore_errors=True)  # from nothing: runs of an older build are not reused
     env = dict(os.environ)
     if len(sys.argv) > 3:
         env["DIBBLE"] = sys.argv[3]
-    r = subprocess.run(["bash", os.path.join(src, "examples/seed/reproduce.sh"), "--quick", out], env=env)
-    if r.returncode != 0:
-        fail(f"reproduce.sh --quick exited with {r.returncode}")
+    said = run_reproduce(src, out, env)
     report = open(os.path.join(out, "REPORT.md")).read()
     tables = [l for l in report.splitlines() if l.startswith("| ")]
     if not any(l.startswith("| model | channel | seed |") for l in tables):
@@ -86,6 +99,8 @@ def main():
     fails = any(l.startswith("| seed-bonded-shear |") and l.rstrip().endswith("| FAILS |") for l in tables)
     if fails and "The shear test's agreement does not count" not in report:
         fail("the calibrated soil's shear samples fail their checks, and the verdict does not say so")
+    if fails and not any(l.startswith("warning: experiment 'direct-shear-seed'") for l in said):
+        fail("the shear runs doubt their own result, and the loop (compare, recalibrate) did not say so")
     print("shear test's own checks of its sample: " + ("failed (the report says its agreement does not count)" if fails else "passed"))
     # The repose angle is out of the seed's own reach: the loop must have been asked, and answered.
     if not re.search(r"The loop on the repose test: (EXPLAINED|PARTIAL|UNEXPLAINED|NOTHING MISSING)", report):
