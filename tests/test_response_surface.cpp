@@ -324,7 +324,8 @@ TEST(Repose, DesignCasesRunAsACampaign) {
 // A small virtual direct-shear series (a 20 mm box, 1 mm particles, 20 and 40 kPa): the servo lid
 // holds the normal stress (measured 19.9 and 39.7 kPa while shearing), the peak shear stress rises
 // with it (8.6 and 16.2 kPa), and the Coulomb fit gives a friction angle in the range of granular
-// soil (21 deg on this small box; C = 0.8 kPa, the spheres are unbonded).
+// soil (21 deg on this small box; C = 0.8 kPa, the spheres are unbonded). Its samples pass the
+// test's own checks (the positive control of ShearSample's crushed lattice).
 TEST(Shear, PeakShearStressRisesWithNormalStress) {
   const std::string dir = fresh_dir("dibble_shear");
   ASSERT_EQ(run_cli(dir, "calibrate shear --threads 2 --param stresses=20e3,40e3 --param box=0.02 "
@@ -349,6 +350,23 @@ TEST(Shear, PeakShearStressRisesWithNormalStress) {
   EXPECT_LT(f.phi_deg, 45.0);
   EXPECT_NE(read_text(dir + "/log.txt").find("Coulomb fit (seed eq. 1): C = "), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(dir + "/s/shear.png"));
+  // At these low stresses the sample passes its own checks (shear_sample; measured: 1.96 and 1.74
+  // diameters above the plane, solid fraction 0.56 and 0.57), and nothing is warned.
+  std::istringstream sample(read_text(dir + "/s/sample.csv"));
+  std::getline(sample, line);
+  int rows_read = 0;
+  while (std::getline(sample, line)) {
+    std::vector<double> r;
+    std::istringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) r.push_back(std::stod(c));
+    ASSERT_EQ(r.size(), 6u) << line;
+    EXPECT_GE(r[3], 1.0) << line;   // diameters of soil above the shear plane
+    EXPECT_LT(r[4], 0.74) << line;  // solid fraction
+    EXPECT_EQ(r[5], 0.0) << line;   // warnings
+    ++rows_read;
+  }
+  EXPECT_EQ(rows_read, 2);
+  EXPECT_EQ(read_text(dir + "/log.txt").find("warning at"), std::string::npos);
 }
 
 // A scenario override test.NAME=VALUE is the virtual test's parameter NAME (how a measurement
