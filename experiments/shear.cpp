@@ -88,9 +88,12 @@ int run_shear_test(const VirtualTestOptions& o, std::ostream& log) {
       dem::H5Writer out(dir + "/results.h5", sc.text, sim->system().model().describe(), o.threads);
       log << "direct shear at " << sigma / 1e3 << " kPa: " << sim->system().particles().size() << " particles\n";
       sim->start(&out, log);
-      // The sample as the lid left it, before the lower half moves.
-      if (sim->advance(spec.shear_start)) q = shear_sample(sim->system().particles().x, sim->system().particles().r, spec);
-      sim->advance(sim->end_time());
+      // The sample as the lid left it, before the lower half moves; an interrupted run stops here
+      // (no further step after Ctrl-C).
+      if (sim->advance(spec.shear_start)) {
+        q = shear_sample(sim->system().particles().x, sim->system().particles().r, spec);
+        sim->advance(sim->end_time());
+      }
       const dem::RunResult r = sim->finish();
       if (r.interrupted) return 130;
     }

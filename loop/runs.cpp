@@ -227,7 +227,8 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
   for (const auto& [name, n] : flagged)
     if (n.first > 0)
       log << "warning: experiment '" << name << "': " << n.first << " of " << n.second
-          << " runs read here doubt their own result (above: the first); its numbers are the test's, not the soil's\n";
+          << " runs read here doubt their own result (above: the first): the model's numbers from them are not the quantity "
+             "the experiment measures\n";
   return out;
 }
 

@@ -96,7 +96,8 @@ def main():
             fail(f"the calibrated soil misses the seed's {ch}: ours {y:.5g}, seed {m:.5g} +- {sg:.3g} (|z| = {abs(y - m) / sg:.2f} > 2)")
     # A shear test whose sample fails its own checks (experiments/shear_test.h: shear_sample) must
     # not be announced as the soil's strength: the verdict says its agreement does not count.
-    fails = any(l.startswith("| seed-bonded-shear |") and l.rstrip().endswith("| FAILS |") for l in tables)
+    # (the final model: the calibrated one, or the one a diagnosis proposed after it; not the hand-picked start)
+    fails = any(l.rstrip().endswith("| FAILS |") and not l.startswith("| seed-bonded-handpicked |") for l in tables)
     if fails and "The shear test's agreement does not count" not in report:
         fail("the calibrated soil's shear samples fail their checks, and the verdict does not say so")
     if fails and not any(l.startswith("warning: experiment 'direct-shear-seed'") for l in said):
