@@ -236,7 +236,8 @@ int main(int argc, char** argv) {
   auto* cshe = cal->add_subcommand("shear", "the virtual direct-shear test: peak shear stress at each normal stress, "
                                             "the Coulomb fit (cohesion, friction angle), PNG");
   test_options(cshe, "box, lower, upper, gap, radius, fill_height, packing, settle, shear_start, shear_speed, travel, "
-                     "rayleigh_fraction, stresses (a,b,..), seed, psd_file (a TOML file of psd keys)");
+                     "rayleigh_fraction, stresses (a,b,..), seed, psd_file (a TOML file of psd keys), lid_speed, "
+                     "stiffness_scale (the test soil's G and bond stiffnesses times it, a fixed step over its root)");
 
   auto* copt = cal->add_subcommand("optimise", "optimise on a stored fit (its fit.csv): a target, the largest or the "
                                               "smallest response inside the factor bounds, multi-start");

@@ -65,6 +65,23 @@ const TypeRegistrar reg(std::make_shared<Shear>());
 
 }  // namespace
 
+std::vector<std::string> stiffened_overrides(const std::string& text, const std::string& source,
+                                             std::vector<std::string> overrides, double k) {
+  if (k == 1) return overrides;
+  const app::Scenario sc = app::load_scenario_text(text, source, overrides);
+  double G = 0, kn = 0, ks = 0;
+  for (const auto& m : sc.materials)
+    if (m.name == "soil") G = m.shear_modulus;
+  for (const auto& p : sc.pairs)
+    if (p.a == "soil" && p.b == "soil") {
+      if (auto it = p.values.find("bond_normal_stiffness"); it != p.values.end()) kn = it->second;
+      if (auto it = p.values.find("bond_shear_stiffness"); it != p.values.end()) ks = it->second;
+    }
+  if (G <= 0) throw std::invalid_argument(source + ": test.stiffness_scale: the scenario has no material 'soil' with a shear modulus");
+  for (auto& x : stiffened_sets(k, G, kn, ks, sc.time.dt)) overrides.push_back(x);
+  return overrides;
+}
+
 int run_shear_test(const VirtualTestOptions& o, std::ostream& log) {
   ShearSpec spec;
   for (const auto& a : o.params) set_shear_param(spec, a);
@@ -73,7 +90,11 @@ int run_shear_test(const VirtualTestOptions& o, std::ostream& log) {
   table << "normal stress target [Pa],normal stress measured [Pa],peak shear stress [Pa],at displacement [m]\n";
   curves << "normal stress target [Pa],displacement [m],shear stress [Pa],normal stress [Pa]\n";
   AtomicFileStream sample(o.out + "/sample.csv");  // the consolidated sample per stress (shear_sample)
-  sample << "normal stress target [Pa],sample top [m],shear plane [m],layers above the plane,solid fraction,warnings\n";
+  sample << "normal stress target [Pa],sample top [m],shear plane [m],layers above the plane,solid fraction,"
+            "mean overlap [r],largest overlap [r],contacts,warnings\n";
+  if (spec.stiffness_scale != 1)
+    log << "the test soil " << spec.stiffness_scale << " x as stiff as the model's (test.stiffness_scale: its G and bond "
+        << "stiffnesses; a fixed step / sqrt of it)\n";
   std::vector<std::string> warnings;
   std::vector<double> sig, tau;
   for (double sigma : spec.stresses) {
@@ -81,7 +102,8 @@ int run_shear_test(const VirtualTestOptions& o, std::ostream& log) {
     fs::create_directories(dir);
     const std::string text = shear_scenario(spec, sigma);
     write_file_atomically(dir + "/shear.toml", text);
-    app::Scenario sc = app::load_scenario_text(text, dir + "/shear.toml", o.overrides);
+    app::Scenario sc = app::load_scenario_text(
+        text, dir + "/shear.toml", stiffened_overrides(text, dir + "/shear.toml", o.overrides, spec.stiffness_scale));
     auto sim = app::build_simulation(sc, o.threads);
     ShearSample q;
     {
@@ -97,8 +119,8 @@ int run_shear_test(const VirtualTestOptions& o, std::ostream& log) {
       const dem::RunResult r = sim->finish();
       if (r.interrupted) return 130;
     }
-    sample << sigma << "," << q.top << "," << q.plane << "," << q.layers_above << "," << q.solid_fraction << "," << q.warnings.size()
-           << "\n";
+    sample << sigma << "," << q.top << "," << q.plane << "," << q.layers_above << "," << q.solid_fraction << "," << q.mean_overlap
+           << "," << q.max_overlap << "," << q.contacts << "," << q.warnings.size() << "\n";
     for (const auto& w : q.warnings) {
       log << "  warning at " << sigma / 1e3 << " kPa: " << w << "\n";
       warnings.push_back("at " + std::to_string(int(std::lround(sigma / 1e3))) + " kPa: " + w);

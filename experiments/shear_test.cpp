@@ -3,6 +3,7 @@
 
 #include "csv.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -33,7 +34,7 @@ std::string shear_scenario(const ShearSpec& s, double sigma) {
     << "[[meshes]]\nbody = \"upper\"\ntype = \"box\"\nsize = [" << L << ", " << L << ", " << hu << "]\nedge = " << L / 2
     << "\nopen_top = true\nopen_bottom = true\ntranslate = [0.0, 0.0, " << z_up + 0.5 * hu << "]\n"
     << "[[bodies]]\nname = \"lid\"\nmaterial = \"steel\"\nmotion = \"servo\"\nservo_axis = [0.0, 0.0, -1.0]\nservo_force = "
-    << sigma * L * L << "\nservo_gain = " << 0.2 / (sigma * L * L) << "\nservo_max_speed = 0.1\nservo_start = " << s.settle
+    << sigma * L * L << "\nservo_gain = " << 0.2 / (sigma * L * L) << "\nservo_max_speed = " << s.lid_speed << "\nservo_start = " << s.settle
     << "\nreference_point = [0.0, 0.0, " << lid_z << "]\n"
     << "[[meshes]]\nbody = \"lid\"\ntype = \"plate\"\nsize = [" << lid << ", " << lid << ", 0.0]\nedge = " << L / 2
     << "\ntranslate = [0.0, 0.0, " << lid_z << "]\n"
@@ -88,6 +89,23 @@ ShearSample shear_sample(const std::vector<Eigen::Vector3d>& x, const std::vecto
   const double d = diameters / n;
   q.layers_above = (q.top - q.plane) / d;
   q.solid_fraction = volume / (s.box * s.box * q.top);
+  // Overlaps of touching pairs: the particles in the box sorted by z, each compared with those above
+  // it closer than the largest contact distance (a few thousand particles, once per stress).
+  std::vector<size_t> in;
+  double r_max = 0;
+  for (size_t i = 0; i < x.size(); ++i)
+    if (std::abs(x[i].x()) <= half && std::abs(x[i].y()) <= half) in.push_back(i), r_max = std::max(r_max, r[i]);
+  std::sort(in.begin(), in.end(), [&](size_t a, size_t b) { return x[a].z() < x[b].z(); });
+  double sum = 0;
+  for (size_t a = 0; a < in.size(); ++a)
+    for (size_t b = a + 1; b < in.size() && x[in[b]].z() - x[in[a]].z() < 2 * r_max; ++b) {
+      const size_t i = in[a], j = in[b];
+      const double ov = r[i] + r[j] - (x[i] - x[j]).norm();
+      if (ov <= 0) continue;
+      const double rel = ov / (0.5 * (r[i] + r[j]));
+      sum += rel, q.max_overlap = std::max(q.max_overlap, rel), ++q.contacts;
+    }
+  if (q.contacts > 0) q.mean_overlap = sum / q.contacts;
   char b[400];
   if (q.layers_above < 1) {
     std::snprintf(b, sizeof b,
@@ -104,7 +122,30 @@ ShearSample shear_sample(const std::vector<Eigen::Vector3d>& x, const std::vecto
                   q.solid_fraction);
     q.warnings.push_back(b);
   }
+  if (q.mean_overlap > kMaxMeanOverlap) {
+    std::snprintf(b, sizeof b,
+                  "the particles overlap by %.1f %% of their radius on average (largest %.0f %%; the check's line: %.0f %%): "
+                  "Hertz contact is a small-overlap law; the soil is too soft for this stress (raise test.stiffness_scale or "
+                  "test at a lower stress)",
+                  100 * q.mean_overlap, 100 * q.max_overlap, 100 * kMaxMeanOverlap);
+    q.warnings.push_back(b);
+  }
   return q;
+}
+
+std::vector<std::string> stiffened_sets(double k, double G, double kn, double ks, double dt) {
+  std::vector<std::string> v;
+  if (k == 1) return v;
+  auto num = [](double x) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.10g", x);
+    return std::string(b);
+  };
+  if (G > 0) v.push_back("materials.soil.shear_modulus=" + num(G * k));
+  if (kn > 0) v.push_back("pairs.soil-soil.bond_normal_stiffness=" + num(kn * k));
+  if (ks > 0) v.push_back("pairs.soil-soil.bond_shear_stiffness=" + num(ks * k));
+  if (dt > 0) v.push_back("time.dt=" + num(dt / std::sqrt(k)));
+  return v;
 }
 
 void set_shear_param(ShearSpec& s, const std::string& a) {
@@ -133,7 +174,8 @@ void set_shear_param(ShearSpec& s, const std::string& a) {
       {"box", &s.box},           {"lower", &s.lower},           {"upper", &s.upper},
       {"gap", &s.gap},           {"radius", &s.radius},         {"fill_height", &s.fill_height},
       {"packing", &s.packing},   {"settle", &s.settle},         {"shear_start", &s.shear_start},
-      {"shear_speed", &s.shear_speed}, {"travel", &s.travel}, {"rayleigh_fraction", &s.rayleigh_fraction}};
+      {"shear_speed", &s.shear_speed}, {"travel", &s.travel}, {"rayleigh_fraction", &s.rayleigh_fraction},
+      {"stiffness_scale", &s.stiffness_scale}, {"lid_speed", &s.lid_speed}};
   auto it = m.find(k);
   if (it == m.end()) {
     std::string names = "stresses, seed, psd_file";

@@ -36,8 +36,14 @@ struct ShearSpec {
   double settle = 0.25;         // the lid starts pressing at ... [s]
   double shear_start = 1.0;     // the lower half starts moving at ... [s] (the lid has consolidated the soil)
   double shear_speed = 0.02;    // [m/s]
+  double lid_speed = 0.1;       // the lid's servo speed limit [m/s] (its gain allows at most 0.2)
   double travel = 0.004;        // shear displacement [m]
   double rayleigh_fraction = 0.1;
+  // The test soil's stiffnesses (the soil's G, the soil-soil bonds' normal and shear stiffness) times
+  // this, a fixed time step divided by its square root (stiffened_sets): a soft soil (the seed's
+  // G = 1 MPa, softened for speed) is pressed far past Hertz's small overlaps at a lab test's
+  // 100-400 kPa; the strengths (friction, bond strengths in Pa) are the calibration's, kept as given.
+  double stiffness_scale = 1;
   std::vector<double> stresses{100e3, 200e3, 300e3, 400e3};  // normal stresses [Pa]
   long seed = 1;
 };
@@ -63,9 +69,24 @@ struct ShearSample {
   double layers_above = 0;    // (top - plane) / mean particle diameter
   double solid_fraction = 0;  // sphere volume / (L^2 top): over 0.74 (the densest packing of equal
                               // spheres, Kepler) only with overlaps of a large part of a radius
+  double mean_overlap = 0;    // over touching pairs in the box: overlap / the pair's mean radius
+  double max_overlap = 0;     // the largest of them
+  long contacts = 0;          // touching pairs in the box
   std::vector<std::string> warnings;  // what makes the test's result not the soil's strength
 };
 // From the particles' centres and radii (those inside the box's footprint count).
 ShearSample shear_sample(const std::vector<Eigen::Vector3d>& x, const std::vector<double>& r, const ShearSpec& s);
+// The mean overlap (relative to the pair's mean radius) above which the sample check warns. Hertz's
+// theory is a small-strain one (contact radius a << R; Johnson 1985, Contact Mechanics, ch. 4): two
+// equal spheres overlapping by 0.1 R touch over a = sqrt(R* delta) = 0.22 R. Stiffness reduction
+// leaves the bulk behaviour unchanged only while overlaps stay small (Lommen et al. 2014,
+// Particuology 12: 107-112). 10 % is our line, not a published one.
+constexpr double kMaxMeanOverlap = 0.10;
+
+// The --set lines that make a test soil k times stiffer (ShearSpec::stiffness_scale): the soil's
+// shear modulus G, the soil-soil bonds' normal and shear stiffness (each skipped when 0: none given)
+// times k, a fixed time step dt divided by sqrt(k) (Hertz and bond oscillations: omega ~ sqrt(k)).
+std::vector<std::string> stiffened_sets(double k, double soil_shear_modulus, double bond_normal_stiffness,
+                                        double bond_shear_stiffness, double dt);
 
 }  // namespace dibble::experiments

@@ -20,6 +20,12 @@ struct VirtualTestOptions {
 int run_repose_test(const VirtualTestOptions& o, std::ostream& log);
 int run_shear_test(const VirtualTestOptions& o, std::ostream& log);
 
+// The overrides of a test scenario TEXT with its soil K times as stiff (ShearSpec::stiffness_scale):
+// OVERRIDES (the model's and the experiment's --set lines), then stiffened_sets of the effective
+// values they give (the soil's G, the soil-soil bond stiffnesses, a fixed dt). K = 1: OVERRIDES.
+std::vector<std::string> stiffened_overrides(const std::string& text, const std::string& source,
+                                             std::vector<std::string> overrides, double k);
+
 // The angle of every replicate in DIR/repose.csv.
 std::vector<double> repose_angles(const std::string& dir);
 

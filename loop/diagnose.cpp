@@ -316,8 +316,12 @@ std::string diagnosis_text(const Diagnosis& d) {
                   g.chi2 / std::max<size_t>(g.n, 1), g.n, g.p, g.p_adjusted, g.flagged ? "  UNEXPLAINED" : "");
     os << b;
   }
-  std::snprintf(b, sizeof b, "  %-50s chi2/n %7.3g over %4zu samples, p = %8.3g; what remains is noise: p = %.3g\n", "total",
-                r.chi2_final / std::max<size_t>(r.n, 1), r.n, r.p_final, r.p_misfit);
+  if (r.undetermined)  // as many values fitted as samples: a zero misfit says nothing
+    std::snprintf(b, sizeof b, "  %-50s chi2/n %7.3g over %4zu samples; no degree of freedom left: not a test\n", "total",
+                  r.chi2_final / std::max<size_t>(r.n, 1), r.n);
+  else
+    std::snprintf(b, sizeof b, "  %-50s chi2/n %7.3g over %4zu samples, p = %8.3g; what remains is noise: p = %.3g\n", "total",
+                  r.chi2_final / std::max<size_t>(r.n, 1), r.n, r.p_final, r.p_misfit);
   os << b;
   if (!r.selected.empty()) {
     os << "chi2 removed per experiment by the selected:";

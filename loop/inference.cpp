@@ -375,7 +375,16 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
   std::vector<size_t> sel;
   Vec zsel;
   std::vector<int> local_exceed(ctx.c.size(), 0);
+  // No more candidates than samples: K values fitted to K samples can leave a zero misfit by
+  // construction; then "what remains is noise" tests nothing, and the verdict says UNDETERMINED
+  // (a shear test's cohesion and friction angle are 2 samples).
+  const size_t most_by_dof = n;
+  bool stopped_by_dof = false;
   for (int step = 0; step < o.max_selected && sel.size() < ctx.c.size(); ++step) {
+    if (sel.size() >= most_by_dof) {
+      stopped_by_dof = true;
+      break;
+    }
     std::vector<size_t> rest;
     for (size_t k : all)
       if (std::find(sel.begin(), sel.end(), k) == sel.end()) rest.push_back(k);
@@ -432,6 +441,12 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
   for (size_t k = 0; k < ctx.c.size(); ++k)
     res.candidates[k].p_local = (1.0 + local_exceed[k]) / (1.0 + o.null_draws);
   res.selected = sel;
+  res.stopped_by_dof = stopped_by_dof;
+  if (!sel.empty() && sel.size() >= n)
+    res.warnings.push_back(std::to_string(sel.size()) + " value(s) fitted to " + std::to_string(n) +
+                           " measured sample(s): no degree of freedom is left to test what remains" +
+                           (stopped_by_dof ? " (forward selection stopped there)" : std::string()) +
+                           "; measure more (another normal stress, another test) to tell these candidates apart");
 
   // Intervals by test inversion: for candidate k (with the selected others refitted jointly), the
   // truths z for which the estimate's simulated distribution holds the observed one.
@@ -599,6 +614,7 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
     for (size_t g = 0; g < before.size(); ++g) res.by_experiment_change.push_back({before[g].where, before[g].chi2 - after[g].chi2, before[g].n, 1, false});
   }
   res.fully_explained = res.p_misfit >= o.alpha;
+  res.undetermined = !sel.empty() && sel.size() >= n;  // nothing left to test the fit with
 
   // Warnings: limits, confounded pairs, an experiment made worse.
   for (size_t k = 0; k < ctx.c.size(); ++k)
@@ -686,7 +702,13 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
     return t;
   };
   const double per_base = res.chi2_base / std::max<size_t>(n, 1), per_final = res.chi2_final / std::max<size_t>(n, 1);
-  if (!sel.empty() && res.fully_explained) {
+  if (res.undetermined) {
+    v << "UNDETERMINED: ";
+    for (size_t j = 0; j < sel.size(); ++j) v << (j ? "; " : "") << item(sel[j]);
+    v << ". " << sel.size() << " value(s) fitted to " << n << " measured sample(s) (chi2/n " << fmt(per_base) << " -> "
+      << fmt(per_final) << "): no degree of freedom is left to test them, so this is one answer the data allow, not the "
+      << "answer; measure more (another normal stress, another test) to tell them apart";
+  } else if (!sel.empty() && res.fully_explained) {
     v << "EXPLAINED: ";
     for (size_t j = 0; j < sel.size(); ++j) v << (j ? "; " : "") << item(sel[j]);
     v << ". The misfit that remains is noise (chi2/n " << fmt(per_base) << " -> " << fmt(per_final) << ", p = " << fmt(res.p_final) << ")";
@@ -705,8 +727,7 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
     v << " (chi2/n " << fmt(per_base) << " -> " << fmt(per_final) << ", p = " << fmt(res.p_final) << "); unexplained misfit remains"
       << (w.empty() ? " overall" : " in " + w) << ": an effect outside the candidates, or a condition the model does not represent";
   } else if (res.steps.empty()) {
-    v << (res.fully_explained ? "NOTHING MISSING" : "UNEXPLAINED") << ": no candidate to try (chi2/n " << fmt(per_base) << ", p = "
-      << fmt(res.p_misfit) << ")";
+    v << (res.fully_explained ? "NOTHING MISSING" : "UNEXPLAINED") << ": no candidate to try (chi2/n " << fmt(per_base) << ", p = " << fmt(res.p_misfit) << ")";
   } else if (sel.empty() && res.fully_explained) {
     const auto& st = res.steps.front();
     v << "NOTHING MISSING: the residual is noise at the stated uncertainty and the model's scatter (chi2/n " << fmt(per_base)

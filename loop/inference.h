@@ -123,6 +123,8 @@ struct Result {
   std::vector<GroupMisfit> by_experiment_change;  // per experiment: chi2 removed by the selected (negative: worse)
   std::vector<std::string> warnings;
   bool fully_explained = false;             // the remaining misfit is noise (total and every group)
+  bool stopped_by_dof = false;              // forward selection stopped at as many candidates as samples
+  bool undetermined = false;                // as many values selected as samples: nothing left to test them
   std::string verdict;
 };
 

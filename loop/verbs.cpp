@@ -56,8 +56,10 @@ int diagnose(const Request& c, std::ostream& log) {
   log << "\n" << text;
   fs::remove(dir + "/next_model.toml");  // a previous diagnosis' answer is not this one's
   // A model is proposed when the selected candidates are the answer or most of it; never when the
-  // misfit stays unexplained.
-  if (!d.r.selected.empty() && d.r.verdict.rfind("UNEXPLAINED", 0) != 0) {
+  // misfit stays unexplained, nor when the data cannot test them (UNDETERMINED: one answer of many).
+  if (d.r.undetermined)
+    log << "no model proposed: the data cannot test the values fitted to them (UNDETERMINED above)\n";
+  if (!d.r.selected.empty() && !d.r.undetermined && d.r.verdict.rfind("UNEXPLAINED", 0) != 0) {
     ModelVersion next = next_model(d, m, ex);
     std::string added;
     for (size_t k : d.r.selected) added += "+" + (d.candidates[k].parameter() ? d.candidates[k].param : d.candidates[k].effect);

@@ -340,3 +340,38 @@ TEST(Inference, AnUndetectedEffectGetsAnUpperLimit) {
   EXPECT_LT(r.candidates[0].upper, 0.5);
   EXPECT_EQ(r.candidates[0].lower, 0.0);
 }
+
+// Two scalar samples (a shear test's cohesion and friction angle) and two candidate parameters,
+// each moving one of them: fitted together they leave a zero misfit by construction, so the
+// verdict is UNDETERMINED (not "the rest is noise" from zero degrees of freedom); a third
+// candidate is never tried. The data: 20 sigma off in the first sample, 8 in the second.
+TEST(Inference, AsManyValuesAsSamplesIsUndeterminedNotExplained) {
+  const Vec t{0.0, 1.0}, meas{1.0, 1.0}, model{0.2, 0.2};
+  const NoiseModel noise(t, meas, model, {{0, 1, 0, 0}, {1, 2, 0, 0}});
+  Samples s;
+  s.d = {20.0, 8.0}, s.y0 = {0.0, 0.0};
+  s.where = {"shear/cohesion/all", "shear/friction_angle/all"}, s.experiment = {"shear", "shear"};
+  const std::vector<CandidateSpec> specs{{"a of soil", "a", "", 1, 0.5, 1.5, 0, 100, false},
+                                         {"b of soil", "b", "", 1, 0.5, 1.5, 0, 100, false},
+                                         {"c of soil", "c", "", 1, 0.5, 1.5, 0, 100, false}};
+  // Sample 0 moves 20 per unit of a, sample 1 8 per unit of b (the truth: a = b = 2); c moves
+  // both, 5 and -2 per unit: it would be a third value for two samples.
+  const Oracle oracle = [](const std::vector<Probe>& p) {
+    std::vector<Vec> out;
+    for (const auto& x : p)
+      out.push_back(x.candidate == 0   ? Vec{20 * (x.value - 1), 0.0}
+                    : x.candidate == 1 ? Vec{0.0, 8 * (x.value - 1)}
+                                       : Vec{5 * (x.value - 1), -2 * (x.value - 1)});
+    return out;
+  };
+  std::ostringstream log;
+  const Result r = infer(s, noise, specs, oracle, quick(7, false), log);
+  ASSERT_EQ(r.selected.size(), 2u) << r.verdict;
+  EXPECT_TRUE(r.undetermined);
+  EXPECT_FALSE(r.fully_explained && !r.undetermined);
+  EXPECT_EQ(r.verdict.rfind("UNDETERMINED", 0), 0u) << r.verdict;
+  bool said = false;
+  for (const auto& w : r.warnings) said = said || w.find("no degree of freedom") != std::string::npos;
+  EXPECT_TRUE(said) << log.str();
+  EXPECT_EQ(log.str().find("step 3"), std::string::npos) << log.str();  // c never tried
+}

@@ -7,7 +7,9 @@
 
 #include "cli_helpers.h"
 #include "experiment_type.h"
+#include "scenario.h"
 #include "shear_test.h"
+#include "virtual_tests.h"
 
 using dibble::experiments::ShearSpec;
 using dibble::experiments::shear_sample;
@@ -45,8 +47,8 @@ TEST(ShearSample, SimpleCubicLatticeHasItsClosedFormHeightAndSolidFraction) {
 }
 
 // The same spheres pressed to 0.6 r apart upwards (overlaps of 1.4 r): solid fraction
-// (pi/6) 2r / (0.6 r) scaled by the top (r + 4 dz + r); the top under the plane: both warnings.
-TEST(ShearSample, ASampleCrushedBelowTheShearPlaneIsFlaggedTwice) {
+// (pi/6) 2r / (0.6 r) scaled by the top (r + 4 dz + r); the top under the plane: all three warnings.
+TEST(ShearSample, ASampleCrushedBelowTheShearPlaneIsFlaggedThrice) {
   const double r = 0.003, dz = 0.6 * r;
   ShearSpec s;
   s.box = 20 * r, s.lower = 6 * r, s.gap = 0.0006;
@@ -59,9 +61,85 @@ TEST(ShearSample, ASampleCrushedBelowTheShearPlaneIsFlaggedTwice) {
   EXPECT_NEAR(q.solid_fraction, 500 * 4.0 / 3.0 * M_PI * r * r * r / (s.box * s.box * top), 1e-12);
   EXPECT_GT(q.solid_fraction, 0.74);
   EXPECT_NEAR(q.layers_above, (top - 6 * r - 0.0006) / (2 * r), 1e-12);
-  ASSERT_EQ(q.warnings.size(), 2u);
+  ASSERT_EQ(q.warnings.size(), 3u);
   EXPECT_NE(q.warnings[0].find("below the shear plane"), std::string::npos) << q.warnings[0];
   EXPECT_NE(q.warnings[1].find("solid fraction"), std::string::npos) << q.warnings[1];
+  EXPECT_GT(q.max_overlap, 1.4 - 1e-9);  // the vertical pairs: 2r - 0.6r = 1.4 r
+  EXPECT_NE(q.warnings[2].find("overlap"), std::string::npos) << q.warnings[2];
+}
+
+// Columns of spheres 2.5 r apart across (no lateral contact) and dz upwards: each of the 4 x 4
+// columns' 4 vertical pairs overlaps by 2r - dz, i.e. (2 - dz/r) of the radius; nothing else touches.
+static std::vector<Eigen::Vector3d> columns(double r, double dz, std::vector<double>& rad) {
+  std::vector<Eigen::Vector3d> x;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      for (int k = 0; k < 5; ++k) x.emplace_back(-3.75 * r + 2.5 * r * i, -3.75 * r + 2.5 * r * j, r + dz * k), rad.push_back(r);
+  return x;
+}
+
+TEST(ShearSample, OverlapsOfTouchingPairsAreMeasuredAgainstTheirClosedForm) {
+  const double r = 0.003;
+  ShearSpec s;
+  s.box = 10 * r, s.lower = 2 * r, s.gap = 0.0006;
+  std::vector<double> rad;
+  const auto small = shear_sample(columns(r, 1.96 * r, rad), rad, s);  // 4 % of r: passes
+  EXPECT_EQ(small.contacts, 64);
+  EXPECT_NEAR(small.mean_overlap, 0.04, 1e-12);
+  EXPECT_NEAR(small.max_overlap, 0.04, 1e-12);
+  EXPECT_TRUE(small.warnings.empty()) << small.warnings.front();
+  rad.clear();
+  const auto big = shear_sample(columns(r, 1.8 * r, rad), rad, s);  // 20 % of r: over the 10 % line
+  EXPECT_EQ(big.contacts, 64);
+  EXPECT_NEAR(big.mean_overlap, 0.2, 1e-12);
+  ASSERT_EQ(big.warnings.size(), 1u);
+  EXPECT_NE(big.warnings[0].find("20.0 % of their radius"), std::string::npos) << big.warnings[0];
+}
+
+// A soil k times as stiff: G and the bond stiffnesses times k, a fixed step over sqrt(k) (the
+// oscillation frequency of a Hertz or bond spring goes as sqrt(stiffness)); nothing for k = 1.
+TEST(ShearSample, AStiffenedTestSoilScalesItsStiffnessesAndItsStep) {
+  using dibble::experiments::stiffened_sets;
+  EXPECT_TRUE(stiffened_sets(1, 1e6, 1e8, 7e7, 1.8e-5).empty());
+  const auto v = stiffened_sets(4, 1e6, 1e8, 7e7, 1.8e-5);
+  ASSERT_EQ(v.size(), 4u);
+  EXPECT_EQ(v[0], "materials.soil.shear_modulus=4000000");
+  EXPECT_EQ(v[1], "pairs.soil-soil.bond_normal_stiffness=400000000");
+  EXPECT_EQ(v[2], "pairs.soil-soil.bond_shear_stiffness=280000000");
+  EXPECT_EQ(v[3], "time.dt=9e-06");
+  const auto no_bonds = stiffened_sets(9, 1e6, 0, 0, 0);  // no bond, the step from the Rayleigh time
+  ASSERT_EQ(no_bonds.size(), 1u);
+  EXPECT_EQ(no_bonds[0], "materials.soil.shear_modulus=9000000");
+}
+
+// The effective values are stiffened: the model's own bond stiffness (a --set line), the builtin
+// seed soil's G = 1 MPa, the bond effect's default shear stiffness; the step from the Rayleigh time
+// (no fixed dt) is left to the loader, which then gives a step 1/sqrt(k) as long.
+TEST(ShearSample, AStiffenedShearScenarioHasKTimesTheModelsStiffnesses) {
+  const ShearSpec spec;
+  const std::string text = dibble::experiments::shear_scenario(spec, 1e5);
+  const std::vector<std::string> model{"pairs.soil-soil.bond=parallel", "pairs.soil-soil.bond_normal_stiffness=2e8"};
+  const auto soft = dibble::app::load_scenario_text(text, "shear.toml", model);
+  const auto ov = dibble::experiments::stiffened_overrides(text, "shear.toml", model, 4);
+  ASSERT_EQ(ov.size(), model.size() + 3);  // G and the two bond stiffnesses; no time.dt
+  const auto stiff = dibble::app::load_scenario_text(text, "shear.toml", ov);
+  auto soil = [](const dibble::app::Scenario& sc) {
+    for (const auto& m : sc.materials)
+      if (m.name == "soil") return m;
+    return dibble::models::Material{};
+  };
+  auto bond = [](const dibble::app::Scenario& sc, const char* key) {
+    for (const auto& p : sc.pairs)
+      if (p.a == "soil" && p.b == "soil") return p.values.at(key);
+    return 0.0;
+  };
+  EXPECT_DOUBLE_EQ(soil(soft).shear_modulus, 1e6);
+  EXPECT_DOUBLE_EQ(soil(stiff).shear_modulus, 4e6);
+  EXPECT_DOUBLE_EQ(bond(stiff, "bond_normal_stiffness"), 8e8);
+  EXPECT_DOUBLE_EQ(bond(stiff, "bond_shear_stiffness"), 4 * bond(soft, "bond_shear_stiffness"));
+  EXPECT_DOUBLE_EQ(soil(stiff).density, soil(soft).density);  // a strength or a mass is not a stiffness
+  EXPECT_DOUBLE_EQ(bond(stiff, "bond_normal_strength"), bond(soft, "bond_normal_strength"));
+  EXPECT_EQ(dibble::experiments::stiffened_overrides(text, "shear.toml", model, 1), model);
 }
 
 TEST(ShearSample, AnEmptyBoxSaysSo) {

@@ -211,21 +211,25 @@ def main():
             bad = int(r["warnings"]) > 0
             rows.append([name, fmt(float(r["normal stress target [Pa]"]) / 1e3, "kPa"), fmt(1e3 * float(r["sample top [m]"]), "mm"),
                          fmt(1e3 * float(r["shear plane [m]"]), "mm"), f'{float(r["layers above the plane"]):+.2f}',
-                         f'{float(r["solid fraction"]):.2f}', "FAILS" if bad else "ok"])
+                         f'{float(r["solid fraction"]):.2f}',
+                         f'{100 * float(r["mean overlap [r]"]):.1f} %' if "mean overlap [r]" in r else "-", "FAILS" if bad else "ok"])
             if bad:
                 failed.setdefault(name, []).append(fmt(float(r["normal stress target [Pa]"]) / 1e3, "kPa"))
     if rows:
         md.append("\nThe shear test's own checks of the consolidated sample when shearing starts (`sample.csv`: "
                   "soil must stand above the shear plane, at least one particle diameter, and the solid fraction "
-                  "stay below 0.74, the densest packing of equal spheres, or the overlaps are a large part of a radius):\n")
+                  "stay below 0.74, the densest packing of equal spheres, and the touching pairs' mean overlap below "
+                  "10 % of the radius, or Hertz contact, a small-overlap law, no longer describes the particles):\n")
         md.append(table(rows, ["model", "normal stress", "sample top", "shear plane", "diameters above the plane",
-                               "solid fraction", "check"]))
+                               "solid fraction", "mean overlap / r", "check"]))
         if failed:
             md.append("\n**The shear test fails its own checks** (" + "; ".join(f"{n} at {', '.join(v)}" for n, v in failed.items())
-                      + "): the seed's soft soil (shear modulus 1 MPa) pressed at the seed's stresses sinks to or below "
-                      "the shear plane, the upper half carries no load and the lid shears the soil. The cohesion and "
-                      "friction angle above, and the bonds calibrated to them, are those of this test, not of the "
-                      "seed's soil: the calibration matches numbers, not the physics of a direct shear test.")
+                      + "): the seed's soft soil (shear modulus 1 MPa) pressed at the seed's stresses overlaps far past "
+                      "Hertz contact's small-overlap range and sinks to or below the shear plane, the upper half carries "
+                      "no load and the lid shears the soil. The cohesion and friction angle above, and the bonds "
+                      "calibrated to them, are those of this test, not of the seed's soil: the calibration matches "
+                      "numbers, not the physics of a direct shear test. (A test soil 30 x as stiff, "
+                      "`test.stiffness_scale`, passes every check at these stresses: docs/seed.md has what it measures.)")
 
     # 3. The loop on what is out of reach.
     md.append("\n## 3. What the loop says the repose test lacks\n")
@@ -296,7 +300,7 @@ def main():
         md.append("\nThe shear test's agreement does not count: its sample fails the test's own checks at "
                   + ", ".join(failed[final]) + " (section 2).")
     if dia:
-        v = [l for l in open(sorted(dia)[-1]).read().splitlines() if re.match(r"^(EXPLAINED|PARTIAL|UNEXPLAINED|NOTHING MISSING)", l)]
+        v = [l for l in open(sorted(dia)[-1]).read().splitlines() if re.match(r"^(EXPLAINED|PARTIAL|UNEXPLAINED|UNDETERMINED|NOTHING MISSING)", l)]
         md.append("\nThe loop on the repose test: " + (v[0] if v else "(see section 3)"))
     with open(os.path.join(out, "REPORT.md"), "w") as f:
         f.write("\n".join(md) + "\n")

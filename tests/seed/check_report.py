@@ -104,7 +104,7 @@ def main():
         fail("the shear runs doubt their own result, and the loop (compare, recalibrate) did not say so")
     print("shear test's own checks of its sample: " + ("failed (the report says its agreement does not count)" if fails else "passed"))
     # The repose angle is out of the seed's own reach: the loop must have been asked, and answered.
-    if not re.search(r"The loop on the repose test: (EXPLAINED|PARTIAL|UNEXPLAINED|NOTHING MISSING)", report):
+    if not re.search(r"The loop on the repose test: (EXPLAINED|PARTIAL|UNEXPLAINED|UNDETERMINED|NOTHING MISSING)", report):
         fail("REPORT.md lacks the loop's verdict on the repose test")
     with open(os.path.join(out, "ledger", "models.csv")) as f:
         versions = [r["model"] for r in csv.DictReader(f)]
