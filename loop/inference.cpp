@@ -619,8 +619,9 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
   // Warnings: limits, confounded pairs, an experiment made worse.
   for (size_t k = 0; k < ctx.c.size(); ++k)
     if (res.candidates[k].at_limit)
-      res.warnings.push_back(ctx.c[k].spec.name + ": its best value is at the limit of what " + ctx.c[k].spec.param +
-                             " allows (" + fmt(res.candidates[k].value) + " " + ctx.c[k].spec.unit +
+      // The value alone (what hit the limit), not the joint one the table shows beside the selected.
+      res.warnings.push_back(ctx.c[k].spec.name + ": its best value alone is at the limit of what " + ctx.c[k].spec.param +
+                             " allows (" + fmt(res.candidates[k].value_alone) + " " + ctx.c[k].spec.unit +
                              "): the data ask for more than this effect can give; another form of it is likely");
   for (size_t k : sel)
     for (size_t j : all) {
