@@ -189,6 +189,10 @@ void set_shear_param(ShearSpec& s, const std::string& a) {
     throw std::invalid_argument("--param " + k + ": '" + v + "' is not a number");
   }
   if (!(x > 0)) throw std::invalid_argument("--param " + k + " must be positive");
+  // The lid's servo commands gain x (force error) with gain = 0.2 m/s over the target force: it never
+  // asks for more than 0.2 m/s, so a higher limit would do nothing.
+  if (k == "lid_speed" && x > 0.2)
+    throw std::invalid_argument("--param lid_speed=" + v + ": the lid's servo never moves faster than 0.2 m/s (its gain); give (0, 0.2]");
   *it->second = x;
 }
 

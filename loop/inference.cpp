@@ -614,7 +614,9 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
     for (size_t g = 0; g < before.size(); ++g) res.by_experiment_change.push_back({before[g].where, before[g].chi2 - after[g].chi2, before[g].n, 1, false});
   }
   res.fully_explained = res.p_misfit >= o.alpha;
-  res.undetermined = !sel.empty() && sel.size() >= n;  // nothing left to test the fit with
+  // As many values as samples and nothing left over: the zero misfit tests nothing. Misfit that
+  // remains even then is real (the candidates cannot reach the data): PARTIAL or UNEXPLAINED below.
+  res.undetermined = !sel.empty() && sel.size() >= n && res.fully_explained;
 
   // Warnings: limits, confounded pairs, an experiment made worse.
   for (size_t k = 0; k < ctx.c.size(); ++k)

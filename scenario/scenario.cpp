@@ -333,6 +333,10 @@ void apply_override(toml::table& root, const std::string& expr, Errors& e) {
   }
   target->insert_or_assign(parts[2], *v);
   g_override_origin[target->get(parts[2])] = src;
+  // A material gives exactly one elastic modulus: setting one replaces the other (else a --set of
+  // youngs_modulus on a library material given by its shear_modulus would be refused as both).
+  if (s->name == "materials" && (parts[2] == "shear_modulus" || parts[2] == "youngs_modulus"))
+    target->erase(parts[2] == "shear_modulus" ? "youngs_modulus" : "shear_modulus");
 }
 
 // --- material library ------------------------------------------------------------------------------

@@ -375,3 +375,25 @@ TEST(Inference, AsManyValuesAsSamplesIsUndeterminedNotExplained) {
   EXPECT_TRUE(said) << log.str();
   EXPECT_EQ(log.str().find("step 3"), std::string::npos) << log.str();  // c never tried
 }
+
+// One scalar sample 20 sigma off and one candidate that can move it by at most 2 (its limit): fitted
+// as many values as samples, yet the misfit that remains is real, and the verdict says so (not
+// UNDETERMINED, which is for a zero misfit that tests nothing).
+TEST(Inference, MisfitLeftAfterAsManyValuesAsSamplesIsStillReported) {
+  const NoiseModel noise(Vec{0.0}, Vec{1.0}, Vec{0.2}, {{0, 1, 0, 0}});
+  Samples s;
+  s.d = {20.0}, s.y0 = {0.0};
+  s.where = {"repose/repose_angle/all"}, s.experiment = {"repose"};
+  const std::vector<CandidateSpec> specs{{"a of soil", "a", "", 1, 0.5, 1.5, 0, 2, false}};
+  const Oracle oracle = [](const std::vector<Probe>& p) {
+    std::vector<Vec> out;
+    for (const auto& x : p) out.push_back(Vec{2 * (x.value - 1)});
+    return out;
+  };
+  std::ostringstream log;
+  const Result r = infer(s, noise, specs, oracle, quick(3, false), log);
+  ASSERT_EQ(r.selected.size(), 1u) << r.verdict;  // a is supported: as many values as samples
+  EXPECT_FALSE(r.undetermined) << r.verdict;
+  EXPECT_NE(r.verdict.rfind("UNDETERMINED", 0), 0u) << r.verdict;
+  EXPECT_GT(r.chi2_final, 100.0) << r.verdict;  // at least (20 - 2)^2 / (1 + 0.2^2) of it stays
+}

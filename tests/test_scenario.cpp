@@ -124,6 +124,21 @@ TEST(Scenario, OverridesAreAppliedAndValidated) {
   EXPECT_NE(e2.find("outside the allowed range [0, 1e+06]"), std::string::npos) << e2;
 }
 
+// A library material given by its shear modulus takes a --set of its Young's modulus instead (one
+// replaces the other): G = E / (2 (1 + nu)), seed eq. 2, with the seed soil's nu = 0.42.
+TEST(Scenario, SettingOneElasticModulusReplacesTheOther) {
+  auto soil = [](const app::Scenario& sc) {
+    for (const auto& m : sc.materials)
+      if (m.name == "soil") return m;
+    return models::Material{};
+  };
+  const auto e = app::load_scenario_text(kBase, "case.toml", {"materials.soil.youngs_modulus=2.84e6"});
+  EXPECT_DOUBLE_EQ(soil(e).youngs_modulus, 2.84e6);
+  EXPECT_NEAR(soil(e).shear_modulus, 2.84e6 / (2 * 1.42), 1e-6);
+  const auto g = app::load_scenario_text(kBase, "case.toml", {"materials.soil.youngs_modulus=2.84e6", "materials.soil.shear_modulus=3e6"});
+  EXPECT_DOUBLE_EQ(soil(g).shear_modulus, 3e6);  // the last one given
+}
+
 TEST(Scenario, SyntaxErrorNamesFileAndLine) {
   const std::string e = error_of("[run]\nend_time = = 1\n");
   EXPECT_NE(e.find("case.toml:2:"), std::string::npos) << e;

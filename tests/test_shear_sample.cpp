@@ -142,6 +142,24 @@ TEST(ShearSample, AStiffenedShearScenarioHasKTimesTheModelsStiffnesses) {
   EXPECT_EQ(dibble::experiments::stiffened_overrides(text, "shear.toml", model, 1), model);
 }
 
+// Bad test parameters are refused by name, with what is allowed.
+TEST(ShearSample, BadStiffnessAndLidParametersAreRefusedByName) {
+  ShearSpec spec;
+  auto message = [&](const std::string& a) {
+    try {
+      dibble::experiments::set_shear_param(spec, a);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message("stiffness_scale=0").find("--param stiffness_scale must be positive"), std::string::npos);
+  EXPECT_NE(message("lid_speed=0.5").find("give (0, 0.2]"), std::string::npos) << message("lid_speed=0.5");
+  EXPECT_EQ(message("lid_speed=0.2"), "");
+  EXPECT_DOUBLE_EQ(spec.lid_speed, 0.2);
+  EXPECT_NE(message("stifness_scale=3").find("unknown"), std::string::npos);
+}
+
 TEST(ShearSample, AnEmptyBoxSaysSo) {
   const auto q = shear_sample({}, {}, ShearSpec{});
   ASSERT_EQ(q.warnings.size(), 1u);
