@@ -30,10 +30,11 @@ def main():
     ax[0].grid(alpha=0.3)
     s = np.array([p[1] for p in peaks]) / 1e3
     t = np.array([p[2] for p in peaks]) / 1e3
-    b, a = np.polyfit(s, t, 1)
     ax[1].plot(s, t, "o", label="peak shear stress")
     xs = np.linspace(0, s.max() * 1.1, 10)
-    ax[1].plot(xs, a + b * xs, "-", label=f"C = {a:.1f} kPa, phi = {np.degrees(np.arctan(b)):.1f} deg")
+    if len(s) >= 2:  # one normal stress: a peak, no line
+        b, a = np.polyfit(s, t, 1)
+        ax[1].plot(xs, a + b * xs, "-", label=f"C = {a:.1f} kPa, phi = {np.degrees(np.arctan(b)):.1f} deg")
     ax[1].plot(xs, 20.46 + np.tan(np.radians(15.64)) * xs, "--", label="seed, measured: C = 20.46 kPa, phi = 15.64 deg")
     ax[1].set_xlabel("normal stress [kPa]")
     ax[1].set_ylabel("shear stress [kPa]")

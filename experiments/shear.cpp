@@ -27,7 +27,7 @@ class Shear final : public ExperimentType {
       : ExperimentType({"shear", "direct shear at several normal stresses, Coulomb fit (dibble calibrate shear)", "", false, false,
                         {{"cohesion", "Pa", "Coulomb cohesion C"},
                          {"friction_angle", "deg", "internal friction angle phi"},
-                         {"peak_shear_stress", "Pa", "peak shear stress at the experiment's normal stress"}}}) {}
+                         {"peak_shear_stress", "Pa", "peak shear stress at the experiment's one normal stress (test.stresses = one value)"}}}) {}
   std::string generated_scenario(const Experiment&, const std::vector<std::string>& overrides) const override {
     ShearSpec spec;
     for (const auto& o : overrides)
@@ -42,7 +42,10 @@ class Shear final : public ExperimentType {
     return {"test.seed=" + std::to_string(spec.seed + 1000L * r)};
   }
   std::vector<std::string> run_args(const Experiment&) const override { return {"calibrate", "shear"}; }
+  // C and phi from the Coulomb fit (coulomb.csv); the peak from the one row of shear.csv (check()
+  // lets peak_shear_stress be compared only where the experiment runs one normal stress).
   double model_scalar(const Experiment&, const std::string& channel, const std::string& dir) const override {
+    if (channel == "peak_shear_stress") return csv_column(dir + "/shear.csv", "peak shear stress", false);
     return csv_column(dir + "/coulomb.csv", channel == "cohesion" ? "cohesion" : "phi", false);
   }
   // The lines run_shear_test wrote into coulomb.txt for a sample that failed its checks.
@@ -53,11 +56,30 @@ class Shear final : public ExperimentType {
       if (line.rfind("warning ", 0) == 0) out.push_back(line.substr(8));
     return out;
   }
+  // A peak belongs to one normal stress: an experiment that compares it runs exactly one (the seed's
+  // four stresses are four experiments, and the loop then says at which stress the model fails).
+  // The Coulomb line needs two or more.
   void check(const Experiment& e, const std::string& file) const override {
-    for (const auto& c : e.scalars)
-      if (c.channel == "peak_shear_stress")
-        throw std::invalid_argument(file + ": experiment '" + e.name + "': channel peak_shear_stress is not compared yet "
-                                    "(compare the shear test by cohesion and friction_angle)");
+    ShearSpec spec;
+    for (const auto& o : e.conditions)
+      if (o.rfind("test.stresses=", 0) == 0) {
+        try {
+          set_shear_param(spec, o.substr(5));
+        } catch (const std::invalid_argument& x) {
+          throw std::invalid_argument(file + ": experiment '" + e.name + "': condition " + o + ": " + x.what());
+        }
+      }
+    const size_t n = spec.stresses.size();
+    for (const auto& c : e.scalars) {
+      if (c.channel == "peak_shear_stress" && n != 1)
+        throw std::invalid_argument(file + ": experiment '" + e.name + "': channel peak_shear_stress is the peak at one normal "
+                                    "stress, and this experiment runs " + std::to_string(n) + " (give \"test.stresses\" = \"100e3\" "
+                                    "in its conditions: one experiment per normal stress)");
+      if ((c.channel == "cohesion" || c.channel == "friction_angle") && n < 2)
+        throw std::invalid_argument(file + ": experiment '" + e.name + "': channel " + c.channel + " comes from a Coulomb line, "
+                                    "which needs two or more normal stresses; this experiment runs one (compare its "
+                                    "peak_shear_stress, or give \"test.stresses\" two or more)");
+    }
   }
 };
 
@@ -136,23 +158,29 @@ int run_shear_test(const VirtualTestOptions& o, std::ostream& log) {
     sig.push_back(c.mean_sigma), tau.push_back(c.peak_tau);
   }
   table.commit(), curves.commit(), sample.commit();  // the plot reads them
-  const calibration::CoulombFit f = calibration::coulomb_fit(sig, tau);
-  char b[200];
-  std::snprintf(b, sizeof b, "Coulomb fit (seed eq. 1): C = %.2f kPa, phi = %.2f deg, R2 = %.4f (the seed measured C = 20.46 "
-                "kPa, phi = 15.64 deg)\n", f.cohesion / 1e3, f.phi_deg, f.r2);
-  log << b;
+  // One normal stress (an experiment comparing its peak_shear_stress): a peak, no Coulomb line.
+  std::string summary;
+  if (sig.size() >= 2) {
+    const calibration::CoulombFit f = calibration::coulomb_fit(sig, tau);
+    char b[200];
+    std::snprintf(b, sizeof b, "Coulomb fit (seed eq. 1): C = %.2f kPa, phi = %.2f deg, R2 = %.4f (the seed measured C = 20.46 "
+                  "kPa, phi = 15.64 deg)\n", f.cohesion / 1e3, f.phi_deg, f.r2);
+    log << b;
+    summary = b;
+    std::ostringstream csv;
+    csv << "cohesion [Pa],phi [deg],r2\n" << f.cohesion << "," << f.phi_deg << "," << f.r2 << "\n";
+    write_file_atomically(o.out + "/coulomb.csv", csv.str());
+  } else {
+    summary = "one normal stress: a peak, no Coulomb line (give two or more stresses for C and phi)\n";
+    log << summary;
+    fs::remove(o.out + "/coulomb.csv");  // a line from an earlier run here would not be this run's
+  }
   // The test's own verdict on itself goes with its result (the loop's runs keep coulomb.txt).
-  std::string summary = b;
   for (const auto& w : warnings) summary += "warning " + w + "\n";
   if (!warnings.empty())
     log << "warning: the shear test's result is not the soil's strength where the sample failed its checks (" << o.out
         << "/sample.csv)\n";
   write_file_atomically(o.out + "/coulomb.txt", summary);
-  {
-    std::ostringstream csv;
-    csv << "cohesion [Pa],phi [deg],r2\n" << f.cohesion << "," << f.phi_deg << "," << f.r2 << "\n";
-    write_file_atomically(o.out + "/coulomb.csv", csv.str());
-  }
   plot_with("plot_shear.py", o.out, log);
   return 0;
 }

@@ -161,7 +161,9 @@ void set_shear_param(ShearSpec& s, const std::string& a) {
     s.stresses.clear();
     std::istringstream is(v);
     for (std::string x; std::getline(is, x, ',');) s.stresses.push_back(parse_number(x, "--param stresses"));
-    if (s.stresses.size() < 2) throw std::invalid_argument("--param stresses: give two or more, e.g. 100e3,200e3");
+    if (s.stresses.empty()) throw std::invalid_argument("--param stresses: give one or more, e.g. 100e3,200e3 (two or more for a Coulomb line)");
+    for (double x : s.stresses)
+      if (!(x > 0)) throw std::invalid_argument("--param stresses=" + v + ": every normal stress must be positive [Pa]");
     return;
   }
   if (k == "seed") {

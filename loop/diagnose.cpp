@@ -66,8 +66,10 @@ const models::ParamSpec* param_spec(const std::string& name) {
 }
 
 // The pair parameters a diagnosis may find off (the soil's contact parameters of the seed's
-// calibration), and how far either side of the model's value the first probes go.
-const char* const kPairParams[] = {"friction", "rolling_friction", "restitution"};
+// calibration; the bonds' two strengths where the pair has bonds: a bonded soil's cohesion and
+// peak strength are theirs, EDEM's bonded-particle model), and how far either side of the
+// model's value the first probes go. A pair without the parameter has no such candidate.
+const char* const kPairParams[] = {"friction", "rolling_friction", "restitution", "bond_normal_strength", "bond_shear_strength"};
 constexpr double kParamStep = 0.3;    // probes at value x (1 -+ 0.3)
 constexpr double kModulusLo = 0.6, kModulusHi = 1.6;  // the shear modulus: G x 0.6 and x 1.6
 

@@ -8,6 +8,7 @@
 
 #include "cli_helpers.h"
 #include "design.h"
+#include "experiment_type.h"
 #include "lab.h"
 #include "optimise.h"
 #include "response_surface.h"
@@ -373,6 +374,25 @@ TEST(Shear, PeakShearStressRisesWithNormalStress) {
   }
   EXPECT_EQ(rows_read, 2);
   EXPECT_EQ(read_text(dir + "/log.txt").find("warning at"), std::string::npos);
+
+  // One normal stress (an experiment comparing its peak_shear_stress): the same packing and run as
+  // the series' 10 kPa row, so the same peak to the last digit; no Coulomb line, and the shear
+  // type reads the peak the loop compares from it.
+  ASSERT_EQ(run_cli(dir, "calibrate shear --threads 2 --param stresses=10e3 --param box=0.02 "
+                         "--set run.progress_interval=0 --out " + dir + "/one"),
+            0)
+      << read_text(dir + "/log.txt");
+  std::istringstream one(read_text(dir + "/one/shear.csv"));
+  std::getline(one, line);
+  ASSERT_TRUE(std::getline(one, line));
+  EXPECT_EQ(std::stod(line.substr(line.find(',', line.find(',') + 1) + 1)), rows[0][2]) << line;
+  EXPECT_FALSE(std::getline(one, line));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/one/coulomb.csv"));
+  EXPECT_NE(read_text(dir + "/one/coulomb.txt").find("one normal stress: a peak, no Coulomb line"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/one/shear.png"));
+  const auto& shear = *dibble::experiments::experiment_types().at("shear");
+  const dibble::experiments::Experiment e{"shear-10kPa", "shear", "", {"test.stresses=10e3"}, {}, {}, nullptr};
+  EXPECT_EQ(shear.model_scalar(e, "peak_shear_stress", dir + "/one"), rows[0][2]);
 }
 
 // A scenario override test.NAME=VALUE is the virtual test's parameter NAME (how a measurement

@@ -7,6 +7,7 @@
 
 #include "cli_helpers.h"
 #include "experiment_type.h"
+#include "measurements.h"
 #include "scenario.h"
 #include "shear_test.h"
 #include "virtual_tests.h"
@@ -179,4 +180,53 @@ TEST(ShearSample, TheShearTypeHandsTheRunsWarningsToTheLoop) {
   EXPECT_EQ(w[0], "at 400 kPa: solid fraction 1.04 > 0.74");
   std::ofstream(dir + "/coulomb.txt") << "Coulomb fit (seed eq. 1): C = 21.75 kPa, phi = 12.67 deg, R2 = 1.0000\n";
   EXPECT_TRUE(shear.run_warnings(e, dir).empty());
+}
+
+// A peak belongs to one normal stress and a Coulomb line to two or more: the shear type refuses
+// a measurement that compares either where its experiment runs the other (before anything runs),
+// naming the file, the experiment and what to give instead.
+TEST(ShearSample, PeaksAreComparedAtOneStressCoulombLinesAtSeveral) {
+  using dibble::experiments::Experiment;
+  using dibble::experiments::MeasuredScalar;
+  const auto& shear = *dibble::experiments::experiment_types().at("shear");
+  auto message = [&](std::vector<std::string> conditions, const std::string& channel) {
+    Experiment e{"shear-a", "shear", "", std::move(conditions), {}, {}, nullptr};
+    MeasuredScalar m;
+    m.channel = channel;
+    e.scalars.push_back(m);
+    try {
+      shear.check(e, "m.toml");
+    } catch (const std::invalid_argument& x) {
+      return std::string(x.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(message({"test.stresses=100e3"}, "peak_shear_stress"), "");
+  EXPECT_EQ(message({"test.stresses=100e3,400e3"}, "cohesion"), "");
+  EXPECT_EQ(message({}, "friction_angle"), "");  // the test's own four stresses
+  const std::string two = message({"test.stresses=100e3,400e3"}, "peak_shear_stress");
+  EXPECT_NE(two.find("m.toml: experiment 'shear-a': channel peak_shear_stress is the peak at one normal stress, and this "
+                     "experiment runs 2"), std::string::npos) << two;
+  EXPECT_NE(two.find("one experiment per normal stress"), std::string::npos) << two;
+  EXPECT_NE(message({}, "peak_shear_stress").find("runs 4"), std::string::npos);
+  const std::string one = message({"test.stresses=100e3"}, "cohesion");
+  EXPECT_NE(one.find("channel cohesion comes from a Coulomb line, which needs two or more normal stresses"), std::string::npos) << one;
+  EXPECT_NE(message({"test.stresses=100e3,-5"}, "cohesion").find("condition test.stresses=100e3,-5: --param stresses=100e3,-5: "
+                                                                 "every normal stress must be positive"), std::string::npos);
+}
+
+// The shipped four-peak file (examples/seed/measurements_shear_peaks.toml): each peak on the seed's
+// Coulomb line (its eq. 1, C = 20.46 kPa, phi = 15.64 deg) at its experiment's one stress.
+TEST(ShearSample, TheSeedsFourPeaksLieOnItsCoulombLine) {
+  const auto ex = dibble::loop::load_measurements(std::string(DIBBLE_SOURCE_DIR) + "/examples/seed/measurements_shear_peaks.toml");
+  ASSERT_EQ(ex.size(), 4u);
+  for (const auto& e : ex) {
+    ASSERT_EQ(e.scalars.size(), 1u);
+    ASSERT_EQ(e.scalars[0].channel, "peak_shear_stress");
+    double sigma = 0;
+    for (const auto& c : e.conditions)
+      if (c.rfind("test.stresses=", 0) == 0) sigma = std::stod(c.substr(14));
+    EXPECT_NEAR(e.scalars[0].value, 20.46e3 + sigma * std::tan(15.64 * M_PI / 180), 1.0) << e.name;
+    EXPECT_DOUBLE_EQ(e.scalars[0].uncertainty, 2.0e3);
+  }
 }
