@@ -6,9 +6,10 @@
 //     models/effects/ with a strength is a candidate with no other change;
 //   - the planter's mechanism effects (spindle bearing friction, jaw hinge friction), where an
 //     experiment has a mechanism;
-//   - the model's own parameters: friction, rolling friction and restitution of every soil pair
-//     and the soil's shear modulus, each either side of its value: a mis-calibrated parameter
-//     competes with a missing effect.
+//   - the model's own parameters: friction, rolling friction and restitution of every soil pair,
+//     the bonds' normal and shear strength of a pair that has bonds, and the soil's shear
+//     modulus, each either side of its value: a mis-calibrated parameter competes with a missing
+//     effect.
 // Two probe runs per candidate (an effect at half and full strength of its range; a parameter at
 // either end of its range) share the baseline's packing seed. The statistics are
 // inference.h's: forward selection with a null calibrated by simulation (a stated false-alarm

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include "diagnose.h"
 #include "experiment_type.h"
 #include "measurements.h"
 #include "model_info.h"
@@ -54,4 +55,40 @@ TEST(LabTestsInTheLoop, ReplicatePackingsComeFromTheTestSeed) {
   EXPECT_EQ(ex[1].type_of().packing_sets(ex[1], m.overrides_for(ex[1]), 3), (std::vector<std::string>{"test.seed=3007"}));
   // A type with a bed is replicated through its scenario's factory seeds, not here.
   EXPECT_TRUE(ex[2].type_of().packing_sets(ex[2], m.overrides_for(ex[2]), 1).empty());
+}
+
+// A bonded soil's strength is its bonds': where a pair has bonds, their normal and shear strength
+// are diagnosis candidates beside friction and rolling friction (probed x 0.7 and x 1.3 of the
+// model's value, loop/diagnose.cpp), and where it has none (soil-steel) there is no such candidate.
+TEST(LabTestsInTheLoop, TheBondsStrengthsAreCandidatesWhereAPairHasBonds) {
+  const auto ex = load_measurements(std::string(DIBBLE_SOURCE_DIR) + "/examples/seed/measurements.toml");
+  const std::vector<Experiment> lab{ex[1]};  // the shear test
+  ModelVersion m;
+  m.sets = {"pairs.soil-soil.bond=parallel", "pairs.soil-soil.bond_normal_strength=2.35e4",
+            "pairs.soil-soil.bond_shear_strength=1.86e4"};
+  DiagnoseOptions o;
+  o.only = {"parameters"};
+  const auto cands = find_candidates(soil_pairs(lab, m), soil_moduli(lab, m), mechanism_info(lab, m), o);
+  auto find = [&](const std::string& pair, const std::string& param) {
+    return std::find_if(cands.begin(), cands.end(), [&](auto& c) { return c.pair == pair && c.param == param; });
+  };
+  const auto n = find("soil-soil", "bond_normal_strength"), t = find("soil-soil", "bond_shear_strength");
+  ASSERT_NE(n, cands.end());
+  ASSERT_NE(t, cands.end());
+  EXPECT_EQ(n->key, "pairs.soil-soil.bond_normal_strength");
+  EXPECT_EQ(n->unit, "Pa");
+  EXPECT_DOUBLE_EQ(n->base, 2.35e4);
+  EXPECT_DOUBLE_EQ(n->lo, 0.7 * 2.35e4);
+  EXPECT_DOUBLE_EQ(n->hi, 1.3 * 2.35e4);
+  EXPECT_DOUBLE_EQ(t->base, 1.86e4);
+  EXPECT_EQ(find("soil-steel", "bond_normal_strength"), cands.end());
+  EXPECT_NE(find("soil-soil", "friction"), cands.end());
+  // Unbonded (and without the file's condition of when bonds form), the same soil has no bond candidate.
+  std::vector<Experiment> unbonded = lab;
+  auto& c = unbonded[0].conditions;
+  c.erase(std::remove_if(c.begin(), c.end(), [](auto& x) { return x.rfind("pairs.soil-soil.bond_time=", 0) == 0; }), c.end());
+  ModelVersion plain;
+  const auto none = find_candidates(soil_pairs(unbonded, plain), soil_moduli(unbonded, plain), mechanism_info(unbonded, plain), o);
+  EXPECT_NE(std::find_if(none.begin(), none.end(), [](auto& x) { return x.param == "friction"; }), none.end());
+  EXPECT_TRUE(std::none_of(none.begin(), none.end(), [](auto& c) { return c.param.rfind("bond_", 0) == 0; }));
 }
