@@ -622,9 +622,13 @@ Result infer(const Samples& s, const NoiseModel& noise, const std::vector<Candid
   for (size_t k = 0; k < ctx.c.size(); ++k)
     if (res.candidates[k].at_limit)
       // The value alone (what hit the limit), not the joint one the table shows beside the selected.
+      // Which end: a parameter at its lowest (a strength at 0) is asked for less than it can be.
       res.warnings.push_back(ctx.c[k].spec.name + ": its best value alone is at the limit of what " + ctx.c[k].spec.param +
-                             " allows (" + fmt(res.candidates[k].value_alone) + " " + ctx.c[k].spec.unit +
-                             "): the data ask for more than this effect can give; another form of it is likely");
+                             " allows (" + fmt(res.candidates[k].value_alone) + " " + ctx.c[k].spec.unit + "): the data ask for " +
+                             (res.candidates[k].value_alone <= 0.5 * (ctx.c[k].spec.lo + ctx.c[k].spec.hi)
+                                  ? "less than it can be"
+                                  : "more than this effect can give") +
+                             "; another form of it is likely");
   for (size_t k : sel)
     for (size_t j : all) {
       if (j == k || res.candidates[j].p_local >= o.alpha) continue;

@@ -396,4 +396,18 @@ TEST(Inference, MisfitLeftAfterAsManyValuesAsSamplesIsStillReported) {
   EXPECT_FALSE(r.undetermined) << r.verdict;
   EXPECT_NE(r.verdict.rfind("UNDETERMINED", 0), 0u) << r.verdict;
   EXPECT_GT(r.chi2_final, 100.0) << r.verdict;  // at least (20 - 2)^2 / (1 + 0.2^2) of it stays
+  // The warning says which end a held: its top (2), the data asking for more.
+  auto warned = [](const Result& x, const std::string& what) {
+    for (const auto& w : x.warnings)
+      if (w.find("a of soil: its best value alone is at the limit of what a allows") != std::string::npos &&
+          w.find(what) != std::string::npos)
+        return true;
+    return false;
+  };
+  EXPECT_TRUE(warned(r, "(2 ): the data ask for more than this effect can give")) << r.verdict;
+  // The mirror image: the data 20 below, a held at its lowest (0): they ask for less than it can be.
+  s.d = {-20.0};
+  const Result low = infer(s, noise, specs, oracle, quick(3, false), log);
+  EXPECT_TRUE(warned(low, "(0 ): the data ask for less than it can be")) << low.verdict;
+  EXPECT_FALSE(warned(low, "more than")) << low.verdict;
 }
