@@ -134,6 +134,7 @@ std::vector<Candidate> find_candidates(const std::vector<PairInfo>& pairs, const
       const auto v = std::find_if(p.values.begin(), p.values.end(), [&](auto& x) { return x.first == name; });
       const models::ParamSpec* spec = param_spec(name);
       if (v == p.values.end() || !spec) continue;  // the pair's contact law has no such parameter
+      if (std::string(name).rfind("bond_", 0) == 0 && !p.bonds_form) continue;  // bonds that never form change nothing
       Candidate c;
       c.kind = Candidate::Kind::Parameter, c.pair = p.name, c.param = name, c.unit = spec->unit == "-" ? "" : spec->unit;
       c.key = "pairs." + p.name + "." + name;

@@ -7,7 +7,7 @@
 //   - the planter's mechanism effects (spindle bearing friction, jaw hinge friction), where an
 //     experiment has a mechanism;
 //   - the model's own parameters: friction, rolling friction and restitution of every soil pair,
-//     the bonds' normal and shear strength of a pair that has bonds, and the soil's shear
+//     the bonds' normal and shear strength of a pair whose bonds form in a run, and the soil's shear
 //     modulus, each either side of its value: a mis-calibrated parameter competes with a missing
 //     effect.
 // Two probe runs per candidate (an effect at half and full strength of its range; a parameter at

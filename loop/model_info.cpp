@@ -1,5 +1,6 @@
 #include "model_info.h"
 
+#include <algorithm>
 #include <optional>
 #include <set>
 
@@ -36,12 +37,20 @@ std::vector<PairInfo> soil_pairs(const std::vector<Experiment>& ex, const ModelV
     const auto scenario = model_scenario(e, m);
     if (!scenario) continue;
     const Scenario& sc = *scenario;
+    // The run's end (a coupled run's mechanism may run longer than its DEM settings say).
+    const double end = std::max(sc.run.end_time, sc.mechanism ? sc.mechanism->end_time : 0.0);
     std::set<std::string> soil;
     for (const auto& f : sc.factories) soil.insert(sc.materials[f.material].name);
     for (const auto& p : sc.pairs) {
       if (!soil.count(p.a) && !soil.count(p.b)) continue;
-      PairInfo info{p.a + "-" + p.b, soil.count(p.a) && soil.count(p.b), {}, {}};
-      if (!seen.insert(info.name).second) continue;
+      const auto bt = p.values.find("bond_time");
+      const bool form = bt != p.values.end() && bt->second < end;
+      PairInfo info{p.a + "-" + p.b, soil.count(p.a) && soil.count(p.b), {}, {}, form};
+      if (!seen.insert(info.name).second) {  // described by an earlier experiment; its bonds may form here
+        for (auto& o : out)
+          if (o.name == info.name) o.bonds_form = o.bonds_form || form;
+        continue;
+      }
       for (const auto& c : p.choices)
         if (c.role == models::Role::Extra) info.extras.push_back(c.name);
       for (const auto& [k, v] : p.values) info.values.push_back({k, v});

@@ -17,6 +17,10 @@ struct PairInfo {
   bool particle_particle = false;   // both materials are particles' (else one is a wall's)
   std::vector<std::string> extras;  // the extras it already has
   std::vector<std::pair<std::string, double>> values;  // its parameter values
+  // Its bonds form in at least one experiment's run (a bond_time before the run's end): only then
+  // can a bond parameter change what the experiments measure (a repose test whose bonds never
+  // form gives no bond-strength diagnosis candidate).
+  bool bonds_form = false;
 };
 std::vector<PairInfo> soil_pairs(const std::vector<Experiment>& ex, const ModelVersion& m);
 // The scenario experiment `e` runs under model `m`: its file, or the one its type generates (the

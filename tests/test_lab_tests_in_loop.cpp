@@ -83,6 +83,14 @@ TEST(LabTestsInTheLoop, TheBondsStrengthsAreCandidatesWhereAPairHasBonds) {
   EXPECT_DOUBLE_EQ(t->base, 1.86e4);
   EXPECT_EQ(find("soil-steel", "bond_normal_strength"), cands.end());
   EXPECT_NE(find("soil-soil", "friction"), cands.end());
+  // The repose test's bonds never form (bond_time 1000 s, after its run's end): no bond candidate
+  // from it alone; beside the shear test (bonds at 1.9 s of its 2.4 s) the candidates are back.
+  const auto repose = find_candidates(soil_pairs({ex[0]}, m), soil_moduli({ex[0]}, m), mechanism_info({ex[0]}, m), o);
+  EXPECT_TRUE(std::none_of(repose.begin(), repose.end(), [](auto& x) { return x.param.rfind("bond_", 0) == 0; }));
+  EXPECT_NE(std::find_if(repose.begin(), repose.end(), [](auto& x) { return x.param == "friction"; }), repose.end());
+  const std::vector<Experiment> both{ex[0], ex[1]};
+  const auto joint = find_candidates(soil_pairs(both, m), soil_moduli(both, m), mechanism_info(both, m), o);
+  EXPECT_EQ(std::count_if(joint.begin(), joint.end(), [](auto& x) { return x.param.rfind("bond_", 0) == 0; }), 2);
   // Unbonded (and without the file's condition of when bonds form), the same soil has no bond candidate.
   std::vector<Experiment> unbonded = lab;
   auto& c = unbonded[0].conditions;
