@@ -1,5 +1,6 @@
 #include "misfit_table.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -52,13 +53,20 @@ std::string misfit_csv(const std::vector<MisfitRow>& rows) {
 }
 
 std::string misfit_text(const std::vector<MisfitRow>& rows) {
+  // Columns as wide as their longest name (at least the header's), so that long experiment names
+  // ("direct-shear-100kPa") keep the numbers under their headers.
+  int we = 18, wc = 14;
+  for (const auto& r : rows) {
+    we = std::max(we, static_cast<int>(r.experiment.size()));
+    wc = std::max(wc, static_cast<int>(r.channel.size()));
+  }
   std::ostringstream os;
-  char b[400];
-  std::snprintf(b, sizeof b, "%-18s %-14s %-28s %5s %11s %7s %11s %9s %11s %8s\n", "experiment", "channel", "phase", "n", "RMSE",
-                "NRMSE", "bias", "chi2/n", "peak err", "lag [s]");
+  char b[600];
+  std::snprintf(b, sizeof b, "%-*s %-*s %-28s %5s %11s %7s %11s %9s %11s %8s\n", we, "experiment", wc, "channel", "phase", "n",
+                "RMSE", "NRMSE", "bias", "chi2/n", "peak err", "lag [s]");
   os << b;
   for (const auto& r : rows) {
-    std::snprintf(b, sizeof b, "%-18s %-14s %-28s %5zu %11.4g %7.3f %11.4g %9.3g %11.4g %8.4f  [%s]\n", r.experiment.c_str(),
+    std::snprintf(b, sizeof b, "%-*s %-*s %-28s %5zu %11.4g %7.3f %11.4g %9.3g %11.4g %8.4f  [%s]\n", we, r.experiment.c_str(), wc,
                   r.channel.c_str(), r.phase == "all" ? "all" : ("  " + r.phase).c_str(), r.m.n, r.m.rmse, r.m.nrmse, r.m.bias,
                   r.m.n ? r.m.chi2 / r.m.n : NAN, r.m.peak_error, r.m.lag, r.unit.c_str());
     os << b;

@@ -123,10 +123,6 @@ int recalibrate(const Request& c, std::ostream& log) {
     d.insert(d.end(), ch.measured.begin(), ch.measured.end());
     for (size_t i = 0; i < ch.t.size(); ++i) where.push_back(ch.experiment + "/" + ch.channel + "/" + phase_of(ch, i));
   }
-  // The correlation time of the packing noise from the model's own run and its replicate (not a design run:
-  // its difference from the replicate would hold the fitted effect).
-  const NoiseModel noise = response_noise(own, scatter, rep);
-  const auto plan = inference::smoothing(where, noise);
   auto flat = [](const Response& r) {
     Vec y;
     for (const auto& ch : r) y.insert(y.end(), ch.model.begin(), ch.model.end());
@@ -153,6 +149,27 @@ int recalibrate(const Request& c, std::ostream& log) {
   log << "\n";
   const auto all = run_variants(ex, m, vars, o, "recalibrate-" + tag, log);
   const auto resp = mean_per_point(all, point_of, design.runs());
+  // The noise the fit allows for. Each point a mean of several packings: the model's part is the
+  // standard deviation of such a mean, from the design's own packings (their pooled spread around
+  // each point's mean, no further runs), not one packing's scatter (model_scatter) nor none
+  // (--no-scatter: then the optimum's check would hold the mean to the stated uncertainty alone,
+  // and miss by the packings' noise). The correlation time of the packing noise from the model's
+  // own run and its replicate (not a design run: its difference from the replicate would hold the
+  // fitted effect).
+  Scatter point_dof;
+  const Scatter of_means = packings > 1 ? point_mean_scatter(all, point_of, design.runs(), &point_dof) : Scatter{};
+  NoiseModel noise = response_noise(own, of_means.empty() ? scatter : of_means, rep);
+  if (!of_means.empty()) {
+    Vec nu;
+    for (const auto& ch : point_dof) nu.insert(nu.end(), ch.begin(), ch.end());
+    noise.set_dof(noise.dof_meas(), nu);
+    log << "recalibrate: the packing noise of a point's mean, from the design's " << design.runs() << " points x " << packings
+        << " packings (" << nu.front() << " degrees of freedom):";
+    for (size_t c = 0; c < own.size(); ++c)
+      if (!own[c].series) log << " " << own[c].experiment << "/" << own[c].channel << " " << of_means[c][0] << " " << own[c].unit << ";";
+    log << "\n";
+  }
+  const auto plan = inference::smoothing(where, noise);
   // As the diagnosis does with its probes: every design run is the centre run plus its smoothed
   // difference from it, so that the runs' own packing noise (as large as the effects sought in
   // these small tests) does not make the per-sample surfaces wiggle.

@@ -311,11 +311,13 @@ std::vector<Variant> replicate_variants(const std::vector<Experiment>& ex, const
   return v;
 }
 
-Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, const Response& base, const LoopOptions& o,
-                      std::ostream& log) {
-  if (!o.scatter) return {};
-  // Kept with the beds: every model version compared on them is judged with the same uncertainty.
-  const std::string cache = beds_dir(o) + "/scatter-" + std::to_string(kReplicates + 1) + "runs.csv";
+namespace {
+
+std::string scatter_cache(const LoopOptions& o) { return beds_dir(o) + "/scatter-" + std::to_string(kReplicates + 1) + "runs.csv"; }
+
+// The model scatter kept with the beds, on base's channels; empty when it is not there (or lacks one).
+Scatter kept_scatter(const Response& base, const LoopOptions& o) {
+  const std::string cache = scatter_cache(o);
   std::map<std::string, std::vector<double>> known;  // "experiment,channel" -> per sample
   {
     std::ifstream f(cache);
@@ -327,16 +329,27 @@ Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, 
     }
   }
   Scatter s(base.size());
-  bool all = true;
   for (size_t k = 0; k < base.size(); ++k) {
     auto it = known.find(base[k].experiment + "," + base[k].channel);
-    if (it == known.end() || it->second.size() != base[k].t.size()) all = false;
-    else s[k] = it->second;
+    if (it == known.end() || it->second.size() != base[k].t.size()) return {};
+    s[k] = it->second;
   }
-  if (all) {
+  return s;
+}
+
+}  // namespace
+
+Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, const Response& base, const LoopOptions& o,
+                      std::ostream& log) {
+  if (!o.scatter) return {};
+  // Kept with the beds: every model version compared on them is judged with the same uncertainty.
+  const std::string cache = scatter_cache(o);
+  Scatter s = kept_scatter(base, o);
+  if (!s.empty()) {
     log << "model scatter: from " << cache << "\n";
     return s;
   }
+  s.assign(base.size(), {});
   log << "model scatter: " << kReplicates << " replicate packings (factory seeds + 1000, ..., + " << 1000 * kReplicates << "), model "
       << m.name << "\n";
   const auto variants = replicate_variants(ex, m, {}, kReplicates);
@@ -367,18 +380,66 @@ Response ensemble_response(const std::vector<Experiment>& ex, const ModelVersion
     add_scatter(out, model_scatter(ex, m, out, o, log));
     return out;
   }
+  // The spread of a few realisations is a poor estimate (with 3 packings, 2 degrees of freedom per
+  // sample: a scalar's sigma can come out at a third of the truth, and a |z| <= 2 check then fails
+  // one time in five when the model is right). It is pooled, weighted by degrees of freedom, with
+  // the model scatter kept with the beds (model_scatter: 6 packings, made once and reused by every
+  // later compare, recalibration and diagnosis):
+  //   s^2 = ((n - 1) s_own^2 + 5 s_kept^2) / (n + 4).
+  // (With extra sets, the model's own replicates are not these runs' kin: only a kept scatter is used.)
+  const Scatter kept = extra_sets.empty() ? model_scatter(ex, m, out, o, log) : kept_scatter(out, o);
   for (size_t c = 0; c < out.size(); ++c) {
     std::vector<const std::vector<double>*> runs;
     for (const auto& r : resp) runs.push_back(&r[c].model);
     const auto s = local_spread(runs);
+    const double n = static_cast<double>(runs.size());
     for (size_t i = 0; i < out[c].model.size(); ++i) {
       double mean = 0;
-      for (auto* r : runs) mean += (*r)[i] / runs.size();
+      for (auto* r : runs) mean += (*r)[i] / n;
       out[c].model[i] = mean;
-      out[c].sigma[i] = std::sqrt(out[c].sigma[i] * out[c].sigma[i] + s[i] * s[i] / runs.size());
+      double var = s[i] * s[i];
+      if (!kept.empty() && i < kept[c].size())
+        var = ((n - 1) * var + kReplicates * kept[c][i] * kept[c][i]) / (n - 1 + kReplicates);
+      out[c].sigma[i] = std::sqrt(out[c].sigma[i] * out[c].sigma[i] + var / n);
     }
   }
-  log << "model: the mean over " << resp.size() << " packings\n";
+  log << "model: the mean over " << resp.size() << " packings" << (kept.empty() ? "" : " (their spread pooled with the kept scatter)")
+      << "\n";
+  return out;
+}
+
+Scatter point_mean_scatter(const std::vector<Response>& runs, const std::vector<size_t>& point_of, size_t points,
+                           Scatter* dof) {
+  std::vector<size_t> count(points, 0);
+  for (const size_t p : point_of) ++count[p];
+  if (runs.empty() || *std::max_element(count.begin(), count.end()) < 2) return {};
+  const Response& shape = runs.front();
+  Scatter out(shape.size()), nu(shape.size());
+  for (size_t c = 0; c < shape.size(); ++c) {
+    out[c].assign(shape[c].model.size(), 0.0);
+    nu[c].assign(shape[c].model.size(), 0.0);
+    for (size_t i = 0; i < shape[c].model.size(); ++i) {
+      std::vector<double> sum(points, 0.0);
+      std::vector<size_t> n(points, 0);
+      for (size_t v = 0; v < runs.size(); ++v) {
+        const double y = runs[v][c].model[i];
+        if (!std::isfinite(y)) continue;
+        sum[point_of[v]] += y, ++n[point_of[v]];
+      }
+      double ss = 0, df = 0;
+      for (size_t v = 0; v < runs.size(); ++v) {
+        const double y = runs[v][c].model[i];
+        const size_t p = point_of[v];
+        if (std::isfinite(y) && n[p] > 1) ss += (y - sum[p] / n[p]) * (y - sum[p] / n[p]);
+      }
+      for (size_t p = 0; p < points; ++p)
+        if (n[p] > 1) df += static_cast<double>(n[p] - 1);
+      const double per_mean = static_cast<double>(count[point_of.front()]);
+      out[c][i] = df > 0 ? std::sqrt(ss / df / per_mean) : 0.0;
+      nu[c][i] = df;
+    }
+  }
+  if (dof) *dof = nu;
   return out;
 }
 

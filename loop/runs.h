@@ -61,10 +61,21 @@ std::vector<double> spread_dof(const std::vector<double>& t, double tau, int run
 
 // The model as the mean over its own packing and `replicates` others (factory seeds + 1000 k):
 // what a model predicts for a test, without one packing's particle-scale noise. Each sample's
-// uncertainty becomes sqrt(stated^2 + s^2 / n), s the realisations' local standard deviation.
+// uncertainty becomes sqrt(stated^2 + s^2 / n), s the realisations' local standard deviation
+// pooled with the kept model scatter (model_scatter, made when missing), weighted by their
+// degrees of freedom.
 // With replicates = 0 (or o.scatter off) the single run with the scatter of model_scatter.
 Response ensemble_response(const std::vector<Experiment>& ex, const ModelVersion& m, const std::vector<std::string>& extra_sets,
                            const LoopOptions& o, const std::string& batch, std::ostream& log, int replicates = 2);
+// The packing scatter of design points that are each the mean of n packings (recalibrate
+// --replicates n): per sample the pooled within-point variance
+//   s^2 = sum_p sum_k (y_pk - mean_p)^2 / sum_p (n_p - 1)     (one-way ANOVA's error mean square)
+// over the points p and their packings k (runs[v] is packing of point point_of[v]; non-finite
+// values left out), returned as s / sqrt(n_p) of the first point, the standard deviation of one
+// point's mean: what a fit to the means must allow for. dof (when given) gets sum_p (n_p - 1) per
+// sample. Empty when no point has two packings.
+Scatter point_mean_scatter(const std::vector<Response>& runs, const std::vector<size_t>& point_of, size_t points,
+                           Scatter* dof = nullptr);
 // The model with extra_sets on `replicates` other packings (ids rep1, rep2, ...): replicate r
 // has every factory's seed + 1000 r (experiments with a bed) or the lab test's own packing seed
 // (ExperimentType::packing_sets). Empty when no experiment can be packed again.

@@ -30,7 +30,9 @@ if(DIBBLE_BUILD_PYTHON)
 endif()
 
 # The seed end to end, quick variant (issue #19): examples/seed/reproduce.sh --quick, then its
-# report and calibration checked (tests/seed/check_report.py). Started early (COST) beside the rest.
+# report and calibration checked (tests/seed/check_report.py). Started early (COST) beside the rest,
+# two runs at a time: the longest test, it takes the second core whenever the others leave it idle
+# (its numbers do not depend on how many run at a time: one thread each, deterministic).
 add_test(NAME seed_quick COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/seed/check_report.py ${CMAKE_SOURCE_DIR}
                                  ${CMAKE_BINARY_DIR}/seed_quick $<TARGET_FILE:dibble>)
-set_tests_properties(seed_quick PROPERTIES TIMEOUT 3600 COST 90000 ENVIRONMENT "JOBS=1;THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+set_tests_properties(seed_quick PROPERTIES TIMEOUT 3600 COST 90000 ENVIRONMENT "JOBS=2;THREADS=1;OMP_WAIT_POLICY=PASSIVE")

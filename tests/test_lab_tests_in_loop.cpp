@@ -41,10 +41,10 @@ TEST(LabTestsInTheLoop, TheirSoilComesFromTheScenarioTheirTypeGenerates) {
   ASSERT_EQ(moduli.size(), 1u);
   EXPECT_EQ(moduli[0].first, "soil");
   EXPECT_NEAR(moduli[0].second, 1e6, 1.0);  // Table 2: G = E / (2 (1 + nu)) = 1 MPa
-  // The generated scenario carries the test's parameters (the 90 mm box: domain from -L).
+  // The generated scenario carries the test's parameters (the 60 mm box: domain from -L).
   const auto& shear = ex[1].type_of();
   const std::string text = shear.generated_scenario(ex[1], m.overrides_for(ex[1]));
-  EXPECT_NE(text.find("min = [-0.09, -0.09"), std::string::npos) << text.substr(0, 400);
+  EXPECT_NE(text.find("min = [-0.06, -0.06"), std::string::npos) << text.substr(0, 400);
 }
 
 TEST(LabTestsInTheLoop, ReplicatePackingsComeFromTheTestSeed) {
@@ -54,7 +54,7 @@ TEST(LabTestsInTheLoop, ReplicatePackingsComeFromTheTestSeed) {
   m.sets = {"test.seed=7"};
   EXPECT_EQ(ex[1].type_of().packing_sets(ex[1], m.overrides_for(ex[1]), 3), (std::vector<std::string>{"test.seed=3007"}));
   // A type with a bed is replicated through its scenario's factory seeds, not here.
-  EXPECT_TRUE(ex[2].type_of().packing_sets(ex[2], m.overrides_for(ex[2]), 1).empty());
+  EXPECT_TRUE(ex[5].type_of().packing_sets(ex[5], m.overrides_for(ex[5]), 1).empty());  // planting
 }
 
 // A bonded soil's strength is its bonds': where a pair has bonds, their normal and shear strength

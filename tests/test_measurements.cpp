@@ -2,6 +2,9 @@
 // reported with its file, line and what is allowed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "cli_helpers.h"
 #include "measurements.h"
 #include "scenario.h"
@@ -117,18 +120,24 @@ TEST(Measurements, WrittenElsewhereTheyNameTheSameScenario) {
 TEST(Measurements, TheSeedsLabAndPlantingResultsInOneFile) {
   const std::string file = std::string(DIBBLE_SOURCE_DIR) + "/examples/seed/measurements.toml";
   const auto ex = load_measurements(file);
-  ASSERT_EQ(ex.size(), 3u);
+  ASSERT_EQ(ex.size(), 6u);
   EXPECT_EQ(ex[0].scalars[0].value, 36.23);
-  EXPECT_EQ(ex[1].scalars[0].value, 20.46e3);
-  EXPECT_EQ(ex[1].scalars[1].value, 15.64);
-  EXPECT_EQ(ex[2].scalars[0].channel, "interface_speed_lowest");
-  EXPECT_EQ(ex[2].scalars[0].value, 0.10279);
-  EXPECT_EQ(ex[2].scalars[1].value, 0.26138);
-  EXPECT_EQ(ex[2].scalars[2].value, -0.00187);
+  // The shear test as its four peaks, each on the seed's line C + sigma tan(phi) (C = 20.46 kPa,
+  // phi = 15.64 deg) at its normal stress.
+  const double stresses[] = {100e3, 200e3, 300e3, 400e3};
+  for (size_t k = 1; k <= 4; ++k) {
+    ASSERT_EQ(ex[k].scalars.size(), 1u) << ex[k].name;
+    EXPECT_EQ(ex[k].scalars[0].channel, "peak_shear_stress");
+    EXPECT_NEAR(ex[k].scalars[0].value, 20.46e3 + stresses[k - 1] * std::tan(15.64 * M_PI / 180), 1.0) << ex[k].name;
+  }
+  EXPECT_EQ(ex[5].scalars[0].channel, "interface_speed_lowest");
+  EXPECT_EQ(ex[5].scalars[0].value, 0.10279);
+  EXPECT_EQ(ex[5].scalars[1].value, 0.26138);
+  EXPECT_EQ(ex[5].scalars[2].value, -0.00187);
   for (const auto& e : ex)
     for (const auto& s : e.scalars) EXPECT_GT(s.uncertainty, 0) << e.name << " " << s.channel;
   // The lab tests run at the planting's 3 mm particles (test parameters through test.NAME).
-  for (size_t k : {0u, 1u})
+  for (size_t k = 0; k <= 4; ++k)
     EXPECT_NE(std::find(ex[k].conditions.begin(), ex[k].conditions.end(), "test.radius=0.003"), ex[k].conditions.end()) << ex[k].name;
   const std::string dir = fresh_dir("dibble_measurements_seed");
   ASSERT_EQ(run_cli(dir, "measurements " + file), 0) << read_text(dir + "/log.txt");
@@ -139,9 +148,9 @@ TEST(Measurements, TheSeedsLabAndPlantingResultsInOneFile) {
 TEST(Measurements, OnlyNamesExperimentsTheFileHas) {
   const std::string dir = fresh_dir("dibble_measurements_only");
   const std::string file = std::string(DIBBLE_SOURCE_DIR) + "/examples/seed/measurements.toml";
-  EXPECT_NE(run_cli(dir, "compare " + file + " --only direct-shear-seed,shear --out " + dir + "/w"), 0);
+  EXPECT_NE(run_cli(dir, "compare " + file + " --only direct-shear-100kPa,shear --out " + dir + "/w"), 0);
   const std::string log = read_text(dir + "/log.txt");
   EXPECT_NE(log.find("--only shear: "), std::string::npos) << log;
-  EXPECT_NE(log.find("(it has: repose-seed, direct-shear-seed, planting-seed)"), std::string::npos) << log;
+  EXPECT_NE(log.find("(it has: repose-seed, direct-shear-100kPa, direct-shear-200kPa, direct-shear-300kPa, direct-shear-400kPa, planting-seed)"), std::string::npos) << log;
   EXPECT_FALSE(std::filesystem::exists(dir + "/w/runs"));
 }

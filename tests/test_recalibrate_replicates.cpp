@@ -14,6 +14,9 @@
 #include <vector>
 
 #include "cli_helpers.h"
+#include "noise_model.h"
+#include "rng.h"
+#include "runs.h"
 
 namespace {
 
@@ -96,4 +99,38 @@ TEST(RecalibrateReplicates, ACountBelowOneIsRefusedBeforeAnyRun) {
   EXPECT_TRUE(rc > 0 && rc < 128) << "exit code " << rc << " (an error, not a signal)";  // CLI11's validation error: 105
   EXPECT_NE(read_text(dir + "/log.txt").find("--replicates: Value 0 not in range 1 to 100"), std::string::npos) << read_text(dir + "/log.txt");
   EXPECT_FALSE(std::filesystem::exists(dir + "/loop/runs"));
+}
+
+// The noise a fit to design points' means allows for (loop/runs.h: point_mean_scatter): the pooled
+// within-point spread (one-way ANOVA's error mean square) over sqrt(n). Exact on a small case,
+// then on synthetic packings of known noise.
+TEST(RecalibrateReplicates, TheNoiseOfAPointsMeanIsThePooledSpreadOverRootN) {
+  using dibble::loop::Response;
+  auto response = [](double y) {
+    dibble::loop::ChannelResult c;
+    c.experiment = "e", c.channel = "peak", c.t = {0}, c.measured = {0}, c.sigma = {1}, c.model = {y};
+    return Response{c};
+  };
+  // Point 0: 1, 3 (mean 2); point 1: 10, 14 (mean 12); point 2: one finite value, no spread.
+  // ss = 1 + 1 + 4 + 4 = 10 over 2 degrees of freedom: s^2 = 5, a mean of 2: sqrt(5 / 2).
+  const std::vector<Response> runs{response(1), response(3), response(10), response(14), response(7), response(NAN)};
+  dibble::loop::Scatter dof;
+  const auto s = dibble::loop::point_mean_scatter(runs, {0, 0, 1, 1, 2, 2}, 3, &dof);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_DOUBLE_EQ(s[0][0], std::sqrt(2.5));
+  EXPECT_DOUBLE_EQ(dof[0][0], 2.0);
+  // One packing per point: no estimate.
+  EXPECT_TRUE(dibble::loop::point_mean_scatter({response(1), response(2)}, {0, 1}, 2).empty());
+  // 9 points x 3 packings, each point its own level, the packings' noise sigma = 2: the estimate
+  // of sigma / sqrt(3) has 18 degrees of freedom (s^2 / sigma^2 ~ chi2(18) / 18: 99.9 % within
+  // [0.29, 2.34], so s / sigma within [0.54, 1.53]).
+  dibble::Rng rng(11);
+  std::vector<Response> syn;
+  std::vector<size_t> point_of;
+  for (size_t p = 0; p < 9; ++p)
+    for (int k = 0; k < 3; ++k) syn.push_back(response(100.0 * p + 2.0 * dibble::loop::gaussian(rng))), point_of.push_back(p);
+  const auto e = dibble::loop::point_mean_scatter(syn, point_of, 9, &dof);
+  EXPECT_DOUBLE_EQ(dof[0][0], 18.0);
+  EXPECT_GT(e[0][0], 0.54 * 2 / std::sqrt(3.0));
+  EXPECT_LT(e[0][0], 1.53 * 2 / std::sqrt(3.0));
 }

@@ -16,6 +16,7 @@ import os
 import re
 import subprocess
 import sys
+import tomllib
 
 import h5py
 import matplotlib
@@ -27,8 +28,10 @@ import matplotlib.pyplot as plt
 HAND = "seed-bonded-handpicked"
 CAL = "seed-bonded-shear"
 SEED_FINAL_FLOW = -0.00187  # kg/s, the seed's Fig. 9 after the planter left
-LAB = "-repose-seed+direct-shear-seed"  # the report folders' ends (dibble compare --only ...)
 PLANT = "-planting-seed"
+# Keys a run's command line may hold beside the model's sets: the experiments' conditions (read
+# from the measurement file) and the loop's own.
+LOOP_KEYS = {"run.progress_interval"}
 
 
 def read_csv(path):
@@ -48,38 +51,79 @@ def overlay(folder):
 
 
 def model_sets(path):
-    """The sets of a model version file (TOML list of 'key=value' strings)."""
-    text = open(path).read()
-    m = re.search(r"sets\s*=\s*\[(.*?)\]\s*(\n[a-z_]+\s*=|\Z)", text, re.S)
-    return re.findall(r"['\"]([^'\"]+=[^'\"]*)['\"]", m.group(1)) if m else []
+    """The sets of a model version file (TOML: name, parent, sets = ['key=value', ...])."""
+    with open(path, "rb") as f:
+        return list(tomllib.load(f).get("sets", []))
 
 
 def model_name(path):
-    m = re.search(r'^name\s*=\s*["\']([^"\']*)["\']', open(path).read(), re.M)
-    return m.group(1) if m else os.path.basename(path)
+    with open(path, "rb") as f:
+        return tomllib.load(f).get("name", os.path.basename(path))
 
 
-def find_run(work, scenario, sets, need="results.h5"):
-    """The folder of the model's own run of `scenario`: its command line holds every set and no
-    other packing seed (the loop's pool and its beds; the newest when several match), with `need` in it."""
+def condition_keys(meas):
+    """Every key an experiment of the measurement file sets in its conditions."""
+    with open(meas, "rb") as f:
+        data = tomllib.load(f)
+    return {k for e in data.get("experiments", []) for k in e.get("conditions", {})}
+
+
+def find_runs(work, scenario, sets, ignore, need="results.h5"):
+    """The folders of the model's own runs of `scenario`, newest first: each command line holds every
+    set of the model, nothing else but keys in `ignore` (the conditions), and no other packing
+    seed (the loop's pool and its beds), with `need` in it. A design or probe run sets more."""
     found = []
+    wanted = dict(s.split("=", 1) for s in sets)
     for cmd in glob.glob(os.path.join(work, "runs/cases/*/command.txt")) + glob.glob(os.path.join(work, "beds/cases/*/command.txt")):
         c = open(cmd).read()
         if scenario not in c or "seed=" in c or "--from" in c:
             continue
         # The last value of each key on the command line is the one in force.
         given = dict(m.split("=", 1) for m in re.findall(r"--set (\S+)", c))
-        wanted = dict(s.split("=", 1) for s in sets)
-        if all(given.get(k) == v for k, v in wanted.items()) and os.path.exists(os.path.join(os.path.dirname(cmd), need)):
+        own = all(given.get(k) == v for k, v in wanted.items()) and all(k in wanted or k in ignore for k in given)
+        if own and os.path.exists(os.path.join(os.path.dirname(cmd), need)):
             found.append(os.path.dirname(cmd))
-    return max(found, key=lambda d: os.path.getmtime(os.path.join(d, need))) if found else None
+    return sorted(found, key=lambda d: os.path.getmtime(os.path.join(d, need)), reverse=True)
 
 
-def sample_checks(work, model_file):
-    """The shear test's checks of its consolidated sample (sample.csv of the model's own run:
-    experiments/shear_test.h, shear_sample): rows of stress, top, plane, layers above, solid fraction, warnings."""
-    d = find_run(work, "calibrate shear", model_sets(model_file), need="sample.csv")
-    return read_csv(os.path.join(d, "sample.csv")) if d else []
+def find_run(work, scenario, sets, ignore, need="results.h5"):
+    found = find_runs(work, scenario, sets, ignore, need)
+    return found[0] if found else None
+
+
+def sample_checks(work, model_file, ignore):
+    """The shear test's checks of its consolidated sample (sample.csv of the model's own runs, one
+    row per normal stress, the newest run of each: experiments/shear_test.h, shear_sample): rows of
+    stress, top, plane, layers above, solid fraction, warnings."""
+    rows = {}
+    for d in find_runs(work, "calibrate shear", model_sets(model_file), ignore, need="sample.csv"):
+        for r in read_csv(os.path.join(d, "sample.csv")):
+            rows.setdefault(float(r["normal stress target [Pa]"]), r)
+    return [rows[k] for k in sorted(rows)]
+
+
+def lab_folder(work, kind, name):
+    """The loop's folder of `kind` (compare, diagnose) for model `name` on the lab tests (their
+    names joined by + after the model's: dibble compare --only repose-seed,direct-shear-...)."""
+    found = sorted(glob.glob(os.path.join(work, f"{kind}-{name}-repose-seed*")))
+    return found[0] if found else os.path.join(work, f"{kind}-{name}-repose-seed")
+
+
+def coulomb_line(meas, ov):
+    """The Coulomb line (least squares) through the model's peaks of the one-stress shear
+    experiments: (C [Pa], phi [deg], stresses) or None with fewer than two. tau = C + sigma tan(phi)."""
+    with open(meas, "rb") as f:
+        data = tomllib.load(f)
+    pts = []
+    for e in data.get("experiments", []):
+        st = str(e.get("conditions", {}).get("test.stresses", ""))
+        if e.get("type") == "shear" and st and "," not in st and (e["name"], "peak_shear_stress") in ov:
+            pts.append((float(st), ov[(e["name"], "peak_shear_stress")][1]))
+    if len(pts) < 2:
+        return None
+    x, y = np.array(pts).T
+    slope, c = np.polyfit(x, y, 1)
+    return c, math.degrees(math.atan(slope)), sorted(x)
 
 
 def fmt(x, unit=""):
@@ -150,6 +194,7 @@ def main():
     out, meas, final_file = args[0], args[1], args[2]
     final = model_name(final_file)
     work = os.path.join(out, "loop")
+    ignore = condition_keys(meas) | LOOP_KEYS
     md = []
     md.append("# The seed end to end" + (" (quick variant)" if quick else ""))
     md.append("")
@@ -160,8 +205,9 @@ def main():
               "the file says why each was chosen). How the seed's open choices were made: `examples/seed/README.md`.")
     if quick:
         md.append("")
-        md.append("**Quick variant**: cheaper tests (the shear test at two stresses, half the repose soil, the short "
-                  "planting run of `examples/planting_test.toml`, 10 mm particles), 3 packings per design point. These "
+        md.append("**Quick variant**: cheaper tests (the shear peaks at two of the seed's four stresses on an earlier-lid "
+                  "variant of the valid shear test, half the repose soil, the short planting run of "
+                  "`examples/planting_test.toml`, 10 mm particles), 3 packings per design point. These "
                   "numbers show that the pipeline runs end to end; they are not the comparison with the seed (the "
                   "full run's are in docs/seed.md).")
 
@@ -184,18 +230,29 @@ def main():
     # 2. Calibration of the bonds.
     md.append("\n## 2. The soil calibrated at 3 mm\n")
     rows = []
-    for name, folder in [(HAND, f"compare-{HAND}{LAB}"), (CAL, f"compare-{CAL}{LAB}")] + ([(final, f"compare-{final}{LAB}")] if final != CAL else []):
-        ov = overlay(os.path.join(work, folder))
+    lines = []
+    for name in [HAND, CAL] + ([final] if final != CAL else []):
+        ov = overlay(lab_folder(work, "compare", name))
+        line = coulomb_line(meas, ov)
+        if line:
+            lines.append([name, fmt(line[0] / 1e3, "kPa"), fmt(line[1], "deg"), ", ".join(fmt(x / 1e3) for x in line[2]) + " kPa"])
         for (e, ch), (m, y, s, unit) in sorted(ov.items()):
             if e == "planting-seed":
                 continue
             z, v = verdict(m, y, s)
             rows.append([name, e, ch, fmt(m, unit), fmt(s, unit), fmt(y, unit), f"{z:+.2f}", v])
     if rows:
+        md.append("The shear test is compared by its peaks, one experiment per normal stress, on a test that passes "
+                  "its own checks of the sample (the test soil 30 x as stiff: docs/seed.md); the seed's line gives "
+                  "each peak, C + sigma tan(phi).\n")
         md.append(table(rows, ["model", "experiment", "channel", "seed", "sigma", "ours", "z", "verdict"]))
+    if lines:
+        md.append("\nThe Coulomb line through our peaks (least squares; derived here, not compared: the peaks are "
+                  "the samples), beside the seed's C = 20.46 kPa, phi = 15.64 deg:\n")
+        md.append(table(lines, ["model", "cohesion C", "friction angle phi", "normal stresses"]))
     iv = os.path.join(work, f"recalibrate-{CAL}", "intervals.csv")
     if os.path.exists(iv):
-        md.append("\nFitted to the direct shear test (`dibble recalibrate`, quadratic surfaces over the design, 95 % "
+        md.append("\nFitted to the direct shear test's peaks (`dibble recalibrate`, quadratic surfaces over the design, 95 % "
                   "profile-likelihood intervals; \"open\" where an end reaches the searched range):\n")
         md.append(table([[r["key"], fmt(float(r["value"])), fmt(float(r["lower"])) + (" (open)" if r["lower_open"] == "1" else ""),
                           fmt(float(r["upper"])) + (" (open)" if r["upper_open"] == "1" else "")] for r in read_csv(iv)],
@@ -206,8 +263,13 @@ def main():
     # The shear test's checks of its own sample: where it fails them, C and phi are not the soil's.
     failed = {}
     rows = []
-    for name, model_file in ((HAND, "examples/seed/bonded_soil.toml"), (final, final_file)):
-        for r in sample_checks(work, model_file):
+    checked = [(HAND, "examples/seed/bonded_soil.toml"), (CAL, os.path.join(work, f"recalibrate-{CAL}", "model.toml"))]
+    if final != CAL:
+        checked.append((final, final_file))
+    for name, model_file in checked:
+        if not os.path.exists(model_file):
+            continue
+        for r in sample_checks(work, model_file, ignore):
             bad = int(r["warnings"]) > 0
             rows.append([name, fmt(float(r["normal stress target [Pa]"]) / 1e3, "kPa"), fmt(1e3 * float(r["sample top [m]"]), "mm"),
                          fmt(1e3 * float(r["shear plane [m]"]), "mm"), f'{float(r["layers above the plane"]):+.2f}',
@@ -232,8 +294,10 @@ def main():
                       "`test.stiffness_scale`, passes every check at these stresses: docs/seed.md has what it measures.)")
 
     # 3. The loop on what is out of reach.
-    md.append("\n## 3. What the loop says the repose test lacks\n")
-    dia = glob.glob(os.path.join(work, "diagnose-*-repose-seed", "diagnosis.txt"))
+    md.append("\n## 3. What the loop says the lab tests together lack\n")
+    md.append("The shear peaks ask for less soil-soil friction than the repose angle does: the loop is asked "
+              "(`dibble diagnose` on the repose test and the peaks together) which effect or parameter would give both.\n")
+    dia = glob.glob(os.path.join(lab_folder(work, "diagnose", CAL), "diagnosis.txt"))
     if dia:
         text = open(sorted(dia)[-1]).read()
         md.append("```\n" + "\n".join(text.splitlines()[:40]) + "\n```")
@@ -256,7 +320,7 @@ def main():
     sc = "planting_test.toml" if quick else "planting_seed.toml"
     for name, model_file in ((HAND, "examples/seed/bonded_soil.toml"), (final, final_file)):
         if os.path.exists(model_file):
-            d = find_run(work, sc, model_sets(model_file))
+            d = find_run(work, sc, model_sets(model_file), ignore)
             if d:
                 runs.append((name, d))
     for name, d in runs:
@@ -290,7 +354,7 @@ def main():
 
     # 6. Verdict, from the tables above.
     md.append("\n## 6. Verdict\n")
-    cal = overlay(os.path.join(work, f"compare-{final}{LAB}"))
+    cal = overlay(lab_folder(work, "compare", final))
     cal.update(overlay(os.path.join(work, f"compare-{final}{PLANT}")))
     agree = [f"{e} {ch}" for (e, ch), (m, y, s, _) in sorted(cal.items()) if abs((y - m) / s) <= 2]
     differ = [f"{e} {ch} (z = {(y - m) / s:+.1f})" for (e, ch), (m, y, s, _) in sorted(cal.items()) if abs((y - m) / s) > 2]
@@ -301,7 +365,19 @@ def main():
                   + ", ".join(failed[final]) + " (section 2).")
     if dia:
         v = [l for l in open(sorted(dia)[-1]).read().splitlines() if re.match(r"^(EXPLAINED|PARTIAL|UNEXPLAINED|UNDETERMINED|NOTHING MISSING)", l)]
-        md.append("\nThe loop on the repose test: " + (v[0] if v else "(see section 3)"))
+        md.append("\nThe loop on the lab tests together: " + (v[0] if v else "(see section 3)"))
+        ct = os.path.join(lab_folder(work, "compare", final), "compare.txt")
+        if final != CAL and os.path.exists(ct):
+            said_chi2 = [l for l in open(ct).read().splitlines() if l.startswith(f"model {final}: chi2")]
+            if said_chi2:
+                md.append("\nChecked by runs (`dibble compare`, the mean of 3 packings): " + said_chi2[0] + ".")
+        said = v[0].split(":")[0] if v else ""
+        if said in ("PARTIAL", "UNEXPLAINED"):
+            md.append("\n**So the soil above is not the seed's.** The loop says " + said + ": "
+                      + ("what it proposes explains part of the lab tests' misfit, and names where the rest lies"
+                         if said == "PARTIAL" else "no candidate of the library explains the lab tests' misfit")
+                      + " (section 3). The planting ran with the final soil anyway, so that its departures from the "
+                      "seed's planting results can be read beside it; they are not a verdict on the planter.")
     with open(os.path.join(out, "REPORT.md"), "w") as f:
         f.write("\n".join(md) + "\n")
 

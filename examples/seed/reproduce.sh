@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The seed end to end (issue #19; examples/seed/README.md): the seed's Table 4/5 refit, its soil
-# calibrated at the planting's 3 mm particles (bonds fitted to its direct shear test), the loop
-# asked about what stays out of reach, its planting run with the calibrated soil compared with
+# calibrated at the planting's 3 mm particles (fitted to its direct shear test's peaks), the loop
+# asked what the repose test and the peaks together lack, its planting run with the calibrated soil compared with
 # its planting results, and a report: OUT/REPORT.md with PNGs.
 #
 #   bash examples/seed/reproduce.sh [--quick] [OUT]
@@ -29,31 +29,34 @@ D=${DIBBLE:-./build/app/dibble}
 JOBS=${JOBS:-2}
 THREADS=${THREADS:-1}
 HAND=examples/seed/bonded_soil.toml
-LAB=repose-seed,direct-shear-seed
 if [ "$QUICK" = 1 ]; then
   M=examples/seed/measurements_quick.toml
   OUT=${OUT:-seed_quick}
-  # The bonds' two strengths (3 x 3 runs; the stiffness as hand-picked).
-  # Each design point the mean of 3 packings (as the seed ran its design): one packing's noise in
-  # this 511-particle test is larger than the bonds' effect over the design's steps. The optimum
-  # checked by a run there, and corrected (at most twice) when that run misses. The normal
-  # strength's range reaches down to 5e3: over 1e4-4e4 it ended at the lower end ("widen it").
-  FITS=(--fit pairs.soil-soil.bond_normal_strength=5e3:3.5e4 --fit pairs.soil-soil.bond_shear_strength=2e4:6e4
-        --replicates 3 --correct 2)
-  # One candidate (the full run: every parameter).
-  DIAGNOSE=(--candidates soil-soil.rolling_friction)
+  # The shear test: two of the seed's four peaks (100, 400 kPa) on the valid test, lid started early.
+  SHEAR=direct-shear-100kPa,direct-shear-400kPa
+  # The soil-soil friction (3 points), each the mean of 3 packings (as the seed ran its design: one
+  # packing's peak scatters by 4-15 kPa, the seed's by +-2); the optimum checked by a run there and
+  # corrected (at most twice) when that run misses. The bonds as hand-picked: over 5e3-1e5 Pa
+  # their strengths move the peaks less than the packing scatter (docs/seed.md).
+  FITS=(--fit pairs.soil-soil.friction=0.05:0.35 --replicates 3 --correct 2)
+  # One candidate: the full run's answer (every effect and parameter of the library).
+  DIAGNOSE=(--candidates "dmt on soil-soil")
   PLANT_DIAGNOSE=()
 else
   M=examples/seed/measurements.toml
   OUT=${OUT:-seed_out}
-  # Both strengths and the normal stiffness (Box-Behnken, 13 runs).
-  FITS=(--fit pairs.soil-soil.bond_normal_strength=1e4:4e4 --fit pairs.soil-soil.bond_shear_strength=1e4:4e4
-        --fit pairs.soil-soil.bond_normal_stiffness=5e7:2e8 --correct 2)
-  DIAGNOSE=(--candidates parameters)
+  # The shear test: the seed's four peaks (100-400 kPa) on the valid test.
+  SHEAR=direct-shear-100kPa,direct-shear-200kPa,direct-shear-300kPa,direct-shear-400kPa
+  # The soil-soil friction and both bond strengths (3^3 points, each the mean of 2 packings).
+  FITS=(--fit pairs.soil-soil.friction=0.05:0.35 --fit pairs.soil-soil.bond_normal_strength=1e4:4e4
+        --fit pairs.soil-soil.bond_shear_strength=1e4:4e4 --replicates 2 --correct 2)
+  # Every candidate of the library (effects, parameters).
+  DIAGNOSE=()
   # Planting probes continue from the settled, bonded bed at 5 s (--from-beds): the soil-steel
-  # contact (the planter's), which the lab tests here do not see; the soil's own the shear test fixed.
+  # contact (the planter's), which the lab tests here do not see; the soil's own the lab tests fixed.
   PLANT_DIAGNOSE=(--candidates soil-steel.friction,soil-steel.rolling_friction)
 fi
+LAB=repose-seed,$SHEAR
 W=$OUT/loop
 L=$OUT/ledger
 CAL=seed-bonded-shear
@@ -73,22 +76,23 @@ step "1/7 the seed's Table 4 refit (its Box-Behnken design, 29 runs; the target 
   --factor pairs.soil-steel.friction=0.5:1.2 --factor pairs.soil-steel.rolling_friction=0.05:0.2 \
   --target 36.23 --out "$OUT/table4_quadratic" > "$OUT/table4_quadratic.log"
 
-step "2/7 the hand-picked bonded soil on the lab tests (repose, shear at 3 mm)"
+step "2/7 the hand-picked bonded soil on the lab tests (repose, the shear peaks, at 3 mm)"
 # With 5 replicate packings of each test (the model's own scatter, kept for every later version:
 # each is judged with the same uncertainty, and the model is the mean of 3 packings).
 "$D" compare "$M" --only "$LAB" --model "$HAND" --ledger "$L" "${COMMON[@]}"
 
-step "3/7 the bonds recalibrated to the seed's direct shear test"
-"$D" recalibrate "$M" --only direct-shear-seed --model "$HAND" "${FITS[@]}" --name "$CAL" --no-scatter --ledger "$L" "${COMMON[@]}"
+step "3/7 the soil recalibrated to the seed's direct shear test (its peaks)"
+"$D" recalibrate "$M" --only "$SHEAR" --model "$HAND" "${FITS[@]}" --name "$CAL" --no-scatter --ledger "$L" "${COMMON[@]}"
 MODEL=$W/recalibrate-$CAL/model.toml
 
 step "4/7 the calibrated soil on both lab tests"
 "$D" compare "$M" --only "$LAB" --model "$MODEL" --ledger "$L" "${COMMON[@]}"
 
-step "5/7 the loop asked what the repose test lacks (${DIAGNOSE[*]})"
-"$D" diagnose "$M" --only repose-seed --model "$MODEL" "${DIAGNOSE[@]}" "${COMMON[@]}" | tee "$OUT/diagnose.log"
+step "5/7 the loop asked what the lab tests together lack (${DIAGNOSE[*]:-every candidate})"
+# The shear peaks ask for less friction than the repose angle does: the loop is asked about both.
+"$D" diagnose "$M" --only "$LAB" --model "$MODEL" "${DIAGNOSE[@]}" "${COMMON[@]}" | tee "$OUT/diagnose.log"
 # The answer used: the model with what the diagnosis supports (when it proposes one) goes on.
-NEXT=$W/diagnose-$CAL-repose-seed/next_model.toml
+NEXT=$W/diagnose-$CAL-${LAB//,/+}/next_model.toml
 FINAL=$MODEL
 if [ -f "$NEXT" ]; then
   FINAL=$NEXT
