@@ -156,10 +156,10 @@ int main(int argc, char** argv) {
   dia->add_option("--alpha", lo.alpha, "false-alarm rate of each selection step (default 0.05)");
   dia->add_option("--max-effects", lo.max_effects, "most candidates forward selection adds (default 3)");
   dia->add_option("--name", lo.name, "name of the model with the best supported effect (default MODEL+EFFECT)");
-  auto* rec = app.add_subcommand("recalibrate", "fit parameters of a model to the measurements (3-level factorial design, "
+  auto* rec = app.add_subcommand("recalibrate", "fit parameters of a model to the measurements (3-level factorial or Box-Behnken design, "
                                                 "quadratic surface per sample, a verification run)");
   loop_common(rec, true);
-  rec->add_option("--fit", lo.fits, "KEY=LOW:HIGH to fit (repeatable: 3^k runs per experiment)")->required();
+  rec->add_option("--fit", lo.fits, "KEY=LOW:HIGH to fit (repeatable: 3^k points for one or two keys, Box-Behnken for more)")->required();
   rec->add_option("--name", lo.name, "name of the recalibrated model (default MODEL-recal)");
   rec->add_option("--replicates", lo.replicates, "packings per design point, their mean fitted (the seed: 3; default 1)")
       ->check(CLI::Range(1, 100));

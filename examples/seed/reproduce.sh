@@ -47,7 +47,7 @@ else
   OUT=${OUT:-seed_out}
   # The shear test: the seed's four peaks (100-400 kPa) on the valid test.
   SHEAR=direct-shear-100kPa,direct-shear-200kPa,direct-shear-300kPa,direct-shear-400kPa
-  # The soil-soil friction and both bond strengths (3^3 points, each the mean of 2 packings).
+  # The soil-soil friction and both bond strengths (Box-Behnken, 13 points, each the mean of 2 packings).
   FITS=(--fit pairs.soil-soil.friction=0.05:0.35 --fit pairs.soil-soil.bond_normal_strength=1e4:4e4
         --fit pairs.soil-soil.bond_shear_strength=1e4:4e4 --replicates 2 --correct 2)
   # Every candidate of the library (effects, parameters).
