@@ -315,19 +315,23 @@ namespace {
 
 std::string scatter_cache(const LoopOptions& o) { return beds_dir(o) + "/scatter-" + std::to_string(kReplicates + 1) + "runs.csv"; }
 
-// The model scatter kept with the beds, on base's channels; empty when it is not there (or lacks one).
-Scatter kept_scatter(const Response& base, const LoopOptions& o) {
+// The model scatter kept with the beds: "experiment,channel" -> per sample (empty: none kept).
+std::map<std::string, std::vector<double>> read_kept(const LoopOptions& o) {
   const std::string cache = scatter_cache(o);
-  std::map<std::string, std::vector<double>> known;  // "experiment,channel" -> per sample
-  {
-    std::ifstream f(cache);
-    std::string line;
-    std::getline(f, line);
-    for (int row = 2; std::getline(f, line); ++row) {
-      const auto c = split_csv(line);
-      if (c.size() == 4) known[c[0] + "," + c[1]].push_back(parse_number(c[3], cache + ":" + std::to_string(row)));
-    }
+  std::map<std::string, std::vector<double>> known;
+  std::ifstream f(cache);
+  std::string line;
+  std::getline(f, line);
+  for (int row = 2; std::getline(f, line); ++row) {
+    const auto c = split_csv(line);
+    if (c.size() == 4) known[c[0] + "," + c[1]].push_back(parse_number(c[3], cache + ":" + std::to_string(row)));
   }
+  return known;
+}
+
+// ... on base's channels; empty when it is not there (or lacks one).
+Scatter kept_scatter(const Response& base, const LoopOptions& o) {
+  const auto known = read_kept(o);
   Scatter s(base.size());
   for (size_t k = 0; k < base.size(); ++k) {
     auto it = known.find(base[k].experiment + "," + base[k].channel);
@@ -358,6 +362,13 @@ Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, 
   std::ostringstream out;
   out.precision(17);  // read back exactly: a cached scatter gives the same fits as a fresh one
   out << "experiment,channel,sample,scatter\n";
+  // The channels kept for other experiments stay (a planting diagnosis after the lab tests' compare
+  // must not make the lab tests' scatter again).
+  std::set<std::string> mine;
+  for (const auto& ch : base) mine.insert(ch.experiment + "," + ch.channel);
+  for (const auto& [key, values] : read_kept(o))
+    if (!mine.count(key))
+      for (size_t i = 0; i < values.size(); ++i) out << key << "," << i << "," << values[i] << "\n";
   for (size_t c = 0; c < base.size(); ++c) {
     std::vector<const std::vector<double>*> runs{&base[c].model};
     for (const auto& r : reps) runs.push_back(&r[c].model);

@@ -18,8 +18,9 @@ LONG='Twin|NOT_BUILT|CustomExperiment\.DeclaredPunch|Inference\.IntervalsCover|I
 LONG+='|SurfaceFit\.ProfileIntervals|ResponseSurface\.CalibrateCommands|Sweep\.|Coupling\.FreeBody|MeshBed\.BoxMeshBed'
 LONG+='|NoiseModel\.Whitened|Coupling\.ResultsConverge|MeshContact\.CoarseAndFine|MeshBody\.ExternalDriving|Coupling\.MotorWork'
 LONG+='|Slurm\.SweepAndDesign'  # repose runs on both executors (the other Slurm tests run sanitized)
-LONG+='|seed_quick'  # the seed end to end (examples/seed/reproduce.sh --quick): 31 min in CI's Release part
+LONG+='|seed_quick'  # the seed end to end (examples/seed/reproduce.sh --quick): 28 min in CI's Release part
 LONG+='|RecalibrateReplicates\.DesignPoints'  # 16 s in Release (9 punch runs)
+LONG+='|KeptScatter'  # 30 s in Release (18 small repose runs)
 # The tests whose systems step on two OpenMP threads (their names say so), and the bonded and
 # mesh-bed determinism runs.
 THREADED='TwoThread|ThreadCount|BitwiseIdentical|Bonds\.DeterministicForAThreadCount|Solver\.TwoRuns|Checkpoint\.'
