@@ -224,7 +224,22 @@ int recalibrate(const Request& c, std::ostream& log) {
     log << least << " (accepted at <= " << co.accept << ", the chi2 95 % point of " << d.size() << " samples)"
         << (co.accepted ? "" : ": NOT reached; the surfaces do not lead to the measured point") << "\n";
   }
-  const Response fitted = ensemble_response(ex, m, sets_at(fits, best), o, "recalibrate-" + tag + "-verify", log);
+  // The model at the answer, as the fit saw its points: with design points the mean of K packings,
+  // the mean of the same K packings there (the correction runs, when one was made there: the pool
+  // holds them), judged with the noise the fit and its check allowed for (stated (+) the design's
+  // point-mean noise), so that the table below and the ledger say what the check said. (Before,
+  // under --no-scatter one packing was held to the stated uncertainty alone: on the seed's peaks
+  // chi2 14.7 beside a check that had accepted 1.8.) Else the model's ensemble (compare's).
+  Response fitted;
+  if (packings > 1) {
+    const auto v = point_variants("opt", best);
+    fitted = mean_per_point(run_variants(ex, m, v, o, "recalibrate-" + tag + "-verify", log), std::vector<size_t>(v.size(), 0), 1)
+                 .front();
+    add_scatter(fitted, of_means);
+    log << "the recalibrated model: the mean of its " << packings << " packings, with the design's point-mean noise\n";
+  } else {
+    fitted = ensemble_response(ex, m, sets_at(fits, best), o, "recalibrate-" + tag + "-verify", log);
+  }
   ModelVersion next = m;
   next.parent = m.name, next.name = tag, next.fitted_to = data_label(c);
   next.note = "dibble recalibrate:";

@@ -3,14 +3,17 @@
 // declared punch test of examples/custom_experiment (a bed made by a factory: packing k is the
 // factory seed + 1000 k): design.csv holds every packing and the mean fitted; the mean is the
 // packings' mean at every sample, the packings are distinct soils, packing 0 is the run a plain
-// recalibration makes, the verification reuses the correction runs at the optimum, and a count
-// below 1 is refused before anything runs.
+// recalibration makes, the verification reuses the correction runs at the optimum and is judged
+// as the check judged them (the mean, with the design's point-mean noise), and a count below 1 is
+// refused before anything runs.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
+#include <sstream>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include "cli_helpers.h"
@@ -46,6 +49,21 @@ std::map<Key, double> design_values(const std::string& file) {
   return v;
 }
 
+// overlay.csv as (experiment, channel, sample index) -> (model, sigma).
+std::map<std::tuple<std::string, std::string, std::string>, std::pair<double, double>> overlay_rows(const std::string& file) {
+  std::stringstream in(read_text(file));
+  std::string line;
+  std::getline(in, line);
+  std::map<std::tuple<std::string, std::string, std::string>, std::pair<double, double>> v;
+  std::map<std::pair<std::string, std::string>, int> index;
+  while (std::getline(in, line)) {
+    const auto c = split(line);  // experiment,channel,unit,phase,t,measured,model,sigma
+    const int i = index[{c[0], c[1]}]++;
+    v[{c[0], c[1], std::to_string(i)}] = {std::stod(c[6]), std::stod(c[7])};
+  }
+  return v;
+}
+
 }  // namespace
 
 TEST(RecalibrateReplicates, DesignPointsAreTheMeanOfTheirPackings) {
@@ -56,6 +74,7 @@ TEST(RecalibrateReplicates, DesignPointsAreTheMeanOfTheirPackings) {
   ASSERT_EQ(run_cli(dir, "recalibrate " + m + common + " --replicates 2 --correct 1 --name two"), 0) << read_text(dir + "/log.txt");
   EXPECT_NE(read_text(dir + "/log.txt").find("3 points per experiment, each the mean of 2 packings"), std::string::npos)
       << read_text(dir + "/log.txt");
+  EXPECT_NE(read_text(dir + "/log.txt").find("the recalibrated model: the mean of its 2 packings"), std::string::npos);
   ASSERT_EQ(run_cli(dir, "recalibrate " + m + common + " --name one"), 0) << read_text(dir + "/log.txt");
   const auto two = design_values(dir + "/loop/recalibrate-two/design.csv");
   const auto one = design_values(dir + "/loop/recalibrate-one/design.csv");
@@ -90,6 +109,31 @@ TEST(RecalibrateReplicates, DesignPointsAreTheMeanOfTheirPackings) {
   EXPECT_GE(by_content.size(), 6u);  // the design's 3 points x 2 packings at least
   for (const auto& [hash, folders] : by_content)
     EXPECT_EQ(folders.size(), 1u) << "the same run made twice: " << folders.front() << " and " << folders.back();
+  // The closing table (and the ledger) judge what the check judged: the model at the optimum as the
+  // mean of its 2 packings (the correction runs there: none made twice, above), each sample's sigma
+  // the stated one (the plain recalibration's, which under --no-scatter adds nothing) and the noise
+  // of a 2-packing mean, recomputed here from design.csv: the pooled within-point variance (each
+  // point's pair: (a - b)^2 / 2, 1 degree of freedom) over 2.
+  const auto fitted = overlay_rows(dir + "/loop/recalibrate-two/overlay.csv");
+  const auto stated = overlay_rows(dir + "/loop/recalibrate-one/overlay.csv");
+  ASSERT_EQ(fitted.size(), stated.size());
+  size_t checked = 0, widened = 0;
+  for (const auto& [where, row] : fitted) {
+    const auto& [e, ch, i] = where;
+    double ss = 0;
+    int points = 0;
+    for (const std::string p : {"0", "1", "2"}) {
+      const double a = two.at({p, "0", e, ch, i}), b = two.at({p, "1", e, ch, i});
+      if (std::isfinite(a) && std::isfinite(b)) ss += 0.5 * (a - b) * (a - b), ++points;
+    }
+    if (points < 3) continue;
+    ++checked;
+    const double s_stated = stated.at(where).second, of_mean2 = ss / points / 2;
+    EXPECT_NEAR(row.second, std::sqrt(s_stated * s_stated + of_mean2), 1e-6 * row.second) << e << "/" << ch << "[" << i << "]";
+    widened += of_mean2 > 0.01 * s_stated * s_stated;
+  }
+  EXPECT_GT(checked, 15u);  // the samples where every point's packings are finite
+  EXPECT_GT(widened, checked / 4) << "the packings' noise adds nothing to the stated sigma: the check above tells nothing";
 }
 
 TEST(RecalibrateReplicates, ACountBelowOneIsRefusedBeforeAnyRun) {
