@@ -50,21 +50,33 @@ def overlay(folder):
     return out
 
 
+def read_toml(path):
+    """A TOML file (model version, measurements), or exit naming the file and what is wrong."""
+    try:
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    except OSError as e:
+        sys.exit(f"report.py: cannot read {path}: {e.strerror}")
+    except tomllib.TOMLDecodeError as e:
+        sys.exit(f"report.py: {path} is not valid TOML ({e}); a model version file holds name, parent and "
+                 "sets = ['key=value', ...] (dibble compare --model)")
+
+
 def model_sets(path):
     """The sets of a model version file (TOML: name, parent, sets = ['key=value', ...])."""
-    with open(path, "rb") as f:
-        return list(tomllib.load(f).get("sets", []))
+    sets = read_toml(path).get("sets", [])
+    if not isinstance(sets, list) or not all(isinstance(s, str) and "=" in s for s in sets):
+        sys.exit(f"report.py: {path}: 'sets' must be a list of 'key=value' strings, not {sets!r}")
+    return list(sets)
 
 
 def model_name(path):
-    with open(path, "rb") as f:
-        return tomllib.load(f).get("name", os.path.basename(path))
+    return read_toml(path).get("name", os.path.basename(path))
 
 
 def condition_keys(meas):
     """Every key an experiment of the measurement file sets in its conditions."""
-    with open(meas, "rb") as f:
-        data = tomllib.load(f)
+    data = read_toml(meas)
     return {k for e in data.get("experiments", []) for k in e.get("conditions", {})}
 
 
@@ -112,8 +124,7 @@ def lab_folder(work, kind, name):
 def coulomb_line(meas, ov):
     """The Coulomb line (least squares) through the model's peaks of the one-stress shear
     experiments: (C [Pa], phi [deg], stresses) or None with fewer than two. tau = C + sigma tan(phi)."""
-    with open(meas, "rb") as f:
-        data = tomllib.load(f)
+    data = read_toml(meas)
     pts = []
     for e in data.get("experiments", []):
         st = str(e.get("conditions", {}).get("test.stresses", ""))
