@@ -138,8 +138,9 @@ int main(int argc, char** argv) {
     c->add_option("--ledger", lo.ledger, "model ledger folder: record this version's errors");
     c->add_option("--jobs", lo.jobs, "runs at a time");
     c->add_option("--threads", lo.threads, "threads per run");
-    c->add_flag("--from-beds", lo.from_beds, "variants continue from the first model's settled beds (fast; only for effects "
-                                             "that do not change how the soil settles)");
+    c->add_flag("--from-beds", lo.from_beds, "variants continue from the model's own settled beds (fast; only for effects "
+                                             "that do not change how the soil settles; refused when --beds holds another "
+                                             "model's)");
     executor_options(c);
     c->add_flag("--no-scatter", lo.no_scatter, "do not estimate the model's packing scatter (a replicate run per experiment)");
   };

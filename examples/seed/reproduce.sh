@@ -99,12 +99,14 @@ if [ -f "$NEXT" ]; then
   "$D" compare "$M" --only "$LAB" --model "$FINAL" --ledger "$L" "${COMMON[@]}"
 fi
 
-step "6/7 planting: the hand-picked and the final soil against the seed's planting results"
+step "6/7 planting: the final and the hand-picked soil against the seed's planting results"
 # One run at a time, with every thread the jobs would have had (--quick: the final soil only).
 PLANT=(--out "$W" --jobs 1 --threads $((JOBS * THREADS)))
-# Their own ledger: a ledger compares versions on the same data.
-[ "$QUICK" = 1 ] || "$D" compare "$M" --only planting-seed --model "$HAND" --no-scatter --ledger "$L"_planting "${PLANT[@]}"
+# Their own ledger: a ledger compares versions on the same data. The final soil first: the first
+# model to plant settles the beds (OUT/loop/beds), and step 7's probes continue from them
+# (--from-beds refuses another model's beds); the hand-picked soil then runs from t = 0.
 "$D" compare "$M" --only planting-seed --model "$FINAL" --no-scatter --ledger "$L"_planting "${PLANT[@]}"
+[ "$QUICK" = 1 ] || "$D" compare "$M" --only planting-seed --model "$HAND" --no-scatter --ledger "$L"_planting "${PLANT[@]}"
 
 step "7/7 the loop asked where planting differs from the seed (full run only: ${PLANT_DIAGNOSE[*]:-skipped})"
 if [ "$QUICK" = 0 ]; then
