@@ -89,16 +89,18 @@ bool bed_is_model_run(const LoopOptions& o, const Experiment& e, const ModelVers
 }
 
 void make_beds(const std::vector<Experiment>& ex, const ModelVersion& m, const LoopOptions& o, std::ostream& log) {
+  // Only the beds not settled yet: a bed once settled stays the bed of the model that settled it
+  // (bed_model_file), whichever model or experiment set a later call brings.
   std::vector<calibration::CampaignCase> cases;
-  bool missing = false;
-  for (const auto& e : ex) {
-    if (!e.type_of().has_bed()) continue;
-    cases.push_back({e.name, joined({m.overrides_for(e), kQuiet}), {"run", e.scenario}});
-    missing |= !calibration::case_done(beds_dir(o) + "/cases/" + e.name);
-  }
-  if (!missing) return;
+  for (const auto& e : ex)
+    if (e.type_of().has_bed() && !calibration::case_done(beds_dir(o) + "/cases/" + e.name))
+      cases.push_back({e.name, joined({m.overrides_for(e), kQuiet}), {"run", e.scenario}});
+  if (cases.empty()) return;
   log << "settling the beds (model " << m.name << ") in " << beds_dir(o) << "\n";
-  run_cases(beds_dir(o), cases, o, log);
+  // The folder gathers the beds of every call (a campaign that adds cases, as the runs' pool):
+  // planting cases compared one at a time in one --out each add theirs. (Until 2026-12-22 it held
+  // one experiment set's beds, and a compare of another set there was refused.)
+  run_cases(beds_dir(o), cases, o, log, true);
   fs::create_directories(beds_dir(o) + "/models");
   for (const auto& c : cases) write_file_atomically(bed_model_file(o, c.id), bed_key(c.overrides));
 }

@@ -21,7 +21,7 @@ LONG+='|Slurm\.SweepAndDesign'  # repose runs on both executors (the other Slurm
 LONG+='|seed_quick'  # the seed end to end (examples/seed/reproduce.sh --quick): 28 min in CI's Release part
 LONG+='|RecalibrateReplicates\.DesignPoints'  # 16 s in Release (9 punch runs)
 LONG+='|KeptScatter'  # 30 s in Release (18 small repose runs)
-LONG+='|FromBeds'  # 18 s in Release (punch beds and probes)
+LONG+='|FromBeds|BedsFolder'  # 18 and 15 s in Release (punch beds and probes)
 # The tests whose systems step on two OpenMP threads (their names say so), and the bonded and
 # mesh-bed determinism runs.
 THREADED='TwoThread|ThreadCount|BitwiseIdentical|Bonds\.DeterministicForAThreadCount|Solver\.TwoRuns|Checkpoint\.'

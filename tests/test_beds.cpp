@@ -1,0 +1,100 @@
+// The loop's settled beds (OUT/beds, or --beds FOLDER). A folder gathers the beds of every call: a
+// compare of one bed experiment, then of another in the same --out, adds the second's (it was
+// refused as "another campaign"), and a bed once settled stays its model's, whatever a later call
+// brings. `--from-beds` (compare, diagnose, recalibrate) continues the variants from the model's own
+// settled beds. A beds folder is settled by the first model that needs it; a later model version
+// given --from-beds there would continue from another soil (its baseline a hybrid: its parameters
+// on that soil from the checkpoint on, unlike any of its runs from t = 0), so that is refused
+// before any run, naming the experiment, the folder and the way out (--beds FOLDER). With beds of
+// its own the diagnosis' probes continue from them. On the declared punch test of
+// examples/custom_experiment (one experiment, a bed made by a factory; a few seconds a run).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "cli_helpers.h"
+
+namespace {
+
+const std::string kDir = std::string(DIBBLE_SOURCE_DIR) + "/examples/custom_experiment";
+
+size_t entries(const std::string& folder) {
+  if (!std::filesystem::exists(folder)) return 0;
+  size_t n = 0;
+  for ([[maybe_unused]] const auto& f : std::filesystem::directory_iterator(folder)) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST(FromBeds, AnotherModelsBedIsRefusedAndTheModelsOwnBedsAreUsed) {
+  const std::string dir = fresh_dir("dibble_from_beds");
+  const std::string m = kDir + "/template.toml", common = " --out " + dir + "/loop --jobs 2 --no-scatter";
+  // The beds settled by the model with cohesion (the folder's first model).
+  ASSERT_EQ(run_cli(dir, "compare " + m + common + " --model " + kDir + "/with_cohesion.toml"), 0) << read_text(dir + "/log.txt");
+  ASSERT_TRUE(std::filesystem::exists(dir + "/loop/beds/cases/punch-a/done"));
+  const size_t pooled = entries(dir + "/loop/runs/cases");
+
+  // The baseline (no cohesion) from those beds: refused, nothing run.
+  const int rc = run_cli(dir, "diagnose " + m + common + " --from-beds --candidates soil-steel.friction");
+  const std::string log = read_text(dir + "/log.txt");
+  EXPECT_TRUE(rc > 0 && rc < 128) << "exit code " << rc << " (an error, not a signal)\n" << log;
+  EXPECT_NE(log.find("--from-beds: the bed of experiment 'punch-a' in " + dir + "/loop/beds was settled by another model version"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("--beds FOLDER"), std::string::npos) << log;
+  EXPECT_EQ(entries(dir + "/loop/runs/cases"), pooled) << "runs were made before the refusal";
+
+  // With beds of its own: settled there, its baseline the bed run, its probes continuing from it.
+  ASSERT_EQ(run_cli(dir, "diagnose " + m + common + " --from-beds --beds " + dir + "/own --candidates soil-steel.friction"), 0)
+      << read_text(dir + "/log.txt");
+  ASSERT_TRUE(std::filesystem::exists(dir + "/own/cases/punch-a/done"));
+  size_t probes = 0;
+  for (const auto& f : std::filesystem::directory_iterator(dir + "/loop/runs/cases")) {
+    const std::string name = f.path().filename().string();
+    if (name.find("soil-steel.friction") == std::string::npos) continue;
+    ++probes;
+    const std::string cmd = read_text(f.path().string() + "/command.txt");
+    EXPECT_NE(cmd.find("--from " + dir + "/own/cases/punch-a/"), std::string::npos) << name << ": " << cmd;
+  }
+  EXPECT_GE(probes, 2u);
+}
+
+TEST(BedsFolder, EachCallAddsTheBedsItLacksAndASettledBedStaysItsModels) {
+  const std::string dir = fresh_dir("dibble_beds_folder");
+  // Two bed experiments of the punch type (the same test under two names: two beds).
+  const std::string two = dir + "/two.toml";
+  std::ofstream(two) << "types_from = \"" << kDir << "/template.toml\"\n"
+                     << "[[experiments]]\nname = \"punch-a\"\ntype = \"punch\"\n"
+                     << "[[experiments.scalars]]\nchannel = \"peak_force\"\nvalue = 0.0\nuncertainty = 0.02\nunit = \"N\"\n"
+                     << "[[experiments]]\nname = \"punch-b\"\ntype = \"punch\"\n"
+                     << "[[experiments.scalars]]\nchannel = \"peak_force\"\nvalue = 0.0\nuncertainty = 0.02\nunit = \"N\"\n";
+  const std::string common = " --out " + dir + "/loop --jobs 2 --no-scatter";
+  const std::string beds = dir + "/loop/beds";
+  ASSERT_EQ(run_cli(dir, "compare " + two + common + " --only punch-a"), 0) << read_text(dir + "/log.txt");
+  ASSERT_TRUE(std::filesystem::exists(beds + "/cases/punch-a/done"));
+  const std::string a_key = read_text(beds + "/models/punch-a.txt");
+  // Another model, both experiments: punch-b's bed is settled (by this model), punch-a's kept.
+  ASSERT_EQ(run_cli(dir, "compare " + two + common + " --model " + kDir + "/with_cohesion.toml"), 0) << read_text(dir + "/log.txt");
+  EXPECT_NE(read_text(dir + "/log.txt").find("settling the beds (model with-cohesion)"), std::string::npos) << read_text(dir + "/log.txt");
+  ASSERT_TRUE(std::filesystem::exists(beds + "/cases/punch-b/done"));
+  EXPECT_EQ(read_text(beds + "/models/punch-a.txt"), a_key) << "punch-a's bed is the baseline's: its record was overwritten";
+  EXPECT_NE(read_text(beds + "/models/punch-b.txt").find("sjkr"), std::string::npos) << read_text(beds + "/models/punch-b.txt");
+  const std::string listed = read_text(beds + "/cases.csv");
+  EXPECT_NE(listed.find("\npunch-a,"), std::string::npos) << listed;
+  EXPECT_NE(listed.find("\npunch-b,"), std::string::npos) << listed;
+  // punch-b alone again: nothing to settle; the baseline's run there is its own, from t = 0 (the
+  // bed is with-cohesion's), and punch-a's its bed run.
+  ASSERT_EQ(run_cli(dir, "compare " + two + common), 0) << read_text(dir + "/log.txt");
+  EXPECT_EQ(read_text(dir + "/log.txt").find("settling the beds"), std::string::npos) << read_text(dir + "/log.txt");
+  size_t own_b = 0, own_a = 0;
+  for (const auto& f : std::filesystem::directory_iterator(dir + "/loop/runs/cases")) {
+    const std::string name = f.path().filename().string(), cmd = read_text(f.path().string() + "/command.txt");
+    if (cmd.find("sjkr") != std::string::npos) continue;  // with-cohesion's runs
+    own_b += name.rfind("punch-b.base-", 0) == 0, own_a += name.rfind("punch-a.base-", 0) == 0;
+  }
+  EXPECT_EQ(own_b, 1u) << "the baseline's punch-b should run from t = 0 in the pool";
+  EXPECT_EQ(own_a, 0u) << "the baseline's punch-a is its bed run";
+}
