@@ -108,6 +108,7 @@ std::string history_text(const std::string& dir) {
   os << b;
   for (const auto& ch : channels) os << "  " << ch << " NRMSE";
   os << "\n";
+  bool undefined = false;
   for (size_t k = 1; k < models.size(); ++k) {
     if (models[k].empty()) continue;
     const auto c = cells(models[k], dir + "/models.csv", k, 11);
@@ -116,11 +117,21 @@ std::string history_text(const std::string& dir) {
     os << b;
     for (const auto& ch : channels) {
       auto it = nrmse.find({c[1], ch});
-      std::snprintf(b, sizeof b, "  %*.4f", static_cast<int>(ch.size() + 6), it == nrmse.end() ? NAN : it->second);
+      const int w = static_cast<int>(ch.size() + 6);
+      if (it == nrmse.end() || !std::isfinite(it->second)) {
+        std::snprintf(b, sizeof b, "  %*s", w, "-");
+        undefined = true;
+      } else {
+        std::snprintf(b, sizeof b, "  %*.4f", w, it->second);
+      }
       os << b;
     }
     os << "\n";
   }
+  // NRMSE is the RMSE over the measured values' span (|value| for a single one): none for a
+  // measured 0 (the seed's "the flow changes slightly", 0 +- 0.005 kg/s), nor for a channel the
+  // version was not compared on; chi2/sample still counts those samples.
+  if (undefined) os << "(-: no NRMSE: the channel not compared for that version, or its measured values span nothing, a single 0)\n";
   return os.str();
 }
 

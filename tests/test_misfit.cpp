@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 
 #include "campaign.h"
 #include "cli_helpers.h"
@@ -84,6 +85,30 @@ TEST(Measurements, WrittenBackTheyReadTheSame) {
   EXPECT_EQ(back[0].series[0].correlation_time, 0.04);
   EXPECT_EQ(back[0].scalars[0].value, 2.5);
   EXPECT_EQ(back[0].scalars[0].uncertainty, 0.1);
+}
+
+// A measured 0 (a single value: no span) has no NRMSE, nor has a channel a version was not
+// compared on: the history shows "-" and says why, not "nan".
+TEST(Ledger, AnUndefinedNrmseIsADashWithItsReason) {
+  const std::string dir = fresh_dir("dibble_ledger_nan");
+  loop::ModelVersion a, b;
+  a.name = "baseline", b.name = "v2", b.parent = "baseline";
+  const std::vector<double> t{0.0};
+  const calibration::Misfit zero = calibration::misfit(t, {0.0}, {0.004}, {0.005});  // measured 0
+  ASSERT_TRUE(std::isnan(zero.nrmse));
+  calibration::Misfit m;
+  m.n = 1, m.nrmse = 0.5, m.chi2 = 1;
+  loop::ledger_add(dir, a, "meas.toml", {{"plant", "flow", "all", "kg/s", zero}, {"plant", "speed", "all", "m/s", m}}, 1.64, 2, "");
+  loop::ledger_add(dir, b, "meas.toml", {{"plant", "speed", "all", "m/s", m}}, 1, 1, "");
+  const std::string h = loop::history_text(dir);
+  EXPECT_EQ(h.find("nan"), std::string::npos) << h;
+  EXPECT_NE(h.find("(-: no NRMSE"), std::string::npos) << h;
+  std::istringstream rows(h);
+  std::string header, first, second;
+  std::getline(rows, header), std::getline(rows, first), std::getline(rows, second);
+  EXPECT_NE(first.find(" -             0.5000"), std::string::npos) << h;  // baseline: flow undefined, speed 0.5
+  EXPECT_NE(second.find(" -             0.5000"), std::string::npos) << h;  // v2: flow not compared
+  EXPECT_NE(h.find("0.5000"), std::string::npos) << h;
 }
 
 TEST(Ledger, VersionsInOrderAndARecomparedVersionReplacesItsRows) {
