@@ -156,18 +156,19 @@ class PoolTwins {
 
 std::vector<Response> run_variants(const std::vector<Experiment>& ex, const ModelVersion& m, const std::vector<Variant>& v,
                                    const LoopOptions& o, const std::string& batch, std::ostream& log) {
-  make_beds(ex, m, o, log);
-  // --from-beds continues every variant from the model's own settled beds. A bed another model
+  // --from-beds continues every variant from the model's own settled beds (checked before any
+  // bed is settled: a refusal costs nothing). A bed another model
   // version settled (the folder's first model) would make the baseline a hybrid, this model's
   // parameters on that model's soil from the checkpoint on, which none of its runs from t = 0
   // (its replicates, its compare) is: a probe's difference would not be the candidate's alone.
   if (o.from_beds)
     for (const auto& e : ex)
-      if (e.type_of().has_bed() && !bed_is_model_run(o, e, m))
+      if (e.type_of().has_bed() && calibration::case_done(beds_dir(o) + "/cases/" + e.name) && !bed_is_model_run(o, e, m))
         throw std::invalid_argument("--from-beds: the bed of experiment '" + e.name + "' in " + beds_dir(o) +
                                     " was settled by another model version (its overrides: " + bed_model_file(o, e.name) +
                                     "), not by " + m.name + "; its runs would continue from another soil. Give " + m.name +
                                     " beds of its own (--beds FOLDER: settled there on first use) or leave --from-beds out");
+  make_beds(ex, m, o, log);
   std::vector<calibration::CampaignCase> cases;
   auto from_bed = [&](const Experiment& e, const Variant& x) {
     return x.id == "base" && e.type_of().has_bed() && bed_is_model_run(o, e, m);
