@@ -34,11 +34,18 @@ TimeStepReport choose_time_step(const TimeStepPolicy& pol, const models::Contact
     }
   }
   // Bonds: the stability bound of one bond (bond_omega2_bound); the sum over a particle's bonds is
-  // checked when the bonds form, as only then is the number of bonds per particle known.
+  // checked when the bonds form, as only then is the number of bonds per particle known. Bonds form
+  // at the first step with t + dt/2 >= bond_time (dem/bonds.cpp), so with bond_time > run_end they
+  // never form in this run (a virtual repose test of a bonded soil: bond_time after its end) and
+  // their stiffness must not shorten, or refuse, its step.
   for (size_t a = 0; a < mats.size(); ++a)
     for (size_t b = a; b < mats.size(); ++b) {
       const models::PairLaw* law = model.law(a, b);
       if (!law || !law->bond() || rmin[a] <= 0 || rmin[b] <= 0) continue;
+      if (pol.run_end > 0 && law->bond()->formation_time() > pol.run_end) {
+        ++rep.late_bonds;
+        continue;
+      }
       const size_t k = mats[a].density * std::pow(rmin[a], 3) <= mats[b].density * std::pow(rmin[b], 3) ? a : b;
       const double m = mats[k].density * 4.0 / 3.0 * M_PI * std::pow(rmin[k], 3);
       rep.bond_omega = std::max(rep.bond_omega, std::sqrt(bond_omega2_bound(law->bond()->stiffness(), m, rmin[k])));
@@ -69,6 +76,10 @@ TimeStepReport choose_time_step(const TimeStepPolicy& pol, const models::Contact
   if (rep.bond_omega > 0) {
     std::snprintf(buf, sizeof buf, "; one bond: omega_max dt = %.3g (limit %.2g for all of a particle's bonds, "
                   "checked when they form)", rep.bond_omega * rep.dt, pol.max_bond_omega_dt);
+    rep.message += buf;
+  }
+  if (rep.late_bonds > 0) {
+    std::snprintf(buf, sizeof buf, "; bonds not counted: they form after the run's end (t = %.4g s)", pol.run_end);
     rep.message += buf;
   }
   rep.settle_dt = pol.settle_dt;

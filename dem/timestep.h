@@ -17,6 +17,8 @@ struct TimeStepPolicy {
   bool force = false;               // accept an unsafe step anyway
   double settle_dt = 0;             // a larger step before settle_until [s] (0: none) ...
   double settle_until = 0;          // ... [s]; checked as dt is, except for bonds (formed later)
+  double run_end = 0;               // the run's end [s] (0: not known): bonds that form after it
+                                    // never exist in this run and do not bound its step
 };
 
 struct TimeStepReport {
@@ -24,6 +26,7 @@ struct TimeStepReport {
   double rayleigh = 0;      // smallest T_R over the materials in use [s]
   double contact_time = 0;  // shortest Hertz contact duration at impact_speed [s]
   double bond_omega = 0;    // stability bound of the stiffest single bond [1/s] (0 = no bonds)
+  int late_bonds = 0;       // bonded material pairs left out: their bonds form after run_end
   double settle_dt = 0;     // the step before settle_until (0: none)
   bool safe = true;
   std::string message;      // the numbers, and why it is unsafe

@@ -1169,7 +1169,12 @@ dem::TimeStepReport check_time_step(const Scenario& s, const models::ContactMode
   std::vector<double> rmin(s.materials.size(), 0.0);  // smallest radius each factory material uses
   for (const auto& f : s.factories)
     rmin[f.material] = rmin[f.material] > 0 ? std::min(rmin[f.material], f.radius.r_min) : f.radius.r_min;
-  return dem::choose_time_step(s.time, cm, rmin);
+  dem::TimeStepPolicy pol = s.time;
+  // Bonds forming after run.end_time do not bound the step (a repose test of a bonded soil). Not for
+  // a coupled scenario: dibble sweep settles it to the coupling's start (run.end_time set there) and
+  // continues from that checkpoint, and the settle must take the step of one run from t = 0.
+  pol.run_end = s.coupling ? 0.0 : s.run.end_time;
+  return dem::choose_time_step(pol, cm, rmin);
 }
 
 std::unique_ptr<dem::Simulation> build_simulation(const Scenario& s, int threads, dem::TimeStepReport* report,

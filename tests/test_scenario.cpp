@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "repose_test.h"
 #include "scenario.h"
 #include "schema.h"
 
@@ -162,6 +163,39 @@ TEST(Scenario, UnsafeTimeStepIsRefusedWithNumbersUnlessForced) {
   // The default is the seed's 28 % of T_R.
   app::build_simulation(app::load_scenario_text(kBase, "case.toml"), 1, &ts);
   EXPECT_NEAR(ts.dt, 0.28 * 1.26665e-4, 1e-9);
+}
+
+// A bonded soil's virtual repose test: its bonds form at bond_time = 1000 s, after the run's end, so
+// they never exist there and must not refuse its step. (The full seed pipeline stopped on this: the
+// probe of a softer soil, G = 0.6 MPa, lengthens the Rayleigh time and so the test's 28 % step,
+// which the bond bound then refused.) The same test with bonds forming inside the run is refused.
+TEST(Scenario, BondsFormingAfterTheRunsEndDoNotBoundItsStep) {
+  experiments::ReposeSpec spec;
+  for (const char* k : {"diameter=0.12", "gap=0.03", "height=0.12", "outlet=0.06", "radius=0.003"})
+    experiments::set_repose_param(spec, k);
+  const std::string text = experiments::repose_scenario(spec);
+  std::vector<std::string> sets{"pairs.soil-soil.bond=parallel", "pairs.soil-soil.bond_contact_radius=0.0045",
+                                "pairs.soil-soil.bond_disc_radius=0.003", "pairs.soil-soil.bond_normal_stiffness=1.0e8",
+                                "pairs.soil-soil.bond_shear_stiffness=7.0e7", "materials.soil.shear_modulus=600000"};
+  sets.push_back("pairs.soil-soil.bond_time=1000");
+  const auto late = app::load_scenario_text(text, "repose.toml", sets);
+  ASSERT_LT(late.run.end_time, 1000);
+  dem::TimeStepReport ts;
+  ASSERT_NO_THROW(app::build_simulation(late, 1, &ts));
+  // T_R = pi r_min sqrt(rho / G) / (0.1631 nu + 0.8766) with r_min = 0.95 x 3 mm (the test's radii
+  // within 5 %), rho 1452, G 0.6 MPa, nu 0.42 (EDEM manual's Rayleigh time); dt = 28 % of it.
+  const double tr = M_PI * 0.95 * 0.003 * std::sqrt(1452 / 6e5) / (0.1631 * 0.42 + 0.8766);
+  EXPECT_NEAR(ts.rayleigh, tr, 1e-9);
+  EXPECT_NEAR(ts.dt, 0.28 * tr, 1e-10);
+  EXPECT_EQ(ts.bond_omega, 0.0);
+  EXPECT_NE(ts.message.find("bonds not counted: they form after the run's end"), std::string::npos) << ts.message;
+  sets.back() = "pairs.soil-soil.bond_time=0.5";  // inside the run: the one-bond bound is checked
+  try {
+    app::build_simulation(app::load_scenario_text(text, "repose.toml", sets), 1);
+    FAIL() << "an unstable bond step was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("one bond: omega_max dt = 1.62 (limit 1.5"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Scenario, MissingPairIsNamed) {
