@@ -100,9 +100,14 @@ void make_beds(const std::vector<Experiment>& ex, const ModelVersion& m, const L
   // The folder gathers the beds of every call (a campaign that adds cases, as the runs' pool):
   // planting cases compared one at a time in one --out each add theirs. (Until 2026-12-22 it held
   // one experiment set's beds, and a compare of another set there was refused.)
-  run_cases(beds_dir(o), cases, o, log, true);
+  // Each record is written before its bed is settled: a bed counts only once its case is done, so a
+  // record whose bed is not done yet is harmless, and a settle interrupted between one bed's finish
+  // and the campaign's end leaves that bed with its model (it was written after the whole campaign
+  // until 2026-12-22: an interrupted call left done beds no model owned, refused under --from-beds).
+  // A bed not done is settled again by whichever model comes next, which rewrites its record here.
   fs::create_directories(beds_dir(o) + "/models");
   for (const auto& c : cases) write_file_atomically(bed_model_file(o, c.id), bed_key(c.overrides));
+  run_cases(beds_dir(o), cases, o, log, true);
 }
 
 // A finished run of the same content under another variant's name: the pool's id is
@@ -165,8 +170,11 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
     for (const auto& e : ex)
       if (e.type_of().has_bed() && calibration::case_done(beds_dir(o) + "/cases/" + e.name) && !bed_is_model_run(o, e, m))
         throw std::invalid_argument("--from-beds: the bed of experiment '" + e.name + "' in " + beds_dir(o) +
-                                    " was settled by another model version (its overrides: " + bed_model_file(o, e.name) +
-                                    "), not by " + m.name + "; its runs would continue from another soil. Give " + m.name +
+                                    (fs::exists(bed_model_file(o, e.name))
+                                         ? " was settled by another model version (its overrides: " + bed_model_file(o, e.name) + ")"
+                                         : " has no record of the model that settled it (" + bed_model_file(o, e.name) +
+                                               " is missing: a bed settled before 2026-12-22 by a call that then failed)") +
+                                    ", not by " + m.name + "; its runs would continue from another soil. Give " + m.name +
                                     " beds of its own (--beds FOLDER: settled there on first use) or leave --from-beds out");
   make_beds(ex, m, o, log);
   std::vector<calibration::CampaignCase> cases;

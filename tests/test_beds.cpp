@@ -98,3 +98,25 @@ TEST(BedsFolder, EachCallAddsTheBedsItLacksAndASettledBedStaysItsModels) {
   EXPECT_EQ(own_b, 1u) << "the baseline's punch-b should run from t = 0 in the pool";
   EXPECT_EQ(own_a, 0u) << "the baseline's punch-a is its bed run";
 }
+
+// A settle that fails after one bed is done (the other bed's run refused: an unsafe time.dt, found
+// only when that run starts) leaves the done bed with its model's record, so the same model's next
+// call continues from it under --from-beds instead of refusing it as another model's.
+TEST(BedsFolder, ABedDoneBeforeTheSettleFailedStaysItsModels) {
+  const std::string dir = fresh_dir("dibble_beds_failed");
+  const std::string two = dir + "/two.toml";
+  std::ofstream(two) << "types_from = \"" << kDir << "/template.toml\"\n"
+                     << "[[experiments]]\nname = \"punch-a\"\ntype = \"punch\"\n"
+                     << "[[experiments.scalars]]\nchannel = \"peak_force\"\nvalue = 0.0\nuncertainty = 0.02\nunit = \"N\"\n"
+                     << "[[experiments]]\nname = \"punch-b\"\ntype = \"punch\"\nconditions = { \"time.dt\" = 1e-3 }\n"
+                     << "[[experiments.scalars]]\nchannel = \"peak_force\"\nvalue = 0.0\nuncertainty = 0.02\nunit = \"N\"\n";
+  const std::string common = " --out " + dir + "/loop --jobs 2 --no-scatter";
+  const int rc = run_cli(dir, "compare " + two + common);
+  const std::string log = read_text(dir + "/log.txt");
+  ASSERT_TRUE(rc > 0 && rc < 128) << "exit code " << rc << "\n" << log;
+  ASSERT_NE(log.find("run punch-b did not finish"), std::string::npos) << log;
+  ASSERT_TRUE(std::filesystem::exists(dir + "/loop/beds/cases/punch-a/done"));
+  ASSERT_FALSE(std::filesystem::exists(dir + "/loop/beds/cases/punch-b/done"));
+  ASSERT_EQ(run_cli(dir, "compare " + two + common + " --only punch-a --from-beds"), 0) << read_text(dir + "/log.txt");
+  EXPECT_EQ(read_text(dir + "/log.txt").find("settling the beds"), std::string::npos) << read_text(dir + "/log.txt");
+}
