@@ -27,6 +27,16 @@ size_t entries(const std::string& folder) {
   return n;
 }
 
+// Two bed experiments of the punch type (the same test under two names: two beds); punch-b with
+// the given conditions ("" for none).
+void write_two_punches(const std::string& path, const std::string& b_conditions) {
+  const std::string scalar = "[[experiments.scalars]]\nchannel = \"peak_force\"\nvalue = 0.0\nuncertainty = 0.02\nunit = \"N\"\n";
+  std::ofstream(path) << "types_from = \"" << kDir << "/template.toml\"\n"
+                      << "[[experiments]]\nname = \"punch-a\"\ntype = \"punch\"\n" << scalar
+                      << "[[experiments]]\nname = \"punch-b\"\ntype = \"punch\"\n"
+                      << (b_conditions.empty() ? "" : "conditions = { " + b_conditions + " }\n") << scalar;
+}
+
 }  // namespace
 
 TEST(FromBeds, AnotherModelsBedIsRefusedAndTheModelsOwnBedsAreUsed) {
@@ -64,13 +74,8 @@ TEST(FromBeds, AnotherModelsBedIsRefusedAndTheModelsOwnBedsAreUsed) {
 
 TEST(BedsFolder, EachCallAddsTheBedsItLacksAndASettledBedStaysItsModels) {
   const std::string dir = fresh_dir("dibble_beds_folder");
-  // Two bed experiments of the punch type (the same test under two names: two beds).
   const std::string two = dir + "/two.toml";
-  std::ofstream(two) << "types_from = \"" << kDir << "/template.toml\"\n"
-                     << "[[experiments]]\nname = \"punch-a\"\ntype = \"punch\"\n"
-                     << "[[experiments.scalars]]\nchannel = \"peak_force\"\nvalue = 0.0\nuncertainty = 0.02\nunit = \"N\"\n"
-                     << "[[experiments]]\nname = \"punch-b\"\ntype = \"punch\"\n"
-                     << "[[experiments.scalars]]\nchannel = \"peak_force\"\nvalue = 0.0\nuncertainty = 0.02\nunit = \"N\"\n";
+  write_two_punches(two, "");
   const std::string common = " --out " + dir + "/loop --jobs 2 --no-scatter";
   const std::string beds = dir + "/loop/beds";
   ASSERT_EQ(run_cli(dir, "compare " + two + common + " --only punch-a"), 0) << read_text(dir + "/log.txt");
@@ -105,11 +110,7 @@ TEST(BedsFolder, EachCallAddsTheBedsItLacksAndASettledBedStaysItsModels) {
 TEST(BedsFolder, ABedDoneBeforeTheSettleFailedStaysItsModels) {
   const std::string dir = fresh_dir("dibble_beds_failed");
   const std::string two = dir + "/two.toml";
-  std::ofstream(two) << "types_from = \"" << kDir << "/template.toml\"\n"
-                     << "[[experiments]]\nname = \"punch-a\"\ntype = \"punch\"\n"
-                     << "[[experiments.scalars]]\nchannel = \"peak_force\"\nvalue = 0.0\nuncertainty = 0.02\nunit = \"N\"\n"
-                     << "[[experiments]]\nname = \"punch-b\"\ntype = \"punch\"\nconditions = { \"time.dt\" = 1e-3 }\n"
-                     << "[[experiments.scalars]]\nchannel = \"peak_force\"\nvalue = 0.0\nuncertainty = 0.02\nunit = \"N\"\n";
+  write_two_punches(two, "\"time.dt\" = 1e-3");
   const std::string common = " --out " + dir + "/loop --jobs 2 --no-scatter";
   const int rc = run_cli(dir, "compare " + two + common);
   const std::string log = read_text(dir + "/log.txt");
