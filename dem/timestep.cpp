@@ -65,7 +65,13 @@ TimeStepReport choose_time_step(const TimeStepPolicy& pol, const models::Contact
                                       std::to_string(pol.settle_dt) + " s) before the bonds form");
       }
   if (!std::isfinite(rep.rayleigh)) rep.rayleigh = 0;
+  // The automatic step: rayleigh_fraction of the Rayleigh time, shortened to min_steps_per_contact
+  // steps of the Hertz contact at impact_speed where that is shorter (a soft soil: T_R grows as
+  // G^-1/2, the Hertz duration only as E*^-2/5, so at G = 0.05 MPa 28 % of T_R left 4.3 steps per
+  // contact and the automatic step was refused by its own check).
   rep.dt = pol.dt > 0 ? pol.dt : pol.rayleigh_fraction * rep.rayleigh;
+  const bool by_contact = pol.dt <= 0 && std::isfinite(rep.contact_time) && rep.contact_time / rep.dt < pol.min_steps_per_contact;
+  if (by_contact) rep.dt = rep.contact_time / pol.min_steps_per_contact;
   char buf[512];
   std::snprintf(buf, sizeof buf,
                 "dt = %.4g s = %.1f %% of the Rayleigh time %.4g s (limit %.0f %%); Hertz contact time at "
@@ -73,6 +79,11 @@ TimeStepReport choose_time_step(const TimeStepPolicy& pol, const models::Contact
                 rep.dt, 100 * rep.dt / rep.rayleigh, rep.rayleigh, 100 * pol.max_rayleigh_fraction,
                 pol.impact_speed, rep.contact_time, rep.contact_time / rep.dt, pol.min_steps_per_contact);
   rep.message = buf;
+  if (by_contact) {
+    std::snprintf(buf, sizeof buf, " (automatic: %.0f %% of the Rayleigh time would leave fewer steps per contact)",
+                  100 * pol.rayleigh_fraction);
+    rep.message += buf;
+  }
   if (rep.bond_omega > 0) {
     std::snprintf(buf, sizeof buf, "; one bond: omega_max dt = %.3g (limit %.2g for all of a particle's bonds, "
                   "checked when they form)", rep.bond_omega * rep.dt, pol.max_bond_omega_dt);

@@ -71,7 +71,7 @@ std::vector<SectionSpec> make_schema() {
                 {"checkpoint_end", K::Bool, "-", "true", -inf, inf,
                  "write OUT/checkpoint.h5 at the end of the run, also when it is interrupted (Ctrl-C)"}}});
   s.push_back({"time", false, "The time step and its safety checks.",
-               {{"dt", K::Float, "s", "0.0", 0, 1, "time step; 0 = rayleigh_fraction x the Rayleigh time"},
+               {{"dt", K::Float, "s", "0.0", 0, 1, "time step; 0 = rayleigh_fraction x the Rayleigh time, or min_steps_per_contact steps of the Hertz contact where that is shorter"},
                 {"rayleigh_fraction", K::Float, "-", "0.28", 0.01, 1,
                  "fraction of the Rayleigh time used when dt = 0 (the seed uses 28 %)"},
                 {"max_rayleigh_fraction", K::Float, "-", "0.4", 0.01, 1,

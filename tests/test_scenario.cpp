@@ -196,6 +196,23 @@ TEST(Scenario, BondsFormingAfterTheRunsEndDoNotBoundItsStep) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("one bond: omega_max dt = 1.62 (limit 1.5"), std::string::npos) << e.what();
   }
+  // Softer still (G = 0.05 MPa, where the diagnosis widened the soil's range next): 28 % of T_R would
+  // leave 4.3 steps per Hertz contact, under the minimum 5, so the automatic step is the contact's
+  // fifth. The shortest contact is soil on steel at the test's impact speed sqrt(2 g (gap + H)):
+  // t = 2.868 (m*^2 / (R* E*^2 v))^(1/5) (Hertz; Johnson 1985), m* = m, R* = r (the wall rigid).
+  sets.back() = "pairs.soil-soil.bond_time=1000";
+  sets[5] = "materials.soil.shear_modulus=50000";
+  ASSERT_NO_THROW(app::build_simulation(app::load_scenario_text(text, "repose.toml", sets), 1, &ts));
+  const double r = 0.95 * 0.003, m = 1452 * 4.0 / 3.0 * M_PI * r * r * r, v = std::sqrt(2 * 9.81 * (0.03 + 0.12));
+  const double e_soil = 2 * 5e4 * 1.42, e_steel = 2 * 7e10 * 1.3;
+  const double e_eff = 1 / ((1 - 0.42 * 0.42) / e_soil + (1 - 0.3 * 0.3) / e_steel);
+  const double tc = 2.868 * std::pow(m * m / (r * e_eff * e_eff * v), 0.2);
+  EXPECT_NEAR(ts.contact_time, tc, 1e-9 * tc);
+  EXPECT_NEAR(ts.dt, tc / 5, 1e-9 * tc);
+  EXPECT_LT(ts.dt, 0.28 * ts.rayleigh);
+  EXPECT_TRUE(ts.safe);
+  EXPECT_NE(ts.message.find("(automatic: 28 % of the Rayleigh time would leave fewer steps per contact)"), std::string::npos)
+      << ts.message;
 }
 
 TEST(Scenario, MissingPairIsNamed) {
