@@ -209,6 +209,7 @@ void MeshWalls::load(const StateArchive& a, const std::string& k) {
   std::vector<int64_t> c;
   a.get(k + "counts", c);
   contacts_ = static_cast<size_t>(c.at(0)), overflow_ = c.at(1);
+  near_stale_ = true;  // the near lists follow from the loaded bins and the System's x_at_build
 }
 
 std::string System::mesh_signature() const {

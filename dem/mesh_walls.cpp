@@ -82,6 +82,31 @@ void MeshWalls::bin(const CellGrid& grid, double margin) {
   cell_items_.resize(items.size());
   std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
   for (auto [cell, g] : items) cell_items_[fill[cell]++] = g;
+  near_stale_ = true;
+}
+
+void MeshWalls::near(const Particles& p, const std::vector<Vec3>& x_ref, double skin, long generation) {
+  const size_t n = p.size();
+  const bool from_ref = x_ref.size() == n;
+  if (!near_stale_ && from_ref && generation == near_generation_ && near_start_.size() == n + 1) return;
+  near_start_.assign(n + 1, 0);
+  near_items_.clear();
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3& x = from_ref ? x_ref[i] : p.x[i];
+    const double reach = p.r[i] + skin;
+    const int cell = grid_.cell_of(x);
+    for (uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {  // in the bins' order
+      const uint32_t g = cell_items_[k];
+      const auto& W = binned_[tri_body_[g]];
+      const auto& tri = bodies_[tri_body_[g]].mesh().tris[tri_local_[g]];
+      if (closest_on_triangle(x, W[tri[0]], W[tri[1]], W[tri[2]]).dist2 < reach * reach) near_items_.push_back(g);
+    }
+    near_start_[i + 1] = static_cast<uint32_t>(near_items_.size());
+  }
+  // Built from the present positions (no x_ref for every slot): good for this evaluation only
+  // (a particle then within skin/2 of where it is, and of x_ref at the next rebuild, is not).
+  near_stale_ = !from_ref;
+  near_generation_ = generation;
 }
 
 void MeshWalls::reset(Acc& a) const {
@@ -120,13 +145,12 @@ void MeshWalls::particle(size_t i, Particles& p, const models::ContactModel& mod
   double* slots = p.mesh_hist.data() + i * p.mesh_stride;
   const Vec3 x = p.x[i];
   const double r = p.r[i];
-  const int cell = grid_.cell_of(x);
-  const uint32_t k0 = cell_start_[cell], k1 = cell_start_[cell + 1];
+  const uint32_t k0 = near_start_[i], k1 = near_start_[i + 1];
   if (k0 == k1 && p.mesh_contacts[i] == 0) return;  // nothing near, nothing to forget
 
   acc.cand.clear();
   for (uint32_t k = k0; k < k1; ++k) {
-    const uint32_t g = cell_items_[k];
+    const uint32_t g = near_items_[k];
     const TriGeom& tg = geom_[g];
     // Cheap rejections first: the triangle's plane, then its bounding sphere, are out of reach.
     const Vec3 dc = x - tg.centroid;

@@ -18,7 +18,14 @@
 // their own springs.
 //
 // Broadphase: the triangles are binned into the particles' cell grid with a margin of
-// r_max + skin, and re-binned when a body has moved more than half the skin since.
+// r_max + skin, and re-binned when a body has moved more than half the skin since. From the bins,
+// each particle keeps a near list: the triangles within r + skin of where it was at the last
+// neighbour build, in their binned place (near()). Particles stay within skin/2 of that place
+// until the next build, triangles within skin/2 of theirs until the next binning (every point of a
+// rigidly moved triangle moves at most as far as its farthest corner), so a triangle left out is
+// at least r away: no contact. The list holds the triangles in the bins' order, so a particle's
+// candidates, and so its results, are those of a search of its whole cell, bit for bit; the step
+// tests 0-4 triangles a particle instead of the 5-15 of its cell (a shear box of 3 mm particles).
 #include <vector>
 
 #include "contact_law.h"
@@ -45,6 +52,11 @@ class MeshWalls {
   // a body moved more than `drift` since binning, bodies were added, or the grid changed.
   bool update(double t, double drift, const CellGrid& grid);
   void bin(const CellGrid& grid, double margin);
+  // Makes the near lists current: rebuilt when the bins changed, the particles were rebuilt
+  // (generation: System's rebuild count) or checkpoint-loaded. x_ref: the positions at the
+  // neighbour build; with fewer of them than particles (particles added and no rebuild yet) the
+  // lists are built from the present positions and serve this evaluation only.
+  void near(const Particles& p, const std::vector<Vec3>& x_ref, double skin, long generation);
 
   // Per-thread scratch and load sums.
   struct Candidate {
@@ -97,6 +109,9 @@ class MeshWalls {
   std::vector<uint32_t> tri_body_, tri_local_, body_first_;  // global triangle -> body, local index
   std::vector<std::vector<Vec3>> binned_;                     // world vertices when binned
   std::vector<uint32_t> cell_start_, cell_items_;             // CSR: triangles near each cell
+  std::vector<uint32_t> near_start_, near_items_;             // CSR: triangles near each particle slot
+  bool near_stale_ = true;
+  long near_generation_ = -1;
   CellGrid grid_;
   std::vector<uint32_t> last_touched_;
   size_t contacts_ = 0;
