@@ -378,11 +378,26 @@ def main():
         v = [l for l in open(sorted(dia)[-1]).read().splitlines() if re.match(r"^(EXPLAINED|PARTIAL|UNEXPLAINED|UNDETERMINED|NOTHING MISSING)", l)]
         md.append("\nThe loop on the lab tests together: " + (v[0] if v else "(see section 3)"))
         ct = os.path.join(lab_folder(work, "compare", final), "compare.txt")
+        checked_p = None
         if final != CAL and os.path.exists(ct):
             said_chi2 = [l for l in open(ct).read().splitlines() if l.startswith(f"model {final}: chi2")]
             if said_chi2:
                 md.append("\nChecked by runs (`dibble compare`, the mean of 3 packings): " + said_chi2[0] + ".")
+                m_p = re.search(r"\(p = ([0-9.eE+-]+)\)", said_chi2[0])
+                checked_p = float(m_p.group(1)) if m_p else None
         said = v[0].split(":")[0] if v else ""
+        # The diagnosis' verdict is a prediction from its probe runs (each candidate's response fitted
+        # near the model); the compare of its proposed model is the measurement. When the runs reject
+        # what the diagnosis called explained, the runs win and the report says so.
+        if said == "EXPLAINED" and checked_p is not None and checked_p < 0.05:
+            m_pred = re.search(r"chi2/n [0-9.eE+-]+ -> ([0-9.eE+-]+)", v[0])
+            md.append("\n**The runs do not confirm the diagnosis.** It predicted the misfit left to be noise"
+                      + (f" (chi2/n {m_pred.group(1)})" if m_pred else "")
+                      + f"; its proposed model, run, is rejected (p = {checked_p:.2g}): what it adds explains part of "
+                      "the lab tests' misfit, not all of it, and the rest is listed above as outside two standard "
+                      "deviations. **So the soil above is not the seed's.** The planting ran with it anyway (the closest "
+                      "the loop came), so that its departures from the seed's planting results can be read beside it; "
+                      "they are not a verdict on the planter.")
         if said in ("PARTIAL", "UNEXPLAINED"):
             md.append("\n**So the soil above is not the seed's.** The loop says " + said + ": "
                       + ("what it proposes explains part of the lab tests' misfit, and names where the rest lies"
