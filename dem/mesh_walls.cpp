@@ -97,6 +97,10 @@ void MeshWalls::near(const Particles& p, const std::vector<Vec3>& x_ref, double 
     const int cell = grid_.cell_of(x);
     for (uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {  // in the bins' order
       const uint32_t g = cell_items_[k];
+      // Out of reach of the present bounding sphere by more than the skin: then also of the binned
+      // triangle (within skin/2 of the present one), and the exact test below is spared.
+      const double far = reach + geom_[g].radius + skin;
+      if ((x - geom_[g].centroid).squaredNorm() >= far * far) continue;
       const auto& W = binned_[tri_body_[g]];
       const auto& tri = bodies_[tri_body_[g]].mesh().tris[tri_local_[g]];
       if (closest_on_triangle(x, W[tri[0]], W[tri[1]], W[tri[2]]).dist2 < reach * reach) near_items_.push_back(g);
