@@ -70,7 +70,9 @@ TimeStepReport choose_time_step(const TimeStepPolicy& pol, const models::Contact
   // G^-1/2, the Hertz duration only as E*^-2/5, so at G = 0.05 MPa 28 % of T_R left 4.3 steps per
   // contact and the automatic step was refused by its own check).
   rep.dt = pol.dt > 0 ? pol.dt : pol.rayleigh_fraction * rep.rayleigh;
-  const bool by_contact = pol.dt <= 0 && std::isfinite(rep.contact_time) && rep.contact_time / rep.dt < pol.min_steps_per_contact;
+  // (Not when the fraction asked for is itself over the Rayleigh limit: that request is refused.)
+  const bool by_contact = pol.dt <= 0 && pol.rayleigh_fraction <= pol.max_rayleigh_fraction &&
+                          std::isfinite(rep.contact_time) && rep.contact_time / rep.dt < pol.min_steps_per_contact;
   if (by_contact) rep.dt = rep.contact_time / pol.min_steps_per_contact;
   char buf[512];
   std::snprintf(buf, sizeof buf,
