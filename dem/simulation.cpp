@@ -281,6 +281,10 @@ std::string Simulation::summary(const RunResult& r) const {
     top = std::max(top, s.particles().x[i].z() + s.particles().r[i]);
   os << "kinetic energy: " << s.kinetic_energy() << " J; coordination number: " << s.coordination_number()
      << "; bed top: " << top << " m\n";
+  // The step taken (time.dt = 0 chooses it from the model: docs/physics.md), so a run's record says it.
+  os << "time step: " << dt_main_ << " s";
+  if (run_.settle_dt > 0) os << " (" << run_.settle_dt << " s until t = " << run_.settle_until << " s)";
+  os << "\n";
   os << "neighbour list rebuilds: " << s.rebuilds() << "\n";
   if (max_omega_dt_ > 0)
     os << "largest contact omega_max dt (Gershgorin, every 500 steps): " << max_omega_dt_ << " at t = " << max_omega_t_

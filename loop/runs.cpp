@@ -173,7 +173,7 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
                                     (fs::exists(bed_model_file(o, e.name))
                                          ? " was settled by another model version (its overrides: " + bed_model_file(o, e.name) + ")"
                                          : " has no record of the model that settled it (" + bed_model_file(o, e.name) +
-                                               " is missing: a bed settled before 2026-12-22 by a call that then failed)") +
+                                               " is missing: e.g. a bed settled before 2026-12-22 by a call that then failed)") +
                                     ", not by " + m.name + "; its runs would continue from another soil. Give " + m.name +
                                     " beds of its own (--beds FOLDER: settled there on first use) or leave --from-beds out");
   make_beds(ex, m, o, log);

@@ -66,9 +66,12 @@ int diagnose(const Request& c, std::ostream& log) {
     next.name = c.name.empty() ? m.name + added : c.name;
     next.fitted_to = data_label(c);
     save_model(next, dir + "/next_model.toml");
+    std::string only;
+    for (const auto& x : c.only) only += (only.empty() ? " --only " : ",") + x;
     log << "the model with it: " << dir << "/next_model.toml\n"
-        << "the verdict above is predicted from the probe runs, not run: check it with dibble compare --model " << dir
-        << "/next_model.toml (the same --out pools its runs), or refine it with dibble recalibrate\n";
+        << "the verdict above is predicted from the probe runs, not run: check it by runs with\n  dibble compare "
+        << c.measurements << only << " --model " << dir << "/next_model.toml --out " << c.out
+        << "\n(the same --out pools its runs), or refine it with dibble recalibrate\n";
   }
   experiments::plot_with("plot_diagnosis.py", dir, log);
   return 0;

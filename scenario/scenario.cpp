@@ -1170,9 +1170,11 @@ dem::TimeStepReport check_time_step(const Scenario& s, const models::ContactMode
   for (const auto& f : s.factories)
     rmin[f.material] = rmin[f.material] > 0 ? std::min(rmin[f.material], f.radius.r_min) : f.radius.r_min;
   dem::TimeStepPolicy pol = s.time;
-  // Bonds forming after run.end_time do not bound the step (a repose test of a bonded soil). Not for
-  // a coupled scenario: dibble sweep settles it to the coupling's start (run.end_time set there) and
-  // continues from that checkpoint, and the settle must take the step of one run from t = 0.
+  // Bonds forming after run.end_time do not bound the step (a repose test of a bonded soil). The
+  // bond bound only refuses a step, never changes it, so a run continued past bond_time takes the
+  // same step and is checked then. Not for a coupled scenario: dibble sweep settles it to the
+  // coupling's start (run.end_time set there) before its cases continue past bond_time, and a step
+  // the cases would refuse is refused before that settle is spent.
   pol.run_end = s.coupling ? 0.0 : s.run.end_time;
   return dem::choose_time_step(pol, cm, rmin);
 }

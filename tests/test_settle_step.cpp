@@ -58,6 +58,8 @@ TEST(SettleStep, FreeFallStaysExactAcrossTheStepChange) {
   EXPECT_NEAR(p.v[0].z(), -g * t, 1e-12);
   EXPECT_NEAR(p.x[0].z(), z0 - 0.5 * g * t * t, 1e-12);
   EXPECT_EQ(sim->system().settings().dt, 2.0e-4);  // the solver's dt after the change
+  // The run's record (its summary, stored in results.h5) says both steps.
+  EXPECT_NE(r.summary.find("time step: 0.0002 s (0.0008 s until t = 0.1 s)"), std::string::npos) << r.summary;
 }
 
 // A checkpoint taken while the larger step runs (the pour still pouring, before bonds and planter)
