@@ -106,14 +106,29 @@ void BondList::form(const Particles& p, const models::ContactModel& model, doubl
 }
 
 void BondList::sort_by_slot() {
-  std::vector<uint32_t> ord(size());
-  std::iota(ord.begin(), ord.end(), 0u);
-  std::sort(ord.begin(), ord.end(), [&](uint32_t a, uint32_t b) {
-    return si[a] != si[b] ? si[a] < si[b] : sj[a] < sj[b];
-  });
+  // A counting sort by si, then each particle's few bonds by sj: the order std::sort on (si, sj)
+  // gives (no pair is bonded twice), in linear time; it runs at every neighbour rebuild.
+  const size_t nb = size();
+  if (nb == 0) return;
+  const uint32_t top = *std::max_element(si.begin(), si.end()) + 1;
+  std::vector<uint32_t> start(size_t(top) + 1, 0), ord(nb);
+  for (uint32_t i : si) ++start[i + 1];
+  for (uint32_t i = 0; i < top; ++i) start[i + 1] += start[i];
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (uint32_t b = 0; b < nb; ++b) ord[fill[si[b]]++] = b;
+  }
+  bool sorted = true;
+  for (uint32_t i = 0; i < top; ++i) {
+    auto first = ord.begin() + start[i], last = ord.begin() + start[i + 1];
+    if (last - first > 1) std::sort(first, last, [&](uint32_t a, uint32_t b) { return sj[a] < sj[b]; });
+    for (auto it = first; sorted && it != last; ++it) sorted = *it == static_cast<uint32_t>(it - ord.begin());
+  }
+  breaking.assign(nb, 0);
+  if (sorted) return;  // (nothing moved since the last sort)
   auto apply = [&](auto& v) {
     std::remove_reference_t<decltype(v)> out(v.size());
-    for (size_t k = 0; k < ord.size(); ++k) out[k] = v[ord[k]];
+    for (size_t k = 0; k < nb; ++k) out[k] = v[ord[k]];
     v.swap(out);
   };
   apply(si);
@@ -122,22 +137,33 @@ void BondList::sort_by_slot() {
   apply(id_j);
   apply(law);
   std::vector<double> st(state.size());
-  for (size_t k = 0; k < ord.size(); ++k)
+  for (size_t k = 0; k < nb; ++k)
     std::copy_n(state.begin() + size_t(ord[k]) * stride_, stride_, st.begin() + k * stride_);
   state.swap(st);
-  breaking.assign(size(), 0);
 }
 
 void BondList::compact(const std::vector<uint8_t>& drop) {
-  size_t out = 0;
-  for (size_t b = 0; b < size(); ++b) {
-    if (drop[b]) continue;
-    si[out] = si[b], sj[out] = sj[b], id_i[out] = id_i[b], id_j[out] = id_j[b], law[out] = law[b];
-    std::copy_n(state.begin() + b * stride_, stride_, state.begin() + out * stride_);
-    ++out;
+  // The kept runs between dropped bonds move down as blocks, from the first dropped bond on (a
+  // step breaks a few of 1e5 bonds: moving each bond's fields one by one from the start cost a
+  // serial millisecond a step in a planting run).
+  const size_t nb = size();
+  size_t out = static_cast<size_t>(std::find_if(drop.begin(), drop.begin() + nb, [](uint8_t d) { return d != 0; }) -
+                                   drop.begin());
+  const size_t sw = static_cast<size_t>(stride_);
+  for (size_t b = out; b < nb;) {
+    while (b < nb && drop[b]) ++b;
+    size_t e = b;
+    while (e < nb && !drop[e]) ++e;
+    if (e > b && out != b) {  // [b, e) to [out, out + e - b): forward, out < b
+      auto move = [&](auto& v) { std::copy(v.begin() + b, v.begin() + e, v.begin() + out); };
+      move(si), move(sj), move(id_i), move(id_j), move(law);
+      std::copy(state.begin() + b * sw, state.begin() + e * sw, state.begin() + out * sw);
+    }
+    out += e - b;
+    b = e;
   }
   si.resize(out), sj.resize(out), id_i.resize(out), id_j.resize(out), law.resize(out);
-  state.resize(out * stride_);
+  state.resize(out * sw);
   breaking.assign(out, 0);
 }
 

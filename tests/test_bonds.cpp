@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
+#include <numeric>
 
 #include "helpers.h"
 #include "rng.h"
@@ -275,6 +277,64 @@ TEST(Bonds, SurviveRebuildsAndResorting) {
   double dmax = 0;
   for (size_t k = 0; k < a.first.size(); ++k) dmax = std::max(dmax, (a.first[k] - b.first[k]).norm());
   EXPECT_LT(dmax, 1e-9);
+}
+
+// The bond list's bookkeeping against a plain reference: after the particles are permuted and a
+// random tenth of the bonds break, the list holds exactly the surviving (id_i, id_j) pairs, each
+// with the state it had, in the order std::sort on (slot i, slot j) gives, with the slots those
+// ids now have (the list sorts by counting and compacts by blocks: both must give this order).
+TEST(Bonds, RemapAndRemovalKeepEveryBondsStateInSlotOrder) {
+  auto sys = make_system(soil, bonded(), params(1e9, 7e8, 1e12, 1e12), 5e-6, Vec3(0, 0, -9.81));
+  auto& p = sys->particles();
+  Rng rng(7);
+  for (int k = 0; k < 216; ++k)
+    p.add(Vec3(0.002 * (k % 6) + 1e-4 * rng.uniform(), 0.002 * ((k / 6) % 6) + 1e-4 * rng.uniform(),
+               0.0011 + 0.002 * (k / 36)),
+          Vec3(0, 0, -0.05 * rng.uniform()), r, 0, soil.density);
+  sys->prepare();
+  for (int s = 0; s < 200; ++s) sys->step();  // states become non-zero and differ
+  auto& bl = sys->bonds();
+  ASSERT_GT(bl.size(), 400u);
+  using Key = std::pair<int64_t, int64_t>;
+  auto states = [&] {
+    std::map<Key, std::vector<double>> m;
+    for (size_t b = 0; b < bl.size(); ++b)
+      m[{bl.id_i[b], bl.id_j[b]}] = std::vector<double>(bl.state.begin() + b * bl.stride(),
+                                                        bl.state.begin() + (b + 1) * bl.stride());
+    return m;
+  };
+  auto expect_in_slot_order = [&](const std::map<Key, std::vector<double>>& want) {
+    ASSERT_EQ(bl.size(), want.size());
+    std::vector<std::pair<uint32_t, uint32_t>> slots;
+    for (size_t b = 0; b < bl.size(); ++b) {
+      EXPECT_EQ(p.id[bl.si[b]], bl.id_i[b]);
+      EXPECT_EQ(p.id[bl.sj[b]], bl.id_j[b]);
+      const auto it = want.find({bl.id_i[b], bl.id_j[b]});
+      ASSERT_NE(it, want.end());
+      EXPECT_TRUE(std::equal(it->second.begin(), it->second.end(), bl.state.begin() + b * bl.stride()));
+      slots.push_back({bl.si[b], bl.sj[b]});
+    }
+    auto sorted = slots;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_EQ(slots, sorted);
+  };
+  const auto before = states();
+  std::vector<uint32_t> order(p.size());
+  std::iota(order.begin(), order.end(), 0u);
+  for (size_t k = order.size() - 1; k > 0; --k) std::swap(order[k], order[size_t(rng.uniform() * (k + 1)) % (k + 1)]);
+  p.permute(order);
+  bl.remap(p);
+  expect_in_slot_order(before);
+  auto survivors = before;
+  for (size_t b = 0; b < bl.size(); ++b)
+    if (rng.uniform() < 0.1 || b == 0 || b + 1 == bl.size()) {  // the ends too: the runs' edge cases
+      bl.breaking[b] = static_cast<uint8_t>(models::BondBreak::Tension);
+      survivors.erase({bl.id_i[b], bl.id_j[b]});
+    }
+  ASSERT_LT(survivors.size(), before.size());
+  bl.remove_broken(p, sys->time());
+  expect_in_slot_order(survivors);
+  EXPECT_EQ(bl.broken(), static_cast<long>(before.size() - survivors.size()));
 }
 
 // The bond stability bound: it exceeds the exact highest frequency of a bonded pair (axial mode
