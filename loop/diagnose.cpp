@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "effect.h"
+#include "misfit.h"
 #include "effects.h"
 #include "experiment_type.h"
 #include "response_noise.h"
@@ -271,6 +272,33 @@ ModelVersion next_model(const Diagnosis& d, const ModelVersion& m, const std::ve
     for (const auto& s : c.sets(v)) next.sets.push_back(s);
   }
   return next;
+}
+
+// The proposed model's runs are fitted to the same samples they are judged on (k values): their
+// chi2 has n - k degrees of freedom (Press et al., Numerical Recipes, 3rd ed., sect. 15.1).
+RunCheck run_check(double chi2, size_t n, size_t k, double alpha) {
+  RunCheck c;
+  c.chi2 = chi2, c.n = n, c.k = k;
+  c.dof = static_cast<double>(n > k ? n - k : 1);
+  c.p = calibration::chi2_p_value(chi2, c.dof);
+  c.rejected = c.p < alpha;
+  char b[300];
+  std::snprintf(b, sizeof b, "chi2 = %.5g over %zu samples (chi2/n = %.4g), p = %.3g on %.0f degrees of freedom (%zu value(s) fitted to them)",
+                chi2, n, chi2 / static_cast<double>(std::max<size_t>(n, 1)), c.p, c.dof, k);
+  c.numbers = b;
+  return c;
+}
+
+std::string checked_verdict(const std::string& verdict, const RunCheck& c, double alpha) {
+  const std::string a = fmt(alpha, 3);
+  if (verdict.rfind("EXPLAINED", 0) == 0 && c.rejected)
+    return "NOT CONFIRMED: the diagnosis predicted the misfit explained, but the runs of its proposed model give " + c.numbers +
+           ", below alpha = " + a +
+           ": the selected candidates are at most part of the answer (their responses may bend beyond the probes, or act "
+           "together otherwise than the probes' fits add up); treat it as PARTIAL: refine it with dibble recalibrate, or look "
+           "for what else is missing. The prediction was: " + verdict;
+  return verdict + ". Checked by runs of the proposed model: " + c.numbers + ": " +
+         (c.rejected ? "the runs, too, leave misfit beyond noise" : "the runs agree, what it leaves is noise at alpha = " + a);
 }
 
 std::string diagnosis_text(const Diagnosis& d) {

@@ -70,6 +70,18 @@ std::string diagnosis_text(const Diagnosis& d);
 std::string diagnosis_csv(const Diagnosis& d);
 std::string remaining_csv(const Diagnosis& d);
 std::string signatures_csv(const Diagnosis& d, const Response& base);
+// The check of a verdict by runs of the proposed model (dibble diagnose runs it as dibble compare
+// does): their chi2 over n samples, k values fitted to those samples, tested on n - k degrees of
+// freedom at alpha. checked_verdict withdraws an EXPLAINED the runs reject (NOT CONFIRMED, with
+// the prediction quoted) and appends the runs' numbers to any other verdict.
+struct RunCheck {
+  double chi2 = 0, dof = 1, p = 1;
+  size_t n = 0, k = 0;
+  bool rejected = false;
+  std::string numbers;  // "chi2 = ... over n samples (chi2/n = ...), p = ... on ... degrees of freedom (...)"
+};
+RunCheck run_check(double chi2, size_t n, size_t k, double alpha);
+std::string checked_verdict(const std::string& verdict, const RunCheck& c, double alpha);
 // The model with every selected candidate at its fitted value (mechanism effects by type).
 ModelVersion next_model(const Diagnosis& d, const ModelVersion& m, const std::vector<Experiment>& ex);
 

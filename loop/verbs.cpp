@@ -7,16 +7,44 @@
 #include <fstream>
 #include <map>
 #include <ostream>
+#include <sstream>
 #include <stdexcept>
 
 #include "csv.h"
 #include "diagnose.h"
 #include "ledger.h"
+#include "misfit_table.h"
 #include "plot.h"
 #include "session.h"
 
 namespace dibble::loop {
 namespace fs = std::filesystem;
+
+namespace {
+
+// The diagnosis' verdict is a prediction: each candidate's response is fitted from probe runs near
+// the model, and what the selected ones do together is extrapolated from those fits (docs/loop.md,
+// "The verdict is a prediction"). Its proposed model is then run as dibble compare runs a model
+// (its own packing and two others, their mean, the same run ids: a later compare reuses them), and
+// the chi-square of those runs against the measurements, on n - k degrees of freedom (k values were
+// fitted to the same n samples; Press et al., Numerical Recipes, sect. 15.1), is the measurement of
+// the verdict. An EXPLAINED that the runs reject at the diagnosis' own alpha is withdrawn: the
+// verdict says NOT CONFIRMED and what the prediction was; any other verdict gets the runs' numbers.
+void check_by_runs(Diagnosis& d, const ModelVersion& next, const std::vector<Experiment>& ex, const LoopOptions& o,
+                   double alpha, const std::string& dir, std::ostream& log) {
+  log << "\nchecking the diagnosis by runs of its proposed model " << next.name << " (as dibble compare: the mean of its packings)\n";
+  const Response r = ensemble_response(ex, next, {}, o, "check-" + next.name, log);
+  size_t n = 0;
+  const double chi2 = total_chi2(r, &n);
+  const RunCheck c = run_check(chi2, n, d.r.selected.size(), alpha);
+  std::ostringstream t;
+  t << misfit_text(misfit_table(r)) << "\nmodel " << next.name << ", run (the diagnosis' check): " << c.numbers << "\n";
+  write_file_atomically(dir + "/check.txt", t.str());
+  log << t.str();
+  d.r.verdict = checked_verdict(d.r.verdict, c, alpha);
+}
+
+}  // namespace
 
 int compare(const Request& c, std::ostream& log) {
   const auto [ex, m, o] = open_session(c);
@@ -45,33 +73,44 @@ int diagnose(const Request& c, std::ostream& log) {
   // Enough simulations of the null to resolve its 1 - alpha quantile (at least 20 draws beyond it).
   dopt.null_draws = std::max(1000, static_cast<int>(std::ceil(20 / c.alpha)));
   Response base;
-  const Diagnosis d = loop::diagnose(ex, m, o, dopt, log, &base);
+  Diagnosis d = loop::diagnose(ex, m, o, dopt, log, &base);
   const std::string dir = c.out + "/diagnose-" + m.name + folder_suffix(c);
   fs::create_directories(dir);
   write_file_atomically(dir + "/diagnosis.csv", diagnosis_csv(d));
   write_file_atomically(dir + "/remaining.csv", remaining_csv(d));
   write_file_atomically(dir + "/signatures.csv", signatures_csv(d, base));
-  const std::string text = diagnosis_text(d);
-  write_file_atomically(dir + "/diagnosis.txt", text);
-  log << "\n" << text;
   fs::remove(dir + "/next_model.toml");  // a previous diagnosis' answer is not this one's
+  fs::remove(dir + "/check.txt");
   // A model is proposed when the selected candidates are the answer or most of it; never when the
   // misfit stays unexplained, nor when the data cannot test them (UNDETERMINED: one answer of many).
-  if (d.r.undetermined)
-    log << "no model proposed: the data cannot test the values fitted to them (UNDETERMINED above)\n";
-  if (!d.r.selected.empty() && !d.r.undetermined && d.r.verdict.rfind("UNEXPLAINED", 0) != 0) {
+  const bool propose = !d.r.selected.empty() && !d.r.undetermined && d.r.verdict.rfind("UNEXPLAINED", 0) != 0;
+  std::string next_path;
+  if (propose) {
     ModelVersion next = next_model(d, m, ex);
     std::string added;
     for (size_t k : d.r.selected) added += "+" + (d.candidates[k].parameter() ? d.candidates[k].param : d.candidates[k].effect);
     next.name = c.name.empty() ? m.name + added : c.name;
     next.fitted_to = data_label(c);
-    save_model(next, dir + "/next_model.toml");
+    next_path = dir + "/next_model.toml";
+    save_model(next, next_path);
+    if (!c.no_check) check_by_runs(d, next, ex, o, c.alpha, dir, log);
+  }
+  const std::string text = diagnosis_text(d);
+  write_file_atomically(dir + "/diagnosis.txt", text);
+  log << "\n" << text;
+  if (d.r.undetermined)
+    log << "no model proposed: the data cannot test the values fitted to them (UNDETERMINED above)\n";
+  if (propose) {
     std::string only;
     for (const auto& x : c.only) only += (only.empty() ? " --only " : ",") + x;
-    log << "the model with it: " << dir << "/next_model.toml\n"
-        << "the verdict above is predicted from the probe runs, not run: check it by runs with\n  dibble compare "
-        << c.measurements << only << " --model " << dir << "/next_model.toml --out " << c.out
-        << "\n(the same --out pools its runs), or refine it with dibble recalibrate\n";
+    log << "the model with it: " << next_path << "\n";
+    if (c.no_check)
+      log << "the verdict above is predicted from the probe runs, not run (--no-check): check it by runs with\n  dibble compare "
+          << c.measurements << only << " --model " << next_path << " --out " << c.out
+          << "\n(the same --out pools its runs), or refine it with dibble recalibrate\n";
+    else
+      log << "its runs: " << dir << "/check.txt (dibble compare " << c.measurements << only << " --model " << next_path
+          << " --out " << c.out << " reuses them)\n";
   }
   experiments::plot_with("plot_diagnosis.py", dir, log);
   return 0;

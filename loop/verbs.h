@@ -29,6 +29,7 @@ struct Request {
   int jobs = 2, threads = 1;
   calibration::ExecutorSpec executor;  // where the runs go (local, or a Slurm cluster)
   bool no_scatter = false, from_beds = false;
+  bool no_check = false;  // diagnose: do not run the proposed model to check the verdict
 };
 
 // What the request's models are fitted to and judged by, for the ledger: the measurement file,

@@ -29,6 +29,7 @@ void bind_loop(pyb::module_& m) {
       .def_readwrite("jobs", &loop::Request::jobs)
       .def_readwrite("threads", &loop::Request::threads)
       .def_readwrite("no_scatter", &loop::Request::no_scatter)
+      .def_readwrite("no_check", &loop::Request::no_check)
       .def_readwrite("from_beds", &loop::Request::from_beds);
   // Each returns (exit status, log text); the runs are campaigns of the CLI (GIL released).
   auto verb = [](int (*f)(const loop::Request&, std::ostream&)) {

@@ -41,6 +41,14 @@ inline std::string read_text(const std::string& path) {
 
 // Runs the dibble CLI with `args`, output into DIR/log.txt; returns the exit status. The
 // environment's DIBBLE_TEST_CLI, when set, names another binary (a copy, while the build goes on).
+// How many entries a folder holds (0 when it does not exist).
+inline size_t entries(const std::string& folder) {
+  if (!std::filesystem::exists(folder)) return 0;
+  size_t n = 0;
+  for ([[maybe_unused]] const auto& f : std::filesystem::directory_iterator(folder)) ++n;
+  return n;
+}
+
 inline int run_cli(const std::string& dir, const std::string& args) {
   const char* other = std::getenv("DIBBLE_TEST_CLI");
   const std::string cmd = std::string(other ? other : DIBBLE_CLI) + " " + args + " > " + dir + "/log.txt 2>&1";

@@ -20,12 +20,6 @@ namespace {
 
 const std::string kDir = std::string(DIBBLE_SOURCE_DIR) + "/examples/custom_experiment";
 
-size_t entries(const std::string& folder) {
-  if (!std::filesystem::exists(folder)) return 0;
-  size_t n = 0;
-  for ([[maybe_unused]] const auto& f : std::filesystem::directory_iterator(folder)) ++n;
-  return n;
-}
 
 // Two bed experiments of the punch type (the same test under two names: two beds); punch-b with
 // the given conditions ("" for none).

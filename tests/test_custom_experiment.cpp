@@ -63,6 +63,23 @@ TEST(CustomExperiment, DeclaredPunchGivesTheBuiltInNumbersThroughTheWholeLoop) {
     ASSERT_FALSE(a.empty()) << f;
     EXPECT_EQ(replace_all(a, dir + "/custom", "OUT"), replace_all(b, dir + "/builtin", "OUT")) << f;
   }
+  // The diagnosis checked its verdict by runs of the model it proposes, as compare runs a model:
+  // a compare of that model then makes no run of its own and gives the check's chi2.
+  const std::string dia = dir + "/custom/diagnose-baseline";
+  ASSERT_TRUE(std::filesystem::exists(dia + "/next_model.toml")) << read_text(dia + "/diagnosis.txt");
+  const std::string verdict = read_text(dia + "/diagnosis.txt");
+  EXPECT_TRUE(verdict.find(". Checked by runs of the proposed model: chi2 = ") != std::string::npos ||
+              verdict.find("\nNOT CONFIRMED: ") != std::string::npos)
+      << verdict;
+  const size_t runs = entries(dir + "/custom/runs/cases");
+  ASSERT_EQ(run_cli(dir, "compare " + dir + "/custom.toml --out " + dir + "/custom --jobs 2 --model " + dia + "/next_model.toml"), 0)
+      << read_text(dir + "/log.txt");
+  EXPECT_EQ(entries(dir + "/custom/runs/cases"), runs) << "the compare made runs the check had not";
+  std::string proposed;
+  for (const auto& f : std::filesystem::directory_iterator(dir + "/custom"))
+    if (f.path().filename().string().rfind("compare-baseline+", 0) == 0) proposed = f.path().string();
+  ASSERT_FALSE(proposed.empty());
+  EXPECT_EQ(chi2_of(dia + "/check.txt"), chi2_of(proposed + "/compare.txt"));
   // Phases of the declared type, from its own peak: loading, withdrawal.
   const std::string table = read_text(dir + "/custom/compare-baseline/compare.csv");
   EXPECT_NE(table.find("punch-a,force,loading,N"), std::string::npos) << table;

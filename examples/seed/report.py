@@ -375,7 +375,7 @@ def main():
         md.append("\nThe shear test's agreement does not count: its sample fails the test's own checks at "
                   + ", ".join(failed[final]) + " (section 2).")
     if dia:
-        v = [l for l in open(sorted(dia)[-1]).read().splitlines() if re.match(r"^(EXPLAINED|PARTIAL|UNEXPLAINED|UNDETERMINED|NOTHING MISSING)", l)]
+        v = [l for l in open(sorted(dia)[-1]).read().splitlines() if re.match(r"^(EXPLAINED|PARTIAL|UNEXPLAINED|UNDETERMINED|NOTHING MISSING|NOT CONFIRMED)", l)]
         md.append("\nThe loop on the lab tests together: " + (v[0] if v else "(see section 3)"))
         ct = os.path.join(lab_folder(work, "compare", final), "compare.txt")
         checked_p = None
@@ -389,11 +389,17 @@ def main():
         # The diagnosis' verdict is a prediction from its probe runs (each candidate's response fitted
         # near the model); the compare of its proposed model is the measurement. When the runs reject
         # what the diagnosis called explained, the runs win and the report says so.
-        if said == "EXPLAINED" and checked_p is not None and checked_p < 0.05:
+        # (dibble diagnose checks it by the same runs and says NOT CONFIRMED itself; the compare's p
+        # counts every sample as a degree of freedom, the diagnosis' check n - k.)
+        if said == "NOT CONFIRMED":  # the diagnosis' own check: its p on n - k degrees of freedom
+            m_c = re.search(r"p = ([0-9.eE+-]+) on [0-9]+ degrees of freedom", v[0])
+            checked_p = float(m_c.group(1)) if m_c else checked_p
+        if said == "NOT CONFIRMED" or (said == "EXPLAINED" and checked_p is not None and checked_p < 0.05):
             m_pred = re.search(r"chi2/n [0-9.eE+-]+ -> ([0-9.eE+-]+)", v[0])
             md.append("\n**The runs do not confirm the diagnosis.** It predicted the misfit left to be noise"
                       + (f" (chi2/n {m_pred.group(1)})" if m_pred else "")
-                      + f"; its proposed model, run, is rejected (p = {checked_p:.2g}): what it adds explains part of "
+                      + "; its proposed model, run, is rejected" + (f" (p = {checked_p:.2g})" if checked_p is not None else "")
+                      + ": what it adds explains part of "
                       "the lab tests' misfit, not all of it, and the rest is listed above as outside two standard "
                       "deviations. **So the soil above is not the seed's.** The planting ran with it anyway (the closest "
                       "the loop came), so that its departures from the seed's planting results can be read beside it; "

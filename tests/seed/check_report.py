@@ -112,7 +112,7 @@ def main():
         fail("the shear runs doubt their own result, and the loop (compare, recalibrate) did not say so")
     print("shear test's own checks of its sample: " + ("failed (the report says its agreement does not count)" if fails else "passed"))
     # The peaks and the repose angle ask for different frictions: the loop must have been asked, and answered.
-    if not re.search(r"The loop on the lab tests together: (EXPLAINED|PARTIAL|UNEXPLAINED|UNDETERMINED|NOTHING MISSING)", report):
+    if not re.search(r"The loop on the lab tests together: (EXPLAINED|PARTIAL|UNEXPLAINED|UNDETERMINED|NOTHING MISSING|NOT CONFIRMED)", report):
         fail("REPORT.md lacks the loop's verdict on the lab tests together")
     with open(os.path.join(out, "ledger", "models.csv")) as f:
         versions = [r["model"] for r in csv.DictReader(f)]
