@@ -107,17 +107,19 @@ void BondList::form(const Particles& p, const models::ContactModel& model, doubl
 
 void BondList::sort_by_slot() {
   // A counting sort by si, then each particle's few bonds by sj: the order std::sort on (si, sj)
-  // gives (no pair is bonded twice), in linear time; it runs at every neighbour rebuild.
+  // gives (no pair is bonded twice), in linear time; it runs at every neighbour rebuild. The
+  // gathers go into kept scratch arrays (swapped in): no allocation and no page faults per rebuild.
   const size_t nb = size();
   if (nb == 0) return;
   const uint32_t top = *std::max_element(si.begin(), si.end()) + 1;
-  std::vector<uint32_t> start(size_t(top) + 1, 0), ord(nb);
+  std::vector<uint32_t>& ord = sort_.ord;
+  std::vector<uint32_t>& start = sort_.start;
+  start.assign(size_t(top) + 1, 0);
+  ord.resize(nb);
   for (uint32_t i : si) ++start[i + 1];
   for (uint32_t i = 0; i < top; ++i) start[i + 1] += start[i];
-  {
-    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-    for (uint32_t b = 0; b < nb; ++b) ord[fill[si[b]]++] = b;
-  }
+  sort_.fill.assign(start.begin(), start.end() - 1);
+  for (uint32_t b = 0; b < nb; ++b) ord[sort_.fill[si[b]]++] = b;
   bool sorted = true;
   for (uint32_t i = 0; i < top; ++i) {
     auto first = ord.begin() + start[i], last = ord.begin() + start[i + 1];
@@ -126,17 +128,18 @@ void BondList::sort_by_slot() {
   }
   breaking.assign(nb, 0);
   if (sorted) return;  // (nothing moved since the last sort)
-  auto apply = [&](auto& v) {
-    std::remove_reference_t<decltype(v)> out(v.size());
+  auto apply = [&](auto& v, auto& out) {
+    out.resize(nb);
     for (size_t k = 0; k < nb; ++k) out[k] = v[ord[k]];
-    v.swap(out);
+    v.swap(out);  // the scratch now holds v's old buffer, reused by the next gather
   };
-  apply(si);
-  apply(sj);
-  apply(id_i);
-  apply(id_j);
-  apply(law);
-  std::vector<double> st(state.size());
+  apply(si, sort_.u32);
+  apply(sj, sort_.u32);
+  apply(id_i, sort_.i64);
+  apply(id_j, sort_.i64);
+  apply(law, sort_.law);
+  std::vector<double>& st = sort_.state;
+  st.resize(state.size());
   for (size_t k = 0; k < nb; ++k)
     std::copy_n(state.begin() + size_t(ord[k]) * stride_, stride_, st.begin() + k * stride_);
   state.swap(st);

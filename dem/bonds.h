@@ -78,6 +78,12 @@ class BondList {
   // Keeps the bonds whose flag is 0, in order; the others are dropped.
   void compact(const std::vector<uint8_t>& drop);
   int stride_ = 0;
+  struct SortScratch {  // sort_by_slot's working arrays, kept between rebuilds
+    std::vector<uint32_t> ord, start, fill, u32;
+    std::vector<int64_t> i64;
+    std::vector<const models::PairLaw*> law;
+    std::vector<double> state;
+  } sort_;
   std::vector<const models::PairLaw*> done_;  // laws that have formed their bonds
   long formed_ = 0, broken_ = 0, broken_tension_ = 0, lost_ = 0;
   std::vector<BrokenBond> events_;

@@ -85,28 +85,47 @@ void MeshWalls::bin(const CellGrid& grid, double margin) {
   near_stale_ = true;
 }
 
-void MeshWalls::near(const Particles& p, const std::vector<Vec3>& x_ref, double skin, long generation) {
+void MeshWalls::near(const Particles& p, const std::vector<Vec3>& x_ref, double skin, long generation, int threads) {
   const size_t n = p.size();
   const bool from_ref = x_ref.size() == n;
   if (!near_stale_ && from_ref && generation == near_generation_ && near_start_.size() == n + 1) return;
   near_start_.assign(n + 1, 0);
-  near_items_.clear();
-  for (size_t i = 0; i < n; ++i) {
-    const Vec3& x = from_ref ? x_ref[i] : p.x[i];
-    const double reach = p.r[i] + skin;
-    const int cell = grid_.cell_of(x);
-    for (uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {  // in the bins' order
-      const uint32_t g = cell_items_[k];
-      // Out of reach of the present bounding sphere by more than the skin: then also of the binned
-      // triangle (within skin/2 of the present one), and the exact test below is spared.
-      const double far = reach + geom_[g].radius + skin;
-      if ((x - geom_[g].centroid).squaredNorm() >= far * far) continue;
-      const auto& W = binned_[tri_body_[g]];
-      const auto& tri = bodies_[tri_body_[g]].mesh().tris[tri_local_[g]];
-      if (closest_on_triangle(x, W[tri[0]], W[tri[1]], W[tri[2]]).dist2 < reach * reach) near_items_.push_back(g);
+  // Each thread lists the triangles near a contiguous range of slots; the ranges are joined in
+  // slot order, so the lists are those of one thread (the contacts' order, and bits, do not
+  // depend on the thread count).
+  const int nt = std::max(1, threads);
+  if (static_cast<int>(near_part_.size()) < nt) near_part_.resize(nt);
+  std::vector<size_t> from(nt + 1);
+  for (int t = 0; t <= nt; ++t) from[t] = n * static_cast<size_t>(t) / static_cast<size_t>(nt);
+#pragma omp parallel for num_threads(nt) schedule(static, 1)
+  for (int t = 0; t < nt; ++t) {
+    std::vector<uint32_t>& items = near_part_[t];
+    items.clear();
+    for (size_t i = from[t]; i < from[t + 1]; ++i) {
+      const Vec3& x = from_ref ? x_ref[i] : p.x[i];
+      const double reach = p.r[i] + skin;
+      const int cell = grid_.cell_of(x);
+      for (uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {  // in the bins' order
+        const uint32_t g = cell_items_[k];
+        // Out of reach of the present bounding sphere by more than the skin: then also of the binned
+        // triangle (within skin/2 of the present one), and the exact test below is spared.
+        const double far = reach + geom_[g].radius + skin;
+        if ((x - geom_[g].centroid).squaredNorm() >= far * far) continue;
+        const auto& W = binned_[tri_body_[g]];
+        const auto& tri = bodies_[tri_body_[g]].mesh().tris[tri_local_[g]];
+        if (closest_on_triangle(x, W[tri[0]], W[tri[1]], W[tri[2]]).dist2 < reach * reach) items.push_back(g);
+      }
+      near_start_[i + 1] = static_cast<uint32_t>(items.size());  // within the range, for now
     }
-    near_start_[i + 1] = static_cast<uint32_t>(near_items_.size());
   }
+  size_t total = 0;
+  for (int t = 0; t < nt; ++t) {
+    for (size_t i = from[t]; i < from[t + 1]; ++i) near_start_[i + 1] += static_cast<uint32_t>(total);
+    total += near_part_[t].size();
+  }
+  near_items_.resize(total);
+  for (int t = 0, at = 0; t < nt; at += static_cast<int>(near_part_[t].size()), ++t)
+    std::copy(near_part_[t].begin(), near_part_[t].end(), near_items_.begin() + at);
   // Built from the present positions (no x_ref for every slot): good for this evaluation only
   // (a particle then within skin/2 of where it is, and of x_ref at the next rebuild, is not).
   near_stale_ = !from_ref;

@@ -55,8 +55,9 @@ class MeshWalls {
   // Makes the near lists current: rebuilt when the bins changed, the particles were rebuilt
   // (generation: System's rebuild count) or checkpoint-loaded. x_ref: the positions at the
   // neighbour build; with fewer of them than particles (particles added and no rebuild yet) the
-  // lists are built from the present positions and serve this evaluation only.
-  void near(const Particles& p, const std::vector<Vec3>& x_ref, double skin, long generation);
+  // lists are built from the present positions and serve this evaluation only. `threads` share the
+  // work; the lists do not depend on their number.
+  void near(const Particles& p, const std::vector<Vec3>& x_ref, double skin, long generation, int threads = 1);
 
   // Per-thread scratch and load sums.
   struct Candidate {
@@ -109,7 +110,8 @@ class MeshWalls {
   std::vector<uint32_t> tri_body_, tri_local_, body_first_;  // global triangle -> body, local index
   std::vector<std::vector<Vec3>> binned_;                     // world vertices when binned
   std::vector<uint32_t> cell_start_, cell_items_;             // CSR: triangles near each cell
-  std::vector<uint32_t> near_start_, near_items_;             // CSR: triangles near each particle slot
+  std::vector<uint32_t> near_start_, near_items_;
+  std::vector<std::vector<uint32_t>> near_part_;  // near(): each thread's part of near_items_             // CSR: triangles near each particle slot
   bool near_stale_ = true;
   long near_generation_ = -1;
   CellGrid grid_;

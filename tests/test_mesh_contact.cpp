@@ -283,35 +283,40 @@ TEST(MeshContact, ExternalBodyHasItsWorldPoseBeforeItsDriverSetsIt) {
 // The near lists (dem/mesh_walls.h) miss no contact: a paddle spinning at 40 rad/s (tip 1.2 m/s)
 // and drifting sweeps through a cloud of 400 free particles moving at up to 0.5 m/s; after every
 // step, the particles with a mesh contact are exactly those within r of some triangle by a search
-// of all triangles at their present pose (over 20,000 steps: many neighbour rebuilds and re-binnings).
+// of all triangles at their present pose (over 20,000 steps: many neighbour rebuilds and re-binnings),
+// on 1 and on 2 threads (each lists the triangles near its share of the slots).
 TEST(MeshContact, NearListsMissNoContact) {
-  auto sys = make_system(soil, hm("cdt"), {{"restitution", 0.45}, {"friction", 0.5}, {"rolling_friction", 0.2}}, 2e-6);
-  dem::TriMesh paddle = shapes::plate(0.03, 0.01, 3, 2);
-  paddle.transform(1, Vec3::UnitX(), M_PI / 2, Vec3(0.0, 0, 0));  // in the xz plane, x in [-0.015, 0.015]
-  dem::MeshMotion spin;
-  spin.kind = dem::MeshMotion::Kind::Constant;
-  spin.omega = Vec3(0, 0, 40.0);
-  spin.velocity = Vec3(0.1, 0, 0);
-  sys->mesh_bodies().push_back(body("paddle", paddle, spin));
-  dem::Rng rng(11);
-  for (int k = 0; k < 400; ++k) {
-    const Vec3 x(rng.uniform(-0.016, 0.016), rng.uniform(-0.016, 0.016), rng.uniform(-0.006, 0.006));
-    const Vec3 v(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(-0.1, 0.1));
-    sys->particles().add(x, v, r * rng.uniform(0.8, 1.0), 0, soil.density);
-  }
-  long touching = 0;
-  for (int s = 0; s < 20000; ++s) {
-    sys->step();
-    const auto& p = sys->particles();
-    const auto& b = sys->mesh_bodies()[0];
-    const auto& W = b.world_vertices();
-    for (size_t i = 0; i < p.size(); ++i) {
-      bool near = false;
-      for (const auto& t : b.mesh().tris) near = near || dem::closest_on_triangle(p.x[i], W[t[0]], W[t[1]], W[t[2]]).dist2 < p.r[i] * p.r[i];
-      ASSERT_EQ(near, p.mesh_contacts[i] > 0) << "step " << s << ", particle " << i;
-      touching += near;
+  for (int threads : {1, 2}) {
+    SCOPED_TRACE(std::to_string(threads) + " thread(s)");
+    auto sys = make_system(soil, hm("cdt"), {{"restitution", 0.45}, {"friction", 0.5}, {"rolling_friction", 0.2}}, 2e-6,
+                           Vec3::Zero(), rigid(), threads);
+    dem::TriMesh paddle = shapes::plate(0.03, 0.01, 3, 2);
+    paddle.transform(1, Vec3::UnitX(), M_PI / 2, Vec3(0.0, 0, 0));  // in the xz plane, x in [-0.015, 0.015]
+    dem::MeshMotion spin;
+    spin.kind = dem::MeshMotion::Kind::Constant;
+    spin.omega = Vec3(0, 0, 40.0);
+    spin.velocity = Vec3(0.1, 0, 0);
+    sys->mesh_bodies().push_back(body("paddle", paddle, spin));
+    dem::Rng rng(11);
+    for (int k = 0; k < 400; ++k) {
+      const Vec3 x(rng.uniform(-0.016, 0.016), rng.uniform(-0.016, 0.016), rng.uniform(-0.006, 0.006));
+      const Vec3 v(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(-0.1, 0.1));
+      sys->particles().add(x, v, r * rng.uniform(0.8, 1.0), 0, soil.density);
     }
+    long touching = 0;
+    for (int s = 0; s < 20000; ++s) {
+      sys->step();
+      const auto& p = sys->particles();
+      const auto& b = sys->mesh_bodies()[0];
+      const auto& W = b.world_vertices();
+      for (size_t i = 0; i < p.size(); ++i) {
+        bool near = false;
+        for (const auto& t : b.mesh().tris) near = near || dem::closest_on_triangle(p.x[i], W[t[0]], W[t[1]], W[t[2]]).dist2 < p.r[i] * p.r[i];
+        ASSERT_EQ(near, p.mesh_contacts[i] > 0) << "step " << s << ", particle " << i;
+        touching += near;
+      }
+    }
+    EXPECT_GT(touching, 10000);  // particle-steps in contact with the paddle (17,576)
+    EXPECT_GT(sys->rebuilds(), 20);
   }
-  EXPECT_GT(touching, 10000);  // particle-steps in contact with the paddle (17,576)
-  EXPECT_GT(sys->rebuilds(), 20);
 }
