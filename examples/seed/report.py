@@ -382,7 +382,8 @@ def main():
         if final != CAL and os.path.exists(ct):
             said_chi2 = [l for l in open(ct).read().splitlines() if l.startswith(f"model {final}: chi2")]
             if said_chi2:
-                md.append("\nChecked by runs (`dibble compare`, the mean of 3 packings): " + said_chi2[0] + ".")
+                md.append("\nChecked by runs (`dibble compare`, the mean of 3 packings): " + said_chi2[0]
+                          + " (its p counts every sample as a degree of freedom; the diagnosis' own check, n - k).")
                 m_p = re.search(r"\(p = ([0-9.eE+-]+)\)", said_chi2[0])
                 checked_p = float(m_p.group(1)) if m_p else None
         said = v[0].split(":")[0] if v else ""
