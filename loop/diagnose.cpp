@@ -9,8 +9,8 @@
 #include <stdexcept>
 
 #include "effect.h"
-#include "misfit.h"
 #include "effects.h"
+#include "misfit.h"
 #include "experiment_type.h"
 #include "response_noise.h"
 #include "session.h"

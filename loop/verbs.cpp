@@ -93,7 +93,14 @@ int diagnose(const Request& c, std::ostream& log) {
     next.fitted_to = data_label(c);
     next_path = dir + "/next_model.toml";
     save_model(next, next_path);
-    if (!c.no_check) check_by_runs(d, next, ex, o, c.alpha, dir, log);
+    if (!c.no_check) {
+      // The prediction first, so that a check killed midway leaves a readable diagnosis (the
+      // rerun reuses every finished run and replaces it).
+      Diagnosis pending = d;
+      pending.r.verdict += ". (Predicted from the probe runs; being checked by runs of the proposed model.)";
+      write_file_atomically(dir + "/diagnosis.txt", diagnosis_text(pending));
+      check_by_runs(d, next, ex, o, c.alpha, dir, log);
+    }
   }
   const std::string text = diagnosis_text(d);
   write_file_atomically(dir + "/diagnosis.txt", text);

@@ -71,6 +71,7 @@ TEST(CustomExperiment, DeclaredPunchGivesTheBuiltInNumbersThroughTheWholeLoop) {
   EXPECT_TRUE(verdict.find(". Checked by runs of the proposed model: chi2 = ") != std::string::npos ||
               verdict.find("\nNOT CONFIRMED: ") != std::string::npos)
       << verdict;
+  EXPECT_EQ(verdict.find("being checked by runs"), std::string::npos) << "the provisional text was not replaced\n" << verdict;
   const size_t runs = entries(dir + "/custom/runs/cases");
   ASSERT_EQ(run_cli(dir, "compare " + dir + "/custom.toml --out " + dir + "/custom --jobs 2 --model " + dia + "/next_model.toml"), 0)
       << read_text(dir + "/log.txt");
