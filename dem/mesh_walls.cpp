@@ -138,6 +138,7 @@ void MeshWalls::reset(Acc& a) const {
   a.touched.clear();
   a.contacts = a.overflow = 0;
   a.work = a.dissipated = a.stored = 0;
+  a.batch->lanes.count = 0;
 }
 
 // Keeps the candidates that are real contacts; see the header.
@@ -216,7 +217,14 @@ void MeshWalls::particle(size_t i, Particles& p, const models::ContactModel& mod
           std::fill(slots + s * ss, slots + (s + 1) * ss, 0.0);
           break;
         }
-    double* hist = spare;
+    const Contact cc{static_cast<uint32_t>(i), c.body, c.tri, c.fid, c.feature, dist, n, c.q};
+    const models::PairLaw* law = model.law(p.mat[i], body.material());
+    // With a lane form and no energy bookkeeping the contact waits in the batch; otherwise it is
+    // evaluated now, after the contacts before it.
+    Batch& B = *acc.batch;
+    const bool lanes = law->has_lanes() && !energy_;
+    if (B.lanes.count > 0 && (!lanes || B.lanes.count == Batch::kMax || law != B.law)) flush(acc, p, dt, F, T);
+    double* hist = lanes ? B.spare[B.lanes.count] : spare;
     if (slot >= 0) {
       used[slot] = true;
       double* sl = slots + slot * ss;
@@ -224,7 +232,7 @@ void MeshWalls::particle(size_t i, Particles& p, const models::ContactModel& mod
       hist = sl + 4;
     } else {  // more simultaneous contacts than slots: this one runs without memory
       ++acc.overflow;
-      std::fill(spare, spare + std::min(hs, 64), 0.0);
+      std::fill(hist, hist + std::min(hs, 64), 0.0);
     }
     // The wall is rigid with infinite mass (R* = r_i, m* = m_i); contact point on the surface.
     models::ContactInput in;
@@ -233,47 +241,20 @@ void MeshWalls::particle(size_t i, Particles& p, const models::ContactModel& mod
     in.r_eff = r;
     in.m_eff = p.m[i];
     in.roll_inertia = 1.4 * p.m[i] * r * r;
-    const Vec3 cp = c.q;
-    in.v_rel = p.v[i] + p.w[i].cross(-dist * n) - body.velocity_at(cp);
+    in.v_rel = p.v[i] + p.w[i].cross(-dist * n) - body.velocity_at(c.q);
     in.w_rel = p.w[i] - body.angular_velocity();
     in.dt = dt;
     in.energy = energy_;
+    if (lanes) {
+      const int k = models::push_lane(B.lanes, in);
+      B.law = law;
+      B.pending[k] = cc;
+      B.hist[k] = hist;
+      continue;
+    }
     models::ContactOutput out;
-    model.law(p.mat[i], body.material())->apply(in, out, hist);
-    const Vec3 fi = out.fn * n + out.ft;
-    F[i] += fi;
-    T[i] += (-dist * n).cross(out.ft) + out.torque;
-    // Energy: the body's work on the particle (force at the contact point's velocity, couple at the
-    // body's rotation), and what the contact stores and dissipates.
-    if (energy_) {
-      acc.work += (fi.dot(body.velocity_at(cp)) + out.torque.dot(body.angular_velocity())) * dt;
-      acc.dissipated += out.dissipated;
-      acc.stored += out.stored;
-    }
-    // Reaction on the body: force, and torque about its reference point including the
-    // rolling-resistance couple (Newton's third law for the couple as well).
-    BodyLoad& L = acc.load[c.body];
-    L.force -= fi;
-    L.torque += (cp - body.position()).cross(-fi) - out.torque;
-    ++acc.contacts;
-    // Per-triangle force: a face contact loads its triangle; an edge or corner contact is shared
-    // equally by the triangles that meet there.
-    const TriMesh& m = body.mesh();
-    const uint32_t base = body_first_[c.body];
-    auto add = [&](uint32_t t, const Vec3& f) {
-      Vec3& slot_f = acc.tri_f[base + t];
-      if (slot_f.isZero(0)) acc.touched.push_back(base + t);
-      slot_f += f;
-    };
-    if (c.feature == TriFeature::Face) {
-      add(c.tri, -fi);
-    } else {
-      const bool edge = c.feature == TriFeature::Edge;
-      const auto& start = edge ? m.edge_tri_start : m.vert_tri_start;
-      const auto& list = edge ? m.edge_tris : m.vert_tris;
-      const double share = 1.0 / (start[c.fid + 1] - start[c.fid]);
-      for (uint32_t k = start[c.fid]; k < start[c.fid + 1]; ++k) add(list[k], -share * fi);
-    }
+    law->apply(in, out, hist);
+    add_loads(cc, out, p, dt, F, T, acc);
   }
   uint8_t in_use = 0;
   for (int s = 0; s < kSlots; ++s) {  // contacts that ended: forget their springs
@@ -281,6 +262,60 @@ void MeshWalls::particle(size_t i, Particles& p, const models::ContactModel& mod
     in_use += used[s];
   }
   p.mesh_contacts[i] = in_use;
+}
+
+void MeshWalls::flush(Acc& acc, const Particles& p, double dt, Vec3* F, Vec3* T) const {
+  Batch& B = *acc.batch;
+  models::ContactLanes& L = B.lanes;
+  if (L.count == 0) return;
+  L.dt = dt;
+  L.zero_outputs();
+  B.law->apply_lanes(L, B.hist);
+  for (int k = 0; k < L.count; ++k) add_loads(B.pending[k], models::lane_output(L, k), p, dt, F, T, acc);
+  L.count = 0;
+}
+
+void MeshWalls::add_loads(const Contact& c, const models::ContactOutput& out, const Particles& p, double dt, Vec3* F,
+                          Vec3* T, Acc& acc) const {
+  const MeshBody& body = bodies_[c.body];
+  const size_t i = c.i;
+  const Vec3& n = c.n;
+  const double dist = c.dist;
+  const Vec3& cp = c.cp;
+  const Vec3 fi = out.fn * n + out.ft;
+  F[i] += fi;
+  T[i] += (-dist * n).cross(out.ft) + out.torque;
+  // Energy: the body's work on the particle (force at the contact point's velocity, couple at the
+  // body's rotation), and what the contact stores and dissipates.
+  if (energy_) {
+    acc.work += (fi.dot(body.velocity_at(cp)) + out.torque.dot(body.angular_velocity())) * dt;
+    acc.dissipated += out.dissipated;
+    acc.stored += out.stored;
+  }
+  // Reaction on the body: force, and torque about its reference point including the
+  // rolling-resistance couple (Newton's third law for the couple as well).
+  BodyLoad& L = acc.load[c.body];
+  L.force -= fi;
+  L.torque += (cp - body.position()).cross(-fi) - out.torque;
+  ++acc.contacts;
+  // Per-triangle force: a face contact loads its triangle; an edge or corner contact is shared
+  // equally by the triangles that meet there.
+  const TriMesh& m = body.mesh();
+  const uint32_t base = body_first_[c.body];
+  auto add = [&](uint32_t t, const Vec3& f) {
+    Vec3& slot_f = acc.tri_f[base + t];
+    if (slot_f.isZero(0)) acc.touched.push_back(base + t);
+    slot_f += f;
+  };
+  if (c.feature == TriFeature::Face) {
+    add(c.tri, -fi);
+  } else {
+    const bool edge = c.feature == TriFeature::Edge;
+    const auto& start = edge ? m.edge_tri_start : m.vert_tri_start;
+    const auto& list = edge ? m.edge_tris : m.vert_tris;
+    const double share = 1.0 / (start[c.fid + 1] - start[c.fid]);
+    for (uint32_t k = start[c.fid]; k < start[c.fid + 1]; ++k) add(list[k], -share * fi);
+  }
 }
 
 void MeshWalls::reduce(std::vector<Acc>& accs) {

@@ -26,6 +26,7 @@
 // at least r away: no contact. The list holds the triangles in the bins' order, so a particle's
 // candidates, and so its results, are those of a search of its whole cell, bit for bit; the step
 // tests 0-4 triangles a particle instead of the 5-15 of its cell (a shear box of 3 mm particles).
+#include <memory>
 #include <vector>
 
 #include "contact_law.h"
@@ -67,6 +68,24 @@ class MeshWalls {
     TriFeature feature;
     uint32_t fid;  // global edge or vertex index of the feature (face: the triangle)
   };
+  // An accepted contact whose law has been evaluated or waits in the batch: what its loads need.
+  struct Contact {
+    uint32_t i, body, tri, fid;
+    TriFeature feature;
+    double dist;  // centre to the contact point on the surface [m]
+    Vec3 n, cp;   // normal (surface -> particle), contact point
+  };
+  // Contacts waiting for their law, one lane each (models/contact_lanes.h): a batch of one pair law
+  // with a lane form, evaluated in one call as vector instructions, then added in the order the
+  // contacts came, so every sum is that of one contact at a time, bit for bit.
+  struct Batch {
+    static constexpr int kMax = models::ContactLanes::kMax;
+    const models::PairLaw* law = nullptr;
+    models::ContactLanes lanes;
+    Contact pending[kMax];
+    double* hist[kMax];
+    double spare[kMax][64];  // the histories of contacts beyond a particle's slots (zeroed each time)
+  };
   struct Acc {
     std::vector<BodyLoad> load;
     std::vector<Vec3> tri_f;       // by global triangle
@@ -75,11 +94,16 @@ class MeshWalls {
     std::vector<int> accepted;
     size_t contacts = 0, overflow = 0;
     double work = 0, dissipated = 0, stored = 0;  // [J] this step (System::energy)
+    std::unique_ptr<Batch> batch = std::make_unique<Batch>();
   };
   void reset(Acc& a) const;
   // All mesh contacts of particle i: forces and torques into F, T; loads into the accumulator.
+  // Contacts may wait in acc's batch: call flush(acc, ...) with the same F, T after the last
+  // particle, before anything else reads F, T or the accumulator.
   void particle(size_t i, Particles& p, const models::ContactModel& model, int hist_stride, double dt,
                 Vec3* F, Vec3* T, Acc& acc) const;
+  // Evaluates the waiting contacts' law and adds their loads, in the order they came.
+  void flush(Acc& acc, const Particles& p, double dt, Vec3* F, Vec3* T) const;
   // Sums the thread accumulators (in thread order: deterministic) into the bodies' loads.
   void reduce(std::vector<Acc>& accs);
   size_t contacts() const { return contacts_; }
@@ -97,6 +121,9 @@ class MeshWalls {
 
  private:
   void resolve(Acc& acc) const;
+  // One contact's force and torque on the particle, its reaction on the body and its triangles.
+  void add_loads(const Contact& c, const models::ContactOutput& out, const Particles& p, double dt, Vec3* F, Vec3* T,
+                 Acc& acc) const;
   void refresh_geometry(size_t body);  // world corners, normals, centroids of one body's triangles
   // Everything the contact search reads about one triangle, contiguous (one cache line pair).
   struct TriGeom {

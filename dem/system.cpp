@@ -166,6 +166,20 @@ struct System::PairBatch {
   Pending pending[kSize];
 };
 
+// Wall contacts of a law with a lane form wait in a batch too (one per thread), evaluated in one
+// call and added in the order they came (System::flush(WallBatch&, ...)).
+struct System::WallBatch {
+  static constexpr int kSize = models::ContactLanes::kMax;
+  struct Pending {
+    uint32_t i, w;
+    double li;  // centre to the contact point on the wall [m]
+  };
+  const models::PairLaw* law = nullptr;
+  models::ContactLanes lanes;
+  Pending pending[kSize];
+  double* hist[kSize];
+};
+
 namespace {
 // a x b on plain arrays, in Eigen's order (a1 b2 - a2 b1, a2 b0 - a0 b2, a0 b1 - a1 b0), so results
 // equal Vec3::cross bit for bit. The contact and bond loops use it instead of Eigen's 3-vectors: GCC
@@ -283,10 +297,7 @@ void System::flush(PairBatch& b, double* E) {
   L.count = b.n;
   L.dt = s_.dt;
   pair_geometry(e, L);
-  for (int k = 0; k < b.n; ++k) {
-    L.fn[k] = 0.0, L.kn[k] = 0.0;
-    for (int d = 0; d < 3; ++d) L.ft[d][k] = 0.0, L.torque[d][k] = 0.0;
-  }
+  L.zero_outputs();
   if (b.law->has_lanes() && !s_.track_energy) {
     b.law->apply_lanes(L, b.hist);
   } else {  // contact by contact (the same geometry)
@@ -323,7 +334,7 @@ void System::flush(PairBatch& b, double* E) {
 
 // One particle-wall contact; the wall is rigid with infinite mass (R* = r_i, m* = m_i).
 inline void System::wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts,
-                               double* E) {
+                               double* E, WallBatch& wb) {
   const PlaneWall& wall = walls_[w];
   double* hist = p_.wall_hist.data() + i * p_.wall_stride + w * hist_stride_;
   const uint32_t bit = 1u << std::min<size_t>(w, 31);
@@ -344,7 +355,6 @@ inline void System::wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T
     return;
   }
   p_.wall_mask[i] |= bit;
-  const Vec3 wp = wall.point_at(time_);
   ++contacts;
   models::ContactInput in;
   in.n = n;
@@ -357,15 +367,49 @@ inline void System::wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T
   in.w_rel = p_.w[i];
   in.dt = s_.dt;
   in.energy = s_.track_energy;
+  const models::PairLaw* law = model_.law(p_.mat[i], wall.material);
+  // With a lane form and no energy bookkeeping the contact waits in the batch (as the pairs do);
+  // otherwise it is evaluated now, after the contacts before it.
+  const bool lanes = law->has_lanes() && !s_.track_energy;
+  models::ContactLanes& L = wb.lanes;
+  if (L.count > 0 && (!lanes || L.count == WallBatch::kSize || law != wb.law)) flush(wb, F, T, load, E);
+  if (lanes) {
+    const int k = models::push_lane(L, in);
+    wb.law = law;
+    wb.pending[k] = {static_cast<uint32_t>(i), static_cast<uint32_t>(w), li};
+    wb.hist[k] = hist;
+    return;
+  }
   models::ContactOutput out;
-  model_.law(p_.mat[i], wall.material)->apply(in, out, hist);
-  const Vec3 fi = out.fn * in.n + out.ft;
+  law->apply(in, out, hist);
+  add_wall_loads(i, w, li, in.n, out, F, T, load, E);
+}
+
+void System::flush(WallBatch& wb, Vec3* F, Vec3* T, WallLoad* load, double* E) {
+  models::ContactLanes& L = wb.lanes;
+  if (L.count == 0) return;
+  L.dt = s_.dt;
+  L.zero_outputs();
+  wb.law->apply_lanes(L, wb.hist);
+  for (int k = 0; k < L.count; ++k) {
+    const WallBatch::Pending& c = wb.pending[k];
+    add_wall_loads(c.i, c.w, c.li, Vec3(L.n[0][k], L.n[1][k], L.n[2][k]), models::lane_output(L, k), F, T, load, E);
+  }
+  L.count = 0;
+}
+
+// A wall contact's force and torque on particle i, its energy terms and the wall's reaction.
+void System::add_wall_loads(size_t i, size_t w, double li, const Vec3& n, const models::ContactOutput& out, Vec3* F,
+                        Vec3* T, WallLoad* load, double* E) const {
+  const PlaneWall& wall = walls_[w];
+  const Vec3 wp = wall.point_at(time_);
+  const Vec3 fi = out.fn * n + out.ft;
   F[i] += fi;
-  T[i] += (-li * in.n).cross(out.ft) + out.torque;
+  T[i] += (-li * n).cross(out.ft) + out.torque;
   E[kEDiss] += out.dissipated;
   E[kEStored] += out.stored;
   E[kEWork] += fi.dot(wall.velocity) * s_.dt;  // a translating wall's work on the particle
-  const Vec3 cp = p_.x[i] - li * in.n;
+  const Vec3 cp = p_.x[i] - li * n;
   load[w].force -= fi;
   load[w].torque += (cp - wp).cross(-fi) - out.torque;
 }
@@ -559,13 +603,14 @@ void System::forces_and_kick(double h) {
         pair_contact(i, j, hist + k * hist_stride_, nl_.touch[k], batch, F, T, own ? F : FS, own ? T : TS, E);
       }
     flush(batch, E);
+    WallBatch wbatch;
     for (size_t w = 0; w < nw; ++w) {
       const uint32_t bit = 1u << std::min<size_t>(w, 31);
       auto visit = [&](size_t i) {
         const double dist = p_.x[i].dot(wall_n_[w]) - wall_d_[w];
         // Far from the wall and no history to reset: nothing to do (the common case).
         if ((dist >= p_.r[i] || dist <= -p_.r[i]) && !(p_.wall_mask[i] & bit)) return;
-        wall_force(i, w, dist, F, T, loads[tid].data(), wc[tid], E);
+        wall_force(i, w, dist, F, T, loads[tid].data(), wc[tid], E, wbatch);
       };
       // A listed wall that has since been set moving along its normal is scanned in full.
       if (wall_listed_[w] && walls_[w].velocity.dot(walls_[w].normal) == 0.0) {  // the block's part of the list
@@ -575,8 +620,11 @@ void System::forces_and_kick(double h) {
         for (size_t i = b; i < e; ++i) visit(i);
       }
     }
-    if (meshes)
+    flush(wbatch, F, T, loads[tid].data(), E);
+    if (meshes) {
       for (size_t i = b; i < e; ++i) meshes_.particle(i, p_, model_, hist_stride_, s_.dt, F, T, mesh_acc_[tid]);
+      meshes_.flush(mesh_acc_[tid], p_, s_.dt, F, T);
+    }
     if (nb) {
       // Chunks of 256 bonds dealt round the threads (what schedule(static, 256) over bonds gives).
       const size_t chunks = (nb + kBondChunk - 1) / kBondChunk;

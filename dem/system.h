@@ -127,7 +127,12 @@ class System {
   void pair_contact(size_t i, size_t j, double* hist, uint8_t& touch, PairBatch& b, Vec3* Fi, Vec3* Ti, Vec3* Fj,
                     Vec3* Tj, double* E);
   void flush(PairBatch& b, double* E);  // evaluates the batch's contact law and adds its forces
-  void wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts, double* E);
+  struct WallBatch;
+  void wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts, double* E,
+                  WallBatch& wb);
+  void flush(WallBatch& wb, Vec3* F, Vec3* T, WallLoad* load, double* E);  // the waiting wall contacts
+  void add_wall_loads(size_t i, size_t w, double li, const Vec3& n, const models::ContactOutput& out, Vec3* F, Vec3* T,
+                  WallLoad* load, double* E) const;
   static constexpr size_t kBondChunk = 256;  // bonds a thread takes at a time
   void bond_forces(size_t b0, size_t b1, Vec3* F, Vec3* T, double* E);
   enum { kEDiss = 0, kEStored, kEWork, kEReleased, kEStride = 4 };

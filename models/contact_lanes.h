@@ -22,6 +22,14 @@ struct ContactLanes {
   // history slots of the lanes (slot s of lane k: h[s][k]), the law's whole layout
   static constexpr int kMaxSlots = 8;
   alignas(32) double h[kMaxSlots][kMax];
+
+  // The outputs start from zero (as a ContactOutput does): a law's kernels add to them.
+  void zero_outputs() {
+    for (int k = 0; k < count; ++k) {
+      fn[k] = 0.0, kn[k] = 0.0;
+      for (int d = 0; d < 3; ++d) ft[d][k] = 0.0, torque[d][k] = 0.0;
+    }
+  }
 };
 
 // (x0 y0 + x1 y1) + x2 y2: Eigen's order for a 3-vector dot product (and squaredNorm), so that the

@@ -24,6 +24,22 @@ struct ComposedEffect {
   std::unique_ptr<Effect> impl;
 };
 
+// A contact's inputs into the next lane of L (a wall contact: computed one at a time); returns the lane.
+inline int push_lane(ContactLanes& L, const ContactInput& in) {
+  const int k = L.count++;
+  for (int d = 0; d < 3; ++d) L.n[d][k] = in.n[d], L.v_rel[d][k] = in.v_rel[d], L.w_rel[d][k] = in.w_rel[d];
+  L.delta[k] = in.delta, L.r_eff[k] = in.r_eff, L.m_eff[k] = in.m_eff, L.roll_inertia[k] = in.roll_inertia;
+  return k;
+}
+
+// Lane k's outputs as one contact's (no energy terms: the lane form has none).
+inline ContactOutput lane_output(const ContactLanes& L, int k) {
+  ContactOutput out;
+  out.fn = L.fn[k];
+  for (int d = 0; d < 3; ++d) out.ft[d] = L.ft[d][k], out.torque[d] = L.torque[d][k];
+  return out;
+}
+
 class PairLaw {
  public:
   // Throws std::invalid_argument naming the unknown effect or the out-of-range parameter.

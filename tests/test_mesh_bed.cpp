@@ -135,3 +135,59 @@ TEST(MeshBed, TwoThreadRunsAreBitwiseIdentical) {
   ASSERT_EQ(a.size(), b.size());
   EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(double)));
 }
+
+// The mesh and planar-wall contacts of a law with a lane form wait in a batch and are evaluated as
+// vector instructions (MeshWalls::Batch, System::WallBatch); with the energy bookkeeping on, every
+// contact is evaluated at once, contact by contact, through the law's apply(). Both give the same
+// bits: the particles, the body's load, every triangle's force and the planar walls' loads, on 1 and
+// on 2 threads, over a fall onto faces, edges and corners of the box and onto a tilted plate and a
+// plane inside it.
+const char* kPlate = R"(
+[[walls]]
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "bed"
+[[walls]]
+point = [0.002, 0.001, 0.02]
+normal = [0.3, 0.2, 1.0]
+half_size = [0.004, 0.003]
+material = "bed"
+)";
+
+TEST(MeshBed, BatchedWallContactsEqualContactByContact) {
+  for (int threads : {1, 2}) {
+    auto run = [threads](bool one_by_one, size_t& contacts, int& plate_steps) {
+      auto sc = app::load_scenario_text(std::string(kBed) + kMesh + kPlate, "test", {"run.end_time=0.12"});
+      auto sim = app::build_simulation(sc, threads);
+      auto& sys = sim->system();
+      sys.set_track_energy(one_by_one);
+      contacts = 0;
+      plate_steps = 0;
+      while (sys.time() < sc.run.end_time) {
+        sys.step();
+        contacts += sys.wall_contacts();
+        plate_steps += sys.wall_loads()[1].force.norm() > 0;
+      }
+      EXPECT_EQ(sys.lost(), 0) << "particles escaped";
+      std::vector<double> state;
+      const auto& p = sys.particles();
+      for (size_t i = 0; i < p.size(); ++i)
+        for (int d = 0; d < 3; ++d) state.push_back(p.x[i][d]), state.push_back(p.v[i][d]), state.push_back(p.w[i][d]);
+      const auto& b = sys.mesh_bodies()[0];
+      for (int d = 0; d < 3; ++d) state.push_back(b.load.force[d]), state.push_back(b.load_total.torque[d]);
+      for (const auto& f : b.tri_force_total)
+        for (int d = 0; d < 3; ++d) state.push_back(f[d]);
+      for (size_t w = 0; w < sys.walls().size(); ++w)
+        for (int d = 0; d < 3; ++d) state.push_back(sys.wall_loads()[w].force[d]), state.push_back(sys.wall_loads()[w].torque[d]);
+      return state;
+    };
+    size_t ca = 0, cb = 0;
+    int pa = 0, pb = 0;
+    const auto a = run(true, ca, pa), b = run(false, cb, pb);
+    EXPECT_GT(pa, 1000) << "the plate is hardly touched";
+    EXPECT_GT(ca, 20000u) << "too few wall contacts to test anything";  // particle-steps in contact
+    EXPECT_EQ(ca, cb);
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(double))) << threads << " thread(s)";
+  }
+}
