@@ -247,33 +247,53 @@ DIBBLE_SIMD_VARIANTS(pair_geometry, (detail::PairEnds & e, models::ContactLanes&
 DIBBLE_SIMD_VARIANTS(pair_loads, (const models::ContactLanes& L, detail::PairEnds& e), loads_lanes, (L, e))
 }  // namespace
 
-// One particle-particle pair of the list. n points from j to i; lever arms r - delta/2 (contact
-// point at the middle of the overlap). i's force and torque go to Fi, Ti, j's to Fj, Tj
-// (compute_forces). The pair is always evaluated with the lower id as i: history slots (springs of
-// i relative to j) then keep their meaning when a rebuild stores the pair under the other
-// particle's row.
-// A touching pair is gathered into the batch (PairEnds); flush computes its contact.
-// Inlined into the pair loop (worth 9 % of the bed benchmark: GCC keeps it a call otherwise).
-[[gnu::always_inline]] inline void System::pair_contact(size_t i, size_t j, double* hist, uint8_t& touch,
-                                                        PairBatch& b, Vec3* Fi, Vec3* Ti, Vec3* Fj, Vec3* Tj,
-                                                        double* E) {
-  const double* xi = p_.x[i].data();
-  const double* xj = p_.x[j].data();
-  double d[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
-  const double rs = p_.r[i] + p_.r[j];
-  const double dist2 = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2];  // Eigen's squaredNorm
-  if (dist2 >= rs * rs) {  // most listed pairs: decided without reading more of j
-    if (touch) {
-      touch = 0;
+// The touching pairs of one particle's row of the list, found without a branch per pair: each
+// listed pair's distance is tested and its index written to the next place, which advances only
+// when the pair touches (whether a listed pair touches is close to a coin toss in a dense bed: as a
+// branch it was mispredicted about every other pair). A contact that ended forgets its history here.
+// The touching pairs keep the list's order, so the batches and every sum are those of before.
+struct System::RowHits {
+  static constexpr int kMax = 64;  // a longer row is taken in parts
+  uint32_t k[kMax];
+};
+
+[[gnu::always_inline]] inline int System::row_hits(size_t i, uint32_t k0, uint32_t k1, RowHits& h) {
+  const double* X = p_.x.front().data();
+  const double* R = p_.r.data();
+  const double xi0 = X[3 * i], xi1 = X[3 * i + 1], xi2 = X[3 * i + 2], ri = R[i];
+  const uint32_t* partner = nl_.partner.data();
+  uint8_t* touch = nl_.touch.data();
+  int n = 0;
+  for (uint32_t k = k0; k < k1; ++k) {
+    const uint32_t j = partner[k];
+    const double d0 = xi0 - X[3 * j], d1 = xi1 - X[3 * j + 1], d2 = xi2 - X[3 * j + 2];
+    const double rs = ri + R[j];
+    const double dist2 = (d0 * d0 + d1 * d1) + d2 * d2;  // Eigen's squaredNorm
+    const bool hit = !(dist2 >= rs * rs);
+    h.k[n] = k;
+    n += hit;
+    if (touch[k] && !hit) {  // the contact ended (rare): forget its history
+      touch[k] = 0;
+      double* hist = nl_.hist.data() + size_t(k) * hist_stride_;
       std::fill(hist, hist + hist_stride_, 0.0);
     }
-    return;
   }
+  return n;
+}
+
+// A touching pair of the list (d = x_i - x_j, dist2 = |d|^2, rs = r_i + r_j). n points from j to i;
+// lever arms r - delta/2 (contact point at the middle of the overlap). i's force and torque go to
+// Fi, Ti, j's to Fj, Tj (compute_forces). The pair is always evaluated with the lower id as i:
+// history slots (springs of i relative to j) then keep their meaning when a rebuild stores the pair
+// under the other particle's row. The pair is gathered into the batch (PairEnds); flush computes
+// its contact.
+[[gnu::always_inline]] inline void System::pair_contact(size_t i, size_t j, double* d, double dist2, double rs,
+                                                        double* hist, PairBatch& b, Vec3* Fi, Vec3* Ti, Vec3* Fj,
+                                                        Vec3* Tj, double* E) {
   if (p_.id[i] > p_.id[j]) {  // -(a - b) is (b - a) exactly
     std::swap(i, j), std::swap(Fi, Fj), std::swap(Ti, Tj);
-    for (double& c : d) c = -c;
+    for (int c = 0; c < 3; ++c) d[c] = -d[c];
   }
-  touch = 1;
   const models::PairLaw* law = model_.law(p_.mat[i], p_.mat[j]);
   if (b.n == PairBatch::kSize || (b.n > 0 && law != b.law)) flush(b, E);
   b.law = law;
@@ -575,6 +595,8 @@ void System::forces_and_kick(double h) {
   for (int t = 0; t < nt; ++t)
     if (hi[t] > lo[t] && tf_[t].size() != n) tf_[t].resize(n), tt_[t].resize(n);
 
+  const int pair_way = pair_tuner_.next();
+  double pair_seconds = 0;
 #pragma omp parallel num_threads(nt)
   {
     const int tid = omp_get_thread_num();
@@ -596,13 +618,51 @@ void System::forces_and_kick(double h) {
     // sums on one cache line: written per contact, that false sharing cost 30 % at 2 threads).
     double E[kEStride] = {};
     PairBatch batch;
-    for (size_t i = b; i < e; ++i)
-      for (uint32_t k = nl_.offsets[i]; k < nl_.offsets[i + 1]; ++k) {
-        const uint32_t j = nl_.partner[k];
-        const bool own = j < e;
-        pair_contact(i, j, hist + k * hist_stride_, nl_.touch[k], batch, F, T, own ? F : FS, own ? T : TS, E);
-      }
+    // Two ways to visit the touching pairs, in the list's order both (the same bits, whichever
+    // runs): a branch per listed pair (way 0), or the rows' touching pairs found first without one
+    // (way 1, row_hits). The tuner times them on thread 0 (dem/loop_tuner.h).
+    const double t_pairs = tid == 0 ? omp_get_wtime() : 0.0;
+    auto contact = [&](size_t i, uint32_t k) {
+      const uint32_t j = nl_.partner[k];
+      const bool own = j < e;
+      nl_.touch[k] = 1;
+      const double *xi = p_.x[i].data(), *xj = p_.x[j].data();
+      double d[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
+      const double dist2 = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2];  // Eigen's squaredNorm
+      pair_contact(i, j, d, dist2, p_.r[i] + p_.r[j], hist + k * hist_stride_, batch, F, T, own ? F : FS,
+                   own ? T : TS, E);
+    };
+    if (pair_way == 0) {
+      for (size_t i = b; i < e; ++i)
+        for (uint32_t k = nl_.offsets[i]; k < nl_.offsets[i + 1]; ++k) {
+          const uint32_t j = nl_.partner[k];
+          const double *xi = p_.x[i].data(), *xj = p_.x[j].data();
+          double d[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
+          const double rs = p_.r[i] + p_.r[j];
+          const double dist2 = (d[0] * d[0] + d[1] * d[1]) + d[2] * d[2];  // Eigen's squaredNorm
+          if (dist2 >= rs * rs) {  // most listed pairs: decided without reading more of j
+            if (nl_.touch[k]) {    // the contact ended: forget its history
+              nl_.touch[k] = 0;
+              std::fill(hist + k * hist_stride_, hist + (k + 1) * hist_stride_, 0.0);
+            }
+            continue;
+          }
+          nl_.touch[k] = 1;
+          const bool own = j < e;
+          pair_contact(i, j, d, dist2, rs, hist + k * hist_stride_, batch, F, T, own ? F : FS, own ? T : TS, E);
+        }
+    } else {
+      RowHits hits;
+      for (size_t i = b; i < e; ++i)
+        for (uint32_t k0 = nl_.offsets[i], k1 = nl_.offsets[i + 1]; k0 < k1; k0 += RowHits::kMax) {
+          const int nh = row_hits(i, k0, std::min<uint32_t>(k1, k0 + RowHits::kMax), hits);
+          // (The distance again in contact(): the same operations, so the same bits; j's row is in
+          // L1 now, which is cheaper than keeping it for every listed pair.)
+          for (int h = 0; h < nh; ++h) contact(i, hits.k[h]);
+        }
+    }
     flush(batch, E);
+    if (tid == 0) pair_seconds = (omp_get_wtime() - t_pairs) / double(std::max<uint32_t>(1, nl_.offsets[e] - nl_.offsets[b]));
     WallBatch wbatch;
     for (size_t w = 0; w < nw; ++w) {
       const uint32_t bit = 1u << std::min<size_t>(w, 31);
@@ -646,6 +706,7 @@ void System::forces_and_kick(double h) {
         p_.w[i] += h * p_.inv_i[i] * p_.t[i];
       }
   }
+  pair_tuner_.record(pair_way, pair_seconds);
   if (nb && std::any_of(bonds_.breaking.begin(), bonds_.breaking.end(), [](uint8_t x) { return x != 0; }))
     bonds_.remove_broken(p_, time_);
   // New bonds start from zero force and first count the displacement after this evaluation.

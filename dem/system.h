@@ -7,6 +7,7 @@
 
 #include "bonds.h"
 #include "contact_law.h"
+#include "loop_tuner.h"
 #include "mesh_walls.h"
 #include "neighbor.h"
 #include "particles.h"
@@ -85,6 +86,9 @@ class System {
   };
   const EnergyBook& energy() const { return energy_; }
   void set_track_energy(bool on) { s_.track_energy = on; }
+  // The pair loop's way (dem/loop_tuner.h): 0 a branch per listed pair, 1 the touching pairs found
+  // first, -1 the faster one, timed on the run (the default). The same results whichever.
+  void fix_pair_way(int way) { pair_tuner_.fix(way); }
   // Stability of the contact network as it is now: omega_max dt with omega_max a Gershgorin bound
   // of the highest frequency of the particles (translation and rotation) held by their pair
   // contacts' Hertz normal springs k_n = dF/dd = 2 E* sqrt(R* d) (Johnson 1985, eq. 4.23
@@ -124,8 +128,10 @@ class System {
   // block in the same parallel region (one fork-join less per step).
   void forces_and_kick(double h);
   struct PairBatch;
-  void pair_contact(size_t i, size_t j, double* hist, uint8_t& touch, PairBatch& b, Vec3* Fi, Vec3* Ti, Vec3* Fj,
-                    Vec3* Tj, double* E);
+  struct RowHits;
+  int row_hits(size_t i, uint32_t k0, uint32_t k1, RowHits& h);  // touching pairs among list entries [k0, k1)
+  void pair_contact(size_t i, size_t j, double* d, double dist2, double rs, double* hist, PairBatch& b, Vec3* Fi,
+                    Vec3* Ti, Vec3* Fj, Vec3* Tj, double* E);
   void flush(PairBatch& b, double* E);  // evaluates the batch's contact law and adds its forces
   struct WallBatch;
   void wall_force(size_t i, size_t w, double dist, Vec3* F, Vec3* T, WallLoad* load, size_t& contacts, double* E,
@@ -161,6 +167,7 @@ class System {
   std::vector<size_t> reach_;  // per thread: one past the highest slot its block's pairs write
   size_t blocks_for_ = 0;      // particle count block_ was made for; 0: to be made
   std::vector<double> te_;                  // per-thread energy sums, kEStride each
+  LoopTuner pair_tuner_;  // the pair loop's way (forces_and_kick)
   EnergyBook energy_;
   int hist_stride_ = 0;
   size_t wall_contacts_ = 0;

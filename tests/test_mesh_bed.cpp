@@ -191,3 +191,32 @@ TEST(MeshBed, BatchedWallContactsEqualContactByContact) {
     EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(double))) << threads << " thread(s)";
   }
 }
+
+// The pair loop's two ways (dem/loop_tuner.h: a branch per listed pair, or each row's touching
+// pairs found first) over the fill falling into the planar box and settling (contacts start and
+// end, about half of the listed pairs touch): the positions, velocities and spins after 0.1 s with
+// each way forced and with the tuner choosing, on 1 and on 2 threads, are the same bits.
+TEST(PairLoop, WaysGiveTheSameBits) {
+  for (int threads : {1, 2}) {
+    auto run = [&](int way, double& coordination) {
+      auto sc = app::load_scenario_text(std::string(kBed) + kPlanar, "test", {"run.end_time=0.1"});
+      auto sim = app::build_simulation(sc, threads);
+      auto& sys = sim->system();
+      sys.fix_pair_way(way);
+      while (sys.time() < sc.run.end_time) sys.step();
+      coordination = sys.coordination_number();
+      std::vector<double> state;
+      const auto& p = sys.particles();
+      for (size_t i = 0; i < p.size(); ++i)
+        for (int d = 0; d < 3; ++d) state.push_back(p.x[i][d]), state.push_back(p.v[i][d]), state.push_back(p.w[i][d]);
+      return state;
+    };
+    double c0 = 0, c1 = 0, ct = 0;
+    const auto a = run(0, c0), b = run(1, c1), t = run(-1, ct);
+    EXPECT_GT(c0, 2.0) << "a bed with contacts";
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_EQ(a.size(), t.size());
+    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(double))) << threads << " thread(s)";
+    EXPECT_EQ(0, std::memcmp(a.data(), t.data(), a.size() * sizeof(double))) << threads << " thread(s)";
+  }
+}
