@@ -4,7 +4,7 @@
 # Prints particle-steps per second, their ratio, and each code's final bed height and kinetic energy.
 # This machine's speed comes and goes (shared cores): each code runs REPEAT times (default 3),
 # alternating with the other, and the table gives each code's median rate; the ratio is of medians.
-# Usage: bench/compare_liggghts.sh [--mesh] [WARMUP MEASURED]   (default 4000 10000; REPEAT=n in the environment)
+# Usage: bench/compare_liggghts.sh [--mesh] [WARMUP MEASURED]   (default 4000 10000; REPEAT=n, DIBBLE=binary in the environment)
 #   --mesh: the same bed inside an open-top box mesh of 2,496 triangles (issue #3): dibble's mesh
 #           walls vs LIGGGHTS fix mesh/surface + wall/gran on the same STL, which dibble exports.
 #   --dense: the dense polydisperse case (issue #17; examples/bench_dense.toml, default 10000 5000):
@@ -19,7 +19,7 @@ if [ "${1:-}" = "--dense" ]; then CASE=dense; shift; fi
 # dense: the punch's motion table fixes the warm-up and the measured steps.
 if [ "$CASE" = dense ]; then WARM=10000; MEAS=5000; else WARM=${1:-4000}; MEAS=${2:-10000}; fi
 REPEAT=${REPEAT:-3}
-DIBBLE=./build/app/dibble
+DIBBLE=${DIBBLE:-./build/app/dibble}  # another binary for an A/B: DIBBLE=path
 [ -x "$DIBBLE" ] || { echo "build dibble first (bash scripts/build.sh)"; exit 1; }
 command -v liggghts >/dev/null || { echo "liggghts missing: bash scripts/install-deps.sh"; exit 1; }
 work=$(mktemp -d)
