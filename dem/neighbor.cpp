@@ -139,8 +139,11 @@ void NeighborList::build(const Particles& p, const CellGrid& g, const std::vecto
             const int x = cx + dx;
             if (x < 0 || x >= g.nx) continue;
             const int cc = (z * g.ny + y) * g.nx + x;
-            for (uint32_t j = cell_start[g.rank[cc]]; j < cell_start[g.rank[cc] + 1]; ++j) {
-              if (j <= i) continue;
+            // Only partners after i (j > i): slots are sorted by cell, so about half of the 27
+            // cells lie wholly before i and are skipped without visiting their particles.
+            const uint32_t j1 = cell_start[g.rank[cc] + 1];
+            if (j1 <= i + 1) continue;
+            for (uint32_t j = std::max<uint32_t>(cell_start[g.rank[cc]], static_cast<uint32_t>(i + 1)); j < j1; ++j) {
               const double cut = p.r[i] + p.r[j] + skin;
               if ((p.x[i] - p.x[j]).squaredNorm() < cut * cut) mp.push_back(j);
             }
@@ -159,22 +162,30 @@ void NeighborList::build(const Particles& p, const CellGrid& g, const std::vecto
   }
   offsets.assign(n + 1, 0);
   for (size_t i = 0; i < n; ++i) offsets[i + 1] = offsets[i] + count[i];
-  partner.clear();
-  hist.clear();
-  touch.clear();
+  const size_t total = offsets[n];
   // With a quarter to spare: a bed that is still compacting grows its list build after build.
-  const size_t room = offsets[n] + offsets[n] / 4;
-  if (partner.capacity() < offsets[n]) partner.reserve(room);
-  if (hist.capacity() < size_t(offsets[n]) * hist_stride) hist.reserve(room * hist_stride);
-  if (touch.capacity() < offsets[n]) touch.reserve(room);
-  for (int t = 0; t < nt; ++t) {  // static schedule: thread t holds a contiguous block of rows
-    partner.insert(partner.end(), t_partner[t].begin(), t_partner[t].end());
-    hist.insert(hist.end(), t_hist[t].begin(), t_hist[t].end());
-    touch.insert(touch.end(), t_touch[t].begin(), t_touch[t].end());
+  const size_t room = total + total / 4;
+  if (partner.capacity() < total) partner.reserve(room);
+  if (hist.capacity() < total * hist_stride) hist.reserve(room * hist_stride);
+  if (touch.capacity() < total) touch.reserve(room);
+  partner.resize(total);
+  hist.resize(total * hist_stride);
+  touch.resize(total);
+  partner_id_.resize(total);
+  // The threads' parts in thread order (static schedule: thread t holds a contiguous block of
+  // rows), each copied by its own thread (several MB of history a build: serially, the other
+  // thread waited).
+  std::vector<size_t> from(nt + 1, 0);
+  for (int t = 0; t < nt; ++t) from[t + 1] = from[t] + t_partner[t].size();
+#pragma omp parallel num_threads(nt)
+  {
+    const int t = omp_get_thread_num();
+    std::copy(t_partner[t].begin(), t_partner[t].end(), partner.begin() + from[t]);
+    std::copy(t_hist[t].begin(), t_hist[t].end(), hist.begin() + from[t] * hist_stride);
+    std::copy(t_touch[t].begin(), t_touch[t].end(), touch.begin() + from[t]);
+    for (size_t k = from[t]; k < from[t + 1]; ++k) partner_id_[k] = p.id[partner[k]];
   }
   row_id_ = p.id;
-  partner_id_.resize(partner.size());
-  for (size_t k = 0; k < partner.size(); ++k) partner_id_[k] = p.id[partner[k]];
 }
 
 }  // namespace dibble::dem
