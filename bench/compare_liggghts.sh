@@ -20,7 +20,7 @@ if [ "${1:-}" = "--dense" ]; then CASE=dense; shift; fi
 if [ "$CASE" = dense ]; then WARM=10000; MEAS=5000; else WARM=${1:-4000}; MEAS=${2:-10000}; fi
 REPEAT=${REPEAT:-3}
 DIBBLE=${DIBBLE:-./build/app/dibble}  # another binary for an A/B: DIBBLE=path
-[ -x "$DIBBLE" ] || { echo "build dibble first (bash scripts/build.sh)"; exit 1; }
+[ -x "$DIBBLE" ] || { echo "compare_liggghts.sh: DIBBLE=$DIBBLE is not an executable (build dibble first: bash scripts/build.sh, or set DIBBLE to a dibble binary)" >&2; exit 1; }
 command -v liggghts >/dev/null || { echo "liggghts missing: bash scripts/install-deps.sh"; exit 1; }
 work=$(mktemp -d)
 N=10115

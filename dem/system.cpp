@@ -420,7 +420,7 @@ void System::flush(WallBatch& wb, Vec3* F, Vec3* T, WallLoad* load, double* E) {
 
 // A wall contact's force and torque on particle i, its energy terms and the wall's reaction.
 void System::add_wall_loads(size_t i, size_t w, double li, const Vec3& n, const models::ContactOutput& out, Vec3* F,
-                        Vec3* T, WallLoad* load, double* E) const {
+                            Vec3* T, WallLoad* load, double* E) const {
   const PlaneWall& wall = walls_[w];
   const Vec3 wp = wall.point_at(time_);
   const Vec3 fi = out.fn * n + out.ft;
