@@ -61,6 +61,10 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # Neither changes a result (no errno is read after a math call, no floating-point trap is enabled);
 # both let GCC vectorise loops with square roots and selects (core/simd_variants.h).
 add_compile_options(-fno-math-errno -fno-trapping-math)
+# No fused multiply-add unless written: GCC contracts a * b + c into one by default wherever the
+# target has FMA (the AVX-512 variants of core/simd_variants.h do; so do other architectures), and
+# one rounding instead of two would make results depend on the machine.
+add_compile_options(-ffp-contract=off)
 
 # Version string and git describe, recorded in every results file.
 execute_process(COMMAND git describe --always --dirty WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}

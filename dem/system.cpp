@@ -1,5 +1,6 @@
 #include "system.h"
 
+#include "lane_transpose.h"
 #include "simd_variants.h"
 
 #include <omp.h>
@@ -153,11 +154,11 @@ struct PairEnds {
 struct System::PairBatch {
   static constexpr int kSize = detail::PairEnds::kSize;
   struct Pending {
-    uint32_t i, j;
     Vec3 *Fi, *Ti, *Fj, *Tj;
   };
   const models::PairLaw* law = nullptr;
   int n = 0;
+  uint32_t i[kSize], j[kSize];  // the slots (i the lower id): velocities gathered at the flush
   detail::PairEnds ends;
   models::ContactLanes lanes;
   models::ContactInput in[kSize];  // the laws without a lane form, or with the energy bookkeeping
@@ -299,15 +300,11 @@ struct System::RowHits {
   b.law = law;
   const int k = b.n++;
   detail::PairEnds& e = b.ends;
-  const double *vi = p_.v[i].data(), *vj = p_.v[j].data(), *wi = p_.w[i].data(), *wj = p_.w[j].data();
-  for (int c = 0; c < 3; ++c) {
-    e.d[c][k] = d[c];
-    e.vi[c][k] = vi[c], e.vj[c][k] = vj[c], e.wi[c][k] = wi[c], e.wj[c][k] = wj[c];
-  }
+  for (int c = 0; c < 3; ++c) e.d[c][k] = d[c];
   e.dist2[k] = dist2, e.rs[k] = rs;
-  e.ri[k] = p_.r[i], e.rj[k] = p_.r[j], e.mi[k] = p_.m[i], e.mj[k] = p_.m[j];
+  b.i[k] = static_cast<uint32_t>(i), b.j[k] = static_cast<uint32_t>(j);
   b.hist[k] = hist;
-  b.pending[k] = {static_cast<uint32_t>(i), static_cast<uint32_t>(j), Fi, Ti, Fj, Tj};
+  b.pending[k] = {Fi, Ti, Fj, Tj};
 }
 
 void System::flush(PairBatch& b, double* E) {
@@ -316,6 +313,11 @@ void System::flush(PairBatch& b, double* E) {
   detail::PairEnds& e = b.ends;
   L.count = b.n;
   L.dt = s_.dt;
+  // The two ends' velocities, two pairs at a time (core/lane_transpose.h), and their sizes.
+  const double *V = p_.v.front().data(), *W = p_.w.front().data();
+  gather3_all<4, PairBatch::kSize>(b.n, {b.i, b.j, b.i, b.j}, {V, V, W, W}, {e.vi, e.vj, e.wi, e.wj});
+  for (int k = 0; k < b.n; ++k) e.ri[k] = p_.r[b.i[k]], e.rj[k] = p_.r[b.j[k]];
+  for (int k = 0; k < b.n; ++k) e.mi[k] = p_.m[b.i[k]], e.mj[k] = p_.m[b.j[k]];
   pair_geometry(e, L);
   L.zero_outputs();
   if (b.law->has_lanes() && !s_.track_energy) {
@@ -339,9 +341,30 @@ void System::flush(PairBatch& b, double* E) {
     }
   }
   pair_loads(L, e);
-  for (int k = 0; k < b.n; ++k) {
+  int k = 0;
+#if defined(__SSE2__)
+  // Two pairs' loads out of the lanes at a time, each added as an (x, y) pair and z (core/lane_transpose.h).
+  auto add = [](double* to, __m128d xy, double z) { _mm_storeu_pd(to, _mm_add_pd(_mm_loadu_pd(to), xy)), to[2] += z; };
+  auto sub = [](double* to, __m128d xy, double z) { _mm_storeu_pd(to, _mm_sub_pd(_mm_loadu_pd(to), xy)), to[2] -= z; };
+  for (; k + 1 < b.n; k += 2) {
+    __m128d f[2], ti[2], tj[2];
+    double fz[2], tiz[2], tjz[2];
+    lane_pairs(e.f, k, f[0], f[1], fz[0], fz[1]);
+    lane_pairs(e.ti, k, ti[0], ti[1], tiz[0], tiz[1]);
+    lane_pairs(e.tj, k, tj[0], tj[1], tjz[0], tjz[1]);
+    for (int h = 0; h < 2; ++h) {
+      const PairBatch::Pending& c = b.pending[k + h];
+      const uint32_t i = b.i[k + h], j = b.j[k + h];
+      add(c.Fi[i].data(), f[h], fz[h]);
+      sub(c.Fj[j].data(), f[h], fz[h]);
+      add(c.Ti[i].data(), ti[h], tiz[h]);
+      add(c.Tj[j].data(), tj[h], tjz[h]);
+    }
+  }
+#endif
+  for (; k < b.n; ++k) {
     const PairBatch::Pending& c = b.pending[k];
-    double *fi = c.Fi[c.i].data(), *fj = c.Fj[c.j].data(), *ti = c.Ti[c.i].data(), *tj = c.Tj[c.j].data();
+    double *fi = c.Fi[b.i[k]].data(), *fj = c.Fj[b.j[k]].data(), *ti = c.Ti[b.i[k]].data(), *tj = c.Tj[b.j[k]].data();
     for (int d = 0; d < 3; ++d) {
       fi[d] += e.f[d][k];
       fj[d] -= e.f[d][k];
@@ -471,6 +494,61 @@ DIBBLE_LANES inline void bond_kinematics_lanes(models::BondBatch& b, BondEnds& e
   }
 }
 
+// Bond k's force on i and j (-f) and torques added, in bond order: i's sums (cur, fi, ti) kept over
+// its run of bonds (the bonds are sorted by i), j's added in place. (j > i: never the run's i.)
+void add_bond_loads(int nk, const uint32_t* I, const uint32_t* J, const BondEnds& e, double* F, double* T,
+                    size_t& cur, double (&fi)[3], double (&ti)[3]) {
+#if defined(__SSE2__)
+  // (x, y) as one pair, z alone (lane_transpose.h): the same additions, two components an instruction.
+  __m128d fxy = _mm_loadu_pd(fi), txy = _mm_loadu_pd(ti);
+  double fz = fi[2], tz = ti[2];
+  auto one = [&](uint32_t i, uint32_t j, __m128d f, double f2, __m128d a, double a2, __m128d c, double c2) {
+    if (i != cur) {
+      if (cur != SIZE_MAX) {
+        double *pf = F + 3 * cur, *pt = T + 3 * cur;
+        _mm_storeu_pd(pf, fxy), _mm_storeu_pd(pt, txy), pf[2] = fz, pt[2] = tz;
+      }
+      cur = i;
+      const double *pf = F + 3 * cur, *pt = T + 3 * cur;
+      fxy = _mm_loadu_pd(pf), txy = _mm_loadu_pd(pt), fz = pf[2], tz = pt[2];
+    }
+    fxy = _mm_add_pd(fxy, f), fz += f2;
+    txy = _mm_add_pd(txy, a), tz += a2;
+    double *pf = F + 3 * size_t(j), *pt = T + 3 * size_t(j);
+    _mm_storeu_pd(pf, _mm_sub_pd(_mm_loadu_pd(pf), f)), pf[2] -= f2;
+    _mm_storeu_pd(pt, _mm_add_pd(_mm_loadu_pd(pt), c)), pt[2] += c2;
+  };
+  int k = 0;
+  for (; k + 1 < nk; k += 2) {
+    __m128d f0, f1, a0, a1, c0, c1;
+    double fz0, fz1, az0, az1, cz0, cz1;
+    lane_pairs(e.f, k, f0, f1, fz0, fz1);
+    lane_pairs(e.ti, k, a0, a1, az0, az1);
+    lane_pairs(e.tj, k, c0, c1, cz0, cz1);
+    one(I[k], J[k], f0, fz0, a0, az0, c0, cz0);
+    one(I[k + 1], J[k + 1], f1, fz1, a1, az1, c1, cz1);
+  }
+  if (k < nk)
+    one(I[k], J[k], _mm_setr_pd(e.f[0][k], e.f[1][k]), e.f[2][k], _mm_setr_pd(e.ti[0][k], e.ti[1][k]), e.ti[2][k],
+        _mm_setr_pd(e.tj[0][k], e.tj[1][k]), e.tj[2][k]);
+  _mm_storeu_pd(fi, fxy), _mm_storeu_pd(ti, txy), fi[2] = fz, ti[2] = tz;
+#else
+  for (int k = 0; k < nk; ++k) {
+    if (I[k] != cur) {
+      if (cur != SIZE_MAX)
+        for (int d = 0; d < 3; ++d) F[3 * cur + d] = fi[d], T[3 * cur + d] = ti[d];
+      cur = I[k];
+      for (int d = 0; d < 3; ++d) fi[d] = F[3 * cur + d], ti[d] = T[3 * cur + d];
+    }
+    const size_t j = 3 * size_t(J[k]);
+    for (int d = 0; d < 3; ++d) {
+      fi[d] += e.f[d][k], ti[d] += e.ti[d][k];
+      F[j + d] -= e.f[d][k], T[j + d] += e.tj[d][k];
+    }
+  }
+#endif
+}
+
 DIBBLE_SIMD_VARIANTS(bond_kinematics, (models::BondBatch & b, BondEnds & e), bond_kinematics_lanes, (b, e))
 DIBBLE_SIMD_VARIANTS(bond_loads, (const models::BondBatch& b, BondEnds& e), loads_lanes, (b, e))
 }  // namespace
@@ -487,23 +565,21 @@ void System::bond_forces(size_t b0, size_t b1, Vec3* F, Vec3* T, double* E) {
   const double* X = p_.x.front().data();
   const double* V = p_.v.front().data();
   const double* W = p_.w.front().data();
+  const double* R = p_.r.data();
   double* Fd = F->data();
   double* Td = T->data();
   // The bonds are sorted by si: particle i's force and torque stay in registers over its run.
   size_t cur = SIZE_MAX;
   double fi[3] = {}, ti[3] = {};
   for (size_t first = b0; first < b1;) {
-    const models::PairLaw* law = bonds_.law[first];
-    int nk = 0;
-    for (; nk < kB && first + nk < b1 && bonds_.law[first + nk] == law; ++nk) {
-      const size_t b = first + nk, i = bonds_.si[b], j = bonds_.sj[b];
-      for (int d = 0; d < 3; ++d) {
-        ends.xi[d][nk] = X[3 * i + d], ends.xj[d][nk] = X[3 * j + d];
-        ends.vi[d][nk] = V[3 * i + d], ends.vj[d][nk] = V[3 * j + d];
-        ends.wi[d][nk] = W[3 * i + d], ends.wj[d][nk] = W[3 * j + d];
-      }
-      batch.ri[nk] = p_.r[i], batch.rj[nk] = p_.r[j];
-    }
+    const models::PairLaw* const* laws = bonds_.law.data() + first;
+    const int most = static_cast<int>(std::min<size_t>(kB, b1 - first));
+    int nk = 1;
+    while (nk < most && laws[nk] == laws[0]) ++nk;
+    const models::PairLaw* law = laws[0];
+    const uint32_t *I = bonds_.si.data() + first, *J = bonds_.sj.data() + first;
+    gather3_all<6, kB>(nk, {I, J, I, J, I, J}, {X, X, V, V, W, W}, {ends.xi, ends.xj, ends.vi, ends.vj, ends.wi, ends.wj});
+    for (int k = 0; k < nk; ++k) batch.ri[k] = R[I[k]], batch.rj[k] = R[J[k]];
     batch.count = nk;
     // The next batch's bond states (64 bytes a bond, a stream of several MB that the hardware
     // prefetcher here did not keep ahead of): asked for now, used a batch later.
@@ -516,6 +592,15 @@ void System::bond_forces(size_t b0, size_t b1, Vec3* F, Vec3* T, double* E) {
     bond_kinematics(batch, ends);
     law->bond()->step_batch(batch, bonds_.state.data() + first * bonds_.stride(), bonds_.stride());
     bond_loads(batch, ends);
+    // Almost always no bond of the batch breaks and the energies are not kept: then the same sums
+    // without a test per bond (E is left as it is: the stored energies are 0 then).
+    bool intact = !batch.energy;
+    for (int k = 0; k < nk; ++k) intact &= batch.brk[k] == models::BondBreak::None;
+    if (intact) {
+      add_bond_loads(nk, I, J, ends, Fd, Td, cur, fi, ti);
+      first += nk;
+      continue;
+    }
     for (int k = 0; k < nk; ++k) {
       const size_t b = first + k;
       if (batch.brk[k] != models::BondBreak::None) {

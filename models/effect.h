@@ -135,7 +135,7 @@ class BondEffect : public Effect {
   virtual BondBreak step(const BondInput& in, BondOutput& out, double* state) const = 0;
   // The same for a batch of consecutive bonds of this law, bond k's state at state + k * stride.
   // Outputs, break flags and the intact bonds' states must equal step()'s bit for bit (the solver
-  // calls only this; the test BondBatch.EqualsOneByOneInBothSimdVariants holds
+  // calls only this; the test BondBatch.EqualsOneByOneInEverySimdVariant holds
   // the parallel bond to it); a broken bond's state
   // is left unspecified (the solver removes it). Laws override it to run each stage as one loop over
   // the batch (SIMD lanes across bonds).

@@ -82,8 +82,11 @@ class Fused final : public Effect {
       for_slots([&](int s) {
         for (int k = 0; k < n; ++k) L.h[s][k] = hist[k][offset + s];
       });
-      if (::dibble::simd_use_avx2) lanes_avx2(L);
-      else lanes_base(L);
+      switch (::dibble::simd_variant) {
+        case ::dibble::SimdVariant::Avx512: lanes_avx512(L); break;
+        case ::dibble::SimdVariant::Avx2: lanes_avx2(L); break;
+        default: lanes_base(L);
+      }
       for_slots([&](int s) {
         for (int k = 0; k < n; ++k) hist[k][offset + s] = L.h[s][k];
       });
@@ -103,8 +106,10 @@ class Fused final : public Effect {
     if constexpr ((HasLanes<K> && ...)) (std::get<I>(k_).apply_lanes(L, off_[I]), ...);
   }
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(DIBBLE_NO_SIMD_VARIANTS)
+  [[gnu::target("avx512f"), gnu::noinline]] void lanes_avx512(ContactLanes& L) const { lanes_all(L, std::index_sequence_for<K...>{}); }
   [[gnu::target("avx2"), gnu::noinline]] void lanes_avx2(ContactLanes& L) const { lanes_all(L, std::index_sequence_for<K...>{}); }
 #else
+  void lanes_avx512(ContactLanes& L) const { lanes_all(L, std::index_sequence_for<K...>{}); }
   void lanes_avx2(ContactLanes& L) const { lanes_all(L, std::index_sequence_for<K...>{}); }
 #endif
   [[gnu::noinline]] void lanes_base(ContactLanes& L) const { lanes_all(L, std::index_sequence_for<K...>{}); }

@@ -93,26 +93,26 @@ int expect_same(const Case& ref, const Case& got, const char* what) {
 
 }  // namespace
 
-TEST(BondBatch, EqualsOneByOneInBothSimdVariants) {
+TEST(BondBatch, EqualsOneByOneInEverySimdVariant) {
   std::mt19937_64 rng(20261215);
   // Strengths that about a third of the random bonds exceed, in tension or in shear.
   const auto law = parallel_bond(2e5, 2e5);
-  const bool had = simd_use_avx2;
+  const SimdVariant had = simd_variant;
   int broken = 0, cases = 0;
-  for (bool avx2 : {false, true}) {
-    if (avx2 && !simd_has_avx2()) continue;  // this machine runs the baseline variant only
-    simd_use_avx2 = avx2;
+  for (SimdVariant variant : {SimdVariant::Baseline, SimdVariant::Avx2, SimdVariant::Avx512}) {
+    if (!simd_available(variant)) continue;  // this machine cannot run it
+    simd_variant = variant;
     for (bool energy : {false, true})
       for (int n : {1, 3, 8, 31, 32}) {
         const Case in = random_batch(rng, n, energy);
         const Case ref = one_by_one(*law, in);
         Case got = in;
         law->step_batch(got.batch, got.state.data(), 8);
-        broken += expect_same(ref, got, avx2 ? "avx2" : "baseline");
+        broken += expect_same(ref, got, simd_name(variant));
         ++cases;
       }
   }
-  simd_use_avx2 = had;
+  simd_variant = had;
   EXPECT_GT(broken, cases);  // both branches of the break test were exercised
 }
 

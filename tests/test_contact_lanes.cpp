@@ -76,7 +76,7 @@ void fused_lanes(const models::PairLaw& law, const std::vector<models::ContactIn
 // Both fusions with a lane form: hertz + mindlin + cdt and hertz + mindlin.
 class ContactLanes : public ::testing::TestWithParam<bool> {};
 
-TEST_P(ContactLanes, FusedBatchEqualsEffectsOneByOneInBothSimdVariants) {
+TEST_P(ContactLanes, FusedBatchEqualsEffectsOneByOneInEverySimdVariant) {
   models::Material soil = models::complete_material({"soil", 1452, 1e6, 0, 0.42});
   const models::ParamValues v{{"restitution", 0.45}, {"friction", 0.4}, {"rolling_friction", 0.3}};
   using models::Role;
@@ -88,11 +88,11 @@ TEST_P(ContactLanes, FusedBatchEqualsEffectsOneByOneInBothSimdVariants) {
   const int hs = fused.history_slots();
   ASSERT_EQ(hs, GetParam() ? 7 : 3);
   std::mt19937_64 rng(20261221);
-  const bool had = simd_use_avx2;
+  const SimdVariant had = simd_variant;
   int slides = 0, sticks = 0, variants = 0;
-  for (bool avx2 : {false, true}) {
-    if (avx2 && !simd_has_avx2()) continue;  // this machine runs the baseline variant only
-    simd_use_avx2 = avx2;
+  for (SimdVariant variant : {SimdVariant::Baseline, SimdVariant::Avx2, SimdVariant::Avx512}) {
+    if (!simd_available(variant)) continue;  // this machine cannot run it
+    simd_variant = variant;
     ++variants;
     for (int n = 1; n <= models::ContactLanes::kMax; ++n)
       for (int rep = 0; rep < 20; ++rep) {
@@ -103,7 +103,7 @@ TEST_P(ContactLanes, FusedBatchEqualsEffectsOneByOneInBothSimdVariants) {
         fused_lanes(fused, a.in, oa, pa);
         for (int k = 0; k < n; ++k) plain.apply(b.in[k], ob[k], b.hist[k].data());
         for (int k = 0; k < n; ++k) {
-          const std::string where = std::string(avx2 ? "avx2" : "baseline") + " n " + std::to_string(n) + " lane " +
+          const std::string where = std::string(simd_name(variant)) + " n " + std::to_string(n) + " lane " +
                                     std::to_string(k);
           ASSERT_TRUE(same_bits(oa[k].fn, ob[k].fn)) << where << ": " << oa[k].fn << " vs " << ob[k].fn;
           ASSERT_TRUE(same_bits(oa[k].kn, ob[k].kn)) << where;
@@ -116,7 +116,7 @@ TEST_P(ContactLanes, FusedBatchEqualsEffectsOneByOneInBothSimdVariants) {
         }
       }
   }
-  simd_use_avx2 = had;
+  simd_variant = had;
   EXPECT_GT(slides, 100 * variants);  // both sides of the Coulomb select were compared
   EXPECT_GT(sticks, 100 * variants);
 }

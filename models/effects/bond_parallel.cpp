@@ -22,6 +22,7 @@
 #include <cmath>
 
 #include "../effect.h"
+#include "lane_transpose.h"
 #include "simd_variants.h"
 #include "tangent_plane.h"
 
@@ -47,6 +48,10 @@ struct Work {
 };
 
 void load_state(int nb, const double* state, int stride, Work& w) {
+  if (stride == 8) {  // the law's own stride: two bonds at a time (core/lane_transpose.h)
+    double* const to[8] = {w.fn, w.f[0], w.f[1], w.f[2], w.mn, w.m[0], w.m[1], w.m[2]};
+    return gather_records(nb, state, to);
+  }
   for (int k = 0; k < nb; ++k) {
     const double* s = state + size_t(k) * stride;
     w.fn[k] = s[0], w.mn[k] = s[4];
@@ -55,6 +60,10 @@ void load_state(int nb, const double* state, int stride, Work& w) {
 }
 
 void store_state(int nb, const Work& w, double* state, int stride) {
+  if (stride == 8) {
+    const double* const from[8] = {w.fn, w.f[0], w.f[1], w.f[2], w.mn, w.m[0], w.m[1], w.m[2]};
+    return scatter_records(nb, from, state);
+  }
   for (int k = 0; k < nb; ++k) {
     double* s = state + size_t(k) * stride;
     s[0] = w.fn[k], s[4] = w.mn[k];
@@ -112,7 +121,26 @@ DIBBLE_LANES inline void advance_lanes(const Constants& c, BondBatch& b, Work& w
   }
 }
 
-DIBBLE_SIMD_VARIANTS(advance, (const Constants& c, BondBatch& b, Work& w), advance_lanes, (c, b, w))
+// Which bonds break (seed eq. 6, as in step(): tension first), and nothing from those that do.
+DIBBLE_LANES inline void break_lanes(const Work& w, BondBatch& b) {
+  const int nb = b.count;
+  auto tension = [&](int k) { return (w.a[k] < 0.0) | (w.tension[k] > w.a[k] * w.a[k]); };
+  auto shear = [&](int k) { return (w.b[k] < 0.0) | (w.shear[k] > w.b2area2[k]); };
+  for (int k = 0; k < nb; ++k)
+    b.brk[k] = static_cast<BondBreak>(tension(k) ? 1 : shear(k) ? 2 : 0);
+  for (int k = 0; k < nb; ++k) {  // (a broken bond's state is left as advanced: it is removed)
+    const bool broken = tension(k) | shear(k);
+    b.fn[k] = broken ? 0.0 : b.fn[k];
+    for (int d = 0; d < 3; ++d) b.ft[d][k] = broken ? 0.0 : b.ft[d][k], b.torque[d][k] = broken ? 0.0 : b.torque[d][k];
+  }
+}
+
+DIBBLE_LANES inline void advance_and_break_lanes(const Constants& c, BondBatch& b, Work& w) {
+  advance_lanes(c, b, w);
+  break_lanes(w, b);
+}
+
+DIBBLE_SIMD_VARIANTS(advance, (const Constants& c, BondBatch& b, Work& w), advance_and_break_lanes, (c, b, w))
 
 class ParallelBond final : public BondEffect {
  public:
@@ -167,17 +195,12 @@ class ParallelBond final : public BondEffect {
     if (b.energy)  // what a bond that breaks now releases
       for (int k = 0; k < b.count; ++k) b.stored[k] = energy(w.fn[k], w.ft(k), w.mn[k], w.mt(k));
     advance(c, b, w);
-    for (int k = 0; k < b.count; ++k) {  // which bonds break (seed eq. 6, as in step())
-      b.brk[k] = (w.a[k] < 0.0 || w.tension[k] > w.a[k] * w.a[k])     ? BondBreak::Tension
-                 : (w.b[k] < 0.0 || w.shear[k] > w.b2area2[k]) ? BondBreak::Shear
-                                                               : BondBreak::None;
-      if (b.brk[k] == BondBreak::None) {
-        b.stored[k] = b.energy ? energy(w.fn[k], w.ft(k), w.mn[k], w.mt(k)) : 0.0;
-        continue;
-      }
-      b.fn[k] = 0.0;  // a broken bond gives nothing (its state is left as advanced: it is removed)
-      for (int d = 0; d < 3; ++d) b.ft[d][k] = 0.0, b.torque[d][k] = 0.0;
-      if (!b.energy) b.stored[k] = 0.0;
+    // The stored energy: now for an intact bond, before the step for one that broke (what it released).
+    if (b.energy) {
+      for (int k = 0; k < b.count; ++k)
+        if (b.brk[k] == BondBreak::None) b.stored[k] = energy(w.fn[k], w.ft(k), w.mn[k], w.mt(k));
+    } else {
+      std::fill_n(b.stored, b.count, 0.0);
     }
     store_state(b.count, w, state, stride);
   }
