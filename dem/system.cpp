@@ -495,7 +495,8 @@ DIBBLE_LANES inline void bond_kinematics_lanes(models::BondBatch& b, BondEnds& e
 }
 
 // Bond k's force on i and j (-f) and torques added, in bond order: i's sums (cur, fi, ti) kept over
-// its run of bonds (the bonds are sorted by i), j's added in place. (j > i: never the run's i.)
+// its run of bonds (the bonds are sorted by i), j's added in place (a bond's j is never its own i, so
+// never the slot held in registers).
 void add_bond_loads(int nk, const uint32_t* I, const uint32_t* J, const BondEnds& e, double* F, double* T,
                     size_t& cur, double (&fi)[3], double (&ti)[3]) {
 #if defined(__SSE2__)
