@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "simd_variants.h"
 #include "scenario.h"
 
 namespace dibble::app {
@@ -24,7 +25,8 @@ int cmd_bench(const BenchOptions& o) {
   for (size_t i = 0; i < sys.particles().size(); ++i)
     top = std::max(top, sys.particles().x[i].z() + sys.particles().r[i]);
   const double n = double(sys.particles().size());
-  std::printf("dibble bench: %s, %d thread(s)\n", sc.name.c_str(), o.threads);
+  // (Which vector variant ran: all give the same bits, not the same speed; core/simd_variants.h.)
+  std::printf("dibble bench: %s, %d thread(s), lanes %s\n", sc.name.c_str(), o.threads, simd_name(simd_variant));
   std::printf("particles %zu  warm-up %ld  measured steps %ld  wall %.3f s\n", sys.particles().size(), o.warmup,
               o.steps, wall);
   std::printf("particle-steps/s %.4g  (per thread %.4g)\n", n * o.steps / wall, n * o.steps / wall / o.threads);
