@@ -75,6 +75,12 @@ inline void scatter_records(int nk, const double* const (&from)[R], double* to) 
 }
 
 #if defined(__SSE2__)
+// A 3-vector at p as its (x, y) pair and z: read, written, added to, subtracted from.
+inline void load3(const double* p, __m128d& xy, double& z) { xy = _mm_loadu_pd(p), z = p[2]; }
+inline void store3(double* p, __m128d xy, double z) { _mm_storeu_pd(p, xy), p[2] = z; }
+inline void add3(double* p, __m128d xy, double z) { _mm_storeu_pd(p, _mm_add_pd(_mm_loadu_pd(p), xy)), p[2] += z; }
+inline void sub3(double* p, __m128d xy, double z) { _mm_storeu_pd(p, _mm_sub_pd(_mm_loadu_pd(p), xy)), p[2] -= z; }
+
 // Lanes k and k + 1 of v as two slots' (x, y) pairs and their z.
 template <int N>
 inline void lane_pairs(const double (&v)[3][N], int k, __m128d& xy0, __m128d& xy1, double& z0, double& z1) {

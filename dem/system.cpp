@@ -344,8 +344,6 @@ void System::flush(PairBatch& b, double* E) {
   int k = 0;
 #if defined(__SSE2__)
   // Two pairs' loads out of the lanes at a time, each added as an (x, y) pair and z (core/lane_transpose.h).
-  auto add = [](double* to, __m128d xy, double z) { _mm_storeu_pd(to, _mm_add_pd(_mm_loadu_pd(to), xy)), to[2] += z; };
-  auto sub = [](double* to, __m128d xy, double z) { _mm_storeu_pd(to, _mm_sub_pd(_mm_loadu_pd(to), xy)), to[2] -= z; };
   for (; k + 1 < b.n; k += 2) {
     __m128d f[2], ti[2], tj[2];
     double fz[2], tiz[2], tjz[2];
@@ -355,10 +353,10 @@ void System::flush(PairBatch& b, double* E) {
     for (int h = 0; h < 2; ++h) {
       const PairBatch::Pending& c = b.pending[k + h];
       const uint32_t i = b.i[k + h], j = b.j[k + h];
-      add(c.Fi[i].data(), f[h], fz[h]);
-      sub(c.Fj[j].data(), f[h], fz[h]);
-      add(c.Ti[i].data(), ti[h], tiz[h]);
-      add(c.Tj[j].data(), tj[h], tjz[h]);
+      add3(c.Fi[i].data(), f[h], fz[h]);
+      sub3(c.Fj[j].data(), f[h], fz[h]);
+      add3(c.Ti[i].data(), ti[h], tiz[h]);
+      add3(c.Tj[j].data(), tj[h], tjz[h]);
     }
   }
 #endif
@@ -496,28 +494,25 @@ DIBBLE_LANES inline void bond_kinematics_lanes(models::BondBatch& b, BondEnds& e
 
 // Bond k's force on i and j (-f) and torques added, in bond order: i's sums (cur, fi, ti) kept over
 // its run of bonds (the bonds are sorted by i), j's added in place (a bond's j is never its own i, so
-// never the slot held in registers).
-void add_bond_loads(int nk, const uint32_t* I, const uint32_t* J, const BondEnds& e, double* F, double* T,
-                    size_t& cur, double (&fi)[3], double (&ti)[3]) {
+// never the slot held in registers). With SkipBroken, the bonds whose brk is not None add nothing.
+template <bool SkipBroken>
+void add_bond_loads(int nk, const uint32_t* I, const uint32_t* J, const models::BondBreak* brk, const BondEnds& e,
+                    double* F, double* T, size_t& cur, double (&fi)[3], double (&ti)[3]) {
 #if defined(__SSE2__)
-  // (x, y) as one pair, z alone (lane_transpose.h): the same additions, two components an instruction.
+  // (x, y) as one pair, z alone (core/lane_transpose.h): the same additions, two components an instruction.
   __m128d fxy = _mm_loadu_pd(fi), txy = _mm_loadu_pd(ti);
   double fz = fi[2], tz = ti[2];
-  auto one = [&](uint32_t i, uint32_t j, __m128d f, double f2, __m128d a, double a2, __m128d c, double c2) {
-    if (i != cur) {
-      if (cur != SIZE_MAX) {
-        double *pf = F + 3 * cur, *pt = T + 3 * cur;
-        _mm_storeu_pd(pf, fxy), _mm_storeu_pd(pt, txy), pf[2] = fz, pt[2] = tz;
-      }
-      cur = i;
-      const double *pf = F + 3 * cur, *pt = T + 3 * cur;
-      fxy = _mm_loadu_pd(pf), txy = _mm_loadu_pd(pt), fz = pf[2], tz = pt[2];
+  auto one = [&](int k, __m128d f, double f2, __m128d a, double a2, __m128d c, double c2) {
+    if (SkipBroken && brk[k] != models::BondBreak::None) return;
+    if (I[k] != cur) {
+      if (cur != SIZE_MAX) store3(F + 3 * cur, fxy, fz), store3(T + 3 * cur, txy, tz);
+      cur = I[k];
+      load3(F + 3 * cur, fxy, fz), load3(T + 3 * cur, txy, tz);
     }
     fxy = _mm_add_pd(fxy, f), fz += f2;
     txy = _mm_add_pd(txy, a), tz += a2;
-    double *pf = F + 3 * size_t(j), *pt = T + 3 * size_t(j);
-    _mm_storeu_pd(pf, _mm_sub_pd(_mm_loadu_pd(pf), f)), pf[2] -= f2;
-    _mm_storeu_pd(pt, _mm_add_pd(_mm_loadu_pd(pt), c)), pt[2] += c2;
+    sub3(F + 3 * size_t(J[k]), f, f2);
+    add3(T + 3 * size_t(J[k]), c, c2);
   };
   int k = 0;
   for (; k + 1 < nk; k += 2) {
@@ -526,15 +521,16 @@ void add_bond_loads(int nk, const uint32_t* I, const uint32_t* J, const BondEnds
     lane_pairs(e.f, k, f0, f1, fz0, fz1);
     lane_pairs(e.ti, k, a0, a1, az0, az1);
     lane_pairs(e.tj, k, c0, c1, cz0, cz1);
-    one(I[k], J[k], f0, fz0, a0, az0, c0, cz0);
-    one(I[k + 1], J[k + 1], f1, fz1, a1, az1, c1, cz1);
+    one(k, f0, fz0, a0, az0, c0, cz0);
+    one(k + 1, f1, fz1, a1, az1, c1, cz1);
   }
   if (k < nk)
-    one(I[k], J[k], _mm_setr_pd(e.f[0][k], e.f[1][k]), e.f[2][k], _mm_setr_pd(e.ti[0][k], e.ti[1][k]), e.ti[2][k],
+    one(k, _mm_setr_pd(e.f[0][k], e.f[1][k]), e.f[2][k], _mm_setr_pd(e.ti[0][k], e.ti[1][k]), e.ti[2][k],
         _mm_setr_pd(e.tj[0][k], e.tj[1][k]), e.tj[2][k]);
-  _mm_storeu_pd(fi, fxy), _mm_storeu_pd(ti, txy), fi[2] = fz, ti[2] = tz;
+  store3(fi, fxy, fz), store3(ti, txy, tz);
 #else
   for (int k = 0; k < nk; ++k) {
+    if (SkipBroken && brk[k] != models::BondBreak::None) continue;
     if (I[k] != cur) {
       if (cur != SIZE_MAX)
         for (int d = 0; d < 3; ++d) F[3 * cur + d] = fi[d], T[3 * cur + d] = ti[d];
@@ -593,34 +589,23 @@ void System::bond_forces(size_t b0, size_t b1, Vec3* F, Vec3* T, double* E) {
     bond_kinematics(batch, ends);
     law->bond()->step_batch(batch, bonds_.state.data() + first * bonds_.stride(), bonds_.stride());
     bond_loads(batch, ends);
-    // Almost always no bond of the batch breaks and the energies are not kept: then the same sums
-    // without a test per bond (E is left as it is: the stored energies are 0 then).
+    // Almost always no bond of the batch breaks and the energies are not kept: then the adds run
+    // without a test per bond (E is left as it is: the stored energies are 0 then). Otherwise the
+    // broken ones are flagged and skipped, and the energies summed in bond order.
     bool intact = !batch.energy;
     for (int k = 0; k < nk; ++k) intact &= batch.brk[k] == models::BondBreak::None;
     if (intact) {
-      add_bond_loads(nk, I, J, ends, Fd, Td, cur, fi, ti);
-      first += nk;
-      continue;
-    }
-    for (int k = 0; k < nk; ++k) {
-      const size_t b = first + k;
-      if (batch.brk[k] != models::BondBreak::None) {
-        bonds_.breaking[b] = static_cast<uint8_t>(batch.brk[k]);
-        E[kEReleased] += batch.stored[k];
-        continue;
+      add_bond_loads<false>(nk, I, J, batch.brk, ends, Fd, Td, cur, fi, ti);
+    } else {
+      for (int k = 0; k < nk; ++k) {
+        if (batch.brk[k] == models::BondBreak::None) {
+          E[kEStored] += batch.stored[k];
+        } else {
+          bonds_.breaking[first + k] = static_cast<uint8_t>(batch.brk[k]);
+          E[kEReleased] += batch.stored[k];
+        }
       }
-      E[kEStored] += batch.stored[k];
-      if (bonds_.si[b] != cur) {
-        if (cur != SIZE_MAX)
-          for (int d = 0; d < 3; ++d) Fd[3 * cur + d] = fi[d], Td[3 * cur + d] = ti[d];
-        cur = bonds_.si[b];
-        for (int d = 0; d < 3; ++d) fi[d] = Fd[3 * cur + d], ti[d] = Td[3 * cur + d];
-      }
-      const size_t j = 3 * size_t(bonds_.sj[b]);
-      for (int d = 0; d < 3; ++d) {
-        fi[d] += ends.f[d][k], ti[d] += ends.ti[d][k];
-        Fd[j + d] -= ends.f[d][k], Td[j + d] += ends.tj[d][k];
-      }
+      add_bond_loads<true>(nk, I, J, batch.brk, ends, Fd, Td, cur, fi, ti);
     }
     first += nk;
   }

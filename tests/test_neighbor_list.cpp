@@ -55,28 +55,26 @@ Cloud sorted_cloud(double skin) {
 
 TEST(NeighborList, RowsHoldExactlyThePairsWithinTheCutOff) {
   const double skin = 0.0003;
-  {
-    const char* order = std::getenv("DIBBLE_CELL_ORDER") ? "morton" : "x fastest";
-    const Cloud c = sorted_cloud(skin);
-    const size_t n = c.p.size();
-    // Every pair, by brute force.
-    std::vector<std::vector<uint32_t>> want(n);
-    size_t total = 0;
-    for (size_t i = 0; i < n; ++i)
-      for (size_t j = i + 1; j < n; ++j) {
-        const double cut = c.p.r[i] + c.p.r[j] + skin;
-        if ((c.p.x[i] - c.p.x[j]).squaredNorm() < cut * cut) want[i].push_back(static_cast<uint32_t>(j)), ++total;
-      }
-    ASSERT_GT(total, 3000u) << "a cloud with neighbours";
-    for (int threads : {1, 2}) {
-      dem::NeighborList nl;
-      nl.build(c.p, c.grid, c.cell_of_slot, c.cell_start, skin, 0, threads);
-      ASSERT_EQ(nl.offsets.size(), n + 1);
-      EXPECT_EQ(nl.pairs(), total) << order << ", " << threads << " thread(s)";
-      for (size_t i = 0; i < n; ++i) {
-        const std::vector<uint32_t> got(nl.partner.begin() + nl.offsets[i], nl.partner.begin() + nl.offsets[i + 1]);
-        ASSERT_EQ(got, want[i]) << "row " << i << ", " << order << ", " << threads << " thread(s)";
-      }
+  const char* order = std::getenv("DIBBLE_CELL_ORDER") ? "morton" : "x fastest";
+  const Cloud c = sorted_cloud(skin);
+  const size_t n = c.p.size();
+  // Every pair, by brute force.
+  std::vector<std::vector<uint32_t>> want(n);
+  size_t total = 0;
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j) {
+      const double cut = c.p.r[i] + c.p.r[j] + skin;
+      if ((c.p.x[i] - c.p.x[j]).squaredNorm() < cut * cut) want[i].push_back(static_cast<uint32_t>(j)), ++total;
+    }
+  ASSERT_GT(total, 3000u) << "a cloud with neighbours";
+  for (int threads : {1, 2}) {
+    dem::NeighborList nl;
+    nl.build(c.p, c.grid, c.cell_of_slot, c.cell_start, skin, 0, threads);
+    ASSERT_EQ(nl.offsets.size(), n + 1);
+    EXPECT_EQ(nl.pairs(), total) << order << ", " << threads << " thread(s)";
+    for (size_t i = 0; i < n; ++i) {
+      const std::vector<uint32_t> got(nl.partner.begin() + nl.offsets[i], nl.partner.begin() + nl.offsets[i + 1]);
+      ASSERT_EQ(got, want[i]) << "row " << i << ", " << order << ", " << threads << " thread(s)";
     }
   }
 }
