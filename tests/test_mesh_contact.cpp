@@ -320,3 +320,54 @@ TEST(MeshContact, NearListsMissNoContact) {
     EXPECT_GT(sys->rebuilds(), 20);
   }
 }
+
+// A large mesh's world geometry is computed on several threads (MeshBody::update_world,
+// MeshWalls::refresh_geometry): every vertex is x + R v of its own local vertex, every normal R n,
+// every centroid the mean of its corners, on two threads as on one, bit for bit.
+TEST(MeshBody, LargeMeshWorldGeometryIsTheSameOnTwoThreads) {
+  dem::MeshMotion m;
+  m.kind = dem::MeshMotion::Kind::Constant;
+  m.velocity = Vec3(0.01, -0.02, 0.03);
+  m.omega = Vec3(0.3, 0.5, -0.7);
+  auto one = body("big", shapes::plate(0.04, 0.04, 40, 40), m), two = one;
+  ASSERT_GE(static_cast<long>(one.triangles()), dem::kParallelTriangles);
+  one.move_to(0.37, 1);
+  two.move_to(0.37, 2);
+  const Eigen::Matrix3d R = two.orientation().toRotationMatrix();
+  const auto& local = two.mesh().vertices;
+  for (size_t k = 0; k < local.size(); ++k) {
+    const Vec3 expect = two.position() + R * local[k];
+    ASSERT_EQ(two.world_vertices()[k], expect) << "vertex " << k;
+    ASSERT_EQ(one.world_vertices()[k], expect) << "vertex " << k;
+  }
+  for (size_t t = 0; t < two.triangles(); ++t) {
+    const auto& tri = two.mesh().tris[t];
+    const Vec3 c = (two.world_vertices()[tri[0]] + two.world_vertices()[tri[1]] + two.world_vertices()[tri[2]]) / 3.0;
+    ASSERT_EQ(two.world_centroid(t), c) << "triangle " << t;
+    ASSERT_EQ(two.world_normal(t), one.world_normal(t)) << "triangle " << t;
+    ASSERT_NEAR(two.world_normal(t).dot(R * Vec3::UnitZ()), 1.0, 1e-12) << "triangle " << t;  // the plate's normal, turned
+  }
+}
+
+// The contact search reads the triangles' geometry that MeshWalls refreshes each step (on several
+// threads for a large mesh): one sphere sliding over a moving plate of 3,200 triangles follows
+// the same path on two threads as on one (one particle: no sum depends on the thread count), and
+// the plate carries it (so the contacts were found).
+TEST(MeshContact, LargeMovingMeshGivesTheSameContactsOnTwoThreads) {
+  auto run = [](int threads) {
+    auto sys = make_system(soil, hm(), law, 2e-6, Vec3(0, 0, -9.81), rigid(), threads, false, 0.1);
+    dem::MeshMotion m;
+    m.kind = dem::MeshMotion::Kind::Constant;
+    m.velocity = Vec3(0.05, 0.0, 0.02);
+    sys->mesh_bodies().push_back(body("plate", shapes::plate(0.04, 0.04, 40, 40), m));
+    sys->particles().add(Vec3(0.003, 0.001, r - 1e-6), Vec3::Zero(), r, 0, soil.density);
+    for (int k = 0; k < 20000; ++k) sys->step();  // 0.04 s
+    return std::make_pair(sys->particles().x[0], sys->particles().v[0]);
+  };
+  const auto [x1, v1] = run(1);
+  const auto [x2, v2] = run(2);
+  EXPECT_EQ(x1, x2);
+  EXPECT_EQ(v1, v2);
+  EXPECT_NEAR(v1.z(), 0.02, 2e-3);  // lifted with the plate
+  EXPECT_GT(v1.x(), 0.0);           // dragged along by friction
+}

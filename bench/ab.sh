@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# A/B timing of dibble binaries on one command, alternating run by run (this machine's speed comes
+# and goes; see docs/benchmarks.md). Prints each binary's times and their median.
+# Usage: bench/ab.sh N 'command using $BIN' binaryA binaryB [...]
+#   The command is run by bash with BIN set to each binary in turn; the time taken is the first
+#   "wall X s" or "X s wall" it prints (dibble bench / a run's summary), else the command's own
+#   elapsed time. PAUSE=<process group id> in the environment stops that group (a background
+#   job: even at nice 19 it took 16 % of a core here) for the duration and continues it after.
+set -euo pipefail
+[ $# -ge 3 ] || { sed -n 2,8p "$0"; exit 1; }
+N=$1 CMD=$2
+shift 2
+for b in "$@"; do [ -x "$b" ] || { echo "ab.sh: $b is not an executable binary" >&2; exit 1; }; done
+if [ -n "${PAUSE:-}" ]; then
+  kill -STOP -- "-$PAUSE"
+  trap 'kill -CONT -- "-$PAUSE"' EXIT
+fi
+declare -A T
+for _ in $(seq "$N"); do
+  for b in "$@"; do
+    start=$(date +%s.%N)
+    out=$(BIN="$b" bash -c "$CMD" 2>&1)
+    t=$(echo "$out" | grep -oE "wall [0-9.]+ s|[0-9.]+ s wall" | grep -oE "[0-9.]+" | head -1 || true)
+    [ -n "$t" ] || t=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN {printf "%.3f", b - a}')
+    T[$b]="${T[$b]:-} $t"
+  done
+done
+for b in "$@"; do
+  med=$(echo "${T[$b]}" | tr ' ' '\n' | grep . | sort -n | awk '{a[NR] = $1} END {print a[int((NR + 1) / 2)]}')
+  echo "$b:${T[$b]}  median $med"
+done
