@@ -4,16 +4,18 @@
 # Usage: bench/ab.sh N 'command using $BIN' binaryA binaryB [...]
 #   The command is run by bash with BIN set to each binary in turn; the time taken is the first
 #   "wall X s" or "X s wall" it prints (dibble bench / a run's summary), else the command's own
-#   elapsed time. PAUSE=<process group id> in the environment stops that group (a background
-#   job: even at nice 19 it took 16 % of a core here) for the duration and continues it after.
+#   elapsed time. PAUSE=<pattern> in the environment stops every process whose command line
+#   matches it (pgrep -f) for the duration and continues them after: a background job, even at
+#   nice 19, slowed two-thread runs here by up to 20 % (docs/benchmarks.md, "Two threads"). A
+#   campaign's runs have process groups of their own: stopping the job's group alone misses them.
 set -euo pipefail
 [ $# -ge 3 ] || { sed -n 2,8p "$0"; exit 1; }
 N=$1 CMD=$2
 shift 2
 for b in "$@"; do [ -x "$b" ] || { echo "ab.sh: $b is not an executable binary" >&2; exit 1; }; done
 if [ -n "${PAUSE:-}" ]; then
-  kill -STOP -- "-$PAUSE"
-  trap 'kill -CONT -- "-$PAUSE"' EXIT
+  pkill -STOP -f "$PAUSE" || true
+  trap 'pkill -CONT -f "$PAUSE" || true' EXIT
 fi
 declare -A T
 for _ in $(seq "$N"); do

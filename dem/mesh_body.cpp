@@ -38,7 +38,7 @@ static Quat spin(const Vec3& omega, double t) {
   return a == 0 ? Quat::Identity() : Quat(Eigen::AngleAxisd(a, omega.normalized()));
 }
 
-void MeshBody::move_to(double t, int threads) {
+void MeshBody::move_to(double t) {
   switch (motion_.kind) {
     case MeshMotion::Kind::External:
       return;
@@ -91,7 +91,7 @@ void MeshBody::move_to(double t, int threads) {
       break;
     }
   }
-  update_world(threads);
+  update_world();
 }
 
 void MeshBody::set_state(const Vec3& x, const Quat& q, const Vec3& v, const Vec3& w) {
@@ -99,26 +99,17 @@ void MeshBody::set_state(const Vec3& x, const Quat& q, const Vec3& v, const Vec3
   update_world();
 }
 
-void MeshBody::update_world(int threads) {
+void MeshBody::update_world() {
   const Eigen::Matrix3d R = q_.toRotationMatrix();
   world_.resize(mesh_.vertices.size());
+  for (size_t k = 0; k < world_.size(); ++k) world_[k] = x_ + R * mesh_.vertices[k];
+  // Per-triangle normal and centroid, for the cheap rejection tests of the contact search.
   world_normal_.resize(mesh_.size());
   world_centroid_.resize(mesh_.size());
-  // Each vertex and triangle on its own: a split over threads changes no bit. Small meshes stay on
-  // one (a fork costs more than a few hundred transforms).
-  const long nv = static_cast<long>(world_.size()), nt = static_cast<long>(mesh_.size());
-  const bool fork = threads > 1 && nt >= kParallelTriangles;
-#pragma omp parallel num_threads(threads) if (fork)
-  {
-#pragma omp for schedule(static)
-    for (long k = 0; k < nv; ++k) world_[k] = x_ + R * mesh_.vertices[k];
-    // Per-triangle normal and centroid, for the cheap rejection tests of the contact search.
-#pragma omp for schedule(static)
-    for (long t = 0; t < nt; ++t) {
-      const auto& tri = mesh_.tris[t];
-      world_normal_[t] = R * local_normal_[t];
-      world_centroid_[t] = (world_[tri[0]] + world_[tri[1]] + world_[tri[2]]) / 3.0;
-    }
+  for (size_t t = 0; t < mesh_.size(); ++t) {
+    const auto& tri = mesh_.tris[t];
+    world_normal_[t] = R * local_normal_[t];
+    world_centroid_[t] = (world_[tri[0]] + world_[tri[1]] + world_[tri[2]]) / 3.0;
   }
 }
 

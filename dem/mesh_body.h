@@ -44,9 +44,6 @@ struct BodyLoad {
   Vec3 torque = Vec3::Zero();
 };
 
-// Meshes of at least this many triangles have their world geometry computed on several threads.
-inline constexpr long kParallelTriangles = 1024;
-
 class MeshBody {
  public:
   // `mesh` in world coordinates at t = 0; `reference` is the reference point at t = 0.
@@ -58,9 +55,8 @@ class MeshBody {
   const MeshMotion& motion() const { return motion_; }
   size_t triangles() const { return mesh_.size(); }
 
-  // Pose and velocity at time t from the prescribed motion (no-op for External); the world
-  // vertices of a large mesh are computed on `threads` (the same bits for any count).
-  void move_to(double t, int threads = 1);
+  // Pose and velocity at time t from the prescribed motion (no-op for External).
+  void move_to(double t);
   // External driving: pose and velocity for the coming step (angular velocity in the world frame).
   void set_state(const Vec3& x, const Quat& q, const Vec3& v, const Vec3& w);
 
@@ -90,7 +86,7 @@ class MeshBody {
   void load_state(const StateArchive& a, const std::string& key);
 
  private:
-  void update_world(int threads = 1);
+  void update_world();
   double servo_t_ = -1;  // time of the last servo update (-1: not started)
   std::string name_;
   TriMesh mesh_;

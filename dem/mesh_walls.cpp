@@ -15,28 +15,24 @@ static bool same_grid(const CellGrid& a, const CellGrid& b) {
   return a.h == b.h && a.nx == b.nx && a.ny == b.ny && a.nz == b.nz && a.lo == b.lo;
 }
 
-void MeshWalls::refresh_geometry(size_t b, int threads) {
+void MeshWalls::refresh_geometry(size_t b) {
   const MeshBody& body = bodies_[b];
   const auto& W = body.world_vertices();
-  const long nt = static_cast<long>(body.triangles());
-  // (Each triangle on its own: any split gives the same bits; a punch of 2,832 triangles moving
-  // every step spent 7 % of the main thread's time here on two threads, the other one waiting.)
-#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1 && nt >= kParallelTriangles)
-  for (long t = 0; t < nt; ++t) {
+  for (uint32_t t = 0; t < body.triangles(); ++t) {
     const auto& tri = body.mesh().tris[t];
     geom_[body_first_[b] + t] = {W[tri[0]], W[tri[1]], W[tri[2]], body.world_normal(t), body.world_centroid(t),
                                  body.bounding_radius(t)};
   }
 }
 
-bool MeshWalls::update(double t, double drift, const CellGrid& grid, int threads) {
+bool MeshWalls::update(double t, double drift, const CellGrid& grid) {
   bool need = binned_.size() != bodies_.size() || !same_grid(grid, grid_);
   const double lim2 = drift * drift;
   for (size_t b = 0; b < bodies_.size(); ++b) {
     MeshBody& body = bodies_[b];
-    body.move_to(t, threads);
+    body.move_to(t);
     if (need || body.motion().kind == MeshMotion::Kind::Fixed) continue;
-    refresh_geometry(b, threads);
+    refresh_geometry(b);
     const auto& W = body.world_vertices();
     for (size_t k = 0; k < W.size() && !need; ++k) need = (W[k] - binned_[b][k]).squaredNorm() > lim2;
   }

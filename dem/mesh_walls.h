@@ -51,7 +51,7 @@ class MeshWalls {
 
   // Moves the prescribed bodies to time t. Returns true when the triangles must be re-binned:
   // a body moved more than `drift` since binning, bodies were added, or the grid changed.
-  bool update(double t, double drift, const CellGrid& grid, int threads = 1);
+  bool update(double t, double drift, const CellGrid& grid);
   void bin(const CellGrid& grid, double margin);
   // Makes the near lists current: rebuilt when the bins changed, the particles were rebuilt
   // (generation: System's rebuild count) or checkpoint-loaded. x_ref: the positions at the
@@ -124,7 +124,7 @@ class MeshWalls {
   // One contact's force and torque on the particle, its reaction on the body and its triangles.
   void add_loads(const Contact& c, const models::ContactOutput& out, const Particles& p, double dt, Vec3* F, Vec3* T,
                  Acc& acc) const;
-  void refresh_geometry(size_t body, int threads = 1);  // world corners, normals, centroids of one body's triangles
+  void refresh_geometry(size_t body);  // world corners, normals, centroids of one body's triangles
   // Everything the contact search reads about one triangle, contiguous (one cache line pair).
   struct TriGeom {
     Vec3 a, b, c;     // world corners

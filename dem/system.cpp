@@ -645,7 +645,7 @@ void System::forces_and_kick(double h) {
   if (meshes) {
     meshes_.set_energy(s_.track_energy);
     // Triangles may drift half the skin from where they were binned, particles the other half.
-    if (meshes_.update(time_, 0.5 * s_.skin, grid_, s_.threads)) meshes_.bin(grid_, rmax_ + s_.skin);
+    if (meshes_.update(time_, 0.5 * s_.skin, grid_)) meshes_.bin(grid_, rmax_ + s_.skin);
     meshes_.near(p_, x_at_build_, s_.skin, rebuilds_, s_.threads);
     mesh_acc_.resize(nt);
     for (auto& a : mesh_acc_) meshes_.reset(a);
@@ -826,15 +826,9 @@ void System::step() {
   const double lim2 = 0.25 * s_.skin * s_.skin;
   bool moved = need_rebuild_ || x_at_build_.size() != n;  // particles added or removed
   const bool check = !moved;
-  // Split evenly by particles, not by the force loop's blocks: those balance the contacts, and a
-  // block of particles that touch little (a pour falling onto the bed) is long here, the other
-  // thread waiting (a quarter of its time filling the planting bin). Each slot is updated alone
-  // and `moved` is an OR, so the split changes no bit.
-  const int nt = s_.threads;
-#pragma omp parallel num_threads(nt) reduction(|| : moved)
+#pragma omp parallel num_threads(s_.threads) reduction(|| : moved)
   {
-    const size_t tid = static_cast<size_t>(omp_get_thread_num());
-    const size_t b = n * tid / static_cast<size_t>(nt), e = n * (tid + 1) / static_cast<size_t>(nt);
+    const auto [b, e] = block(omp_get_thread_num(), n);
     for (size_t i = b; i < e; ++i) {
       p_.v[i] += h * p_.inv_m[i] * p_.f[i];
       p_.w[i] += h * p_.inv_i[i] * p_.t[i];
