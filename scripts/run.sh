@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs the main job on its built-in default: the coupled
-# planting run (builtin:planting = examples/planting.toml, about 3.5 minutes on 2 cores), then plots it.
+# planting run (builtin:planting = examples/planting.toml, about 3 minutes on 2 cores), then plots it.
 # Extra arguments go to `dibble run` (e.g. a scenario file, --set key=value).
 set -euo pipefail
 cd "$(dirname "$0")/.."
