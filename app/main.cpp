@@ -135,7 +135,8 @@ int main(int argc, char** argv) {
     c->add_option("--only", lo.only, "use only these experiments of the file, by name (repeatable, or a,b)")->delimiter(',');
     c->add_option("--out", lo.out, "working folder (runs, reports)");
     c->add_option("--beds", lo.beds, "folder of settled beds shared by every model version (default OUT/beds)");
-    c->add_option("--ledger", lo.ledger, "model ledger folder: record this version's errors");
+    c->add_option("--ledger", lo.ledger, "model ledger folder: record this version's errors (diagnose: its proposed model's, from the "
+                                  "runs that check it)");
     c->add_option("--jobs", lo.jobs, "runs at a time");
     c->add_option("--threads", lo.threads, "threads per run");
     c->add_flag("--from-beds", lo.from_beds, "variants continue from the model's own settled beds (fast; only for effects "

@@ -168,7 +168,8 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
   // (its replicates, its compare) is: a probe's difference would not be the candidate's alone.
   if (o.from_beds)
     for (const auto& e : ex)
-      if (e.type_of().has_bed() && calibration::case_done(beds_dir(o) + "/cases/" + e.name) && !bed_is_model_run(o, e, m))
+      if (e.type_of().has_bed() && calibration::case_done(beds_dir(o) + "/cases/" + e.name) &&
+          !bed_is_model_run(o, e, o.beds_settled_by ? *o.beds_settled_by : m))
         throw std::invalid_argument("--from-beds: the bed of experiment '" + e.name + "' in " + beds_dir(o) +
                                     (fs::exists(bed_model_file(o, e.name))
                                          ? " was settled by another model version (its overrides: " + bed_model_file(o, e.name) + ")"

@@ -24,6 +24,11 @@ struct LoopOptions {
   // Off by default: a soil effect acts while the soil settles too (cohesion leaves a looser bed),
   // so every variant runs from t = 0 with the same packing seed (common random numbers).
   bool from_beds = false;
+  // With from_beds: the model whose beds these are, when it is not the one run. A diagnosis' check
+  // (loop/verbs.cpp) runs its proposed model from the diagnosed model's beds, as its probes ran
+  // (the proposal is the diagnosed model with the probed parameters at their fitted values); any
+  // other model version given another model's beds is refused (run_variants).
+  const ModelVersion* beds_settled_by = nullptr;
 };
 
 // A variation of the model: extra overrides on top of the model version's.

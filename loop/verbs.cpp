@@ -30,18 +30,25 @@ namespace {
 // fitted to the same n samples; Press et al., Numerical Recipes, sect. 15.1), is the measurement of
 // the verdict. An EXPLAINED that the runs reject at the diagnosis' own alpha is withdrawn: the
 // verdict says NOT CONFIRMED and what the prediction was; any other verdict gets the runs' numbers.
-void check_by_runs(Diagnosis& d, const ModelVersion& next, const std::vector<Experiment>& ex, const LoopOptions& o,
-                   double alpha, const std::string& dir, std::ostream& log) {
-  log << "\nchecking the diagnosis by runs of its proposed model " << next.name << " (as dibble compare: the mean of its packings)\n";
-  const Response r = ensemble_response(ex, next, {}, o, "check-" + next.name, log);
+// With --from-beds the probes continued from the diagnosed model's beds; so does the proposed
+// model's own packing here (its other two packings run from t = 0). With --ledger the runs'
+// errors are recorded as the proposed model's (the error after, beside the diagnosed model's).
+void check_by_runs(Diagnosis& d, const ModelVersion& m, const ModelVersion& next, const std::vector<Experiment>& ex,
+                   const LoopOptions& o, const Request& c, const std::string& dir, std::ostream& log) {
+  log << "\nchecking the diagnosis by runs of its proposed model " << next.name << " (as dibble compare: the mean of its packings"
+      << (o.from_beds ? "; its own packing continues from " + m.name + "'s beds, as the probes did" : std::string()) << ")\n";
+  LoopOptions oc = o;
+  if (o.from_beds) oc.beds_settled_by = &m;
+  const Response r = ensemble_response(ex, next, {}, oc, "check-" + next.name, log);
   size_t n = 0;
   const double chi2 = total_chi2(r, &n);
-  const RunCheck c = run_check(chi2, n, d.r.selected.size(), alpha);
+  const RunCheck rc = run_check(chi2, n, d.r.selected.size(), c.alpha);
   std::ostringstream t;
-  t << misfit_text(misfit_table(r)) << "\nmodel " << next.name << ", run (the diagnosis' check): " << c.numbers << "\n";
+  t << misfit_text(misfit_table(r)) << "\nmodel " << next.name << ", run (the diagnosis' check): " << rc.numbers << "\n";
   write_file_atomically(dir + "/check.txt", t.str());
   log << t.str();
-  d.r.verdict = checked_verdict(d.r.verdict, c, alpha);
+  if (!c.ledger.empty()) report(r, next, c, ex, dir + "/check", log);  // compare's files and the ledger's row
+  d.r.verdict = checked_verdict(d.r.verdict, rc, c.alpha);
 }
 
 }  // namespace
@@ -81,6 +88,7 @@ int diagnose(const Request& c, std::ostream& log) {
   write_file_atomically(dir + "/signatures.csv", signatures_csv(d, base));
   fs::remove(dir + "/next_model.toml");  // a previous diagnosis' answer is not this one's
   fs::remove(dir + "/check.txt");
+  fs::remove_all(dir + "/check");
   // A model is proposed when the selected candidates are the answer or most of it; never when the
   // misfit stays unexplained, nor when the data cannot test them (UNDETERMINED: one answer of many).
   const bool propose = !d.r.selected.empty() && !d.r.undetermined && d.r.verdict.rfind("UNEXPLAINED", 0) != 0;
@@ -99,7 +107,7 @@ int diagnose(const Request& c, std::ostream& log) {
       Diagnosis pending = d;
       pending.r.verdict += ". (Predicted from the probe runs; being checked by runs of the proposed model.)";
       write_file_atomically(dir + "/diagnosis.txt", diagnosis_text(pending));
-      check_by_runs(d, next, ex, o, c.alpha, dir, log);
+      check_by_runs(d, m, next, ex, o, c, dir, log);
     }
   }
   const std::string text = diagnosis_text(d);

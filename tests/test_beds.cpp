@@ -10,9 +10,12 @@
 // examples/custom_experiment (one experiment, a bed made by a factory; a few seconds a run).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <sstream>
+#include <vector>
 
 #include "cli_helpers.h"
 
@@ -114,4 +117,63 @@ TEST(BedsFolder, ABedDoneBeforeTheSettleFailedStaysItsModels) {
   ASSERT_FALSE(std::filesystem::exists(dir + "/loop/beds/cases/punch-b/done"));
   ASSERT_EQ(run_cli(dir, "compare " + two + common + " --only punch-a --from-beds"), 0) << read_text(dir + "/log.txt");
   EXPECT_EQ(read_text(dir + "/log.txt").find("settling the beds"), std::string::npos) << read_text(dir + "/log.txt");
+}
+
+// A diagnosis under --from-beds that proposes a model checks it by runs (loop/verbs.cpp): the
+// proposed model is another model version, whose beds the folder does not hold, so run_variants
+// would refuse it; its own packing continues from the diagnosed model's beds instead, as the probes
+// did. With --ledger the check's errors are recorded as the proposed model's, the error after
+// beside the error before (the diagnosed model's compare). The measurement: the punch's peak force
+// 1.3 x what the baseline's bed gives (read from a first compare), 2 % uncertain, which soil-soil
+// friction reaches from the same bed (any change during settling would give another packing,
+// whose scatter hides the difference: the premise of --from-beds).
+TEST(FromBeds, ADiagnosisChecksItsProposalFromTheDiagnosedModelsBedsIntoTheLedger) {
+  const std::string dir = fresh_dir("dibble_from_beds_check"), meas = dir + "/meas.toml";
+  const std::string common = " --out " + dir + "/loop --jobs 2 --no-scatter";
+  // Two samples (one value fitted leaves a degree of freedom to test it): the peak and when the
+  // force first reaches 0.1 N, the latter as the baseline gives it (uncertain by one sample interval).
+  auto write_meas = [&](double peak, double contact) {
+    std::ofstream(meas) << "types_from = \"" << kDir << "/template.toml\"\n[[experiments]]\nname = \"punch-a\"\ntype = \"punch\"\n"
+                        << "[[experiments.scalars]]\nchannel = \"peak_force\"\nvalue = " << peak << "\nuncertainty = " << 0.02 * peak
+                        << "\nunit = \"N\"\n[[experiments.scalars]]\nchannel = \"contact_time\"\nvalue = " << contact
+                        << "\nuncertainty = 0.004\nunit = \"s\"\n";
+  };
+  write_meas(1.0, 0.2);
+  ASSERT_EQ(run_cli(dir, "compare " + meas + common), 0) << read_text(dir + "/log.txt");
+  const std::string overlay = read_text(dir + "/loop/compare-baseline/overlay.csv");  // ...,measured,model,sigma
+  auto model_value = [&](const std::string& channel) -> double {
+    const auto at = overlay.find("\npunch-a," + channel + ",");
+    if (at == std::string::npos) return NAN;
+    std::stringstream line(overlay.substr(at + 1, overlay.find('\n', at + 1) - at - 1));
+    std::vector<std::string> cells;
+    for (std::string c; std::getline(line, c, ',');) cells.push_back(c);
+    return cells.size() == 8 ? std::stod(cells[6]) : NAN;
+  };
+  const double base_peak = model_value("peak_force"), base_contact = model_value("contact_time");
+  ASSERT_GT(base_peak, 0.0) << overlay;
+  ASSERT_GT(base_contact, 0.0) << overlay;
+  write_meas(1.3 * base_peak, base_contact);
+  const std::string ledger = " --ledger " + dir + "/ledger";
+  ASSERT_EQ(run_cli(dir, "compare " + meas + common + ledger), 0) << read_text(dir + "/log.txt");
+  ASSERT_EQ(run_cli(dir, "diagnose " + meas + common + ledger + " --from-beds --candidates soil-soil.friction --range soil-soil.friction=0.2:1.0"), 0)
+      << read_text(dir + "/log.txt");
+  const std::string log = read_text(dir + "/log.txt"), folder = dir + "/loop/diagnose-baseline";
+  ASSERT_TRUE(std::filesystem::exists(folder + "/next_model.toml")) << log;
+  const std::string check = read_text(folder + "/check.txt");
+  ASSERT_NE(check.find("run (the diagnosis' check): chi2 = "), std::string::npos) << check << log;
+  EXPECT_NE(log.find("its own packing continues from baseline's beds"), std::string::npos) << log;
+  // The check's run: the proposed model's overrides, continued from the diagnosed model's bed.
+  size_t checks = 0;
+  for (const auto& f : std::filesystem::directory_iterator(dir + "/loop/runs/cases")) {
+    const std::string cmd = read_text(f.path().string() + "/command.txt");
+    if (f.path().filename().string().rfind("punch-a.base-", 0) != 0 || cmd.find("soil-soil.friction") == std::string::npos) continue;
+    ++checks;
+    EXPECT_NE(cmd.find("--from " + dir + "/loop/beds/cases/punch-a/"), std::string::npos) << cmd;
+  }
+  EXPECT_EQ(checks, 1u) << "one run of the proposed model";
+  // The ledger: the baseline (compare) and the proposal (the check), the error before and after.
+  const std::string models = read_text(dir + "/ledger/models.csv");
+  EXPECT_NE(models.find("\n1,baseline,"), std::string::npos) << models;
+  EXPECT_NE(models.find("\n2,baseline+friction,"), std::string::npos) << models;
+  EXPECT_TRUE(std::filesystem::exists(folder + "/check/compare.csv"));
 }

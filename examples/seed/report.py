@@ -29,6 +29,8 @@ HAND = "seed-bonded-handpicked"
 CAL = "seed-bonded-shear"
 SEED_FINAL_FLOW = -0.00187  # kg/s, the seed's Fig. 9 after the planter left
 PLANT = "-planting-seed"
+# A diagnosis' verdict line (loop/diagnose.h).
+VERDICT = re.compile(r"^(EXPLAINED|PARTIAL|UNEXPLAINED|UNDETERMINED|NOTHING MISSING|NOT CONFIRMED)")
 # Keys a run's command line may hold beside the model's sets: the experiments' conditions (read
 # from the measurement file) and the loop's own.
 LOOP_KEYS = {"run.progress_interval"}
@@ -352,6 +354,31 @@ def main():
         plot_flow(runs, os.path.join(out, "mass_flow.png"))
         md.append("\n![mass flow against the seed's Fig. 9](mass_flow.png)")
 
+    # 4b. The loop on the planting (the full run's step 7; the quick variant skips it).
+    pdia = os.path.join(work, f"diagnose-{final}{PLANT}", "diagnosis.txt")
+    planting_verdict = None
+    if os.path.exists(pdia):
+        md.append("\n## 4b. What the loop says the planting lacks\n")
+        md.append("The final soil's planting against the seed's planting results, asked (`dibble diagnose --only "
+                  "planting-seed --from-beds`, the candidates the lab tests do not see: the soil-steel contact's "
+                  "friction and rolling friction) what would close the gap, with the planting's own packing "
+                  "scatter (5 more seed-scale plantings, factory seeds + 1000 ... + 5000):\n")
+        text = open(pdia).read()
+        md.append("```\n" + "\n".join(l for l in text.splitlines() if not l.startswith("warning:")) + "\n```")
+        v = [l for l in text.splitlines() if VERDICT.match(l)]
+        planting_verdict = v[-1] if v else None
+        check = os.path.join(work, f"diagnose-{final}{PLANT}", "check.txt")
+        if os.path.exists(check):
+            md.append("\nIts proposed model, run (the diagnosis' check, the mean of its packings):\n\n```\n"
+                      + open(check).read().strip() + "\n```")
+        scatter = os.path.join(work, "beds", "scatter-6runs.csv")
+        rows = [r for r in read_csv(scatter) if r["experiment"] == "planting-seed"] if os.path.exists(scatter) else []
+        if rows:
+            md.append("\nThe planting's packing scatter (one run's standard deviation over 6 packings, kept with the beds): "
+                      + ", ".join(f"{r['channel']} {float(r['scatter']):.3g}" for r in rows) + ".")
+    elif not quick:
+        md.append("\n## 4b. What the loop says the planting lacks\n\n(not run yet: step 7 of the full run)")
+
     # 5. The ledgers: the lab tests, and planting (each compares versions on the same data).
     md.append("\n## 5. The error, version by version (the ledgers)\n")
     for title, txt, png in (("lab tests (repose, shear)", "history.txt", "ledger/history.png"),
@@ -375,7 +402,7 @@ def main():
         md.append("\nThe shear test's agreement does not count: its sample fails the test's own checks at "
                   + ", ".join(failed[final]) + " (section 2).")
     if dia:
-        v = [l for l in open(sorted(dia)[-1]).read().splitlines() if re.match(r"^(EXPLAINED|PARTIAL|UNEXPLAINED|UNDETERMINED|NOTHING MISSING|NOT CONFIRMED)", l)]
+        v = [l for l in open(sorted(dia)[-1]).read().splitlines() if VERDICT.match(l)]
         md.append("\nThe loop on the lab tests together: " + (v[0] if v else "(see section 3)"))
         ct = os.path.join(lab_folder(work, "compare", final), "compare.txt")
         checked_p = None
@@ -411,6 +438,8 @@ def main():
                          if said == "PARTIAL" else "no candidate of the library explains the lab tests' misfit")
                       + " (section 3). The planting ran with the final soil anyway, so that its departures from the "
                       "seed's planting results can be read beside it; they are not a verdict on the planter.")
+    if planting_verdict:
+        md.append("\nThe loop on the planting (section 4b): " + planting_verdict)
     with open(os.path.join(out, "REPORT.md"), "w") as f:
         f.write("\n".join(md) + "\n")
 

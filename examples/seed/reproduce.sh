@@ -110,8 +110,12 @@ PLANT=(--out "$W" --jobs 1 --threads $((JOBS * THREADS)))
 
 step "7/7 the loop asked where planting differs from the seed (full run only: ${PLANT_DIAGNOSE[*]:-skipped})"
 if [ "$QUICK" = 0 ]; then
-  "$D" diagnose "$M" --only planting-seed --model "$FINAL" "${PLANT_DIAGNOSE[@]}" --from-beds "${PLANT[@]}" \
+  # --ledger: the proposed model's checked errors join the planting ledger (the error after).
+  "$D" diagnose "$M" --only planting-seed --model "$FINAL" "${PLANT_DIAGNOSE[@]}" --from-beds --ledger "$L"_planting "${PLANT[@]}" \
     | tee "$OUT/diagnose_planting.log"
+  # The error before on the check's footing: the final soil as the mean of 3 packings with their
+  # scatter (step 6 ran one packing; these runs exist now: the bed run and the first two replicates).
+  "$D" compare "$M" --only planting-seed --model "$FINAL" --ledger "$L"_planting "${PLANT[@]}"
 fi
 
 step "report"
