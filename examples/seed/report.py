@@ -367,6 +367,28 @@ def main():
         md.append("```\n" + "\n".join(l for l in text.splitlines() if not l.startswith("warning:")) + "\n```")
         v = [l for l in text.splitlines() if VERDICT.match(l)]
         planting_verdict = v[-1] if v else None
+        # The packings whose planting phases fired at the planter's start (entry and exit within a
+        # few coupling intervals of each other): soil resting on cup 0 above the bed (the fill rains
+        # onto the idle planter: docs/planting.md) counted as the free surface, so their phase
+        # metrics (speeds at the lowest point and at maximum opening, the flows by phase) are not
+        # the planting's, and a scatter or verdict made with them measures nothing.
+        bad, runs_seen = [], 0
+        for d in sorted(glob.glob(os.path.join(work, "runs", "cases", "planting-seed.rep*"))) + [os.path.join(work, "beds", "cases", "planting-seed")]:
+            mfile = os.path.join(d, "metrics.csv")
+            if not os.path.exists(mfile):
+                continue
+            mv = {r["name"]: float(r["value"]) for r in read_csv(mfile)}
+            runs_seen += 1
+            if mv.get("exit_time", 0) - mv.get("entry_time", 0) < 0.1:
+                bad.append(f"{os.path.basename(d)} (entry {mv['entry_time']:.4f} s, exit {mv['exit_time']:.4f} s)")
+        if bad:
+            md.append(f"\n**The verdict above is void.** {len(bad)} of the {runs_seen} packings it was made with had cup 0 "
+                      "'in the soil' for under 0.1 s from the planter's start: " + "; ".join(bad) + ". Soil that the fill "
+                      "rained onto the idle planter, resting on cup 0 above the bed, counted as the free surface, so those "
+                      "runs' phase metrics are not the planting's, and the packing scatter made with them (below) is "
+                      "inflated: the misfit was judged against noise that is not the soil's. Rerun after the planter is "
+                      "kept out of the fill or the free surface is the bed's own (docs/seed.md).")
+            planting_verdict = (planting_verdict or "") + " (void: the scatter's packings include runs with their phases misdetected, section 4b)"
         check = os.path.join(work, f"diagnose-{final}{PLANT}", "check.txt")
         if os.path.exists(check):
             md.append("\nIts proposed model, run (the diagnosis' check, the mean of its packings):\n\n```\n"
