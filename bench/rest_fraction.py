@@ -23,6 +23,8 @@ def main():
         th = [float(x) for x in sys.argv[2:]] or [1e-4, 1e-3, 1e-2]
     except ValueError as e:
         sys.exit(f"{path}: thresholds must be speeds in m/s: {e}")
+    if not all(x > 0 for x in th):
+        sys.exit(f"{path}: thresholds must be positive speeds in m/s, got {th}")
     try:
         f = h5py.File(path, "r")
     except OSError as e:
@@ -32,6 +34,9 @@ def main():
     print("time [s],particles," + ",".join(f"at rest below {t:g} m/s [-]" for t in th))
     for k in sorted(f["frames"].keys()):
         g = f["frames"][k]
+        missing = [n for n in ("velocity", "angular_velocity", "radius") if n not in g]
+        if missing:
+            sys.exit(f"{path}: frame {k} lacks {', '.join(missing)} (a dibble results frame has all three)")
         v = np.linalg.norm(g["velocity"][:], axis=1)
         spin = np.linalg.norm(g["angular_velocity"][:], axis=1) * g["radius"][:]
         s = np.maximum(v, spin)
@@ -40,4 +45,7 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except BrokenPipeError:  # piped into head: the reader has what it wanted
+        sys.exit(0)

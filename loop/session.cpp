@@ -68,6 +68,10 @@ std::vector<Experiment> only_named(std::vector<Experiment> ex, const Request& r)
 Session open_session(const Request& r) {
   Session s{only_named(load_measurements(r.measurements), r), model_of(r), loop_options(r)};
   check_scenarios(s.ex, s.m, r.measurements);
+  // The ledger is written after the runs (hours of them in a diagnosis): a path that cannot be a
+  // folder is refused before any run, not after.
+  if (!r.ledger.empty() && fs::exists(r.ledger) && !fs::is_directory(r.ledger))
+    throw std::invalid_argument("--ledger " + r.ledger + ": exists and is not a folder (a ledger is a folder of models.csv and errors.csv)");
   return s;
 }
 

@@ -110,6 +110,9 @@ int diagnose(const Request& c, std::ostream& log) {
       check_by_runs(d, m, next, ex, o, c, dir, log);
     }
   }
+  if (!c.ledger.empty() && (!propose || c.no_check))  // the ledger records runs, never a prediction
+    log << "ledger " << c.ledger << ": nothing recorded (" << (propose ? "--no-check: the proposed model was not run" : "no model proposed")
+        << ")\n";
   const std::string text = diagnosis_text(d);
   write_file_atomically(dir + "/diagnosis.txt", text);
   log << "\n" << text;

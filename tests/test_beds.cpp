@@ -172,8 +172,33 @@ TEST(FromBeds, ADiagnosisChecksItsProposalFromTheDiagnosedModelsBedsIntoTheLedge
   }
   EXPECT_EQ(checks, 1u) << "one run of the proposed model";
   // The ledger: the baseline (compare) and the proposal (the check), the error before and after.
+  // Before, by construction: the peak 0.3 / (0.02 x 1.3) standard deviations off, the contact time
+  // none: chi2 = (0.3 / 0.026)^2 = 133.14. After: the check's own samples, summed here from its
+  // overlay ((model - measured) / sigma)^2, independently of the loop's chi2.
   const std::string models = read_text(dir + "/ledger/models.csv");
-  EXPECT_NE(models.find("\n1,baseline,"), std::string::npos) << models;
-  EXPECT_NE(models.find("\n2,baseline+friction,"), std::string::npos) << models;
-  EXPECT_TRUE(std::filesystem::exists(folder + "/check/compare.csv"));
+  auto ledger_chi2 = [&](const std::string& row_start) -> double {
+    const auto at = models.find("\n" + row_start);
+    if (at == std::string::npos) return NAN;
+    std::stringstream line(models.substr(at + 1, models.find('\n', at + 1) - at - 1));
+    std::string c;
+    for (int k = 0; k < 6; ++k) std::getline(line, c, ',');  // version,model,parent,fitted_to,compared_with,chi2
+    return std::stod(c);
+  };
+  EXPECT_NEAR(ledger_chi2("1,baseline,"), std::pow(0.3 / 0.026, 2), 1e-3 * 133.14) << models;
+  ASSERT_TRUE(std::filesystem::exists(folder + "/check/overlay.csv"));
+  double sum = 0;
+  int samples = 0;
+  std::stringstream ov(read_text(folder + "/check/overlay.csv"));
+  std::string row;
+  std::getline(ov, row);  // experiment,channel,unit,phase,t [s],measured,model,sigma
+  while (std::getline(ov, row)) {
+    std::vector<std::string> cells;
+    std::stringstream ls(row);
+    for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+    if (cells.size() != 8) continue;
+    const double z = (std::stod(cells[6]) - std::stod(cells[5])) / std::stod(cells[7]);
+    sum += z * z, ++samples;
+  }
+  EXPECT_EQ(samples, 2);
+  EXPECT_NEAR(ledger_chi2("2,baseline+friction,"), sum, 1e-4 * sum + 1e-9) << models;
 }

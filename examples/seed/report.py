@@ -82,19 +82,22 @@ def condition_keys(meas):
     return {k for e in data.get("experiments", []) for k in e.get("conditions", {})}
 
 
-def find_runs(work, scenario, sets, ignore, need="results.h5"):
+def find_runs(work, scenario, sets, ignore, need="results.h5", packings=False):
     """The folders of the model's own runs of `scenario`, newest first: each command line holds every
     set of the model, nothing else but keys in `ignore` (the conditions), and no other packing
-    seed (the loop's pool and its beds), with `need` in it. A design or probe run sets more."""
+    seed (the loop's pool and its beds), with `need` in it. A design or probe run sets more.
+    packings: the model's runs on other packings instead (the loop's replicates: a factory seed set)."""
     found = []
     wanted = dict(s.split("=", 1) for s in sets)
+    seed_key = re.compile(r"^factories\.[^.]+\.seed$")
     for cmd in glob.glob(os.path.join(work, "runs/cases/*/command.txt")) + glob.glob(os.path.join(work, "beds/cases/*/command.txt")):
         c = open(cmd).read()
-        if scenario not in c or "seed=" in c or "--from" in c:
+        if scenario not in c or ("seed=" in c) != packings or "--from" in c:
             continue
         # The last value of each key on the command line is the one in force.
         given = dict(m.split("=", 1) for m in re.findall(r"--set (\S+)", c))
-        own = all(given.get(k) == v for k, v in wanted.items()) and all(k in wanted or k in ignore for k in given)
+        own = all(given.get(k) == v for k, v in wanted.items()) and all(
+            k in wanted or k in ignore or (packings and seed_key.match(k)) for k in given)
         if own and os.path.exists(os.path.join(os.path.dirname(cmd), need)):
             found.append(os.path.dirname(cmd))
     return sorted(found, key=lambda d: os.path.getmtime(os.path.join(d, need)), reverse=True)
@@ -373,14 +376,14 @@ def main():
         # metrics (speeds at the lowest point and at maximum opening, the flows by phase) are not
         # the planting's, and a scatter or verdict made with them measures nothing.
         bad, runs_seen = [], 0
-        for d in sorted(glob.glob(os.path.join(work, "runs", "cases", "planting-seed.rep*"))) + [os.path.join(work, "beds", "cases", "planting-seed")]:
-            mfile = os.path.join(d, "metrics.csv")
-            if not os.path.exists(mfile):
-                continue
-            mv = {r["name"]: float(r["value"]) for r in read_csv(mfile)}
+        own = find_runs(work, "planting_seed.toml", model_sets(final_file), ignore, need="metrics.csv")
+        others = find_runs(work, "planting_seed.toml", model_sets(final_file), ignore, need="metrics.csv", packings=True)
+        for d in sorted(own + others):
+            mv = {r["name"]: float(r["value"]) for r in read_csv(os.path.join(d, "metrics.csv"))}
+            entry, exit_ = mv.get("entry_time", math.nan), mv.get("exit_time", math.nan)
             runs_seen += 1
-            if mv.get("exit_time", 0) - mv.get("entry_time", 0) < 0.1:
-                bad.append(f"{os.path.basename(d)} (entry {mv['entry_time']:.4f} s, exit {mv['exit_time']:.4f} s)")
+            if exit_ - entry < 0.1:  # NaN (the tip never entered or left) is no misdetection
+                bad.append(f"{os.path.basename(d)} (entry {entry:.4f} s, exit {exit_:.4f} s)")
         if bad:
             md.append(f"\n**The verdict above is void.** {len(bad)} of the {runs_seen} packings it was made with had cup 0 "
                       "'in the soil' for under 0.1 s from the planter's start: " + "; ".join(bad) + ". Soil that the fill "
