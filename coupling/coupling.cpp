@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <sstream>
+
+#include "tri_closest.h"
 
 namespace dibble::coupling {
 
@@ -21,6 +24,7 @@ Coupling::Coupling(dem::System& sys, Driver& driver, CouplingSettings s) : d_(dr
     ext.kind = dem::MeshMotion::Kind::External;
     sys.mesh_bodies().emplace_back(bodies[b].name, std::move(m), bodies[b].material, st.x, ext);
     sys.mesh_bodies().back().set_state(st.x, st.q, Vec3::Zero(), Vec3::Zero());
+    sys.mesh_bodies().back().set_contacts(s_.idle_contacts || s_.start_time <= 0);  // before the factories run
     s0_.push_back(st);
     com_off_.push_back(st.q.inverse() * (d_.com(b) - st.x));
   }
@@ -66,9 +70,40 @@ BodyState Coupling::interpolate(int b, double s) const {
   return r;
 }
 
+void Coupling::set_contacts(dem::System& sys, bool on) {
+  if (on == sys.mesh_bodies()[first_].contacts()) return;
+  for (int b = 0; b < nb_; ++b) sys.mesh_bodies()[first_ + b].set_contacts(on);
+  if (!on || started_) return;  // started_: a run restored after the start, the bodies in their soil
+  // Switched on: a particle whose centre lies within its radius of a body's surface now overlaps it
+  // (the planter started inside the soil, or soil had not settled out of its way).
+  const auto& p = sys.particles();
+  long n = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    bool hit = false;
+    for (int b = 0; b < nb_ && !hit; ++b) {
+      const dem::MeshBody& mb = sys.mesh_bodies()[first_ + b];
+      const auto& v = mb.world_vertices();
+      const auto& tris = mb.mesh().tris;
+      for (size_t t = 0; t < tris.size() && !hit; ++t) {
+        const double reach = p.r[i] + mb.bounding_radius(t);
+        if ((p.x[i] - mb.world_centroid(t)).squaredNorm() >= reach * reach) continue;
+        hit = dem::closest_on_triangle(p.x[i], v[tris[t][0]], v[tris[t][1]], v[tris[t][2]]).dist2 < p.r[i] * p.r[i];
+      }
+    }
+    n += hit;
+  }
+  overlapping_at_start_ = n;
+  std::ostringstream os;
+  os << "the planter's bodies take contacts from t = " << sys.time() << " s";
+  if (n) os << ": " << n << " particles overlap them then (they start inside the soil; see coupling.idle_planter)";
+  event_notes_.push_back(os.str());
+  if (n) std::cerr << "warning: coupling: " << os.str() << "\n";
+}
+
 void Coupling::before_step(dem::System& sys) {
   // The coming step evaluates forces at time() + dt (the very first call, before prepare(), at time()).
   const bool running = started_ || sys.time() + 0.5 * dt_ >= s_.start_time;
+  set_contacts(sys, running || s_.idle_contacts);
   if (first_call_ && !sys.steps()) {  // before prepare(): forces at time() itself
     first_call_ = false;
     for (int b = 0; b < nb_; ++b)

@@ -9,7 +9,11 @@
 //   3. each body's force and torque are averaged over the N steps (or the last step's values, when
 //      `instantaneous`) and converted to a torque about the body's centre of mass.
 // The loads therefore act on the mechanism one interval late; results converge as Delta shrinks
-// (tests compare N = 1, 5, 20). Before `start_time` the bodies stay at the mechanism's initial pose.
+// (tests compare N = 1, 5, 20). Before `start_time` the bodies stay at the mechanism's initial pose,
+// and, unless `idle_contacts`, take no contacts: the soil fills and settles as if the planter were
+// not there (a soil bin is prepared before the planter runs into it; until 2026-12-24 the bodies
+// took contacts from t = 0, and soil the fill rained onto the idle cup rested on it and was taken
+// for the free surface). A particle overlapping a body when it switches on is counted and reported.
 #include <memory>
 #include <string>
 #include <vector>
@@ -30,6 +34,7 @@ struct CouplingSettings {
   double start_time = 0;      // DEM time at which the mechanism starts moving [s]
   bool instantaneous = false; // pass the last step's loads instead of the interval average
   double record_interval = 0.005;  // mechanism rows written every ... [s]
+  bool idle_contacts = false; // the bodies take contacts before start_time too (coupling.idle_planter = "present")
 };
 
 class Coupling : public dem::StepHook {
@@ -57,12 +62,16 @@ class Coupling : public dem::StepHook {
   const std::vector<Vec3>& dem_impulse() const { return dem_impulse_; }
   const std::vector<Vec3>& applied_impulse() const { return applied_impulse_; }
   const std::vector<dem::BodyLoad>& interval_loads() const { return avg_; }  // last completed interval
+  // Particles that overlapped a body's surface when the bodies switched on at start_time (-1: not
+  // switched on in this run; always -1 with idle_contacts).
+  long overlapping_at_start() const { return overlapping_at_start_; }
   size_t body_index(int driver_body) const { return first_ + driver_body; }  // in sys.mesh_bodies()
 
  private:
   void start_interval(dem::System& sys);
   static int event_code(const std::string& name);  // as in /series/events
   BodyState interpolate(int b, double s) const;
+  void set_contacts(dem::System& sys, bool on);  // switches the bodies' contacts; counts overlaps when on
 
   Driver& d_;
   CouplingSettings s_;
@@ -85,6 +94,7 @@ class Coupling : public dem::StepHook {
   bool frame_ = false;
   double next_record_ = 0;
   long intervals_ = 0;
+  long overlapping_at_start_ = -1;
   std::vector<std::unique_ptr<CouplingObserver>> observers_;
 };
 

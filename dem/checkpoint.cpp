@@ -176,7 +176,7 @@ void MeshWalls::save(StateArchive& a, const std::string& k) const {
   std::vector<Vec3> binned;
   std::vector<int64_t> binned_n;
   for (const auto& b : binned_) binned.insert(binned.end(), b.begin(), b.end()), binned_n.push_back(b.size());
-  a.put(k + "binned", binned), a.put(k + "binned_n", binned_n);
+  a.put(k + "binned", binned), a.put(k + "binned_n", binned_n), a.put(k + "binned_on", binned_on_);
   a.put(k + "cell_start", cell_start_), a.put(k + "cell_items", cell_items_), a.put(k + "last_touched", last_touched_);
   grid_.save(a, k + "grid/");
   std::vector<double> geom;
@@ -196,6 +196,10 @@ void MeshWalls::load(const StateArchive& a, const std::string& k) {
   binned_.clear();
   size_t at = 0;
   for (int64_t n : binned_n) binned_.emplace_back(binned.begin() + at, binned.begin() + at + n), at += n;
+  // Which bodies the loaded bins hold (an idle planter's are not in them); a checkpoint written
+  // before 2026-12-24 has no record, and every body then took contacts.
+  if (a.has(k + "binned_on")) a.get(k + "binned_on", binned_on_);
+  else binned_on_.assign(binned_.size(), 1);
   a.get(k + "cell_start", cell_start_), a.get(k + "cell_items", cell_items_), a.get(k + "last_touched", last_touched_);
   grid_.load(a, k + "grid/");
   std::vector<double> g;

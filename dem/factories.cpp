@@ -75,6 +75,7 @@ long Factory::random(System& sys, long target_count, double target_mass) {
   };
   std::vector<NearTri> tris;
   for (const MeshBody& body : sys.mesh_bodies()) {
+    if (!body.contacts()) continue;  // the soil fills through it (an idle planter)
     const auto& W = body.world_vertices();
     for (size_t t = 0; t < body.triangles(); ++t) {
       const Vec3& ct = body.world_centroid(t);

@@ -60,6 +60,11 @@ class MeshBody {
   // External driving: pose and velocity for the coming step (angular velocity in the world frame).
   void set_state(const Vec3& x, const Quat& q, const Vec3& v, const Vec3& w);
 
+  // Whether the body takes contacts. A body without them is still moved and written, but the
+  // particles pass through it (the coupled planter before it starts: coupling.idle_planter).
+  bool contacts() const { return contacts_; }
+  void set_contacts(bool on) { contacts_ = on; }
+
   const Vec3& position() const { return x_; }
   const Quat& orientation() const { return q_; }
   const Vec3& velocity() const { return v_; }
@@ -88,6 +93,7 @@ class MeshBody {
  private:
   void update_world();
   double servo_t_ = -1;  // time of the last servo update (-1: not started)
+  bool contacts_ = true;
   std::string name_;
   TriMesh mesh_;
   int material_;

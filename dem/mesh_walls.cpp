@@ -31,6 +31,7 @@ bool MeshWalls::update(double t, double drift, const CellGrid& grid) {
   for (size_t b = 0; b < bodies_.size(); ++b) {
     MeshBody& body = bodies_[b];
     body.move_to(t);
+    need |= b < binned_on_.size() && bool(binned_on_[b]) != body.contacts();  // switched on or off
     if (need || body.motion().kind == MeshMotion::Kind::Fixed) continue;
     refresh_geometry(b);
     const auto& W = body.world_vertices();
@@ -45,7 +46,9 @@ void MeshWalls::bin(const CellGrid& grid, double margin) {
   tri_local_.clear();
   body_first_.clear();
   binned_.clear();
+  binned_on_.clear();
   for (uint32_t b = 0; b < bodies_.size(); ++b) {
+    binned_on_.push_back(bodies_[b].contacts());
     body_first_.push_back(static_cast<uint32_t>(tri_body_.size()));
     for (uint32_t t = 0; t < bodies_[b].triangles(); ++t) tri_body_.push_back(b), tri_local_.push_back(t);
     binned_.push_back(bodies_[b].world_vertices());
@@ -59,6 +62,7 @@ void MeshWalls::bin(const CellGrid& grid, double margin) {
   const int n[3] = {grid.nx, grid.ny, grid.nz};
   for (uint32_t g = 0; g < tri_body_.size(); ++g) {
     const MeshBody& body = bodies_[tri_body_[g]];
+    if (!body.contacts()) continue;  // in no cell: no particle finds it
     const auto& tri = body.mesh().tris[tri_local_[g]];
     const auto& W = body.world_vertices();
     const Vec3 a = W[tri[0]], b = W[tri[1]], c = W[tri[2]];

@@ -136,6 +136,7 @@ class MeshWalls {
   std::vector<MeshBody> bodies_;
   std::vector<uint32_t> tri_body_, tri_local_, body_first_;  // global triangle -> body, local index
   std::vector<std::vector<Vec3>> binned_;                     // world vertices when binned
+  std::vector<uint8_t> binned_on_;                            // each body's contacts() when binned
   std::vector<uint32_t> cell_start_, cell_items_;             // CSR: triangles near each cell
   std::vector<uint32_t> near_start_, near_items_;             // CSR: triangles near each particle slot
   std::vector<std::vector<uint32_t>> near_part_;              // near(): each thread's part of near_items_

@@ -25,10 +25,16 @@ namespace dibble::experiments {
 // scenario writes a settled bed (a checkpoint at the end of settling, run.checkpoint_at, that
 // model versions and perturbations continue from), whether a planter mechanism runs in it (its
 // mechanism effects become diagnosis candidates), and its channels.
+//
+// `results_version` is raised when a change of dibble changes what the type's runs compute for the
+// same scenario and overrides (their physics or their metrics). It goes into the run pool's ids and
+// the beds' records, so a pool's runs made before the change are run again, not reused (a run's id
+// names its arguments and overrides, not the code that ran it).
 struct TypeInfo {
   std::string name, doc, default_scenario;
   bool has_bed = false, has_mechanism = false;
   std::vector<ChannelSpec> channels;
+  int results_version = 1;
 };
 
 class ExperimentType {
@@ -40,6 +46,7 @@ class ExperimentType {
   const std::string& default_scenario() const { return info_.default_scenario; }
   bool has_bed() const { return info_.has_bed; }
   bool has_mechanism() const { return info_.has_mechanism; }
+  int results_version() const { return info_.results_version; }
   const std::vector<ChannelSpec>& channels() const { return info_.channels; }
   // The dibble arguments that run experiment `e` (the run pool's ids are made of them).
   virtual std::vector<std::string> run_args(const Experiment& e) const { return {"run", e.scenario}; }

@@ -40,7 +40,11 @@ class Planting final : public ExperimentType {
                          {"mass_flow_final", "kg/s", "steady interface mass flow after the exit"},
                          {"drive_torque", "N m", "spindle drive torque vs time", true},
                          {"draft", "N", "draft vs time", true},
-                         {"mass_flow", "kg/s", "interface mass flow vs time", true}}}) {}
+                         {"mass_flow", "kg/s", "interface mass flow vs time", true}}}) {
+    // 2 (2026-12-24): the idle planter takes no contacts before coupling.start_time (the fill's
+    // soil resting on it was taken for the free surface, and the phases fired at the start).
+    info_.results_version = 2;
+  }
   Series model_series(const Experiment&, const std::string& channel, const std::string& dir) const override {
     const std::string h5 = dir + "/results.h5";
     if (channel == "drive_torque") return sensor_column(h5, "mechanism", "drive torque");

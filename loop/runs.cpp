@@ -53,6 +53,13 @@ std::string bed_checkpoint(const LoopOptions& o, const Experiment& e) {
 
 std::vector<std::string> test_args(const Experiment& e) { return e.type_of().run_args(e); }
 
+// The type's results version as a mark in ids and bed records; none at 1, so the ids of the runs
+// of types never changed stay as they were.
+std::string results_mark(const Experiment& e) {
+  const int v = e.type_of().results_version();
+  return v > 1 ? "results-version=" + std::to_string(v) : "";
+}
+
 void run_cases(const std::string& dir, const std::vector<calibration::CampaignCase>& cases, const LoopOptions& o,
                std::ostream& log, bool pool = false) {
   calibration::CampaignSpec spec;
@@ -74,27 +81,53 @@ void run_cases(const std::string& dir, const std::vector<calibration::CampaignCa
 // done marker's content hash covers, and this is written after the case finished).
 std::string bed_model_file(const LoopOptions& o, const std::string& bed) { return beds_dir(o) + "/models/" + bed + ".txt"; }
 
-std::string bed_key(const std::vector<std::string>& overrides) {
+std::string bed_key(const Experiment& e, const std::vector<std::string>& overrides) {
   std::string k;
   for (const auto& x : overrides) k += x + "\n";
+  if (!results_mark(e).empty()) k += results_mark(e) + "\n";
   return k;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return f ? ss.str() : "";
 }
 
 // The bed run is this model's own run when the same overrides made it.
 bool bed_is_model_run(const LoopOptions& o, const Experiment& e, const ModelVersion& m) {
-  std::ifstream f(bed_model_file(o, e.name));
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return f && ss.str() == bed_key(joined({m.overrides_for(e), kQuiet}));
+  const std::string key = bed_key(e, joined({m.overrides_for(e), kQuiet}));
+  return read_text(bed_model_file(o, e.name)) == key;
+}
+
+// A settled bed whose record names another results version than the type's (none: 1) was made by a
+// dibble that computed the experiment differently: it is nobody's bed now.
+bool bed_is_stale(const LoopOptions& o, const Experiment& e) {
+  const std::string rec = read_text(bed_model_file(o, e.name));
+  const auto at = rec.find("results-version=");
+  const std::string was = at == std::string::npos ? "" : rec.substr(at, rec.find('\n', at) - at);
+  return was != results_mark(e);
 }
 
 void make_beds(const std::vector<Experiment>& ex, const ModelVersion& m, const LoopOptions& o, std::ostream& log) {
   // Only the beds not settled yet: a bed once settled stays the bed of the model that settled it
   // (bed_model_file), whichever model or experiment set a later call brings.
   std::vector<calibration::CampaignCase> cases;
-  for (const auto& e : ex)
-    if (e.type_of().has_bed() && !calibration::case_done(beds_dir(o) + "/cases/" + e.name))
+  std::map<std::string, const Experiment*> by_name;
+  for (const auto& e : ex) {
+    if (!e.type_of().has_bed()) continue;
+    const std::string dir = beds_dir(o) + "/cases/" + e.name;
+    if (calibration::case_done(dir) && bed_is_stale(o, e)) {
+      log << "the bed of experiment '" << e.name << "' in " << dir << " was settled by a dibble that computed type '" << e.type
+          << "' otherwise (now results version " << e.type_of().results_version() << ", experiment_type.h): settled again\n";
+      fs::remove_all(dir);
+    }
+    if (!calibration::case_done(dir)) {
       cases.push_back({e.name, joined({m.overrides_for(e), kQuiet}), {"run", e.scenario}});
+      by_name[e.name] = &e;
+    }
+  }
   if (cases.empty()) return;
   log << "settling the beds (model " << m.name << ") in " << beds_dir(o) << "\n";
   // The folder gathers the beds of every call (a campaign that adds cases, as the runs' pool):
@@ -106,7 +139,7 @@ void make_beds(const std::vector<Experiment>& ex, const ModelVersion& m, const L
   // until 2026-12-22: an interrupted call left done beds no model owned, refused under --from-beds).
   // A bed not done is settled again by whichever model comes next, which rewrites its record here.
   fs::create_directories(beds_dir(o) + "/models");
-  for (const auto& c : cases) write_file_atomically(bed_model_file(o, c.id), bed_key(c.overrides));
+  for (const auto& c : cases) write_file_atomically(bed_model_file(o, c.id), bed_key(*by_name.at(c.id), c.overrides));
   run_cases(beds_dir(o), cases, o, log, true);
 }
 
@@ -159,6 +192,12 @@ class PoolTwins {
 
 }  // namespace
 
+std::string pool_run_id(const std::string& prefix, const Experiment& e, std::vector<std::string> args,
+                        const std::vector<std::string>& overrides) {
+  if (!results_mark(e).empty()) args.push_back(results_mark(e));
+  return calibration::content_id(prefix, args, overrides);
+}
+
 std::vector<Response> run_variants(const std::vector<Experiment>& ex, const ModelVersion& m, const std::vector<Variant>& v,
                                    const LoopOptions& o, const std::string& batch, std::ostream& log) {
   // --from-beds continues every variant from the model's own settled beds (checked before any
@@ -168,7 +207,7 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
   // (its replicates, its compare) is: a probe's difference would not be the candidate's alone.
   if (o.from_beds)
     for (const auto& e : ex)
-      if (e.type_of().has_bed() && calibration::case_done(beds_dir(o) + "/cases/" + e.name) &&
+      if (e.type_of().has_bed() && calibration::case_done(beds_dir(o) + "/cases/" + e.name) && !bed_is_stale(o, e) &&
           !bed_is_model_run(o, e, o.beds_settled_by ? *o.beds_settled_by : m))
         throw std::invalid_argument("--from-beds: the bed of experiment '" + e.name + "' in " + beds_dir(o) +
                                     (fs::exists(bed_model_file(o, e.name))
@@ -200,7 +239,7 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
       if (e.type_of().has_bed() && !x.fresh_packing && (o.from_beds || (x.from_bed && bed_is_model_run(o, e, m)))) args.insert(args.end(), {"--from", bed_checkpoint(o, e)});
       const auto more = x.by_experiment.count(e.name) ? x.by_experiment.at(e.name) : std::vector<std::string>{};
       const auto over = joined({m.overrides_for(e), x.sets, more, kQuiet});
-      const std::string id = calibration::content_id(e.name + "." + x.id, args, over);
+      const std::string id = pool_run_id(e.name + "." + x.id, e, args, over);
       dir_of[{e.name, x.id}] = o.out + "/runs/cases/" + id;
       calibration::CampaignCase cc{id, over, args};
       if (!calibration::case_done(dir_of[{e.name, x.id}])) {
@@ -222,7 +261,7 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
     const Variant self{"base", {}};  // the variant does not act on this experiment type
     if (from_bed(e, self)) return beds_dir(o) + "/cases/" + e.name;
     const auto over = joined({m.overrides_for(e), kQuiet});
-    const std::string id = calibration::content_id(e.name + ".base", test_args(e), over);
+    const std::string id = pool_run_id(e.name + ".base", e, test_args(e), over);
     if (!calibration::case_done(o.out + "/runs/cases/" + id)) run_cases(o.out + "/runs", {{id, over, test_args(e)}}, o, log, true);
     return o.out + "/runs/cases/" + id;
   };

@@ -44,6 +44,12 @@ struct Variant {
 };
 
 
+// The run pool's id of a run of experiment `e` with these arguments and overrides: their content,
+// and the type's results version when it is past 1 (experiment_type.h: runs made by a dibble that
+// computed the type otherwise get other ids, and are not reused).
+std::string pool_run_id(const std::string& prefix, const Experiment& e, std::vector<std::string> args,
+                        const std::vector<std::string>& overrides);
+
 // Runs every variant on every experiment (variant "base" = the model itself: the bed run when the
 // bed is this model's), as one
 // resumable campaign of parallel processes under OUT/runs/BATCH; returns one response per variant.

@@ -935,6 +935,7 @@ Scenario extract(const toml::table& root, const std::string& base_dir, Errors& e
                   " s: the planter runs at time.dt; end the settling step before it starts");
     cs.settings.instantaneous = c.flag("instantaneous");
     cs.settings.record_interval = c.num("record_interval");
+    cs.settings.idle_contacts = c.str("idle_planter") == "present";
     cs.observers = {"planting"};
     if (const toml::node* ob = c.node("observers"))
       if (const toml::array* a = ob->as_array()) {

@@ -237,13 +237,17 @@ std::vector<SectionSpec> make_schema() {
                "Mechanism-DEM co-simulation (coupling/coupling.h): the [mechanism]'s cups and jaws become mesh bodies "
                "of the soil; each coupling interval the mechanism steps once and the DEM sub-cycles `substeps` steps "
                "with interpolated poses; the soil loads (averaged over the interval) act on the mechanism in the next "
-               "interval. Before start_time the planter stands still at its initial pose.",
+               "interval. Before start_time the planter stands still at its initial pose (idle_planter).",
                {{"substeps", K::Int, "-", "10", 1, 100000, "DEM steps per mechanism step (the coupling interval / dt)"},
                 {"start_time", K::Float, "s", "0.0", 0, 1e6, "DEM time at which the planter starts moving"},
                 {"instantaneous", K::Bool, "-", "false", -inf, inf,
                  "pass the last DEM step's loads instead of the interval average"},
                 {"material", K::String, "-", "\"steel\"", -inf, inf, "material of the cups and jaws"},
                 {"record_interval", K::Float, "s", "0.005", 0, 100, "mechanism rows (/series/mechanism) every ..."},
+                {"idle_planter", K::String, "-", "\"absent\"", -inf, inf,
+                 "before start_time: absent: the cups and jaws take no contacts, the soil fills and settles as if the "
+                 "planter were not there (particles overlapping them at the start are counted and reported); present: "
+                 "they stand in the soil bin and carry what lands on them", {"absent", "present"}},
                 {"observers", K::StringList, "-", "[\"planting\"]", -inf, inf,
                  "what the experiments watch in the run (coupling/observer.h); planting: the free surface before "
                  "planting, the tip's entry and exit events, the soil's speed near the tip at every event, the hole"}}});

@@ -69,6 +69,30 @@ TEST(FromBeds, AnotherModelsBedIsRefusedAndTheModelsOwnBedsAreUsed) {
   EXPECT_GE(probes, 2u);
 }
 
+// A bed whose record names another results version of its type (experiment_type.h: made by a dibble
+// that computed the type otherwise) is nobody's bed: the next call settles it again, says so, and
+// records it as the model's; --from-beds is not refused over it.
+TEST(BedsFolder, ABedOfAnotherResultsVersionIsSettledAgain) {
+  const std::string dir = fresh_dir("dibble_beds_stale");
+  const std::string m = kDir + "/template.toml", common = " --out " + dir + "/loop --jobs 2 --no-scatter";
+  const std::string beds = dir + "/loop/beds";
+  ASSERT_EQ(run_cli(dir, "compare " + m + common), 0) << read_text(dir + "/log.txt");
+  const std::string key = read_text(beds + "/models/punch-a.txt");
+  ASSERT_FALSE(key.empty());
+  std::ofstream(beds + "/models/punch-a.txt") << key << "results-version=9\n";  // as an earlier dibble's record
+  const auto settled = std::filesystem::last_write_time(beds + "/cases/punch-a/done");
+  ASSERT_EQ(run_cli(dir, "compare " + m + common + " --from-beds"), 0) << read_text(dir + "/log.txt");
+  const std::string log = read_text(dir + "/log.txt");
+  EXPECT_NE(log.find("the bed of experiment 'punch-a' in " + beds + "/cases/punch-a was settled by a dibble that computed type "
+                     "'punch' otherwise (now results version 1"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("settling the beds"), std::string::npos) << log;
+  ASSERT_TRUE(std::filesystem::exists(beds + "/cases/punch-a/done"));
+  EXPECT_NE(std::filesystem::last_write_time(beds + "/cases/punch-a/done"), settled) << "the earlier bed was kept";
+  EXPECT_EQ(read_text(beds + "/models/punch-a.txt"), key);
+}
+
 TEST(BedsFolder, EachCallAddsTheBedsItLacksAndASettledBedStaysItsModels) {
   const std::string dir = fresh_dir("dibble_beds_folder");
   const std::string two = dir + "/two.toml";

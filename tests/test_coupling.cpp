@@ -7,6 +7,8 @@
 #include "mesh_shapes.h"
 #include "free_body_driver.h"
 #include "planter_driver.h"
+#include "factories.h"
+#include "tri_closest.h"
 
 using namespace dibble;
 using namespace dibble::testing;
@@ -264,4 +266,122 @@ TEST(Coupling, FreeBodyComesToRestOnTheBed) {
   EXPECT_LT(std::hypot(c.interval_loads()[0].force.x(), c.interval_loads()[0].force.y()), 0.02 * weight);
   std::printf("free body: support %.6f N, weight %.6f N, speed %.2e m/s, COM z %.5f m\n", c.interval_loads()[0].force.z(),
               weight, body.velocity().norm(), body.position().z());
+}
+
+namespace {
+// A horizontal 20 mm plate standing still at height z, as an idle mechanism.
+class ShelfDriver : public coupling::Driver {
+ public:
+  explicit ShelfDriver(double z) : x_(0, 0, z) {}
+  std::vector<coupling::CoupledBody> bodies() const override { return {{"shelf", dem::shapes::plate(0.02, 0.02, 2, 2), 1}}; }
+  coupling::BodyState state(int) const override { return {x_, coupling::Quat::Identity(), Vec3::Zero(), Vec3::Zero()}; }
+  Vec3 com(int) const override { return x_; }
+  void apply_load(int, const Vec3&, const Vec3&) override {}
+  void step(double dt) override { t_ += dt; }
+  double time() const override { return t_; }
+  std::vector<double> save_state() const override { return {t_}; }
+  void load_state(const std::vector<double>& s) override { t_ = s[0]; }
+
+ private:
+  Vec3 x_;
+  double t_ = 0;
+};
+
+struct ShelfRun {
+  std::vector<double> z;       // the particle's height after each step
+  double max_load = 0;         // largest |force| on the shelf before the start [N]
+  double load_z_before = 0;    // the shelf's vertical load just before the start [N]
+  long overlapping = -1;
+  std::string summary;
+};
+
+// One 1 mm particle released at rest at z0 over a floor, the shelf at height zs; the planter
+// starts at 0.1 s; `steps` steps of 2e-5 s.
+ShelfRun shelf_run(double z0, double zs, bool idle_contacts, int steps) {
+  auto sys = make_system(soil, hm(), {{"restitution", 0.3}, {"friction", 0.5}}, 2e-5, Vec3(0, 0, -9.81), rigid(), 1,
+                         false, 0.1);
+  sys->walls().push_back(floor_wall());
+  ShelfDriver d(zs);
+  coupling::CouplingSettings s{5, 0.1, false, 1.0};
+  s.idle_contacts = idle_contacts;
+  coupling::Coupling c(*sys, d, s);
+  sys->particles().add(Vec3(0.001, 0.002, z0), Vec3::Zero(), 0.001, 0, soil.density);
+  ShelfRun r;
+  c.before_step(*sys);
+  sys->prepare();
+  for (int k = 0; k < steps; ++k) {
+    c.before_step(*sys);
+    sys->step();
+    c.after_step(*sys);
+    r.z.push_back(sys->particles().x[0].z());
+    if (sys->time() < 0.1 - 1e-9) {
+      r.max_load = std::max(r.max_load, sys->mesh_bodies()[0].load.force.norm());
+      r.load_z_before = sys->mesh_bodies()[0].load.force.z();
+    }
+  }
+  r.overlapping = c.overlapping_at_start();
+  r.summary = c.summary();
+  return r;
+}
+}  // namespace
+
+// Before coupling.start_time the planter's bodies take no contacts (coupling.idle_planter =
+// "absent", the default): a particle released over the idle shelf falls through it in free fall,
+// z = z0 - g t^2 / 2, and the shelf feels nothing; from the start the bodies take contacts and the
+// particles overlapping them then are counted. With "present" the shelf carries the particle's weight.
+TEST(Coupling, IdlePlanterTakesNoContactsUntilItStarts) {
+  const double g = 9.81, dt = 2e-5, z0 = 0.03, zs = 0.02, m = soil.density * 4.0 / 3.0 * M_PI * 1e-9;
+  const ShelfRun absent = shelf_run(z0, zs, false, 3000);  // 0.06 s: past the shelf (0.045 s), above the floor
+  for (int k : {1000, 2249, 2999}) {  // t = 0.02, 0.045, 0.06 s
+    const double t = (k + 1) * dt;
+    EXPECT_NEAR(absent.z[k], z0 - 0.5 * g * t * t, 1e-6 * z0) << "t = " << t;
+  }
+  EXPECT_LT(absent.z.back(), zs - 0.002);  // a diameter below the shelf
+  EXPECT_EQ(absent.max_load, 0.0);
+  EXPECT_EQ(absent.overlapping, -1);       // not started yet
+
+  const ShelfRun started = shelf_run(z0, zs, false, 10000);  // 0.2 s: resting on the floor at the start
+  EXPECT_NEAR(started.z.back(), 0.001, 1e-5);
+  EXPECT_EQ(started.overlapping, 0);
+  EXPECT_NE(started.summary.find("take contacts from t = 0.1"), std::string::npos) << started.summary;
+
+  const ShelfRun present = shelf_run(z0, zs, true, 4900);  // resting on the shelf just before the start
+  EXPECT_NEAR(present.z.back(), zs + 0.001, 1e-5);
+  EXPECT_NEAR(present.load_z_before, -m * g, 0.02 * m * g);
+  EXPECT_EQ(present.overlapping, -1);      // never switched: on from t = 0
+
+  // The shelf cut through the resting particle's middle when it switches on: one particle overlaps.
+  const ShelfRun inside = shelf_run(0.001, 0.001, false, 5100);
+  EXPECT_EQ(inside.overlapping, 1);
+  EXPECT_NE(inside.summary.find("1 particles overlap them"), std::string::npos) << inside.summary;
+}
+
+// The fill factory places soil where an idle (contact-free) body stands, and no particle on the
+// surface of one that takes contacts: a 40 mm box filled around a 20 mm closed cube.
+TEST(Coupling, FillGoesThroughAnIdleBodyOnly) {
+  auto fill = [](bool contacts) {
+    auto sys = make_system(soil, hm(), law, 2e-5, Vec3::Zero(), rigid(), 1, false, 0.1);
+    sys->mesh_bodies().emplace_back("cube", dem::shapes::box(Vec3(0.02, 0.02, 0.02), 0.005), 1, Vec3::Zero());
+    sys->mesh_bodies().back().set_contacts(contacts);
+    dem::FactorySpec f;
+    f.name = "soil", f.type = "fill", f.lo = Vec3::Constant(-0.02), f.hi = Vec3::Constant(0.02);
+    f.packing_fraction = 0.3, f.radius.r_min = f.radius.r_max = 0.001;
+    dem::Factory(f).insert(*sys);
+    const dem::MeshBody& b = sys->mesh_bodies()[0];
+    long on_surface = 0;  // centres within a radius of the cube's faces
+    for (const Vec3& x : sys->particles().x) {
+      double d2 = 1;
+      for (const auto& t : b.mesh().tris)
+        d2 = std::min(d2, dem::closest_on_triangle(x, b.world_vertices()[t[0]], b.world_vertices()[t[1]], b.world_vertices()[t[2]]).dist2);
+      on_surface += d2 < 1e-6;
+    }
+    return std::pair{on_surface, static_cast<long>(sys->particles().size())};
+  };
+  const auto [idle, all_idle] = fill(false);
+  const auto [on, all_on] = fill(true);
+  // The shell within 1 mm of the cube's surface: inside 20^3 - 18^3 mm^3, outside the faces 6 x 20^2 x 1,
+  // the edges 12 x 20 x pi / 4, the corners pi / 6 mm^3: 4,761 mm^3, 7.44 % of the 64,000 mm^3 region.
+  EXPECT_NEAR(double(idle) / all_idle, 0.0744, 0.015);
+  EXPECT_EQ(on, 0);
+  std::printf("fill: %ld of %ld on the idle cube's surface, %ld of %ld with contacts\n", idle, all_idle, on, all_on);
 }

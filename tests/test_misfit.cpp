@@ -9,6 +9,8 @@
 #include <sstream>
 
 #include "campaign.h"
+#include "experiment_type.h"
+#include "runs.h"
 #include "cli_helpers.h"
 #include "ledger.h"
 #include "measurements.h"
@@ -64,6 +66,25 @@ TEST(Misfit, ContentIdsNameTheirContent) {
   EXPECT_NE(a, calibration::content_id("blade.base", {"run", "builtin:blade"}, {"x.y=2"}));
   EXPECT_NE(a, calibration::content_id("blade.base", {"run", "builtin:blade", "x.y=1"}, {}));  // arguments vs overrides
   EXPECT_EQ(a.size(), std::string("blade.base-").size() + 8);
+}
+
+// A type whose runs a change of dibble made compute otherwise (planting: results version 2, the idle
+// planter without contacts) gets other pool ids for the same content; a type never changed keeps its.
+TEST(Misfit, PoolIdsCarryTheTypesResultsVersion) {
+  auto experiment = [](const char* type) {
+    experiments::Experiment e;
+    e.name = "x", e.type = type, e.scenario = "s.toml";
+    e.kind = experiments::experiment_types().at(type);
+    return e;
+  };
+  const std::vector<std::string> args{"run", "s.toml"}, over{"x.y=1"};
+  const auto planting = experiment("planting"), punch = experiment("penetration");
+  ASSERT_EQ(planting.type_of().results_version(), 2);
+  ASSERT_EQ(punch.type_of().results_version(), 1);
+  EXPECT_NE(loop::pool_run_id("x.base", planting, args, over), calibration::content_id("x.base", args, over));
+  EXPECT_EQ(loop::pool_run_id("x.base", planting, args, over),
+            calibration::content_id("x.base", {"run", "s.toml", "results-version=2"}, over));
+  EXPECT_EQ(loop::pool_run_id("x.base", punch, args, over), calibration::content_id("x.base", args, over));
 }
 
 TEST(Measurements, WrittenBackTheyReadTheSame) {
