@@ -38,6 +38,7 @@ constexpr int kReplicates = 5;
 constexpr size_t kWindow = 8;   // samples either side of the local scatter
 
 std::string beds_dir(const LoopOptions& o) { return o.beds.empty() ? o.out + "/beds" : o.beds; }
+void forget_kept_scatter(const LoopOptions& o, const std::string& experiment);  // below, with the kept scatter
 
 std::string bed_checkpoint(const LoopOptions& o, const Experiment& e) {
   const std::string dir = beds_dir(o) + "/cases/" + e.name;
@@ -122,6 +123,7 @@ void make_beds(const std::vector<Experiment>& ex, const ModelVersion& m, const L
       log << "the bed of experiment '" << e.name << "' in " << dir << " was settled by a dibble that computed type '" << e.type
           << "' otherwise (now results version " << e.type_of().results_version() << ", experiment_type.h): settled again\n";
       fs::remove_all(dir);
+      forget_kept_scatter(o, e.name);  // made of the earlier dibble's runs too
     }
     if (!calibration::case_done(dir)) {
       cases.push_back({e.name, joined({m.overrides_for(e), kQuiet}), {"run", e.scenario}});
@@ -391,6 +393,16 @@ std::map<std::string, std::vector<double>> read_kept(const LoopOptions& o) {
   return known;
 }
 
+void write_kept(const LoopOptions& o, const std::map<std::string, std::vector<double>>& kept) {
+  std::ostringstream out;
+  out.precision(17);  // read back exactly: a cached scatter gives the same fits as a fresh one
+  out << "experiment,channel,sample,scatter\n";
+  for (const auto& [key, values] : kept)
+    for (size_t i = 0; i < values.size(); ++i) out << key << "," << i << "," << values[i] << "\n";
+  fs::create_directories(beds_dir(o));  // lab tests alone settle no beds: the folder may not exist yet
+  write_file_atomically(scatter_cache(o), out.str());
+}
+
 // ... on base's channels; empty when it is not there (or lacks one).
 Scatter kept_scatter(const Response& base, const LoopOptions& o) {
   const auto known = read_kept(o);
@@ -401,6 +413,13 @@ Scatter kept_scatter(const Response& base, const LoopOptions& o) {
     s[k] = it->second;
   }
   return s;
+}
+
+void forget_kept_scatter(const LoopOptions& o, const std::string& experiment) {
+  auto kept = read_kept(o);
+  const auto before = kept.size();
+  std::erase_if(kept, [&](const auto& kv) { return kv.first.rfind(experiment + ",", 0) == 0; });
+  if (kept.size() != before) write_kept(o, kept);
 }
 
 }  // namespace
@@ -421,24 +440,16 @@ Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, 
   const auto variants = replicate_variants(ex, m, {}, kReplicates);
   if (variants.empty()) return Scatter();  // nothing to replicate: the stated uncertainty alone
   const auto reps = run_variants(ex, m, variants, o, "replicates", log);
-  std::ostringstream out;
-  out.precision(17);  // read back exactly: a cached scatter gives the same fits as a fresh one
-  out << "experiment,channel,sample,scatter\n";
   // The channels kept for other experiments stay (a planting diagnosis after the lab tests' compare
   // must not make the lab tests' scatter again).
-  std::set<std::string> mine;
-  for (const auto& ch : base) mine.insert(ch.experiment + "," + ch.channel);
-  for (const auto& [key, values] : read_kept(o))
-    if (!mine.count(key))
-      for (size_t i = 0; i < values.size(); ++i) out << key << "," << i << "," << values[i] << "\n";
+  auto kept = read_kept(o);
   for (size_t c = 0; c < base.size(); ++c) {
     std::vector<const std::vector<double>*> runs{&base[c].model};
     for (const auto& r : reps) runs.push_back(&r[c].model);
     s[c] = local_spread(runs);
-    for (size_t i = 0; i < s[c].size(); ++i) out << base[c].experiment << "," << base[c].channel << "," << i << "," << s[c][i] << "\n";
+    kept[base[c].experiment + "," + base[c].channel] = s[c];
   }
-  fs::create_directories(beds_dir(o));  // lab tests alone settle no beds: the folder may not exist yet
-  write_file_atomically(cache, out.str());
+  write_kept(o, kept);
   return s;
 }
 

@@ -81,6 +81,9 @@ TEST(BedsFolder, ABedOfAnotherResultsVersionIsSettledAgain) {
   ASSERT_FALSE(key.empty());
   std::ofstream(beds + "/models/punch-a.txt") << key << "results-version=9\n";  // as an earlier dibble's record
   const auto settled = std::filesystem::last_write_time(beds + "/cases/punch-a/done");
+  // A model scatter kept with the beds: punch-a's is made of the earlier bed's kin, another's stays.
+  std::ofstream(beds + "/scatter-6runs.csv") << "experiment,channel,sample,scatter\npunch-a,peak_force,0,0.5\n"
+                                                "repose-x,repose_angle,0,1.25\n";
   ASSERT_EQ(run_cli(dir, "compare " + m + common + " --from-beds"), 0) << read_text(dir + "/log.txt");
   const std::string log = read_text(dir + "/log.txt");
   EXPECT_NE(log.find("the bed of experiment 'punch-a' in " + beds + "/cases/punch-a was settled by a dibble that computed type "
@@ -91,6 +94,7 @@ TEST(BedsFolder, ABedOfAnotherResultsVersionIsSettledAgain) {
   ASSERT_TRUE(std::filesystem::exists(beds + "/cases/punch-a/done"));
   EXPECT_NE(std::filesystem::last_write_time(beds + "/cases/punch-a/done"), settled) << "the earlier bed was kept";
   EXPECT_EQ(read_text(beds + "/models/punch-a.txt"), key);
+  EXPECT_EQ(read_text(beds + "/scatter-6runs.csv"), "experiment,channel,sample,scatter\nrepose-x,repose_angle,0,1.25\n");
 }
 
 TEST(BedsFolder, EachCallAddsTheBedsItLacksAndASettledBedStaysItsModels) {
