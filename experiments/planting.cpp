@@ -34,6 +34,8 @@ class Planting final : public ExperimentType {
                          {"layer_speed_max_opening", "m/s", "largest soil speed within one diameter of cup 0, largest opening"},
                          {"tip_speed_lowest", "m/s", "largest soil speed within 60 mm of cup 0's tip, lowest point"},
                          {"tip_speed_max_opening", "m/s", "largest soil speed within 60 mm of cup 0's tip, largest opening"},
+                         {"interface_mean_speed_lowest", "m/s", "mean speed of the soil touching cup 0 at its lowest point"},
+                         {"interface_mean_speed_max_opening", "m/s", "mean speed of the soil touching cup 0 at its largest opening"},
                          {"mass_flow_entry_lowest", "kg/s", "mean interface mass flow from entry to the lowest point"},
                          {"mass_flow_lowest_opening", "kg/s", "mean interface mass flow from the lowest point to the largest opening"},
                          {"mass_flow_opening_exit", "kg/s", "mean interface mass flow from the largest opening to the exit"},

@@ -57,6 +57,12 @@ void add_event_speeds(std::vector<Metric>& out, const std::string& path) {
     for (int k = 0; k < 3; ++k)
       out.push_back({std::string(readings[k].first) + "_speed_" + tag, "m/s", event_value(path, event, readings[k].second),
                      std::string("largest soil speed ") + where[k] + " at its " + event});
+  // Beside the seed's largest speed, the mean over the same particles: the largest of a few hundred
+  // contacts is the extreme of a noisy sample, and moves between packings of one soil by more than
+  // candidates move it (docs/seed.md, step 7); the mean is not the seed's quantity, a steadier one.
+  for (const auto& [event, tag] : events)
+    out.push_back({std::string("interface_mean_speed_") + tag, "m/s", event_value(path, event, "mean speed touching cup"),
+                   std::string("mean speed of the soil touching cup 0 (its jaws included) at its ") + event});
 }
 
 }  // namespace

@@ -73,6 +73,8 @@ TEST(PlantingMetrics, SpeedsAtCupZerosFirstEventsAndTheFlowPhaseByPhase) {
   EXPECT_DOUBLE_EQ(m.at("layer_speed_max_opening"), 0.5);
   EXPECT_DOUBLE_EQ(m.at("tip_speed_lowest"), 0.8);
   EXPECT_DOUBLE_EQ(m.at("tip_speed_max_opening"), 0.7);
+  EXPECT_DOUBLE_EQ(m.at("interface_mean_speed_lowest"), 0.05);
+  EXPECT_DOUBLE_EQ(m.at("interface_mean_speed_max_opening"), 0.2);
   // A linear flow's sample mean over equally spaced samples is its value at the middle.
   auto flow = [](double t) { return 0.1 * t - 0.2; };
   EXPECT_NEAR(m.at("mass_flow_entry_lowest"), flow(1.25), 1e-12);
@@ -87,7 +89,8 @@ TEST(PlantingMetrics, SpeedsAtCupZerosFirstEventsAndTheFlowPhaseByPhase) {
 
 TEST(PlantingMetrics, ARunWithoutTheSpeedColumnsGivesNaNNotAnotherColumn) {
   const auto m = by_name(planting_metrics(planting_results(fresh_dir("dibble_planting_metrics_old"), false)));
-  for (const char* k : {"interface_speed_lowest", "layer_speed_max_opening", "tip_speed_lowest"}) EXPECT_TRUE(std::isnan(m.at(k))) << k;
+  for (const char* k : {"interface_speed_lowest", "layer_speed_max_opening", "tip_speed_lowest", "interface_mean_speed_lowest"})
+    EXPECT_TRUE(std::isnan(m.at(k))) << k;
   EXPECT_NEAR(m.at("mass_flow_final"), 0.1 * 3.625 - 0.2, 1e-12);
 }
 

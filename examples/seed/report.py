@@ -28,6 +28,7 @@ import matplotlib.pyplot as plt
 HAND = "seed-bonded-handpicked"
 CAL = "seed-bonded-shear"
 SEED_FINAL_FLOW = -0.00187  # kg/s, the seed's Fig. 9 after the planter left
+SEED_SPEEDS = (0.10279, 0.26138)  # m/s, the seed's Figs. 7-8: largest soil speed at the interface, lowest point / max opening
 PLANT = "-planting-seed"
 # A diagnosis' verdict line (loop/diagnose.h).
 VERDICT = re.compile(r"^(EXPLAINED|PARTIAL|UNEXPLAINED|UNDETERMINED|NOTHING MISSING|NOT CONFIRMED)")
@@ -174,6 +175,51 @@ def events(f):
     for row in f["series/events/data"][:]:
         out.setdefault(names.get(int(row[1]), "?"), row[0])
     return out
+
+
+def event_value(h5, event, column):
+    """Column `column` (its name before " [unit]") of the first `event` row of a run's /series/events;
+    NaN when the run lacks either. Read from the results file, so runs whose metrics.csv predates a
+    metric (interface_mean_speed_*, 2026-12-24) have it too."""
+    with h5py.File(h5, "r") as f:
+        if "series/events" not in f:
+            return math.nan
+        cols = f["series/events"].attrs["columns"]
+        cols = (cols.decode() if isinstance(cols, bytes) else cols).split(";")
+        codes = dict((m.group(2).strip(), int(m.group(1))) for m in re.finditer(r"(\d+) ([a-z ]+)", cols[1]))
+        k = [i for i, c in enumerate(cols) if c.split(" [")[0] == column]
+        if event not in codes or not k:
+            return math.nan
+        for row in f["series/events/data"][:]:
+            if int(row[1]) == codes[event]:
+                return float(row[k[0]])
+    return math.nan
+
+
+def speed_sensitivity(dirs):
+    """Markdown: the soil's speed touching cup 0 read two ways (the seed's largest, and the mean over
+    the same particles) in each packing of one soil, with each reading's spread between packings."""
+    readings = [("lowest point", "max speed touching cup", "largest, lowest point", SEED_SPEEDS[0]),
+                ("lowest point", "mean speed touching cup", "mean, lowest point", None),
+                ("max opening", "max speed touching cup", "largest, max opening", SEED_SPEEDS[1]),
+                ("max opening", "mean speed touching cup", "mean, max opening", None)]
+    rows, cols = [], [[] for _ in readings]
+    for d in dirs:
+        h5 = os.path.join(d, "results.h5")
+        vals = [event_value(h5, e, c) for e, c, _, _ in readings]
+        for k, v in enumerate(vals):
+            if math.isfinite(v):
+                cols[k].append(v)
+        rows.append([os.path.basename(d)] + [f"{v:.3g}" for v in vals])
+    stats = []
+    for k, (_, _, label, seed) in enumerate(readings):
+        v = np.array(cols[k])
+        if len(v) >= 2:
+            m, sd = float(v.mean()), float(v.std(ddof=1))
+            stats.append([label, f"{m:.3g} +- {sd:.2g}", f"{sd / m:.2f}" if m else "-", f"{seed:.5g}" if seed else "-"])
+    head = ["run"] + [r[2] + " [m/s]" for r in readings]
+    return (table(rows, head) + "\n\nAcross the packings (mean +- standard deviation; coefficient of variation):\n\n"
+            + table(stats, ["reading", "m/s", "sd / mean", "seed"]))
 
 
 def plot_flow(runs, png):
@@ -392,6 +438,12 @@ def main():
                       "inflated: the misfit was judged against noise that is not the soil's. Rerun after the planter is "
                       "kept out of the fill or the free surface is the bed's own (docs/seed.md).")
             planting_verdict = (planting_verdict or "") + " (void: the scatter's packings include runs with their phases misdetected, section 4b)"
+        if len(own + others) >= 2:
+            md.append("\n**How much the speed metric moves with the packing alone.** The seed's metric is the largest "
+                      "speed of the soil at the contact interface at one instant (section 4's note); beside it, the mean "
+                      "speed of the same particles (touching cup 0 or its jaws), which is not the seed's quantity but an "
+                      "extreme of a few hundred contacts is not a steady statistic. The final soil's packings:\n")
+            md.append(speed_sensitivity(sorted(own + others)))
         check = os.path.join(work, f"diagnose-{final}{PLANT}", "check.txt")
         if os.path.exists(check):
             md.append("\nIts proposed model, run (the diagnosis' check, the mean of its packings):\n\n```\n"
