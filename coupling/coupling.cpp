@@ -71,7 +71,7 @@ BodyState Coupling::interpolate(int b, double s) const {
 }
 
 void Coupling::set_contacts(dem::System& sys, bool on) {
-  if (on == sys.mesh_bodies()[first_].contacts()) return;
+  if (nb_ == 0 || on == sys.mesh_bodies()[first_].contacts()) return;
   for (int b = 0; b < nb_; ++b) sys.mesh_bodies()[first_ + b].set_contacts(on);
   if (!on || started_) return;  // started_: a run restored after the start, the bodies in their soil
   // Switched on: a particle whose centre lies within its radius of a body's surface now overlaps it
