@@ -432,11 +432,11 @@ def main():
                 bad.append(f"{os.path.basename(d)} (entry {entry:.4f} s, exit {exit_:.4f} s)")
         if bad:
             md.append(f"\n**The verdict above is void.** {len(bad)} of the {runs_seen} packings it was made with had cup 0 "
-                      "'in the soil' for under 0.1 s from the planter's start: " + "; ".join(bad) + ". Soil that the fill "
-                      "rained onto the idle planter, resting on cup 0 above the bed, counted as the free surface, so those "
-                      "runs' phase metrics are not the planting's, and the packing scatter made with them (below) is "
-                      "inflated: the misfit was judged against noise that is not the soil's. Rerun after the planter is "
-                      "kept out of the fill or the free surface is the bed's own (docs/seed.md).")
+                      "'in the soil' for under 0.1 s from the planter's start: " + "; ".join(bad) + ". The free surface over "
+                      "cup 0 was not the bed's (until 2026-12-24, soil the fill rained onto the idle planter, resting on "
+                      "cup 0 above the bed; since then the idle planter takes no contacts, so such a run is a new "
+                      "defect), so those runs' phase metrics are not the planting's, and the packing scatter made with "
+                      "them (below) is inflated: the misfit was judged against noise that is not the soil's.")
             planting_verdict = (planting_verdict or "") + " (void: the scatter's packings include runs with their phases misdetected, section 4b)"
         if len(own + others) >= 2:
             md.append("\n**How much the speed metric moves with the packing alone.** The seed's metric is the largest "
