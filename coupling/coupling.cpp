@@ -6,7 +6,6 @@
 #include <limits>
 #include <sstream>
 
-#include "tri_closest.h"
 
 namespace dibble::coupling {
 
@@ -80,16 +79,7 @@ void Coupling::set_contacts(dem::System& sys, bool on) {
   long n = 0;
   for (size_t i = 0; i < p.size(); ++i) {
     bool hit = false;
-    for (int b = 0; b < nb_ && !hit; ++b) {
-      const dem::MeshBody& mb = sys.mesh_bodies()[first_ + b];
-      const auto& v = mb.world_vertices();
-      const auto& tris = mb.mesh().tris;
-      for (size_t t = 0; t < tris.size() && !hit; ++t) {
-        const double reach = p.r[i] + mb.bounding_radius(t);
-        if ((p.x[i] - mb.world_centroid(t)).squaredNorm() >= reach * reach) continue;
-        hit = dem::closest_on_triangle(p.x[i], v[tris[t][0]], v[tris[t][1]], v[tris[t][2]]).dist2 < p.r[i] * p.r[i];
-      }
-    }
+    for (int b = 0; b < nb_ && !hit; ++b) hit = sys.mesh_bodies()[first_ + b].surface_distance(p.x[i], p.r[i]) < p.r[i];
     n += hit;
   }
   overlapping_at_start_ = n;

@@ -1,6 +1,9 @@
 #include "mesh_body.h"
+#include "tri_closest.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace dibble::dem {
@@ -97,6 +100,17 @@ void MeshBody::move_to(double t) {
 void MeshBody::set_state(const Vec3& x, const Quat& q, const Vec3& v, const Vec3& w) {
   x_ = x, q_ = q.normalized(), v_ = v, w_ = w;
   update_world();
+}
+
+double MeshBody::surface_distance(const Vec3& x, double reach) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t t = 0; t < mesh_.size(); ++t) {
+    const double r = std::min(reach, best) + bound_r_[t];
+    if ((x - world_centroid_[t]).squaredNorm() > r * r) continue;
+    const auto& tri = mesh_.tris[t];
+    best = std::min(best, std::sqrt(closest_on_triangle(x, world_[tri[0]], world_[tri[1]], world_[tri[2]]).dist2));
+  }
+  return best < reach ? best : std::numeric_limits<double>::infinity();
 }
 
 void MeshBody::update_world() {

@@ -76,6 +76,9 @@ class MeshBody {
   const Vec3& world_centroid(size_t t) const { return world_centroid_[t]; }
   double bounding_radius(size_t t) const { return bound_r_[t]; }  // about the centroid
   double area(size_t t) const { return area_[t]; }
+  // Distance from x to the body's surface (its nearest triangle) when below `reach`, else +inf;
+  // triangles whose bounding sphere lies beyond reach are not looked at.
+  double surface_distance(const Vec3& x, double reach) const;
 
   // Loads of the last force evaluation, and their running sums over all steps. A consumer that
   // wants an average over an interval keeps the sums and step count at its start and takes

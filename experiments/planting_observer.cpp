@@ -36,14 +36,7 @@ struct EventSpeeds {
 // Distance from x to the nearest surface of the bodies, when below `reach` (else +inf).
 double distance_to(const std::vector<const dem::MeshBody*>& bodies, const Vec3& x, double reach) {
   double best = std::numeric_limits<double>::infinity();
-  for (const dem::MeshBody* b : bodies) {
-    const auto& v = b->world_vertices();
-    const auto& tris = b->mesh().tris;
-    for (size_t t = 0; t < tris.size(); ++t) {
-      if ((x - b->world_centroid(t)).norm() > b->bounding_radius(t) + std::min(reach, best)) continue;
-      best = std::min(best, (x - dem::closest_on_triangle(x, v[tris[t][0]], v[tris[t][1]], v[tris[t][2]]).q).norm());
-    }
-  }
+  for (const dem::MeshBody* b : bodies) best = std::min(best, b->surface_distance(x, reach));
   return best;
 }
 

@@ -385,3 +385,14 @@ TEST(Coupling, FillGoesThroughAnIdleBodyOnly) {
   EXPECT_EQ(on, 0);
   std::printf("fill: %ld of %ld on the idle cube's surface, %ld of %ld with contacts\n", idle, all_idle, on, all_on);
 }
+
+// The distance to a body's surface (dem::MeshBody::surface_distance, which the overlap count at the
+// start and the planting observer share): to a 20 mm plate in z = 0, above its face, beyond its edge
+// (to the edge, by Pythagoras) and out of reach (+inf).
+TEST(Coupling, SurfaceDistanceIsTheDistanceToTheNearestTriangle) {
+  const dem::MeshBody b("plate", dem::shapes::plate(0.02, 0.02, 2, 2), 1, Vec3::Zero());
+  EXPECT_NEAR(b.surface_distance(Vec3(0.003, -0.002, 0.005), 0.01), 0.005, 1e-15);
+  EXPECT_NEAR(b.surface_distance(Vec3(0.013, 0.0, 0.004), 0.01), 0.005, 1e-15);  // (3, 4) mm from the edge x = 10 mm
+  EXPECT_TRUE(std::isinf(b.surface_distance(Vec3(0.0, 0.0, 0.005), 0.005)));    // exactly at reach: not below it
+  EXPECT_TRUE(std::isinf(b.surface_distance(Vec3(0.0, 0.0, 0.05), 0.01)));
+}
