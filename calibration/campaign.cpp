@@ -127,6 +127,12 @@ std::vector<std::string> case_command(const CampaignSpec& spec, const CampaignCa
     for (const auto& a : args) s += a + " ";
     return s + "\n";
   }());
+  if (!c.notes.empty())
+    write_file_atomically(dir + "/notes.txt", [&] {
+      std::string s;
+      for (const auto& n : c.notes) s += n + "\n";
+      return s;
+    }());
   return args;
 }
 

@@ -22,6 +22,9 @@ struct CampaignCase {
   std::string id;                      // folder name, e.g. "003"
   std::vector<std::string> overrides;  // "section.key=value"
   std::vector<std::string> args = {};  // arguments of this case after the campaign's command (its scenario, --from ...)
+  // Lines written to the case folder's notes.txt beside command.txt (none: no file): what made the
+  // run that its command line does not say (the loop: its experiment type's results version).
+  std::vector<std::string> notes = {};
 };
 
 // Where a campaign's cases run (issue #18). local: processes of this machine, `jobs` at a time.

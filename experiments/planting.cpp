@@ -45,7 +45,9 @@ class Planting final : public ExperimentType {
                          {"mass_flow", "kg/s", "interface mass flow vs time", true}}}) {
     // 2 (2026-12-24): the idle planter takes no contacts before coupling.start_time (the fill's
     // soil resting on it was taken for the free surface, and the phases fired at the start).
-    info_.results_version = 2;
+    // 3 (2026-12-24): the tip's exit counts only while it rises (a slanted entry grazing the
+    // surface's particle-sized roughness fired "exit" a few ms after "entry": experiments/planting_observer.cpp).
+    info_.results_version = 3;
   }
   Series model_series(const Experiment&, const std::string& channel, const std::string& dir) const override {
     const std::string h5 = dir + "/results.h5";

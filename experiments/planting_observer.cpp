@@ -69,11 +69,19 @@ class PlantingObserver final : public coupling::CouplingObserver {
     before_ = dem::SurfaceMap::of(sys.particles(), sys.settings().domain_lo, sys.settings().domain_hi, std::max(2 * rmax, 1e-6), true);
   }
 
+  // The surface is rough on the scale of a column (one particle diameter): a tip entering at a
+  // slant can pass under one column's top particle and, still going down, come into the next
+  // column above its lower top. So the exit counts only while the tip rises (it goes down, then
+  // up, once a cycle): before 2026-12-24 that grazing was taken for the exit 3-6 ms after the
+  // entry (2 of 6 seed-scale packings), and the phases after it were wrong.
   std::vector<std::pair<std::string, double>> after_interval(const dem::System&, const Vec3& tip, double t_end) override {
+    const bool rising = tip.z() > last_tip_z_;  // false at the first interval (NaN)
+    last_tip_z_ = tip.z();
     const double surface = surface_height(tip);
     if (!std::isfinite(surface)) return {};
     if (!entered_ && tip.z() < surface) return entered_ = true, std::vector<std::pair<std::string, double>>{{"entry", t_end}};
-    if (entered_ && !exited_ && tip.z() > surface) return exited_ = true, std::vector<std::pair<std::string, double>>{{"exit", t_end}};
+    if (entered_ && !exited_ && rising && tip.z() > surface)
+      return exited_ = true, std::vector<std::pair<std::string, double>>{{"exit", t_end}};
     return {};
   }
 
@@ -112,6 +120,7 @@ class PlantingObserver final : public coupling::CouplingObserver {
                                                   double(before_.ny)});
     a.put(k + "surface/top", before_.top);
     a.put(k + "planting/entry_exit", std::vector<int64_t>{entered_, exited_});
+    a.put_double(k + "planting/last_tip_z", last_tip_z_);
   }
   void load(const dem::StateArchive& a, const std::string& k) override {
     std::vector<double> v;
@@ -127,6 +136,10 @@ class PlantingObserver final : public coupling::CouplingObserver {
       f = {f.at(5), f.at(6)};
     }
     entered_ = f.at(0), exited_ = f.at(1);
+    // A checkpoint from before 2026-12-24 has no last tip height: the first interval after it
+    // then does not count as rising (an exit is at most one interval later than in one run).
+    last_tip_z_ = std::numeric_limits<double>::quiet_NaN();
+    if (a.has(k + "planting/last_tip_z")) last_tip_z_ = a.get_double(k + "planting/last_tip_z");
   }
 
  private:
@@ -145,6 +158,7 @@ class PlantingObserver final : public coupling::CouplingObserver {
 
   dem::SurfaceMap before_;
   bool entered_ = false, exited_ = false;  // the tip crossed the surface downwards / upwards
+  double last_tip_z_ = std::numeric_limits<double>::quiet_NaN();  // the tip's height at the last interval
 };
 
 const coupling::ObserverRegistrar reg("planting", [] { return std::make_unique<PlantingObserver>(); });

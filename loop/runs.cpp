@@ -61,6 +61,13 @@ std::string results_mark(const Experiment& e) {
   return v > 1 ? "results-version=" + std::to_string(v) : "";
 }
 
+// The same mark in the run's folder (notes.txt), so a reader of the pool's folders (a report
+// script) can tell a run of this dibble from one of an earlier version: the id's hash holds it,
+// the command line does not.
+std::vector<std::string> results_notes(const Experiment& e) {
+  return results_mark(e).empty() ? std::vector<std::string>{} : std::vector<std::string>{results_mark(e)};
+}
+
 void run_cases(const std::string& dir, const std::vector<calibration::CampaignCase>& cases, const LoopOptions& o,
                std::ostream& log, bool pool = false) {
   calibration::CampaignSpec spec;
@@ -126,7 +133,7 @@ void make_beds(const std::vector<Experiment>& ex, const ModelVersion& m, const L
       forget_kept_scatter(o, e.name);  // made of the earlier dibble's runs too
     }
     if (!calibration::case_done(dir)) {
-      cases.push_back({e.name, joined({m.overrides_for(e), kQuiet}), {"run", e.scenario}});
+      cases.push_back({e.name, joined({m.overrides_for(e), kQuiet}), {"run", e.scenario}, results_notes(e)});
       by_name[e.name] = &e;
     }
   }
@@ -243,7 +250,7 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
       const auto over = joined({m.overrides_for(e), x.sets, more, kQuiet});
       const std::string id = pool_run_id(e.name + "." + x.id, e, args, over);
       dir_of[{e.name, x.id}] = o.out + "/runs/cases/" + id;
-      calibration::CampaignCase cc{id, over, args};
+      calibration::CampaignCase cc{id, over, args, results_notes(e)};
       if (!calibration::case_done(dir_of[{e.name, x.id}])) {
         const std::string twin = twins.find(e.name, cc);
         if (!twin.empty()) {
@@ -264,7 +271,8 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
     if (from_bed(e, self)) return beds_dir(o) + "/cases/" + e.name;
     const auto over = joined({m.overrides_for(e), kQuiet});
     const std::string id = pool_run_id(e.name + ".base", e, test_args(e), over);
-    if (!calibration::case_done(o.out + "/runs/cases/" + id)) run_cases(o.out + "/runs", {{id, over, test_args(e)}}, o, log, true);
+    if (!calibration::case_done(o.out + "/runs/cases/" + id))
+      run_cases(o.out + "/runs", {{id, over, test_args(e), results_notes(e)}}, o, log, true);
     return o.out + "/runs/cases/" + id;
   };
   std::vector<Response> out;

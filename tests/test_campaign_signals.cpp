@@ -143,3 +143,20 @@ TEST(CampaignMarkers, ADoneCaseWhoseFilesChangedRunsAgain) {
   for (std::string l; std::getline(f, l);) ++runs;
   EXPECT_EQ(runs, 4);
 }
+
+// A case's notes (what made it that its command line does not say: the loop writes its type's
+// results version there) go to notes.txt beside command.txt before it runs; a case without notes
+// gets no file, and the notes count among the files its done marker records.
+TEST(CampaignMarkers, ACasesNotesAreWrittenBesideItsCommand) {
+  const std::string dir = fresh_dir("dibble_campaign_notes");
+  CampaignSpec s = shell_campaign(dir + "/c", "cat \"$1/notes.txt\" > \"$1/seen.txt\" 2>/dev/null; true", 2);
+  s.cases[0].notes = {"results-version=3", "second line"};
+  std::ostringstream log;
+  run_campaign(s, log);
+  ASSERT_TRUE(case_done(dir + "/c/cases/000")) << log.str();
+  EXPECT_EQ(read_text(dir + "/c/cases/000/notes.txt"), "results-version=3\nsecond line\n");
+  EXPECT_EQ(read_text(dir + "/c/cases/000/seen.txt"), "results-version=3\nsecond line\n") << "written after the case started";
+  EXPECT_FALSE(std::filesystem::exists(dir + "/c/cases/001/notes.txt"));
+  std::ofstream(dir + "/c/cases/000/notes.txt", std::ios::app) << "edited\n";
+  EXPECT_FALSE(case_done(dir + "/c/cases/000"));
+}

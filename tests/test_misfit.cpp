@@ -68,8 +68,8 @@ TEST(Misfit, ContentIdsNameTheirContent) {
   EXPECT_EQ(a.size(), std::string("blade.base-").size() + 8);
 }
 
-// A type whose runs a change of dibble made compute otherwise (planting: results version 2, the idle
-// planter without contacts) gets other pool ids for the same content; a type never changed keeps its.
+// A type whose runs a change of dibble made compute otherwise (planting: results version 3, the idle
+// planter without contacts, then the tip's exit only while it rises) gets other pool ids for the same content; a type never changed keeps its.
 TEST(Misfit, PoolIdsCarryTheTypesResultsVersion) {
   auto experiment = [](const char* type) {
     experiments::Experiment e;
@@ -79,11 +79,11 @@ TEST(Misfit, PoolIdsCarryTheTypesResultsVersion) {
   };
   const std::vector<std::string> args{"run", "s.toml"}, over{"x.y=1"};
   const auto planting = experiment("planting"), punch = experiment("penetration");
-  ASSERT_EQ(planting.type_of().results_version(), 2);
+  ASSERT_EQ(planting.type_of().results_version(), 3);
   ASSERT_EQ(punch.type_of().results_version(), 1);
   EXPECT_NE(loop::pool_run_id("x.base", planting, args, over), calibration::content_id("x.base", args, over));
   EXPECT_EQ(loop::pool_run_id("x.base", planting, args, over),
-            calibration::content_id("x.base", {"run", "s.toml", "results-version=2"}, over));
+            calibration::content_id("x.base", {"run", "s.toml", "results-version=3"}, over));
   EXPECT_EQ(loop::pool_run_id("x.base", punch, args, over), calibration::content_id("x.base", args, over));
 }
 

@@ -123,3 +123,44 @@ TEST(PlantingObserver, SpeedsTouchingTheCupOneDiameterOffAndNearTheTip) {
   EXPECT_DOUBLE_EQ(v.at("max speed near tip [m/s]"), 0.7);
   EXPECT_NEAR(v.at("mean speed [m/s]"), 0.5, 1e-12);  // (0.3 + 0.5 + 0.7) / 3
 }
+
+// The free surface before planting is one top per column (a particle diameter wide), so it is rough
+// on that scale. Column A's top is 13 mm, its neighbour B's 7 mm (one particle each, r = 3 mm). The
+// tip comes down in A (z 20 -> 11 mm: below A's top, the entry), moves on into B still going down
+// (z 9 mm: above B's top, which the exit rule before 2026-12-24 took for the exit), goes down to
+// -20 mm, then rises through B's top: the exit is the interval where it first stands above 7 mm
+// while rising (z 8 mm, t = 8). Saved and loaded just before that, a fresh observer gives the same events.
+TEST(PlantingObserver, TheExitIsWhereTheRisingTipPassesTheSurfaceNotAGrazeOnTheWayDown) {
+  const auto soil = dibble::testing::material("soil", 2.84e6, 0.42, 1452);
+  auto sys = dibble::testing::make_system(soil, dibble::testing::hm(), {{"restitution", 0.45}, {"friction", 0.5}}, 1e-5,
+                                          Vec3::Zero(), dibble::testing::rigid(), 1, false, 0.05);
+  const double r = 0.003, h = 2 * r;  // the observer's columns: one diameter, from the domain's corner at -0.05 m
+  const double xa = -0.05 + 8.5 * h, xb = xa + h, y = -0.05 + 8.5 * h;
+  sys->particles().add(Vec3(xa, y, 0.010), Vec3::Zero(), r, 0, soil.density);
+  sys->particles().add(Vec3(xb, y, 0.004), Vec3::Zero(), r, 0, soil.density);
+  const std::vector<Vec3> path{{xa, y, 0.020}, {xa, y, 0.011}, {xb, y, 0.009}, {xb, y, 0.000}, {xb, y, -0.020},
+                               {xb, y, -0.010}, {xb, y, 0.000}, {xb, y, 0.006}, {xb, y, 0.008}, {xb, y, 0.012}};
+  auto run = [&](coupling::CouplingObserver& obs, size_t from, size_t to) {
+    std::vector<std::pair<std::string, double>> events;
+    for (size_t k = from; k < to; ++k)
+      for (const auto& e : obs.after_interval(*sys, path[k], double(k))) events.push_back(e);
+    return events;
+  };
+  auto whole = coupling::coupling_observers().at("planting")();
+  whole->on_start(*sys);
+  const auto all = run(*whole, 0, path.size());
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0], (std::pair<std::string, double>{"entry", 1.0}));
+  EXPECT_EQ(all[1], (std::pair<std::string, double>{"exit", 8.0}));
+
+  auto first = coupling::coupling_observers().at("planting")();
+  first->on_start(*sys);
+  const auto before = run(*first, 0, 8);  // the next interval is the exit's: it needs the last height
+  dem::StateArchive a;
+  first->save(a, "coupling/");
+  auto second = coupling::coupling_observers().at("planting")();
+  second->load(a, "coupling/");
+  auto after = run(*second, 8, path.size());
+  after.insert(after.begin(), before.begin(), before.end());
+  EXPECT_EQ(after, all);
+}

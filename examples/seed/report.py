@@ -83,11 +83,27 @@ def condition_keys(meas):
     return {k for e in data.get("experiments", []) for k in e.get("conditions", {})}
 
 
+def results_mark(path):
+    """The 'results-version=N' line of a run's notes.txt or a bed's record ("" when none: version 1)."""
+    if not os.path.exists(path):
+        return ""
+    return next((l.strip() for l in open(path) if l.startswith("results-version=")), "")
+
+
+def current_mark(work, experiment):
+    """The results version the pool's runs of `experiment` are made at now: its bed's record says it
+    (the loop settles a stale bed again before it runs anything of that experiment); an experiment
+    without a bed: none, version 1 (every type without a bed is at 1 today: experiments/*.cpp)."""
+    return results_mark(os.path.join(work, "beds", "models", experiment + ".txt"))
+
+
 def find_runs(work, scenario, sets, ignore, need="results.h5", packings=False):
     """The folders of the model's own runs of `scenario`, newest first: each command line holds every
     set of the model, nothing else but keys in `ignore` (the conditions), and no other packing
     seed (the loop's pool and its beds), with `need` in it. A design or probe run sets more.
-    packings: the model's runs on other packings instead (the loop's replicates: a factory seed set)."""
+    packings: the model's runs on other packings instead (the loop's replicates: a factory seed set).
+    A pool run made at another results version of its type than now (its notes.txt: docs/loop.md)
+    is an earlier dibble's: the pool keeps it under its old id, and it is left out."""
     found = []
     wanted = dict(s.split("=", 1) for s in sets)
     seed_key = re.compile(r"^factories\.[^.]+\.seed$")
@@ -99,8 +115,13 @@ def find_runs(work, scenario, sets, ignore, need="results.h5", packings=False):
         given = dict(m.split("=", 1) for m in re.findall(r"--set (\S+)", c))
         own = all(given.get(k) == v for k, v in wanted.items()) and all(
             k in wanted or k in ignore or (packings and seed_key.match(k)) for k in given)
-        if own and os.path.exists(os.path.join(os.path.dirname(cmd), need)):
-            found.append(os.path.dirname(cmd))
+        d = os.path.dirname(cmd)
+        # A bed is current by its record (the loop settles a stale one again first); a pool run by its notes.
+        pooled = os.path.basename(os.path.dirname(os.path.dirname(d))) == "runs"
+        experiment = os.path.basename(d).split(".")[0]
+        current = not pooled or results_mark(os.path.join(d, "notes.txt")) == current_mark(work, experiment)
+        if own and current and os.path.exists(os.path.join(d, need)):
+            found.append(d)
     return sorted(found, key=lambda d: os.path.getmtime(os.path.join(d, need)), reverse=True)
 
 
@@ -432,11 +453,12 @@ def main():
                 bad.append(f"{os.path.basename(d)} (entry {entry:.4f} s, exit {exit_:.4f} s)")
         if bad:
             md.append(f"\n**The verdict above is void.** {len(bad)} of the {runs_seen} packings it was made with had cup 0 "
-                      "'in the soil' for under 0.1 s from the planter's start: " + "; ".join(bad) + ". The free surface over "
-                      "cup 0 was not the bed's (until 2026-12-24, soil the fill rained onto the idle planter, resting on "
-                      "cup 0 above the bed; since then the idle planter takes no contacts, so such a run is a new "
-                      "defect), so those runs' phase metrics are not the planting's, and the packing scatter made with "
-                      "them (below) is inflated: the misfit was judged against noise that is not the soil's.")
+                      "'in the soil' for under 0.1 s: " + "; ".join(bad) + ". Their entry or exit was not the tip's "
+                      "passage through the bed's surface (two such defects were found and mended on 2026-12-24: soil the "
+                      "fill rained onto the idle planter taken for the surface, and a slanted entry grazing the "
+                      "surface's roughness taken for the exit; such a run now is a new defect), so those runs' phase "
+                      "metrics are not the planting's, and the packing scatter made with them (below) is inflated: "
+                      "the misfit was judged against noise that is not the soil's.")
             planting_verdict = (planting_verdict or "") + " (void: the scatter's packings include runs with their phases misdetected, section 4b)"
         if len(own + others) >= 2:
             md.append("\n**How much the speed metric moves with the packing alone.** The seed's metric is the largest "
