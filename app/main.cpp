@@ -160,7 +160,8 @@ int main(int argc, char** argv) {
   dia->add_option("--name", lo.name, "name of the model with the best supported effect (default MODEL+EFFECT)");
   dia->add_flag("--no-check", lo.no_check, "do not run the proposed model to check the verdict (it stays a prediction from the "
                                             "probe runs; by default the model is run as dibble compare runs it, and an EXPLAINED "
-                                            "its runs reject is withdrawn: NOT CONFIRMED)");
+                                            "its runs reject is withdrawn: NOT CONFIRMED; a NOTHING MISSING is checked by the mean of "
+                                            "the model's packings its scatter was made with, and withdrawn when they reject it)");
   auto* rec = app.add_subcommand("recalibrate", "fit parameters of a model to the measurements (3-level factorial or Box-Behnken design, "
                                                 "quadratic surface per sample, a verification run)");
   loop_common(rec, true);

@@ -220,6 +220,7 @@ Diagnosis diagnose(const std::vector<Experiment>& ex, const ModelVersion& m, con
       s.experiment.push_back(ch.experiment);
     }
   const NoiseModel noise = response_noise(stated, scatter, rep);
+  d.samples = s, d.noise = noise, d.null_draws = dopt.null_draws;
 
   std::vector<inference::CandidateSpec> specs;
   for (const auto& c : d.candidates)

@@ -22,6 +22,7 @@
 
 #include "inference.h"
 #include "model_info.h"
+#include "noise_model.h"
 #include "runs.h"
 
 namespace dibble::loop {
@@ -60,6 +61,9 @@ struct Diagnosis {
   std::vector<Candidate> candidates;  // after widening (their ranges)
   inference::Result r;
   double alpha = 0.05;
+  int null_draws = 1000;
+  inference::Samples samples;  // what was judged: measured, the baseline run, where
+  NoiseModel noise;            // and the noise it was judged under
   std::vector<size_t> order() const;  // the selected first (in the order found), then by chi2 removed
 };
 

@@ -34,7 +34,7 @@ const std::vector<std::string> kQuiet{"run.progress_interval=0"};
 // Replicate packings of the scatter estimate: with the model's own, 6 runs, 5 degrees of freedom
 // per sample (before pooling). With 2 (3 runs) the estimate's error was the largest part of the
 // diagnosis' null on DEM data: its tests must allow for it (noise_model.h) and lose power.
-constexpr int kReplicates = 5;
+constexpr int kReplicates = kScatterReplicates;
 constexpr size_t kWindow = 8;   // samples either side of the local scatter
 
 std::string beds_dir(const LoopOptions& o) { return o.beds.empty() ? o.out + "/beds" : o.beds; }

@@ -61,6 +61,7 @@ std::vector<Response> run_variants(const std::vector<Experiment>& ex, const Mode
 // samples. Local, because the noise is not stationary (none before the tool meets the soil). Combined with the
 // stated uncertainty in quadrature. Empty when o.scatter is off.
 using Scatter = std::vector<std::vector<double>>;
+inline constexpr int kScatterReplicates = 5;  // the replicate packings model_scatter runs (ids rep1 ... rep5)
 Scatter model_scatter(const std::vector<Experiment>& ex, const ModelVersion& m, const Response& base, const LoopOptions& o,
                       std::ostream& log);
 void add_scatter(Response& r, const Scatter& scatter);

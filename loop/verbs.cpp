@@ -12,6 +12,7 @@
 
 #include "csv.h"
 #include "diagnose.h"
+#include "ensemble_check.h"
 #include "ledger.h"
 #include "misfit_table.h"
 #include "plot.h"
@@ -49,6 +50,38 @@ void check_by_runs(Diagnosis& d, const ModelVersion& m, const ModelVersion& next
   log << t.str();
   if (!c.ledger.empty()) report(r, next, c, ex, dir + "/check", log);  // compare's files and the ledger's row
   d.r.verdict = checked_verdict(d.r.verdict, rc, c.alpha);
+}
+
+// A NOTHING MISSING is the diagnosis' judgement of one run (ensemble_check.h): checked by the mean
+// of the packings its scatter was made with (the same run ids: nothing runs again), under its own
+// noise model with the packing scatter over sqrt(N). A rejection withdraws it (NOT CONFIRMED).
+void check_by_packings(Diagnosis& d, const ModelVersion& m, const std::vector<Experiment>& ex, const LoopOptions& o,
+                       const Request& c, const std::string& dir, std::ostream& log) {
+  const auto variants = replicate_variants(ex, m, {}, kScatterReplicates);
+  if (!o.scatter || variants.empty()) return;  // one packing is all there is
+  log << "\nchecking the NOTHING MISSING by the mean of the model's " << variants.size() + 1
+      << " packings (the runs its packing scatter was made with)\n";
+  const auto reps = run_variants(ex, m, variants, o, "check-" + m.name, log);
+  Vec sum = d.samples.y0, count(sum.size(), 1.0);
+  for (size_t i = 0; i < sum.size(); ++i)
+    if (!std::isfinite(sum[i])) sum[i] = 0, count[i] = 0;
+  for (const auto& r : reps) {
+    size_t i = 0;
+    for (const auto& ch : r)
+      for (double y : ch.model) {
+        if (i < sum.size() && std::isfinite(y)) sum[i] += y, count[i] += 1;
+        ++i;
+      }
+    if (i != sum.size()) throw std::logic_error("diagnose: a replicate's response has another size than the baseline's");
+  }
+  Vec mean(sum.size());
+  for (size_t i = 0; i < sum.size(); ++i) mean[i] = count[i] > 0 ? sum[i] / count[i] : NAN;
+  const EnsembleCheck k = ensemble_check(d.samples.d, mean, d.samples.where, d.noise, static_cast<int>(reps.size() + 1), c.alpha,
+                                         d.null_draws, 0x5EED0F5ull);
+  const std::string t = ensemble_check_text(k);
+  write_file_atomically(dir + "/check.txt", t);
+  log << t;
+  d.r.verdict = packings_verdict(d.r.verdict, k, c.alpha);
 }
 
 }  // namespace
@@ -110,6 +143,7 @@ int diagnose(const Request& c, std::ostream& log) {
       check_by_runs(d, m, next, ex, o, c, dir, log);
     }
   }
+  if (!propose && !c.no_check && d.r.verdict.rfind("NOTHING MISSING", 0) == 0) check_by_packings(d, m, ex, o, c, dir, log);
   if (!c.ledger.empty() && (!propose || c.no_check))  // the ledger records runs, never a prediction
     log << "ledger " << c.ledger << ": nothing recorded (" << (propose ? "--no-check: the proposed model was not run" : "no model proposed")
         << ")\n";

@@ -244,20 +244,36 @@ def speed_sensitivity(dirs):
 
 
 def plot_flow(runs, png):
-    """The interface mass flow of each planting run with cup 0's phases, and the seed's final level."""
+    """The interface mass flow of each planting run with cup 0's phases, and the seed's final level.
+
+    Shown from shortly before the first entry: the fill's rain through the sensor's plane (about
+    -10 kg/s in the first 0.2 s of a seed-scale run) would flatten the planting's flows, which are
+    a thousandth of it, to a line."""
     fig, ax = plt.subplots(figsize=(9, 4))
+    start = None
+    data = []
     for label, d in runs:
         with h5py.File(os.path.join(d, "results.h5"), "r") as f:
             t, q = series(f, "interface_flow", "flow")
             ev = events(f)
+        data.append((label, t, q, ev))
+        if "entry" in ev:
+            start = ev["entry"] - 0.3 if start is None else min(start, ev["entry"] - 0.3)
+    for label, t, q, ev in data:
+        if start is not None:
+            keep = t >= start
+            t, q = t[keep], q[keep]
         ax.plot(t, q, label=label, lw=1)
         for name, te in ev.items():
             ax.axvline(te, color="0.7", lw=0.7, ls=":")
             ax.text(te, 0.98, " " + name, rotation=90, fontsize=7, va="top", color="0.4", transform=ax.get_xaxis_transform())
+    if start is not None:
+        ax.set_xlim(left=start)
     ax.axhline(SEED_FINAL_FLOW, color="k", ls="--", lw=1, label="seed, Fig. 9: final -0.00187 kg/s")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("interface mass flow [kg/s] (+ up)")
-    ax.set_title("Mass flow through the soil surface over the hole (the seed's Fig. 9)")
+    ax.set_title("Mass flow through the soil surface over the hole (the seed's Fig. 9)"
+                 + (f", from {start:.2f} s" if start is not None else ""))
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
@@ -468,8 +484,14 @@ def main():
             md.append(speed_sensitivity(sorted(own + others)))
         check = os.path.join(work, f"diagnose-{final}{PLANT}", "check.txt")
         if os.path.exists(check):
-            md.append("\nIts proposed model, run (the diagnosis' check, the mean of its packings):\n\n```\n"
-                      + open(check).read().strip() + "\n```")
+            text = open(check).read().strip()
+            # dibble diagnose checks an EXPLAINED by runs of its proposed model, a NOTHING MISSING by the
+            # mean of the model's own packings (the scatter's runs: loop/ensemble_check.h).
+            label = ("The diagnosis' NOTHING MISSING checked by the mean of the model's own packings (the runs its "
+                     "scatter was made with; p per row: chi-square, the variances taken as known):"
+                     if text.startswith("the model's mean over") else
+                     "Its proposed model, run (the diagnosis' check, the mean of its packings):")
+            md.append("\n" + label + "\n\n```\n" + text + "\n```")
         scatter = os.path.join(work, "beds", "scatter-6runs.csv")
         rows = [r for r in read_csv(scatter) if r["experiment"] == "planting-seed"] if os.path.exists(scatter) else []
         if rows:
