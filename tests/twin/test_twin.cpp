@@ -98,6 +98,9 @@ TEST(Twin, HiddenDifferencesAreFoundAndTheNegativeControlFlagsNothing) {
       noise_level = before;
       EXPECT_EQ(best[17], "0") << text;
       EXPECT_EQ(verdict.rfind("NOTHING MISSING", 0), 0u) << text;
+      // ... and that stands when checked by the mean of the model's 6 packings (the scatter's runs).
+      EXPECT_NE(verdict.find(". Checked by the mean of the model's 6 packings: chi2 = "), std::string::npos) << text;
+      EXPECT_NE(read_text(out + "/check.txt").find("the model's mean over 6 packings"), std::string::npos);
       EXPECT_FALSE(std::filesystem::exists(out + "/next_model.toml"));
       continue;
     }
