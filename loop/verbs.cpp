@@ -143,7 +143,12 @@ int diagnose(const Request& c, std::ostream& log) {
       check_by_runs(d, m, next, ex, o, c, dir, log);
     }
   }
-  if (!propose && !c.no_check && d.r.verdict.rfind("NOTHING MISSING", 0) == 0) check_by_packings(d, m, ex, o, c, dir, log);
+  if (!propose && !c.no_check && d.r.verdict.rfind("NOTHING MISSING", 0) == 0) {
+    Diagnosis pending = d;  // readable if the check stops midway (a rerun reuses its runs)
+    pending.r.verdict += ". (Being checked by the mean of the model's packings.)";
+    write_file_atomically(dir + "/diagnosis.txt", diagnosis_text(pending));
+    check_by_packings(d, m, ex, o, c, dir, log);
+  }
   if (!c.ledger.empty() && (!propose || c.no_check))  // the ledger records runs, never a prediction
     log << "ledger " << c.ledger << ": nothing recorded (" << (propose ? "--no-check: the proposed model was not run" : "no model proposed")
         << ")\n";
