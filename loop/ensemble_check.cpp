@@ -9,26 +9,6 @@
 #include "rng.h"
 
 namespace dibble::loop {
-namespace {
-
-// Per channel block, a draw of sigma / s for an estimate s with the block's degrees of freedom
-// (their harmonic mean over its samples with noise): sqrt(nu / X), X ~ chi2(nu); 1 where known.
-Vec sd_factors(Rng& r, const NoiseModel& noise, const Vec& dof, const Vec& sigma) {
-  Vec f(noise.size(), 1.0);
-  if (dof.empty()) return f;
-  for (const auto& b : noise.blocks()) {
-    double inv = 0;
-    int k = 0;
-    for (size_t i = b.begin; i < b.end; ++i)
-      if (sigma[i] > 0 && std::isfinite(dof[i])) inv += 1 / dof[i], ++k;
-    const double x = k ? std::sqrt((k / inv) / chi_square(r, k / inv)) : 1.0;
-    for (size_t i = b.begin; i < b.end; ++i) f[i] = x;
-  }
-  return f;
-}
-
-}  // namespace
-
 EnsembleCheck ensemble_check(const Vec& d, const Vec& mean, const std::vector<std::string>& where, const NoiseModel& noise,
                              int packings, double alpha, int draws, uint64_t seed) {
   if (d.size() != noise.size() || mean.size() != noise.size() || where.size() != noise.size())
@@ -47,12 +27,14 @@ EnsembleCheck ensemble_check(const Vec& d, const Vec& mean, const std::vector<st
   for (double x : w) c.chi2 += x * x;
   c.groups = inference::group_misfit(w, where, alpha);
   const bool estimated = !nm.dof_model().empty() || !nm.dof_meas().empty();
+  const std::vector<int> seg = inference::smoothing(where, nm).seg;  // the diagnosis' segments
   int exceed = 0;
   for (int b = 0; b < draws; ++b) {
     Rng rs(seed + 3 * uint64_t(b)), rm(seed + 3 * uint64_t(b) + 1), rn(seed + 3 * uint64_t(b) + 2);
     Vec e;
     if (estimated) {
-      const Vec fm = sd_factors(rs, nm, nm.dof_meas(), nm.sigma_meas()), fn = sd_factors(rs, nm, nm.dof_model(), nm.sigma_model());
+      const Vec fn = inference::sd_factors(rs, nm.dof_model(), nm.sigma_model(), seg),
+                fm = inference::sd_factors(rs, nm.dof_meas(), nm.sigma_meas(), seg);
       e = nm.draw_meas(rm, fm);
       const Vec n = nm.draw_model(rn, fn);
       for (size_t i = 0; i < e.size(); ++i) e[i] += n[i];

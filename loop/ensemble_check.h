@@ -9,7 +9,8 @@
 // scaled by 1/sqrt(N):
 //   chi2 = |L^-1 (d - mean)|^2,      C = C_meas + C_model / N          (noise_model.h)
 // its p by simulation of the same statistic under the model, each draw's true standard deviations
-// drawn from their posterior given the estimates (one factor per channel; Gelman et al., Bayesian
+// drawn from their posterior given the estimates (one factor per experiment/channel/phase, the
+// diagnosis' own segments and draw: inference::sd_factors; Gelman et al., Bayesian
 // Data Analysis, 3rd ed., 3.2), as the diagnosis' null does. (The mean and the spread of the same
 // Gaussian runs are independent, so the scatter may come from the runs that are averaged.)
 // A rejection withdraws the NOTHING MISSING: the model misses beyond noise, and the candidates,

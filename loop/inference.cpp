@@ -133,6 +133,21 @@ Smoothing smoothing(const std::vector<std::string>& where, const NoiseModel& noi
   return sm;
 }
 
+Vec sd_factors(Rng& r, const Vec& dof, const Vec& sigma, const std::vector<int>& seg) {
+  Vec f(seg.size(), 1.0);
+  if (dof.empty()) return f;
+  for (size_t i = 0; i < seg.size();) {
+    size_t j = i;
+    double inv = 0;
+    int k = 0;
+    for (; j < seg.size() && seg[j] == seg[i]; ++j)
+      if (sigma[j] > 0 && std::isfinite(dof[j])) inv += 1 / dof[j], ++k;
+    const double nu = k ? k / inv : 0, x = k ? std::sqrt(nu / chi_square(r, nu)) : 1.0;
+    for (; i < j; ++i) f[i] = x;
+  }
+  return f;
+}
+
 namespace {
 
 Vec minus(const Vec& a, const Vec& b) {
@@ -193,22 +208,7 @@ struct Context {
     return d;
   }
 
-  // Per segment, a draw of sigma / s for an estimate s with the segment's degrees of freedom (their
-  // harmonic mean over the samples with noise): sqrt(nu / X), X ~ chi2(nu). 1 where known.
-  Vec sd_factors(Rng& r, const Vec& dof, const Vec& sigma) const {
-    Vec f(seg.size(), 1.0);
-    if (dof.empty()) return f;
-    for (size_t i = 0; i < seg.size();) {
-      size_t j = i;
-      double inv = 0;
-      int k = 0;
-      for (; j < seg.size() && seg[j] == seg[i]; ++j)
-        if (sigma[j] > 0 && std::isfinite(dof[j])) inv += 1 / dof[j], ++k;
-      const double nu = k ? k / inv : 0, x = k ? std::sqrt(nu / chi_square(r, nu)) : 1.0;
-      for (; i < j; ++i) f[i] = x;
-    }
-    return f;
-  }
+  Vec sd_factors(Rng& r, const Vec& dof, const Vec& sigma) const { return inference::sd_factors(r, dof, sigma, seg); }
 
   std::vector<Basis> observed(const std::vector<size_t>& which) const {
     std::vector<Basis> b;

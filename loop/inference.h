@@ -140,6 +140,12 @@ struct Smoothing {
 Smoothing smoothing(const std::vector<std::string>& where, const NoiseModel& noise, int half_width = 3);
 Vec smoothed(const Vec& x, const std::vector<int>& seg, const std::vector<int>& width);
 
+// Per segment, a draw of sigma / s for an estimate s with the segment's degrees of freedom (their
+// harmonic mean over the samples with noise): sqrt(nu / X), X ~ chi2(nu); 1 where known (dof
+// empty or infinite). With it a simulated null draws the true noise level from its posterior
+// given the estimate (noise_model.h); the diagnosis and the packings check (ensemble_check.h) share it.
+Vec sd_factors(Rng& r, const Vec& dof, const Vec& sigma, const std::vector<int>& seg);
+
 // The chi2 upper-tail probability of whitened groups (exposed for the tests).
 std::vector<GroupMisfit> group_misfit(const Vec& whitened, const std::vector<std::string>& where, double alpha);
 
