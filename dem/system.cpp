@@ -1,5 +1,6 @@
 #include "system.h"
 
+#include "bond_lanes.h"
 #include "lane_transpose.h"
 #include "simd_variants.h"
 
@@ -225,7 +226,7 @@ DIBBLE_LANES inline void pair_geometry_lanes(detail::PairEnds& __restrict e, mod
   }
 }
 
-// Force and torques from a contact law's or bond law's output (Out: ContactLanes or BondBatch; Ends:
+// Force and torques from a contact law's output (Out: ContactLanes; Ends:
 // the gathered lever arms and where the loads go): f = F_n n + F_t on i (j gets -f);
 // T_i = (-l_i n) x F_t + M, T_j = (l_j n) x (-F_t) - M.
 template <class Out, class Ends>
@@ -458,39 +459,7 @@ void System::add_wall_loads(size_t i, size_t w, double li, const Vec3& n, const 
 namespace {
 constexpr int kB = models::BondBatch::kMax;
 
-// What the bond loop reads of the two particles of each bond in a batch, and what it adds to them.
-struct BondEnds {
-  alignas(32) double xi[3][kB], xj[3][kB], vi[3][kB], vj[3][kB], wi[3][kB], wj[3][kB];
-  alignas(32) double li[kB], lj[kB];            // lever arms to the bond centre
-  alignas(32) double f[3][kB], ti[3][kB], tj[3][kB];  // force on i (j gets -f), torques on i, j
-};
-
-// The bond axis, lever arms and relative motion at the bond centre (as System's contacts: the
-// operations are Eigen's, in its order: dot (x + y) + z, cross a1 b2 - a2 b1, ...).
-DIBBLE_LANES inline void bond_kinematics_lanes(models::BondBatch& b, BondEnds& e) {
-  const int nb = b.count;
-  for (int k = 0; k < nb; ++k) {
-    const double dx = e.xi[0][k] - e.xj[0][k], dy = e.xi[1][k] - e.xj[1][k], dz = e.xi[2][k] - e.xj[2][k];
-    const double dist = std::sqrt((dx * dx + dy * dy) + dz * dz);
-    b.n[0][k] = dx / dist, b.n[1][k] = dy / dist, b.n[2][k] = dz / dist;
-    b.dist[k] = dist;
-    std::tie(e.li[k], e.lj[k]) = bond_lever_arms(b.ri[k], b.rj[k], dist);
-  }
-  // (A second loop: as one loop GCC did not vectorise it.)
-  for (int k = 0; k < nb; ++k) {
-    double u[3], q[3], wi[3], wj[3], wu[3], wq[3];
-    for (int d = 0; d < 3; ++d) {
-      u[d] = -e.li[k] * b.n[d][k], q[d] = e.lj[k] * b.n[d][k];  // centres of i and j -> bond centre
-      wi[d] = e.wi[d][k], wj[d] = e.wj[d][k];
-    }
-    cross(wi, u, wu);
-    cross(wj, q, wq);
-    for (int d = 0; d < 3; ++d) {
-      b.v_rel[d][k] = (e.vi[d][k] + wu[d]) - (e.vj[d][k] + wq[d]);  // v_i + w_i x u - (v_j + w_j x q)
-      b.w_rel[d][k] = wi[d] - wj[d];
-    }
-  }
-}
+using models::BondEnds;
 
 // Bond k's force on i and j (-f) and torques added, in bond order: i's sums (cur, fi, ti) kept over
 // its run of bonds (the bonds are sorted by i), j's added in place (a bond's j is never its own i, so
@@ -546,8 +515,6 @@ void add_bond_loads(int nk, const uint32_t* I, const uint32_t* J, const models::
 #endif
 }
 
-DIBBLE_SIMD_VARIANTS(bond_kinematics, (models::BondBatch & b, BondEnds & e), bond_kinematics_lanes, (b, e))
-DIBBLE_SIMD_VARIANTS(bond_loads, (const models::BondBatch& b, BondEnds& e), loads_lanes, (b, e))
 }  // namespace
 
 // Bonds [b0, b1) (models::BondEffect), at the bond centre (bonds.h); the contact effects act
@@ -586,9 +553,7 @@ void System::bond_forces(size_t b0, size_t b1, Vec3* F, Vec3* T, double* E) {
       const char* to = reinterpret_cast<const char*>(bonds_.state.data() + next * bonds_.stride());
       for (const char* a = from; a < to; a += 64) __builtin_prefetch(a, 1);
     }
-    bond_kinematics(batch, ends);
-    law->bond()->step_batch(batch, bonds_.state.data() + first * bonds_.stride(), bonds_.stride());
-    bond_loads(batch, ends);
+    law->bond()->step_ends(batch, ends, bonds_.state.data() + first * bonds_.stride(), bonds_.stride());
     // Almost always no bond of the batch breaks and the energies are not kept: then the adds run
     // without a test per bond (E is left as it is: the stored energies are 0 then). Otherwise the
     // broken ones are flagged and skipped, and the energies summed in bond order.

@@ -8,7 +8,7 @@ configure_file(builtin_data.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin_data.cpp 
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS data/seed_materials.toml)
 
 add_library(dibble_models_impl STATIC
-  effect_registry.cpp material.cpp contact_law.cpp
+  effect_registry.cpp material.cpp contact_law.cpp bond_lanes.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_data.cpp
   ${DIBBLE_EFFECT_SOURCES})
 target_include_directories(dibble_models_impl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -111,6 +111,8 @@ enum class BondBreak : uint8_t { None = 0, Tension = 1, Shear = 2 };
 // Up to kMax consecutive bonds of one law as arrays (structure of arrays, component c of bond k at
 // [c][k], so that each stage is a loop the compiler vectorises): the solver fills the inputs (as
 // BondInput), the law the outputs (as BondOutput) and brk (BondBreak::None for an intact bond).
+struct BondEnds;  // bond_lanes.h
+
 struct BondBatch {
   static constexpr int kMax = 32;
   int count = 0;
@@ -140,6 +142,13 @@ class BondEffect : public Effect {
   // is left unspecified (the solver removes it). Laws override it to run each stage as one loop over
   // the batch (SIMD lanes across bonds).
   virtual void step_batch(BondBatch& b, double* state, int stride) const;
+  // The whole step of a batch from its two ends (models/bond_lanes.h): the geometry (b.n, dist,
+  // v_rel, w_rel; e.li, lj) from e's positions, velocities and spins and b.ri, rj, the law, and the
+  // loads (e.f, ti, tj) from its outputs; b.brk and b.stored as step_batch leaves them. By default
+  // three stages (bond_kinematics, step_batch, bond_loads); a law may do all in one pass over the
+  // lanes, with the same bits (BondBatch.OnePassEqualsStagedInEverySimdVariant) and then leaves
+  // b's geometry and outputs unspecified.
+  virtual void step_ends(BondBatch& b, BondEnds& e, double* state, int stride) const;
   // The bond's stiffnesses, for the time-step check.
   virtual BondStiffness stiffness() const = 0;
 };

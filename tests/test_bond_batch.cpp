@@ -1,13 +1,15 @@
-// The bond loop runs bonds in batches (BondEffect::step_batch, structure of arrays, SSE2 and AVX2
-// variants: core/simd_variants.h). Each variant must give exactly what step() gives one bond at a
-// time: outputs, break flags and the intact bonds' states, bit for bit, on random bonds that cover
-// every branch (fresh bonds with zero state, tangential state along the axis, bonds that break in
-// tension and in shear, energy tracked or not).
+// The bond loop runs bonds in batches (BondEffect::step_batch, structure of arrays, SSE2, AVX2 and
+// AVX-512 variants: core/simd_variants.h). Each variant must give exactly what step() gives one bond
+// at a time: outputs, break flags and the intact bonds' states, bit for bit, on random bonds that
+// cover every branch (fresh bonds with zero state, tangential state along the axis, bonds that break
+// in tension and in shear, energy tracked or not). The solver calls step_ends (geometry, law and
+// loads from the two ends' motion); the parallel bond's one pass must equal the three stages.
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <random>
 
+#include "bond_lanes.h"
 #include "effect.h"
 #include "simd_variants.h"
 
@@ -91,17 +93,26 @@ int expect_same(const Case& ref, const Case& got, const char* what) {
   return broken;
 }
 
+// Runs body(variant) with each SIMD variant this machine can run switched on in turn.
+template <class Body>
+void in_every_variant(Body body) {
+  const SimdVariant had = simd_variant;
+  for (SimdVariant variant : {SimdVariant::Baseline, SimdVariant::Avx2, SimdVariant::Avx512}) {
+    if (!simd_available(variant)) continue;  // this machine cannot run it
+    simd_variant = variant;
+    body(variant);
+  }
+  simd_variant = had;
+}
+
 }  // namespace
 
 TEST(BondBatch, EqualsOneByOneInEverySimdVariant) {
   std::mt19937_64 rng(20261215);
   // Strengths that about a third of the random bonds exceed, in tension or in shear.
   const auto law = parallel_bond(2e5, 2e5);
-  const SimdVariant had = simd_variant;
   int broken = 0, cases = 0;
-  for (SimdVariant variant : {SimdVariant::Baseline, SimdVariant::Avx2, SimdVariant::Avx512}) {
-    if (!simd_available(variant)) continue;  // this machine cannot run it
-    simd_variant = variant;
+  in_every_variant([&](SimdVariant variant) {
     for (bool energy : {false, true})
       for (int n : {1, 3, 8, 31, 32}) {
         const Case in = random_batch(rng, n, energy);
@@ -111,8 +122,7 @@ TEST(BondBatch, EqualsOneByOneInEverySimdVariant) {
         broken += expect_same(ref, got, simd_name(variant));
         ++cases;
       }
-  }
-  simd_variant = had;
+  });
   EXPECT_GT(broken, cases);  // both branches of the break test were exercised
 }
 
@@ -131,4 +141,68 @@ TEST(BondBatch, WiderStrideKeepsTheOtherSlots) {
     EXPECT_EQ(wide[k * 10 + 8], -7.0);
     EXPECT_EQ(wide[k * 10 + 9], -7.0);
   }
+}
+
+namespace {
+
+struct EndsCase {
+  Case c;
+  BondEnds e;
+};
+
+// random_batch's bonds and states, their ends placed so that the axis is about the batch's n (case 1's
+// state along the axis then keeps a tangential part of round-off size), with random motion.
+EndsCase random_ends(std::mt19937_64& rng, int n, bool energy) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  EndsCase ec{random_batch(rng, n, energy), {}};
+  BondBatch& b = ec.c.batch;
+  BondEnds& e = ec.e;
+  for (int k = 0; k < n; ++k) {
+    b.ri[k] = 1e-3 * (1.0 + 0.3 * g(rng) * g(rng)), b.rj[k] = 1e-3 * (1.0 + 0.3 * g(rng) * g(rng));
+    const double dist = (b.ri[k] + b.rj[k]) * (1.0 + 0.05 * g(rng));  // a gap or an overlap
+    for (int d = 0; d < 3; ++d) {
+      e.xj[d][k] = 0.01 * g(rng);
+      e.xi[d][k] = e.xj[d][k] + dist * b.n[d][k];
+      e.vi[d][k] = 0.01 * g(rng), e.vj[d][k] = 0.01 * g(rng);
+      e.wi[d][k] = 5.0 * g(rng), e.wj[d][k] = 5.0 * g(rng);
+    }
+  }
+  return ec;
+}
+
+}  // namespace
+
+TEST(BondBatch, OnePassEqualsStagedInEverySimdVariant) {
+  std::mt19937_64 rng(20261224);
+  const auto law = parallel_bond(2e5, 2e5);
+  int broken = 0, intact = 0;
+  in_every_variant([&](SimdVariant variant) {
+    for (bool energy : {false, true})
+      for (int n : {1, 2, 7, 8, 9, 31, 32}) {
+        const EndsCase in = random_ends(rng, n, energy);
+        EndsCase ref = in, got = in;
+        law->BondEffect::step_ends(ref.c.batch, ref.e, ref.c.state.data(), 8);  // the three stages
+        law->step_ends(got.c.batch, got.e, got.c.state.data(), 8);              // the law's one pass
+        for (int k = 0; k < n; ++k) {
+          SCOPED_TRACE(testing::Message() << simd_name(variant) << ", n " << n << ", bond " << k);
+          ASSERT_EQ(ref.c.batch.brk[k], got.c.batch.brk[k]);
+          EXPECT_TRUE(same_bits(ref.c.batch.stored[k], got.c.batch.stored[k]));
+          for (int d = 0; d < 3; ++d) {
+            EXPECT_TRUE(same_bits(ref.e.f[d][k], got.e.f[d][k])) << "f " << d;
+            EXPECT_TRUE(same_bits(ref.e.ti[d][k], got.e.ti[d][k])) << "t_i " << d;
+            EXPECT_TRUE(same_bits(ref.e.tj[d][k], got.e.tj[d][k])) << "t_j " << d;
+          }
+          if (ref.c.batch.brk[k] != BondBreak::None) {
+            ++broken;
+            continue;  // a broken bond's state is unspecified
+          }
+          ++intact;
+          for (int j = 0; j < 8; ++j)
+            EXPECT_TRUE(same_bits(ref.c.state[k * 8 + j], got.c.state[k * 8 + j])) << "slot " << j;
+        }
+      }
+  });
+  // Both outcomes exercised, and the loads are not trivially zero.
+  EXPECT_GT(broken, 20);
+  EXPECT_GT(intact, 20);
 }

@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "../bond_lanes.h"
 #include "../effect.h"
 #include "lane_transpose.h"
 #include "simd_variants.h"
@@ -142,6 +143,69 @@ DIBBLE_LANES inline void advance_and_break_lanes(const Constants& c, BondBatch& 
 
 DIBBLE_SIMD_VARIANTS(advance, (const Constants& c, BondBatch& b, Work& w), advance_and_break_lanes, (c, b, w))
 
+// rotate_lanes for one lane.
+[[gnu::always_inline]] inline void rotate_lane(double (&v)[3], const double (&n)[3]) {
+  const double c = (v[0] * n[0] + v[1] * n[1]) + v[2] * n[2];
+  const double l2 = (v[0] * v[0] + v[1] * v[1]) + v[2] * v[2];
+  const double p2 = l2 - c * c;
+  const double f = std::sqrt(l2 / p2);
+  const bool keep = c == 0.0, zero = p2 <= 1e-12 * l2;
+  for (int d = 0; d < 3; ++d) {
+    const double rotated = (v[d] - c * n[d]) * f;
+    v[d] = keep ? v[d] : zero ? 0.0 : rotated;
+  }
+}
+
+// The whole bond in one pass over the lanes (step_ends): the geometry (bond_lanes.h), the stages of
+// advance_lanes and break_lanes, and the loads, each lane's values kept in registers from one to the
+// next instead of written to the batch's arrays and read back. The same operations in the same
+// order as the staged path, so the same bits.
+DIBBLE_LANES inline void one_pass_lanes(const Constants& __restrict c, BondBatch& __restrict b,
+                                        BondEnds& __restrict e, Work& __restrict w) {
+  const int nb = b.count;
+  const double dt = b.dt, sn = c.sn, st = c.st, area = c.area, polar = c.polar, rb = c.rb;
+  const double kt = c.kt_area_dt, kb = c.kn_half_polar_dt, sigma = c.sigma, tau = c.tau, k2 = c.kb * c.kb;
+  alignas(64) double code[BondBatch::kMax];
+  for (int k = 0; k < nb; ++k) {
+    double n[3], dist, li, lj, v[3], wr[3];
+    bond_axis_lane(e, b.ri[k], b.rj[k], k, n, dist, li, lj);
+    bond_motion_lane(e, k, n, li, lj, v, wr);
+    double f[3] = {w.f[0][k], w.f[1][k], w.f[2][k]}, m[3] = {w.m[0][k], w.m[1][k], w.m[2][k]};
+    rotate_lane(f, n);
+    rotate_lane(m, n);
+    const double vn = (v[0] * n[0] + v[1] * n[1]) + v[2] * n[2];
+    const double wn = (wr[0] * n[0] + wr[1] * n[1]) + wr[2] * n[2];
+    const double fn = w.fn[k] - vn * sn * area * dt;
+    const double mn = w.mn[k] - wn * st * polar * dt;
+    for (int d = 0; d < 3; ++d) {
+      f[d] -= (v[d] - vn * n[d]) * kt;
+      m[d] -= (wr[d] - wn * n[d]) * kb;
+    }
+    // seed eq. 6 as in advance_lanes and break_lanes (tension first).
+    const double a = sigma + fn / area;
+    const double bm = tau - std::fabs(mn) * rb / polar;
+    const double tension = k2 * ((m[0] * m[0] + m[1] * m[1]) + m[2] * m[2]);
+    const double shear = (f[0] * f[0] + f[1] * f[1]) + f[2] * f[2];
+    const double b2area2 = bm * bm * area * area;
+    const bool in_tension = (a < 0.0) | (tension > a * a), in_shear = (bm < 0.0) | (shear > b2area2);
+    code[k] = in_tension ? 1.0 : in_shear ? 2.0 : 0.0;  // BondBreak, as a double (see below)
+    const bool broken = in_tension | in_shear;
+    w.fn[k] = fn, w.mn[k] = mn;
+    double ft[3], torque[3];
+    for (int d = 0; d < 3; ++d) {
+      w.f[d][k] = f[d], w.m[d][k] = m[d];
+      ft[d] = broken ? 0.0 : f[d];
+      torque[d] = broken ? 0.0 : mn * n[d] + m[d];
+    }
+    bond_loads_lane(e, k, n, li, lj, broken ? 0.0 : fn, ft, torque);
+  }
+  // (A byte written in the loop above kept GCC from vectorising it.)
+  for (int k = 0; k < nb; ++k) b.brk[k] = static_cast<BondBreak>(static_cast<int>(code[k]));
+}
+
+DIBBLE_SIMD_VARIANTS(one_pass, (const Constants& __restrict c, BondBatch& __restrict b, BondEnds& __restrict e, Work& __restrict w),
+                     one_pass_lanes, (c, b, e, w))
+
 class ParallelBond final : public BondEffect {
  public:
   explicit ParallelBond(const ParamValues& p)
@@ -189,13 +253,32 @@ class ParallelBond final : public BondEffect {
   }
 
   void step_batch(BondBatch& b, double* state, int stride) const override {
-    const Constants c{st_ * area_ * b.dt, sn_ * 0.5 * polar_ * b.dt, sn_, st_, area_, polar_, sigma_, tau_, rb_, kb_};
     Work w;
+    begin(b, state, stride, w);
+    advance(constants(b.dt), b, w);
+    end(b, state, stride, w);
+  }
+
+  void step_ends(BondBatch& b, BondEnds& e, double* state, int stride) const override {
+    Work w;
+    begin(b, state, stride, w);
+    one_pass(constants(b.dt), b, e, w);
+    end(b, state, stride, w);
+  }
+
+ private:
+  Constants constants(double dt) const {
+    return {st_ * area_ * dt, sn_ * 0.5 * polar_ * dt, sn_, st_, area_, polar_, sigma_, tau_, rb_, kb_};
+  }
+  // The states into lanes, and what a bond that breaks now releases.
+  void begin(BondBatch& b, const double* state, int stride, Work& w) const {
     load_state(b.count, state, stride, w);
-    if (b.energy)  // what a bond that breaks now releases
+    if (b.energy)
       for (int k = 0; k < b.count; ++k) b.stored[k] = energy(w.fn[k], w.ft(k), w.mn[k], w.mt(k));
-    advance(c, b, w);
-    // The stored energy: now for an intact bond, before the step for one that broke (what it released).
+  }
+  // The stored energy (now for an intact bond, before the step for one that broke: what it
+  // released), and the states back.
+  void end(BondBatch& b, double* state, int stride, const Work& w) const {
     if (b.energy) {
       for (int k = 0; k < b.count; ++k)
         if (b.brk[k] == BondBreak::None) b.stored[k] = energy(w.fn[k], w.ft(k), w.mn[k], w.mt(k));
@@ -204,8 +287,6 @@ class ParallelBond final : public BondEffect {
     }
     store_state(b.count, w, state, stride);
   }
-
- private:
   // Elastic energy of the four linear springs, F^2 / (2 k) each: normal k = S_n A, shear S_t A,
   // torsion S_t J, bending S_n J / 2 (the stiffnesses of the increments above).
   double energy(double fn, const Vec3& ft, double mn, const Vec3& mt) const {
