@@ -160,8 +160,27 @@ DIBBLE_SIMD_VARIANTS(advance, (const Constants& c, BondBatch& b, Work& w), advan
 // advance_lanes and break_lanes, and the loads, each lane's values kept in registers from one to the
 // next instead of written to the batch's arrays and read back. The same operations in the same
 // order as the staged path, so the same bits.
+// The state as lanes (Work, after load_state) or in place as the bond list holds it, 8 doubles a
+// bond (Records: the loop reads and writes them directly; GCC turns the stride-8 accesses into
+// loads, shuffles and stores of whole records).
+struct Lanes {
+  Work& __restrict w;
+  double& fn(int k) { return w.fn[k]; }
+  double& mn(int k) { return w.mn[k]; }
+  double& f(int d, int k) { return w.f[d][k]; }
+  double& m(int d, int k) { return w.m[d][k]; }
+};
+struct Records {
+  double* __restrict s;
+  double& fn(int k) { return s[8 * k]; }
+  double& mn(int k) { return s[8 * k + 4]; }
+  double& f(int d, int k) { return s[8 * k + 1 + d]; }
+  double& m(int d, int k) { return s[8 * k + 5 + d]; }
+};
+
+template <class State>
 DIBBLE_LANES inline void one_pass_lanes(const Constants& __restrict c, BondBatch& __restrict b,
-                                        BondEnds& __restrict e, Work& __restrict w) {
+                                        BondEnds& __restrict e, State w) {
   const int nb = b.count;
   const double dt = b.dt, sn = c.sn, st = c.st, area = c.area, polar = c.polar, rb = c.rb;
   const double kt = c.kt_area_dt, kb = c.kn_half_polar_dt, sigma = c.sigma, tau = c.tau, k2 = c.kb * c.kb;
@@ -170,17 +189,19 @@ DIBBLE_LANES inline void one_pass_lanes(const Constants& __restrict c, BondBatch
     double n[3], dist, li, lj, v[3], wr[3];
     bond_axis_lane(e, b.ri[k], b.rj[k], k, n, dist, li, lj);
     bond_motion_lane(e, k, n, li, lj, v, wr);
-    double f[3] = {w.f[0][k], w.f[1][k], w.f[2][k]}, m[3] = {w.m[0][k], w.m[1][k], w.m[2][k]};
+    double f[3] = {w.f(0, k), w.f(1, k), w.f(2, k)}, m[3] = {w.m(0, k), w.m(1, k), w.m(2, k)};
     rotate_lane(f, n);
     rotate_lane(m, n);
     const double vn = (v[0] * n[0] + v[1] * n[1]) + v[2] * n[2];
     const double wn = (wr[0] * n[0] + wr[1] * n[1]) + wr[2] * n[2];
-    const double fn = w.fn[k] - vn * sn * area * dt;
-    const double mn = w.mn[k] - wn * st * polar * dt;
+    const double fn = w.fn(k) - vn * sn * area * dt;
+    const double mn = w.mn(k) - wn * st * polar * dt;
     for (int d = 0; d < 3; ++d) {
       f[d] -= (v[d] - vn * n[d]) * kt;
       m[d] -= (wr[d] - wn * n[d]) * kb;
     }
+    w.fn(k) = fn, w.mn(k) = mn;
+    for (int d = 0; d < 3; ++d) w.f(d, k) = f[d], w.m(d, k) = m[d];
     // seed eq. 6 as in advance_lanes and break_lanes (tension first).
     const double a = sigma + fn / area;
     const double bm = tau - std::fabs(mn) * rb / polar;
@@ -188,12 +209,11 @@ DIBBLE_LANES inline void one_pass_lanes(const Constants& __restrict c, BondBatch
     const double shear = (f[0] * f[0] + f[1] * f[1]) + f[2] * f[2];
     const double b2area2 = bm * bm * area * area;
     const bool in_tension = (a < 0.0) | (tension > a * a), in_shear = (bm < 0.0) | (shear > b2area2);
-    code[k] = in_tension ? 1.0 : in_shear ? 2.0 : 0.0;  // BondBreak, as a double (see below)
+    const double shear_code = in_shear ? 2.0 : 0.0;
+    code[k] = in_tension ? 1.0 : shear_code;  // BondBreak, as a double (see below)
     const bool broken = in_tension | in_shear;
-    w.fn[k] = fn, w.mn[k] = mn;
     double ft[3], torque[3];
     for (int d = 0; d < 3; ++d) {
-      w.f[d][k] = f[d], w.m[d][k] = m[d];
       ft[d] = broken ? 0.0 : f[d];
       torque[d] = broken ? 0.0 : mn * n[d] + m[d];
     }
@@ -203,8 +223,16 @@ DIBBLE_LANES inline void one_pass_lanes(const Constants& __restrict c, BondBatch
   for (int k = 0; k < nb; ++k) b.brk[k] = static_cast<BondBreak>(static_cast<int>(code[k]));
 }
 
+DIBBLE_LANES inline void one_pass_work(const Constants& c, BondBatch& b, BondEnds& e, Work& w) {
+  one_pass_lanes(c, b, e, Lanes{w});
+}
+DIBBLE_LANES inline void one_pass_in_place(const Constants& c, BondBatch& b, BondEnds& e, double* s) {
+  one_pass_lanes(c, b, e, Records{s});
+}
 DIBBLE_SIMD_VARIANTS(one_pass, (const Constants& __restrict c, BondBatch& __restrict b, BondEnds& __restrict e, Work& __restrict w),
-                     one_pass_lanes, (c, b, e, w))
+                     one_pass_work, (c, b, e, w))
+DIBBLE_SIMD_VARIANTS(one_pass_records, (const Constants& __restrict c, BondBatch& __restrict b, BondEnds& __restrict e, double* __restrict s),
+                     one_pass_in_place, (c, b, e, s))
 
 class ParallelBond final : public BondEffect {
  public:
@@ -260,6 +288,11 @@ class ParallelBond final : public BondEffect {
   }
 
   void step_ends(BondBatch& b, BondEnds& e, double* state, int stride) const override {
+    if (stride == 8 && !b.energy) {  // the common case: the states read and written in place
+      one_pass_records(constants(b.dt), b, e, state);
+      std::fill_n(b.stored, b.count, 0.0);
+      return;
+    }
     Work w;
     begin(b, state, stride, w);
     one_pass(constants(b.dt), b, e, w);
