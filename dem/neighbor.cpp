@@ -1,5 +1,7 @@
 #include "neighbor.h"
 
+#include <stdexcept>
+
 #include <omp.h>
 
 #include <algorithm>
@@ -39,17 +41,39 @@ uint64_t spread3(uint64_t v) {
 }
 }  // namespace
 
+// The cell order DIBBLE_CELL_ORDER asks for: 0 x fastest (unset), -1 Morton ("morton"), T > 0
+// tiles of T x T cell columns ("tiles" = 16, "tiles:T"). Anything else is refused by name.
+static int cell_order_from_env() {
+  const char* e = std::getenv("DIBBLE_CELL_ORDER");
+  if (!e || !*e || std::string(e) == "linear") return 0;
+  const std::string v(e);
+  if (v == "morton") return -1;
+  if (v == "tiles") return 16;
+  if (v.rfind("tiles:", 0) == 0) {
+    const int t = std::atoi(v.c_str() + 6);
+    if (t >= 1 && t <= 4096) return t;
+  }
+  throw std::invalid_argument("DIBBLE_CELL_ORDER=" + v + ": allowed are linear (the default), morton, tiles, tiles:T (T in 1..4096)");
+}
+
 void CellGrid::rank_cells() {
   const size_t n = static_cast<size_t>(ncells());
-  static const bool linear = [] {
-    const char* e = std::getenv("DIBBLE_CELL_ORDER");
-    return !(e && std::string(e) == "morton");
-  }();
+  static const int order = cell_order_from_env();
   if (rank.size() == n && rank_nx_ == nx && rank_ny_ == ny) return;  // the same grid: the same order
   rank.resize(n);
   rank_nx_ = nx, rank_ny_ = ny;
-  if (linear) {
+  if (order == 0) {
     for (size_t c = 0; c < n; ++c) rank[c] = static_cast<uint32_t>(c);
+    return;
+  }
+  if (order > 0) {  // tile columns one after another; inside one, z, then y, then x fastest
+    const int t = order;
+    uint32_t k = 0;
+    for (int ty = 0; ty < ny; ty += t)
+      for (int tx = 0; tx < nx; tx += t)
+        for (int z = 0; z < nz; ++z)
+          for (int y = ty; y < std::min(ny, ty + t); ++y)
+            for (int x = tx; x < std::min(nx, tx + t); ++x) rank[(size_t(z) * ny + y) * nx + x] = k++;
     return;
   }
   std::vector<std::pair<uint64_t, uint32_t>> code(n);

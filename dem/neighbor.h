@@ -26,7 +26,10 @@ struct CellGrid {
   // below lie near it in memory too (x fastest puts them nx * ny cells away). Measured on the
   // scaling bed (docs/benchmarks.md): Morton is 0.71x as fast at 1e5 particles: x fastest walks
   // its partners' cells as 9 forward streams, which the hardware prefetcher follows, and their
-  // window (3 cell layers) still fits the cache; hence the default.
+  // window (3 cell layers) still fits the cache; hence the default. DIBBLE_CELL_ORDER=tiles:T
+  // stores tile columns of T x T cells one after another (z, then y, then x fastest inside one), so
+  // that the window is 3 T^2 cells at any bed size: slower too (0.68x at T = 32, 0.94x at 64 with
+  // 1.1e6 particles; 0.85-1.0x at 1e5), as partners across a tile's border lie a column away.
   std::vector<uint32_t> rank;
   void save(StateArchive& a, const std::string& key) const;  // checkpoint.cpp
   void load(const StateArchive& a, const std::string& key);
