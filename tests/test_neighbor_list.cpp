@@ -55,7 +55,7 @@ Cloud sorted_cloud(double skin) {
 
 TEST(NeighborList, RowsHoldExactlyThePairsWithinTheCutOff) {
   const double skin = 0.0003;
-  const char* order = std::getenv("DIBBLE_CELL_ORDER") ? "morton" : "x fastest";
+  const char* order = std::getenv("DIBBLE_CELL_ORDER") ? std::getenv("DIBBLE_CELL_ORDER") : "x fastest";
   const Cloud c = sorted_cloud(skin);
   const size_t n = c.p.size();
   // Every pair, by brute force.
