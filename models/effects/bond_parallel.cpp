@@ -156,10 +156,6 @@ DIBBLE_SIMD_VARIANTS(advance, (const Constants& c, BondBatch& b, Work& w), advan
   }
 }
 
-// The whole bond in one pass over the lanes (step_ends): the geometry (bond_lanes.h), the stages of
-// advance_lanes and break_lanes, and the loads, each lane's values kept in registers from one to the
-// next instead of written to the batch's arrays and read back. The same operations in the same
-// order as the staged path, so the same bits.
 // The state as lanes (Work, after load_state) or in place as the bond list holds it, 8 doubles a
 // bond (Records: the loop reads and writes them directly; GCC turns the stride-8 accesses into
 // loads, shuffles and stores of whole records).
@@ -178,6 +174,12 @@ struct Records {
   double& m(int d, int k) { return s[8 * k + 5 + d]; }
 };
 
+// The whole bond in one pass over the lanes (step_ends): the geometry (bond_lanes.h), the stages of
+// advance_lanes and break_lanes, and the loads, each lane's values kept in registers from one to the
+// next instead of written to the batch's arrays and read back. The same operations in the same
+// order as the staged path, so the same bits.
+// The new states are written before the break test: after it, GCC made them masked stores, which
+// it cannot do for Records, and left the loop scalar.
 template <class State>
 DIBBLE_LANES inline void one_pass_lanes(const Constants& __restrict c, BondBatch& __restrict b,
                                         BondEnds& __restrict e, State w) {
@@ -219,7 +221,7 @@ DIBBLE_LANES inline void one_pass_lanes(const Constants& __restrict c, BondBatch
     }
     bond_loads_lane(e, k, n, li, lj, broken ? 0.0 : fn, ft, torque);
   }
-  // (A byte written in the loop above kept GCC from vectorising it.)
+  // The break flags as bytes, after the loop (the loop itself keeps to doubles).
   for (int k = 0; k < nb; ++k) b.brk[k] = static_cast<BondBreak>(static_cast<int>(code[k]));
 }
 
