@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "bond_lanes.h"
 #include "contact_law.h"
 #include "particles.h"
 
@@ -23,12 +24,7 @@ struct BrokenBond {
   models::BondBreak mode;
 };
 
-// Lever arms from the centres of i and j to the bond centre, the middle of the gap (or overlap)
-// between the two surfaces: r - delta/2 with delta = r_i + r_j - dist, as for contacts.
-inline std::pair<double, double> bond_lever_arms(double ri, double rj, double dist) {
-  const double half_delta = 0.5 * (ri + rj - dist);
-  return {ri - half_delta, rj - half_delta};
-}
+using models::bond_lever_arms;  // bond_lanes.h: the lever arms to the bond centre
 
 // Upper bound of the highest angular frequency of a particle (mass m, radius r) held by bonds of
 // the given stiffnesses, from Gershgorin's theorem on the mass-normalised stiffness matrix (rows of

@@ -12,6 +12,8 @@
 // Loads from the law's output F_n, F_t, M (Potyondy & Cundall 2004, sect. 2.3):
 //   f = F_n n + F_t on i (j gets -f); T_i = (-l_i n) x F_t + M, T_j = (l_j n) x (-F_t) - M.
 #include <cmath>
+#include <tuple>
+#include <utility>
 
 #include "effect.h"
 
@@ -36,14 +38,20 @@ struct BondEnds {
   out[2] = a[0] * b[1] - a[1] * b[0];
 }
 
+// Lever arms from the centres of i and j to the bond centre, the middle of the gap (or overlap)
+// between the two surfaces: r - delta/2 with delta = r_i + r_j - dist, as for contacts.
+[[gnu::always_inline]] inline std::pair<double, double> bond_lever_arms(double ri, double rj, double dist) {
+  const double half_delta = 0.5 * (ri + rj - dist);
+  return {ri - half_delta, rj - half_delta};
+}
+
 // Bond k's axis, distance and lever arms.
 [[gnu::always_inline]] inline void bond_axis_lane(const BondEnds& e, double ri, double rj, int k, double (&n)[3],
                                                   double& dist, double& li, double& lj) {
   const double dx = e.xi[0][k] - e.xj[0][k], dy = e.xi[1][k] - e.xj[1][k], dz = e.xi[2][k] - e.xj[2][k];
   dist = std::sqrt((dx * dx + dy * dy) + dz * dz);
   n[0] = dx / dist, n[1] = dy / dist, n[2] = dz / dist;
-  const double half_delta = 0.5 * (ri + rj - dist);
-  li = ri - half_delta, lj = rj - half_delta;
+  std::tie(li, lj) = bond_lever_arms(ri, rj, dist);
 }
 
 // Bond k's relative velocity and spin at the bond centre.
