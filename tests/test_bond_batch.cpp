@@ -3,7 +3,8 @@
 // at a time: outputs, break flags and the intact bonds' states, bit for bit, on random bonds that
 // cover every branch (fresh bonds with zero state, tangential state along the axis, bonds that break
 // in tension and in shear, energy tracked or not). The solver calls step_ends (geometry, law and
-// loads from the two ends' motion); the parallel bond's one pass must equal the three stages.
+// loads from the two ends' motion): the three stages and the parallel bond's one pass must equal
+// the same done one bond at a time with Eigen's vectors and step().
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -105,6 +106,15 @@ void in_every_variant(Body body) {
   simd_variant = had;
 }
 
+// body(variant, energy, n) for every variant, with energies kept and not, for batches of each size.
+template <class Body>
+void for_each_batch(std::initializer_list<int> sizes, Body body) {
+  in_every_variant([&](SimdVariant variant) {
+    for (bool energy : {false, true})
+      for (int n : sizes) body(variant, energy, n);
+  });
+}
+
 }  // namespace
 
 TEST(BondBatch, EqualsOneByOneInEverySimdVariant) {
@@ -112,16 +122,13 @@ TEST(BondBatch, EqualsOneByOneInEverySimdVariant) {
   // Strengths that about a third of the random bonds exceed, in tension or in shear.
   const auto law = parallel_bond(2e5, 2e5);
   int broken = 0, cases = 0;
-  in_every_variant([&](SimdVariant variant) {
-    for (bool energy : {false, true})
-      for (int n : {1, 3, 8, 31, 32}) {
-        const Case in = random_batch(rng, n, energy);
-        const Case ref = one_by_one(*law, in);
-        Case got = in;
-        law->step_batch(got.batch, got.state.data(), 8);
-        broken += expect_same(ref, got, simd_name(variant));
-        ++cases;
-      }
+  for_each_batch({1, 3, 8, 31, 32}, [&](SimdVariant variant, bool energy, int n) {
+    const Case in = random_batch(rng, n, energy);
+    const Case ref = one_by_one(*law, in);
+    Case got = in;
+    law->step_batch(got.batch, got.state.data(), 8);
+    broken += expect_same(ref, got, simd_name(variant));
+    ++cases;
   });
   EXPECT_GT(broken, cases);  // both branches of the break test were exercised
 }
@@ -170,39 +177,69 @@ EndsCase random_ends(std::mt19937_64& rng, int n, bool energy) {
   return ec;
 }
 
+// The reference for step_ends, written apart from models/bond_lanes.h: each bond's geometry with
+// Eigen's 3-vectors (in the order the solver has always used, so the bits can be compared), the
+// law's step() one bond at a time, the loads of Potyondy & Cundall (f = F_n n + F_t on i;
+// T_i = (-l_i n) x F_t + M, T_j = (l_j n) x (-F_t) - M).
+EndsCase one_by_one_ends(const BondEffect& law, EndsCase c) {
+  BondBatch& b = c.c.batch;
+  BondEnds& e = c.e;
+  auto at = [&](const double (&a)[3][kBondLanes], int k) { return Vec3(a[0][k], a[1][k], a[2][k]); };
+  for (int k = 0; k < b.count; ++k) {
+    const Vec3 d = at(e.xi, k) - at(e.xj, k);
+    BondInput in;
+    in.dist = std::sqrt(d.squaredNorm());
+    in.n = Vec3(d.x() / in.dist, d.y() / in.dist, d.z() / in.dist);
+    in.ri = b.ri[k], in.rj = b.rj[k];
+    const double half_delta = 0.5 * (in.ri + in.rj - in.dist);
+    const double li = in.ri - half_delta, lj = in.rj - half_delta;
+    const Vec3 wi = at(e.wi, k), wj = at(e.wj, k);
+    in.v_rel = (at(e.vi, k) + wi.cross(-li * in.n)) - (at(e.vj, k) + wj.cross(lj * in.n));
+    in.w_rel = wi - wj;
+    in.dt = b.dt, in.energy = b.energy;
+    BondOutput out;
+    b.brk[k] = law.step(in, out, c.c.state.data() + size_t(k) * 8);
+    b.stored[k] = out.stored;
+    const Vec3 f = out.fn * in.n + out.ft;
+    const Vec3 ti = (-li * in.n).cross(out.ft) + out.torque, tj = (lj * in.n).cross(-out.ft) - out.torque;
+    for (int c3 = 0; c3 < 3; ++c3) e.f[c3][k] = f[c3], e.ti[c3][k] = ti[c3], e.tj[c3][k] = tj[c3];
+  }
+  return c;
+}
+
 }  // namespace
 
-TEST(BondBatch, OnePassEqualsStagedInEverySimdVariant) {
+// The solver's call, both ways it can run (the three stages every bond law has, and the parallel
+// bond's one pass), against the reference above, bit for bit.
+TEST(BondBatch, OnePassAndStagesEqualOneByOneInEverySimdVariant) {
   std::mt19937_64 rng(20261224);
   const auto law = parallel_bond(2e5, 2e5);
   int broken = 0, intact = 0;
-  in_every_variant([&](SimdVariant variant) {
-    for (bool energy : {false, true})
-      for (int n : {1, 2, 7, 8, 9, 31, 32}) {
-        const EndsCase in = random_ends(rng, n, energy);
-        EndsCase ref = in, got = in;
-        law->BondEffect::step_ends(ref.c.batch, ref.e, ref.c.state.data(), 8);  // the three stages
-        law->step_ends(got.c.batch, got.e, got.c.state.data(), 8);              // the law's one pass
-        for (int k = 0; k < n; ++k) {
-          SCOPED_TRACE(testing::Message() << simd_name(variant) << ", n " << n << ", bond " << k);
-          ASSERT_EQ(ref.c.batch.brk[k], got.c.batch.brk[k]);
-          EXPECT_TRUE(same_bits(ref.c.batch.stored[k], got.c.batch.stored[k]));
-          for (int d = 0; d < 3; ++d) {
-            EXPECT_TRUE(same_bits(ref.e.f[d][k], got.e.f[d][k])) << "f " << d;
-            EXPECT_TRUE(same_bits(ref.e.ti[d][k], got.e.ti[d][k])) << "t_i " << d;
-            EXPECT_TRUE(same_bits(ref.e.tj[d][k], got.e.tj[d][k])) << "t_j " << d;
-          }
-          if (ref.c.batch.brk[k] != BondBreak::None) {
-            ++broken;
-            continue;  // a broken bond's state is unspecified
-          }
-          ++intact;
-          for (int j = 0; j < 8; ++j)
-            EXPECT_TRUE(same_bits(ref.c.state[k * 8 + j], got.c.state[k * 8 + j])) << "slot " << j;
+  for_each_batch({1, 2, 7, 8, 9, 31, 32}, [&](SimdVariant variant, bool energy, int n) {
+    const EndsCase in = random_ends(rng, n, energy);
+    const EndsCase ref = one_by_one_ends(*law, in);
+    EndsCase staged = in, one_pass = in;
+    law->BondEffect::step_ends(staged.c.batch, staged.e, staged.c.state.data(), 8);
+    law->step_ends(one_pass.c.batch, one_pass.e, one_pass.c.state.data(), 8);
+    for (const EndsCase* got : {&staged, &one_pass})
+      for (int k = 0; k < n; ++k) {
+        SCOPED_TRACE(testing::Message() << simd_name(variant) << (got == &staged ? ", staged" : ", one pass")
+                                        << ", n " << n << ", bond " << k);
+        ASSERT_EQ(ref.c.batch.brk[k], got->c.batch.brk[k]);
+        EXPECT_TRUE(same_bits(ref.c.batch.stored[k], got->c.batch.stored[k]));
+        const bool is_broken = ref.c.batch.brk[k] != BondBreak::None;
+        if (got == &one_pass) ++(is_broken ? broken : intact);
+        if (is_broken) continue;  // no loads (the solver skips them) and the state is unspecified
+        for (int d = 0; d < 3; ++d) {
+          EXPECT_TRUE(same_bits(ref.e.f[d][k], got->e.f[d][k])) << "f " << d;
+          EXPECT_TRUE(same_bits(ref.e.ti[d][k], got->e.ti[d][k])) << "t_i " << d;
+          EXPECT_TRUE(same_bits(ref.e.tj[d][k], got->e.tj[d][k])) << "t_j " << d;
         }
+        for (int j = 0; j < 8; ++j)
+          EXPECT_TRUE(same_bits(ref.c.state[k * 8 + j], got->c.state[k * 8 + j])) << "slot " << j;
       }
   });
-  // Both outcomes exercised, and the loads are not trivially zero.
+  // Both outcomes exercised.
   EXPECT_GT(broken, 20);
   EXPECT_GT(intact, 20);
 }

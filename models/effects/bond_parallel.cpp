@@ -30,10 +30,9 @@
 namespace dibble::models {
 namespace {
 
-// The batch path (ParallelBond::step_batch): step()'s operations, in its order, on arrays over the
-// bonds of a batch (component d of bond k at [d][k]), each stage one loop with independent lanes
-// (core/simd_variants.h: an SSE2 and an AVX2 clone, same bits). Grouping kept from step(): fn and mn
-// take ((v * S) * A) * dt, the vectors v * (S A dt) with one factor.
+// The batch paths (ParallelBond::step_batch and step_ends): step()'s operations, in its order, on
+// arrays over the bonds of a batch (component d of bond k at [d][k]), one loop with independent
+// lanes (core/simd_variants.h: SSE2, AVX2 and AVX-512 clones, the same bits).
 struct Constants {
   double kt_area_dt, kn_half_polar_dt;  // S_t A dt, S_n J/2 dt
   double sn, st, area, polar, sigma, tau, rb, kb;
@@ -42,8 +41,6 @@ struct Constants {
 struct Work {
   alignas(32) double fn[BondBatch::kMax], mn[BondBatch::kMax];
   alignas(32) double f[3][BondBatch::kMax], m[3][BondBatch::kMax];  // F_t, M_t
-  alignas(32) double a[BondBatch::kMax], b[BondBatch::kMax];        // break-test margins
-  alignas(32) double tension[BondBatch::kMax], shear[BondBatch::kMax], b2area2[BondBatch::kMax];
   Vec3 ft(int k) const { return Vec3(f[0][k], f[1][k], f[2][k]); }
   Vec3 mt(int k) const { return Vec3(m[0][k], m[1][k], m[2][k]); }
 };
@@ -74,84 +71,14 @@ void store_state(int nb, const Work& w, double* state, int stride) {
 
 // rotate_into_plane (tangent_plane.h) without branches: unchanged when v.n == 0, zero when nothing
 // is left after the projection, else projected and rescaled to its old length.
-DIBBLE_LANES inline void rotate_lanes(int nb, double (&v)[3][BondBatch::kMax], const double (&n)[3][BondBatch::kMax]) {
-  for (int k = 0; k < nb; ++k) {
-    const double c = (v[0][k] * n[0][k] + v[1][k] * n[1][k]) + v[2][k] * n[2][k];
-    const double l2 = (v[0][k] * v[0][k] + v[1][k] * v[1][k]) + v[2][k] * v[2][k];
-    const double p2 = l2 - c * c;
-    const double f = std::sqrt(l2 / p2);  // NaN where p2 <= 0: not selected then
-    const bool keep = c == 0.0, zero = p2 <= 1e-12 * l2;
-    for (int d = 0; d < 3; ++d) {
-      const double rotated = (v[d][k] - c * n[d][k]) * f;  // computed in every lane, then selected
-      v[d][k] = keep ? v[d][k] : zero ? 0.0 : rotated;
-    }
-  }
-}
-
-// Tangent-plane rotation, the increments of seed eq. 5, the outputs and the margins of eq. 6.
-DIBBLE_LANES inline void advance_lanes(const Constants& c, BondBatch& b, Work& w) {
-  const int nb = b.count;
-  rotate_lanes(nb, w.f, b.n);
-  rotate_lanes(nb, w.m, b.n);
-  // Constants as locals: read through a reference, they could alias the arrays written below, and
-  // GCC would not vectorise.
-  const double dt = b.dt, sn = c.sn, st = c.st, area = c.area, polar = c.polar, rb = c.rb;
-  const double kt = c.kt_area_dt, kb = c.kn_half_polar_dt, sigma = c.sigma, tau = c.tau, k2 = c.kb * c.kb;
-  for (int k = 0; k < nb; ++k) {
-    const double vn = (b.v_rel[0][k] * b.n[0][k] + b.v_rel[1][k] * b.n[1][k]) + b.v_rel[2][k] * b.n[2][k];
-    const double wn = (b.w_rel[0][k] * b.n[0][k] + b.w_rel[1][k] * b.n[1][k]) + b.w_rel[2][k] * b.n[2][k];
-    w.fn[k] -= vn * sn * area * dt;
-    w.mn[k] -= wn * st * polar * dt;
-    for (int d = 0; d < 3; ++d) {
-      w.f[d][k] -= (b.v_rel[d][k] - vn * b.n[d][k]) * kt;
-      w.m[d][k] -= (b.w_rel[d][k] - wn * b.n[d][k]) * kb;
-    }
-  }
-  for (int k = 0; k < nb; ++k) {
-    // sigma_max < -F_n/A + 2 |M_t| R_B/J <=> (2 R_B/J)^2 |M_t|^2 > a^2, a = sigma_max + F_n/A >= 0;
-    // tau_max < |F_t|/A + |M_n| R_B/J <=> |F_t|^2 > b^2 A^2, b = tau_max - |M_n| R_B/J >= 0.
-    w.a[k] = sigma + w.fn[k] / area;
-    w.b[k] = tau - std::fabs(w.mn[k]) * rb / polar;
-    w.tension[k] = k2 * ((w.m[0][k] * w.m[0][k] + w.m[1][k] * w.m[1][k]) + w.m[2][k] * w.m[2][k]);
-    w.shear[k] = (w.f[0][k] * w.f[0][k] + w.f[1][k] * w.f[1][k]) + w.f[2][k] * w.f[2][k];
-    w.b2area2[k] = w.b[k] * w.b[k] * area * area;
-  }
-  for (int k = 0; k < nb; ++k) {
-    b.fn[k] = w.fn[k];
-    for (int d = 0; d < 3; ++d) b.ft[d][k] = w.f[d][k], b.torque[d][k] = w.mn[k] * b.n[d][k] + w.m[d][k];
-  }
-}
-
-// Which bonds break (seed eq. 6, as in step(): tension first), and nothing from those that do.
-DIBBLE_LANES inline void break_lanes(const Work& w, BondBatch& b) {
-  const int nb = b.count;
-  auto tension = [&](int k) { return (w.a[k] < 0.0) | (w.tension[k] > w.a[k] * w.a[k]); };
-  auto shear = [&](int k) { return (w.b[k] < 0.0) | (w.shear[k] > w.b2area2[k]); };
-  for (int k = 0; k < nb; ++k)
-    b.brk[k] = static_cast<BondBreak>(tension(k) ? 1 : shear(k) ? 2 : 0);
-  for (int k = 0; k < nb; ++k) {  // (a broken bond's state is left as advanced: it is removed)
-    const bool broken = tension(k) | shear(k);
-    b.fn[k] = broken ? 0.0 : b.fn[k];
-    for (int d = 0; d < 3; ++d) b.ft[d][k] = broken ? 0.0 : b.ft[d][k], b.torque[d][k] = broken ? 0.0 : b.torque[d][k];
-  }
-}
-
-DIBBLE_LANES inline void advance_and_break_lanes(const Constants& c, BondBatch& b, Work& w) {
-  advance_lanes(c, b, w);
-  break_lanes(w, b);
-}
-
-DIBBLE_SIMD_VARIANTS(advance, (const Constants& c, BondBatch& b, Work& w), advance_and_break_lanes, (c, b, w))
-
-// rotate_lanes for one lane.
 [[gnu::always_inline]] inline void rotate_lane(double (&v)[3], const double (&n)[3]) {
   const double c = (v[0] * n[0] + v[1] * n[1]) + v[2] * n[2];
   const double l2 = (v[0] * v[0] + v[1] * v[1]) + v[2] * v[2];
   const double p2 = l2 - c * c;
-  const double f = std::sqrt(l2 / p2);
+  const double f = std::sqrt(l2 / p2);  // NaN where p2 <= 0: not selected then
   const bool keep = c == 0.0, zero = p2 <= 1e-12 * l2;
   for (int d = 0; d < 3; ++d) {
-    const double rotated = (v[d] - c * n[d]) * f;
+    const double rotated = (v[d] - c * n[d]) * f;  // computed in every lane, then selected
     v[d] = keep ? v[d] : zero ? 0.0 : rotated;
   }
 }
@@ -174,52 +101,100 @@ struct Records {
   double& m(int d, int k) { return s[8 * k + 5 + d]; }
 };
 
-// The whole bond in one pass over the lanes (step_ends): the geometry (bond_lanes.h), the stages of
-// advance_lanes and break_lanes, and the loads, each lane's values kept in registers from one to the
-// next instead of written to the batch's arrays and read back. The same operations in the same
-// order as the staged path, so the same bits.
-// The new states are written before the break test: after it, GCC made them masked stores, which
-// it cannot do for Records, and left the loop scalar.
+// The law's constants as locals of the loop (read through a reference they could alias the arrays
+// the loop writes, and GCC would not vectorise).
+struct LawLocals {
+  double dt, sn, st, area, polar, rb, kt, kb, sigma, tau, k2;
+  LawLocals(const Constants& c, double dt)
+      : dt(dt), sn(c.sn), st(c.st), area(c.area), polar(c.polar), rb(c.rb), kt(c.kt_area_dt),
+        kb(c.kn_half_polar_dt), sigma(c.sigma), tau(c.tau), k2(c.kb * c.kb) {}
+};
+
+// What the law gives for one bond: force and moment (zero when it breaks) and its BondBreak as a
+// double (the loop keeps to doubles; the bytes are written after it).
+struct LawOut {
+  double fn, ft[3], torque[3], code;
+};
+
+// Bond k of one lane: step()'s operations in its order. The tangent-plane rotation, the
+// increments of seed eq. 5 (grouping kept from step(): fn and mn take ((v * S) * A) * dt, the
+// vectors v * (S A dt) with one factor), the new state (written before the break test: after it,
+// GCC made them masked stores, which it cannot do for Records, and left the loop scalar), and
+// eq. 6 (tension first):
+//   sigma_max < -F_n/A + 2 |M_t| R_B/J <=> (2 R_B/J)^2 |M_t|^2 > a^2, a = sigma_max + F_n/A >= 0;
+//   tau_max < |F_t|/A + |M_n| R_B/J <=> |F_t|^2 > b^2 A^2, b = tau_max - |M_n| R_B/J >= 0.
+template <class State>
+[[gnu::always_inline]] inline LawOut law_lane(const LawLocals& c, const double (&n)[3], const double (&v)[3],
+                                              const double (&wr)[3], State& w, int k) {
+  double f[3] = {w.f(0, k), w.f(1, k), w.f(2, k)}, m[3] = {w.m(0, k), w.m(1, k), w.m(2, k)};
+  rotate_lane(f, n);
+  rotate_lane(m, n);
+  const double vn = (v[0] * n[0] + v[1] * n[1]) + v[2] * n[2];
+  const double wn = (wr[0] * n[0] + wr[1] * n[1]) + wr[2] * n[2];
+  const double fn = w.fn(k) - vn * c.sn * c.area * c.dt;
+  const double mn = w.mn(k) - wn * c.st * c.polar * c.dt;
+  for (int d = 0; d < 3; ++d) {
+    f[d] -= (v[d] - vn * n[d]) * c.kt;
+    m[d] -= (wr[d] - wn * n[d]) * c.kb;
+  }
+  w.fn(k) = fn, w.mn(k) = mn;
+  for (int d = 0; d < 3; ++d) w.f(d, k) = f[d], w.m(d, k) = m[d];
+  const double a = c.sigma + fn / c.area;
+  const double bm = c.tau - std::fabs(mn) * c.rb / c.polar;
+  const double tension = c.k2 * ((m[0] * m[0] + m[1] * m[1]) + m[2] * m[2]);
+  const double shear = (f[0] * f[0] + f[1] * f[1]) + f[2] * f[2];
+  const double b2area2 = bm * bm * c.area * c.area;
+  const bool in_tension = (a < 0.0) | (tension > a * a), in_shear = (bm < 0.0) | (shear > b2area2);
+  const bool broken = in_tension | in_shear;  // (a broken bond's state is left as advanced: it is removed)
+  LawOut o;
+  const double shear_code = in_shear ? 2.0 : 0.0;
+  o.code = in_tension ? 1.0 : shear_code;
+  o.fn = broken ? 0.0 : fn;
+  for (int d = 0; d < 3; ++d) {
+    o.ft[d] = broken ? 0.0 : f[d];
+    o.torque[d] = broken ? 0.0 : mn * n[d] + m[d];
+  }
+  return o;
+}
+
+// The staged law (step_batch): the batch's geometry in, its outputs out.
+DIBBLE_LANES inline void advance_lanes(const Constants& __restrict c, BondBatch& __restrict b, Work& __restrict w) {
+  const int nb = b.count;
+  const LawLocals cl(c, b.dt);
+  Lanes state{w};
+  alignas(64) double code[BondBatch::kMax];
+  for (int k = 0; k < nb; ++k) {
+    const double n[3] = {b.n[0][k], b.n[1][k], b.n[2][k]};
+    const double v[3] = {b.v_rel[0][k], b.v_rel[1][k], b.v_rel[2][k]};
+    const double wr[3] = {b.w_rel[0][k], b.w_rel[1][k], b.w_rel[2][k]};
+    const LawOut o = law_lane(cl, n, v, wr, state, k);
+    code[k] = o.code;
+    b.fn[k] = o.fn;
+    for (int d = 0; d < 3; ++d) b.ft[d][k] = o.ft[d], b.torque[d][k] = o.torque[d];
+  }
+  for (int k = 0; k < nb; ++k) b.brk[k] = static_cast<BondBreak>(static_cast<int>(code[k]));
+}
+
+DIBBLE_SIMD_VARIANTS(advance, (const Constants& __restrict c, BondBatch& __restrict b, Work& __restrict w),
+                     advance_lanes, (c, b, w))
+
+// The whole bond in one pass over the lanes (step_ends): the geometry (bond_lanes.h), the law and
+// the loads, each lane's values kept in registers from one to the next instead of written to the
+// batch's arrays and read back. The same operations in the same order as the staged path (the
+// same law_lane), so the same bits.
 template <class State>
 DIBBLE_LANES inline void one_pass_lanes(const Constants& __restrict c, BondBatch& __restrict b,
                                         BondEnds& __restrict e, State w) {
   const int nb = b.count;
-  const double dt = b.dt, sn = c.sn, st = c.st, area = c.area, polar = c.polar, rb = c.rb;
-  const double kt = c.kt_area_dt, kb = c.kn_half_polar_dt, sigma = c.sigma, tau = c.tau, k2 = c.kb * c.kb;
+  const LawLocals cl(c, b.dt);
   alignas(64) double code[BondBatch::kMax];
   for (int k = 0; k < nb; ++k) {
     double n[3], dist, li, lj, v[3], wr[3];
     bond_axis_lane(e, b.ri[k], b.rj[k], k, n, dist, li, lj);
     bond_motion_lane(e, k, n, li, lj, v, wr);
-    double f[3] = {w.f(0, k), w.f(1, k), w.f(2, k)}, m[3] = {w.m(0, k), w.m(1, k), w.m(2, k)};
-    rotate_lane(f, n);
-    rotate_lane(m, n);
-    const double vn = (v[0] * n[0] + v[1] * n[1]) + v[2] * n[2];
-    const double wn = (wr[0] * n[0] + wr[1] * n[1]) + wr[2] * n[2];
-    const double fn = w.fn(k) - vn * sn * area * dt;
-    const double mn = w.mn(k) - wn * st * polar * dt;
-    for (int d = 0; d < 3; ++d) {
-      f[d] -= (v[d] - vn * n[d]) * kt;
-      m[d] -= (wr[d] - wn * n[d]) * kb;
-    }
-    w.fn(k) = fn, w.mn(k) = mn;
-    for (int d = 0; d < 3; ++d) w.f(d, k) = f[d], w.m(d, k) = m[d];
-    // seed eq. 6 as in advance_lanes and break_lanes (tension first).
-    const double a = sigma + fn / area;
-    const double bm = tau - std::fabs(mn) * rb / polar;
-    const double tension = k2 * ((m[0] * m[0] + m[1] * m[1]) + m[2] * m[2]);
-    const double shear = (f[0] * f[0] + f[1] * f[1]) + f[2] * f[2];
-    const double b2area2 = bm * bm * area * area;
-    const bool in_tension = (a < 0.0) | (tension > a * a), in_shear = (bm < 0.0) | (shear > b2area2);
-    const double shear_code = in_shear ? 2.0 : 0.0;
-    code[k] = in_tension ? 1.0 : shear_code;  // BondBreak, as a double (see below)
-    const bool broken = in_tension | in_shear;
-    double ft[3], torque[3];
-    for (int d = 0; d < 3; ++d) {
-      ft[d] = broken ? 0.0 : f[d];
-      torque[d] = broken ? 0.0 : mn * n[d] + m[d];
-    }
-    bond_loads_lane(e, k, n, li, lj, broken ? 0.0 : fn, ft, torque);
+    const LawOut o = law_lane(cl, n, v, wr, w, k);
+    code[k] = o.code;
+    bond_loads_lane(e, k, n, li, lj, o.fn, o.ft, o.torque);
   }
   // The break flags as bytes, after the loop (the loop itself keeps to doubles).
   for (int k = 0; k < nb; ++k) b.brk[k] = static_cast<BondBreak>(static_cast<int>(code[k]));
