@@ -1,7 +1,7 @@
 #pragma once
 // A bond's geometry and loads, one lane (bond) at a time, shared by the solver's staged path and a
 // law's one-pass path (BondEffect::step_ends), so both run the same operations in the same order
-// and give the same bits (the test BondBatch.OnePassEqualsStagedInEverySimdVariant holds them).
+// and give the same bits (the test BondBatch.OnePassAndStagesEqualOneByOneInEverySimdVariant holds both to step()).
 //
 // Geometry (as System's contacts: Eigen's operations in its order, dot (x + y) + z and so on):
 //   d = x_i - x_j, dist = |d|, n = d / dist (j -> i),

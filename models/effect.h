@@ -146,7 +146,7 @@ class BondEffect : public Effect {
   // v_rel, w_rel; e.li, lj) from e's positions, velocities and spins and b.ri, rj, the law, and the
   // loads (e.f, ti, tj) from its outputs; b.brk and b.stored as step_batch leaves them. By default
   // three stages (bond_kinematics, step_batch, bond_loads); a law may do all in one pass over the
-  // lanes, with the same bits (BondBatch.OnePassEqualsStagedInEverySimdVariant) and then leaves
+  // lanes, with the same bits (BondBatch.OnePassAndStagesEqualOneByOneInEverySimdVariant) and then leaves
   // b's geometry and outputs unspecified.
   virtual void step_ends(BondBatch& b, BondEnds& e, double* state, int stride) const;
   // The bond's stiffnesses, for the time-step check.
