@@ -7,6 +7,8 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <bit>
+#include <type_traits>
 #include <tuple>
 #include <cmath>
 #include <limits>
@@ -283,6 +285,21 @@ struct System::RowHits {
   return n;
 }
 
+namespace {
+constexpr uint64_t kSignBit = uint64_t(1) << 63;
+// a and b exchanged where mask is all ones, left where it is zero (no branch).
+template <class T>
+[[gnu::always_inline]] inline void swap_masked(T& a, T& b, uint64_t mask) {
+  uint64_t x, y;
+  if constexpr (std::is_pointer_v<T>) x = reinterpret_cast<uintptr_t>(a), y = reinterpret_cast<uintptr_t>(b);
+  else x = a, y = b;
+  const uint64_t t = (x ^ y) & mask;
+  x ^= t, y ^= t;
+  if constexpr (std::is_pointer_v<T>) a = reinterpret_cast<T>(x), b = reinterpret_cast<T>(y);
+  else a = static_cast<T>(x), b = static_cast<T>(y);
+}
+}  // namespace
+
 // A touching pair of the list (d = x_i - x_j, dist2 = |d|^2, rs = r_i + r_j). n points from j to i;
 // lever arms r - delta/2 (contact point at the middle of the overlap). i's force and torque go to
 // Fi, Ti, j's to Fj, Tj (compute_forces). The pair is always evaluated with the lower id as i:
@@ -292,14 +309,22 @@ struct System::RowHits {
 [[gnu::always_inline]] inline void System::pair_contact(size_t i, size_t j, double* d, double dist2, double rs,
                                                         double* hist, PairBatch& b, Vec3* Fi, Vec3* Ti, Vec3* Fj,
                                                         Vec3* Tj, double* E) {
-  if (p_.id[i] > p_.id[j]) {  // -(a - b) is (b - a) exactly
-    std::swap(i, j), std::swap(Fi, Fj), std::swap(Ti, Tj);
-    for (int c = 0; c < 3; ++c) d[c] = -d[c];
-  }
+  // The ends swapped when j has the lower id, without a branch: after the cell sort that is a coin
+  // toss, and as a branch (GCC makes one of a select here) it was mispredicted about every other
+  // pair. Masks instead: -(a - b) is (b - a) exactly, and flipping the sign bit is negation.
+  const uint64_t swap = uint64_t(0) - uint64_t(p_.id[i] > p_.id[j]);  // all ones or all zeros
+  swap_masked(i, j, swap), swap_masked(Fi, Fj, swap), swap_masked(Ti, Tj, swap);
+  for (int c = 0; c < 3; ++c) d[c] = std::bit_cast<double>(std::bit_cast<uint64_t>(d[c]) ^ (swap & kSignBit));
   const models::PairLaw* law = model_.law(p_.mat[i], p_.mat[j]);
   if (b.n == PairBatch::kSize || (b.n > 0 && law != b.law)) flush(b, E);
   b.law = law;
   const int k = b.n++;
+  // What flush will read of this pair, asked for now: its history (the first and last byte: a
+  // record may straddle two lines) and both ends' velocities and spins.
+  __builtin_prefetch(hist, 1);
+  __builtin_prefetch(hist + std::max(hist_stride_, 1) - 1, 1);
+  __builtin_prefetch(p_.v[j].data()), __builtin_prefetch(p_.w[j].data());
+  __builtin_prefetch(p_.v[i].data()), __builtin_prefetch(p_.w[i].data());
   detail::PairEnds& e = b.ends;
   for (int c = 0; c < 3; ++c) e.d[c][k] = d[c];
   e.dist2[k] = dist2, e.rs[k] = rs;
