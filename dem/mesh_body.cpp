@@ -41,7 +41,7 @@ static Quat spin(const Vec3& omega, double t) {
   return a == 0 ? Quat::Identity() : Quat(Eigen::AngleAxisd(a, omega.normalized()));
 }
 
-void MeshBody::move_to(double t) {
+void MeshBody::move_to(double t, int threads) {
   switch (motion_.kind) {
     case MeshMotion::Kind::External:
       return;
@@ -94,7 +94,7 @@ void MeshBody::move_to(double t) {
       break;
     }
   }
-  update_world();
+  update_world(threads);
 }
 
 void MeshBody::set_state(const Vec3& x, const Quat& q, const Vec3& v, const Vec3& w) {
@@ -113,17 +113,27 @@ double MeshBody::surface_distance(const Vec3& x, double reach) const {
   return best < reach ? best : std::numeric_limits<double>::infinity();
 }
 
-void MeshBody::update_world() {
+void MeshBody::update_world(int threads) {
   const Eigen::Matrix3d R = q_.toRotationMatrix();
-  world_.resize(mesh_.vertices.size());
-  for (size_t k = 0; k < world_.size(); ++k) world_[k] = x_ + R * mesh_.vertices[k];
+  // A moving mesh is placed every step, before the force loop: on one thread the other waited
+  // (the dense benchmark's punch, 2,832 triangles). Each vertex and triangle on its own: the same
+  // values on any number of threads.
+  const int nt = mesh_.size() >= kParallelTriangles ? std::max(1, threads) : 1;
+  const long nv = static_cast<long>(mesh_.vertices.size()), ntri = static_cast<long>(mesh_.size());
+  world_.resize(nv);
+  world_normal_.resize(ntri);
+  world_centroid_.resize(ntri);
+#pragma omp parallel num_threads(nt) if (nt > 1)
+  {
+#pragma omp for schedule(static)
+  for (long k = 0; k < nv; ++k) world_[k] = x_ + R * mesh_.vertices[k];
   // Per-triangle normal and centroid, for the cheap rejection tests of the contact search.
-  world_normal_.resize(mesh_.size());
-  world_centroid_.resize(mesh_.size());
-  for (size_t t = 0; t < mesh_.size(); ++t) {
+#pragma omp for schedule(static)
+  for (long t = 0; t < ntri; ++t) {
     const auto& tri = mesh_.tris[t];
     world_normal_[t] = R * local_normal_[t];
     world_centroid_[t] = (world_[tri[0]] + world_[tri[1]] + world_[tri[2]]) / 3.0;
+  }
   }
 }
 

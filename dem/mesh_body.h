@@ -44,6 +44,10 @@ struct BodyLoad {
   Vec3 torque = Vec3::Zero();
 };
 
+// A mesh of at least this many triangles shares its per-step work (placing it, its contact
+// geometry, its binning) among the threads; a smaller one is not worth waking them for.
+inline constexpr size_t kParallelTriangles = 1024;
+
 class MeshBody {
  public:
   // `mesh` in world coordinates at t = 0; `reference` is the reference point at t = 0.
@@ -55,8 +59,9 @@ class MeshBody {
   const MeshMotion& motion() const { return motion_; }
   size_t triangles() const { return mesh_.size(); }
 
-  // Pose and velocity at time t from the prescribed motion (no-op for External).
-  void move_to(double t);
+  // Pose and velocity at time t from the prescribed motion (no-op for External). `threads` share
+  // the world vertices of a large mesh (the same values on any number).
+  void move_to(double t, int threads = 1);
   // External driving: pose and velocity for the coming step (angular velocity in the world frame).
   void set_state(const Vec3& x, const Quat& q, const Vec3& v, const Vec3& w);
 
@@ -94,7 +99,7 @@ class MeshBody {
   void load_state(const StateArchive& a, const std::string& key);
 
  private:
-  void update_world();
+  void update_world(int threads = 1);
   double servo_t_ = -1;  // time of the last servo update (-1: not started)
   bool contacts_ = true;
   std::string name_;

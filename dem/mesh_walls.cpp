@@ -15,32 +15,35 @@ static bool same_grid(const CellGrid& a, const CellGrid& b) {
   return a.h == b.h && a.nx == b.nx && a.ny == b.ny && a.nz == b.nz && a.lo == b.lo;
 }
 
-void MeshWalls::refresh_geometry(size_t b) {
+void MeshWalls::refresh_geometry(size_t b, int threads) {
   const MeshBody& body = bodies_[b];
   const auto& W = body.world_vertices();
-  for (uint32_t t = 0; t < body.triangles(); ++t) {
+  const int nt = body.triangles() >= kParallelTriangles ? std::max(1, threads) : 1;
+  const long ntri = static_cast<long>(body.triangles());
+#pragma omp parallel for num_threads(nt) schedule(static) if (nt > 1)
+  for (long t = 0; t < ntri; ++t) {
     const auto& tri = body.mesh().tris[t];
     geom_[body_first_[b] + t] = {W[tri[0]], W[tri[1]], W[tri[2]], body.world_normal(t), body.world_centroid(t),
                                  body.bounding_radius(t)};
   }
 }
 
-bool MeshWalls::update(double t, double drift, const CellGrid& grid) {
+bool MeshWalls::update(double t, double drift, const CellGrid& grid, int threads) {
   bool need = binned_.size() != bodies_.size() || !same_grid(grid, grid_);
   const double lim2 = drift * drift;
   for (size_t b = 0; b < bodies_.size(); ++b) {
     MeshBody& body = bodies_[b];
-    body.move_to(t);
+    body.move_to(t, threads);
     need |= b < binned_on_.size() && bool(binned_on_[b]) != body.contacts();  // switched on or off
     if (need || body.motion().kind == MeshMotion::Kind::Fixed) continue;
-    refresh_geometry(b);
+    refresh_geometry(b, threads);
     const auto& W = body.world_vertices();
     for (size_t k = 0; k < W.size() && !need; ++k) need = (W[k] - binned_[b][k]).squaredNorm() > lim2;
   }
   return need;
 }
 
-void MeshWalls::bin(const CellGrid& grid, double margin) {
+void MeshWalls::bin(const CellGrid& grid, double margin, int threads) {
   grid_ = grid;
   tri_body_.clear();
   tri_local_.clear();
@@ -54,38 +57,54 @@ void MeshWalls::bin(const CellGrid& grid, double margin) {
     binned_.push_back(bodies_[b].world_vertices());
   }
   geom_.resize(tri_body_.size());
-  for (size_t b = 0; b < bodies_.size(); ++b) refresh_geometry(b);
+  for (size_t b = 0; b < bodies_.size(); ++b) refresh_geometry(b, threads);
   // A triangle goes to every cell whose centre is within margin + half the cell diagonal of it:
   // then a sphere centre anywhere in the cell within `margin` of the triangle finds it.
   const double reach = margin + 0.5 * std::sqrt(3.0) * grid.h;
-  std::vector<std::pair<uint32_t, uint32_t>> items;  // (cell, triangle), triangles in order
   const int n[3] = {grid.nx, grid.ny, grid.nz};
-  for (uint32_t g = 0; g < tri_body_.size(); ++g) {
-    const MeshBody& body = bodies_[tri_body_[g]];
-    if (!body.contacts()) continue;  // in no cell: no particle finds it
-    const auto& tri = body.mesh().tris[tri_local_[g]];
-    const auto& W = body.world_vertices();
-    const Vec3 a = W[tri[0]], b = W[tri[1]], c = W[tri[2]];
-    const Vec3 lo = a.cwiseMin(b).cwiseMin(c).array() - margin, hi = a.cwiseMax(b).cwiseMax(c).array() + margin;
-    int i0[3], i1[3];
-    for (int d = 0; d < 3; ++d) {
-      i0[d] = std::clamp(static_cast<int>(std::floor((lo[d] - grid.lo[d]) / grid.h)), 0, n[d] - 1);
-      i1[d] = std::clamp(static_cast<int>(std::floor((hi[d] - grid.lo[d]) / grid.h)), 0, n[d] - 1);
+  // (cell, triangle) for each triangle's cells, triangles in order. A moving mesh is binned again
+  // every few dozen steps (the dense benchmark's punch: every 44), serially the other thread
+  // waited: each thread takes a contiguous range of triangles and the ranges are joined in order,
+  // so the bins are those of one thread.
+  const uint32_t ntri = static_cast<uint32_t>(tri_body_.size());
+  const int nt = ntri >= kParallelTriangles ? std::max(1, threads) : 1;
+  bin_part_.resize(nt);
+#pragma omp parallel for num_threads(nt) schedule(static, 1) if (nt > 1)
+  for (int part = 0; part < nt; ++part) {
+    auto& items = bin_part_[part];
+    items.clear();
+    for (uint32_t g = uint32_t(uint64_t(ntri) * part / nt); g < uint32_t(uint64_t(ntri) * (part + 1) / nt); ++g) {
+      const MeshBody& body = bodies_[tri_body_[g]];
+      if (!body.contacts()) continue;  // in no cell: no particle finds it
+      const auto& tri = body.mesh().tris[tri_local_[g]];
+      const auto& W = body.world_vertices();
+      const Vec3 a = W[tri[0]], b = W[tri[1]], c = W[tri[2]];
+      const Vec3 lo = a.cwiseMin(b).cwiseMin(c).array() - margin, hi = a.cwiseMax(b).cwiseMax(c).array() + margin;
+      int i0[3], i1[3];
+      for (int d = 0; d < 3; ++d) {
+        i0[d] = std::clamp(static_cast<int>(std::floor((lo[d] - grid.lo[d]) / grid.h)), 0, n[d] - 1);
+        i1[d] = std::clamp(static_cast<int>(std::floor((hi[d] - grid.lo[d]) / grid.h)), 0, n[d] - 1);
+      }
+      for (int iz = i0[2]; iz <= i1[2]; ++iz)
+        for (int iy = i0[1]; iy <= i1[1]; ++iy)
+          for (int ix = i0[0]; ix <= i1[0]; ++ix) {
+            const Vec3 centre = grid.lo + grid.h * Vec3(ix + 0.5, iy + 0.5, iz + 0.5);
+            if (closest_on_triangle(centre, a, b, c).dist2 <= reach * reach)
+              items.push_back({static_cast<uint32_t>((iz * grid.ny + iy) * grid.nx + ix), g});
+          }
     }
-    for (int iz = i0[2]; iz <= i1[2]; ++iz)
-      for (int iy = i0[1]; iy <= i1[1]; ++iy)
-        for (int ix = i0[0]; ix <= i1[0]; ++ix) {
-          const Vec3 centre = grid.lo + grid.h * Vec3(ix + 0.5, iy + 0.5, iz + 0.5);
-          if (closest_on_triangle(centre, a, b, c).dist2 <= reach * reach)
-            items.push_back({static_cast<uint32_t>((iz * grid.ny + iy) * grid.nx + ix), g});
-        }
   }
   cell_start_.assign(grid.ncells() + 1, 0);
-  for (auto [cell, g] : items) ++cell_start_[cell + 1];
+  size_t total = 0;
+  for (const auto& items : bin_part_) {
+    total += items.size();
+    for (auto [cell, g] : items) ++cell_start_[cell + 1];
+  }
   for (int k = 0; k < grid.ncells(); ++k) cell_start_[k + 1] += cell_start_[k];
-  cell_items_.resize(items.size());
+  cell_items_.resize(total);
   std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-  for (auto [cell, g] : items) cell_items_[fill[cell]++] = g;
+  for (const auto& items : bin_part_)
+    for (auto [cell, g] : items) cell_items_[fill[cell]++] = g;
   near_stale_ = true;
 }
 

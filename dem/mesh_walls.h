@@ -27,6 +27,7 @@
 // candidates, and so its results, are those of a search of its whole cell, bit for bit; the step
 // tests 0-4 triangles a particle instead of the 5-15 of its cell (a shear box of 3 mm particles).
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "contact_law.h"
@@ -51,8 +52,11 @@ class MeshWalls {
 
   // Moves the prescribed bodies to time t. Returns true when the triangles must be re-binned:
   // a body moved more than `drift` since binning, bodies were added, or the grid changed.
-  bool update(double t, double drift, const CellGrid& grid);
-  void bin(const CellGrid& grid, double margin);
+  bool update(double t, double drift, const CellGrid& grid, int threads = 1);
+  void bin(const CellGrid& grid, double margin, int threads = 1);
+  // The bins (CSR over the grid's cells: the global triangles near each), for tests.
+  const std::vector<uint32_t>& bin_start() const { return cell_start_; }
+  const std::vector<uint32_t>& bin_items() const { return cell_items_; }
   // Makes the near lists current: rebuilt when the bins changed, the particles were rebuilt
   // (generation: System's rebuild count) or checkpoint-loaded. x_ref: the positions at the
   // neighbour build; with fewer of them than particles (particles added and no rebuild yet) the
@@ -124,7 +128,7 @@ class MeshWalls {
   // One contact's force and torque on the particle, its reaction on the body and its triangles.
   void add_loads(const Contact& c, const models::ContactOutput& out, const Particles& p, double dt, Vec3* F, Vec3* T,
                  Acc& acc) const;
-  void refresh_geometry(size_t body);  // world corners, normals, centroids of one body's triangles
+  void refresh_geometry(size_t body, int threads = 1);  // world corners, normals, centroids of one body's triangles
   // Everything the contact search reads about one triangle, contiguous (one cache line pair).
   struct TriGeom {
     Vec3 a, b, c;     // world corners
@@ -140,6 +144,7 @@ class MeshWalls {
   std::vector<uint32_t> cell_start_, cell_items_;             // CSR: triangles near each cell
   std::vector<uint32_t> near_start_, near_items_;             // CSR: triangles near each particle slot
   std::vector<std::vector<uint32_t>> near_part_;              // near(): each thread's part of near_items_
+  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> bin_part_;  // bin(): each thread's (cell, triangle) items
   bool near_stale_ = true;
   long near_generation_ = -1;
   CellGrid grid_;

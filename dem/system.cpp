@@ -635,7 +635,7 @@ void System::forces_and_kick(double h) {
   if (meshes) {
     meshes_.set_energy(s_.track_energy);
     // Triangles may drift half the skin from where they were binned, particles the other half.
-    if (meshes_.update(time_, 0.5 * s_.skin, grid_)) meshes_.bin(grid_, rmax_ + s_.skin);
+    if (meshes_.update(time_, 0.5 * s_.skin, grid_, s_.threads)) meshes_.bin(grid_, rmax_ + s_.skin, s_.threads);
     meshes_.near(p_, x_at_build_, s_.skin, rebuilds_, s_.threads);
     mesh_acc_.resize(nt);
     for (auto& a : mesh_acc_) meshes_.reset(a);

@@ -4,6 +4,7 @@
 // plate, and wall loads equal to minus the particle-side forces.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "helpers.h"
@@ -319,4 +320,39 @@ TEST(MeshContact, NearListsMissNoContact) {
     EXPECT_GT(touching, 10000);  // particle-steps in contact with the paddle (17,576)
     EXPECT_GT(sys->rebuilds(), 20);
   }
+}
+
+// A mesh of at least kParallelTriangles is placed and binned by all threads: the world geometry and
+// the bins are those of one thread, bit for bit (a spinning, translating cylinder of 1,600
+// triangles, binned again as it moves; the bins also hold every triangle somewhere).
+TEST(MeshWalls, LargeMovingMeshPlacedAndBinnedTheSameOnAnyThreadCount) {
+  dem::MeshMotion motion;
+  motion.kind = dem::MeshMotion::Kind::Constant;
+  motion.velocity = Vec3(0.05, -0.02, -0.15);
+  motion.omega = Vec3(0.3, 0.0, 2.0);
+  const dem::TriMesh cyl = shapes::cylinder(0.008, 0.02, 400, true, true);
+  ASSERT_GE(cyl.size(), dem::kParallelTriangles);
+  dem::CellGrid grid;
+  grid.setup(Vec3(-0.03, -0.03, -0.03), Vec3(0.03, 0.03, 0.03), 2.9e-3, 10000);
+  dem::MeshWalls one, two;
+  one.bodies().push_back(body("punch", cyl, motion, Vec3(0, 0, 0.01)));
+  two.bodies().push_back(body("punch", cyl, motion, Vec3(0, 0, 0.01)));
+  int rebinned = 0;
+  for (double t = 0; t < 0.05; t += 1e-3) {
+    const bool a = one.update(t, 2e-4, grid, 1), b = two.update(t, 2e-4, grid, 2);
+    ASSERT_EQ(a, b) << "t = " << t;
+    if (a) one.bin(grid, 1.65e-3, 1), two.bin(grid, 1.65e-3, 2), ++rebinned;
+    const dem::MeshBody &p = one.bodies()[0], &q = two.bodies()[0];
+    ASSERT_EQ(p.world_vertices(), q.world_vertices()) << "t = " << t;
+    for (size_t k = 0; k < p.triangles(); ++k) {
+      ASSERT_EQ(p.world_normal(k), q.world_normal(k)) << "triangle " << k;
+      ASSERT_EQ(p.world_centroid(k), q.world_centroid(k)) << "triangle " << k;
+    }
+    ASSERT_EQ(one.bin_start(), two.bin_start()) << "t = " << t;
+    ASSERT_EQ(one.bin_items(), two.bin_items()) << "t = " << t;
+  }
+  EXPECT_GT(rebinned, 10);  // 0.16 m/s: 8 mm in 50 ms, a 0.2 mm drift every 1.25 ms or sooner
+  std::vector<bool> binned(cyl.size(), false);
+  for (uint32_t g : one.bin_items()) binned[g] = true;
+  EXPECT_EQ(std::count(binned.begin(), binned.end(), true), static_cast<long>(cyl.size()));
 }
