@@ -207,8 +207,8 @@ void MeshWalls::load(const StateArchive& a, const std::string& k) {
   geom_.resize(g.size() / 16);
   for (size_t t = 0; t < geom_.size(); ++t) {
     const double* d = g.data() + 16 * t;
-    geom_[t] = {Vec3(d[0], d[1], d[2]),    Vec3(d[3], d[4], d[5]),    Vec3(d[6], d[7], d[8]),
-                Vec3(d[9], d[10], d[11]),  Vec3(d[12], d[13], d[14]), d[15]};
+    geom_[t] = make_geom(Vec3(d[0], d[1], d[2]), Vec3(d[3], d[4], d[5]), Vec3(d[6], d[7], d[8]),
+                         Vec3(d[9], d[10], d[11]), Vec3(d[12], d[13], d[14]), d[15]);
   }
   std::vector<int64_t> c;
   a.get(k + "counts", c);

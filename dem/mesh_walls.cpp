@@ -15,6 +15,22 @@ static bool same_grid(const CellGrid& a, const CellGrid& b) {
   return a.h == b.h && a.nx == b.nx && a.ny == b.ny && a.nz == b.nz && a.lo == b.lo;
 }
 
+MeshWalls::TriGeom MeshWalls::make_geom(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& n,
+                                        const Vec3& centroid, double radius) {
+  TriGeom g;
+  g.centroid = centroid, g.radius = radius, g.n = n, g.a = a, g.b = b, g.c = c;
+  const Vec3* P[3] = {&a, &b, &c};
+  for (int k = 0; k < 3; ++k) {
+    Vec3 m = (*P[(k + 1) % 3] - *P[k]).cross(n);
+    const double len = m.norm();
+    m = len > 0 ? Vec3(m / len) : Vec3::Zero();  // a degenerate edge rejects nothing
+    if ((*P[(k + 2) % 3] - *P[k]).dot(m) > 0) m = -m;  // outward: the opposite corner lies inside
+    g.m[k] = m;
+    g.w[k] = (*P[k] - centroid).dot(m);
+  }
+  return g;
+}
+
 void MeshWalls::refresh_geometry(size_t b, int threads) {
   const MeshBody& body = bodies_[b];
   const auto& W = body.world_vertices();
@@ -23,8 +39,8 @@ void MeshWalls::refresh_geometry(size_t b, int threads) {
 #pragma omp parallel for num_threads(nt) schedule(static) if (nt > 1)
   for (long t = 0; t < ntri; ++t) {
     const auto& tri = body.mesh().tris[t];
-    geom_[body_first_[b] + t] = {W[tri[0]], W[tri[1]], W[tri[2]], body.world_normal(t), body.world_centroid(t),
-                                 body.bounding_radius(t)};
+    geom_[body_first_[b] + t] = make_geom(W[tri[0]], W[tri[1]], W[tri[2]], body.world_normal(t),
+                                          body.world_centroid(t), body.bounding_radius(t));
   }
 }
 
@@ -205,6 +221,13 @@ void MeshWalls::particle(size_t i, Particles& p, const models::ContactModel& mod
     if (h * h >= r * r) continue;
     const double reach = r + tg.radius;
     if (dc.squaredNorm() >= reach * reach) continue;
+    // Then the edges' planes (through an edge, normal to the triangle): beyond edge k by s > 0,
+    // the triangle is at least sqrt(h^2 + s^2) away. The margin of 1e-9 leaves every pair that
+    // closest_on_triangle's round-off could put in reach to it: the same contacts, to the bit.
+    double s = dc.dot(tg.m[0]) - tg.w[0];
+    s = std::max(s, dc.dot(tg.m[1]) - tg.w[1]);
+    s = std::max(s, dc.dot(tg.m[2]) - tg.w[2]);
+    if (s > 0 && h * h + s * s >= r * r * (1.0 + 1e-9)) continue;
     const TriClosest cl = closest_on_triangle(x, tg.a, tg.b, tg.c);
     if (cl.dist2 >= r * r) continue;
     const uint32_t b = tri_body_[g], t = tri_local_[g];

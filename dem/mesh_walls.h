@@ -129,13 +129,19 @@ class MeshWalls {
   void add_loads(const Contact& c, const models::ContactOutput& out, const Particles& p, double dt, Vec3* F, Vec3* T,
                  Acc& acc) const;
   void refresh_geometry(size_t body, int threads = 1);  // world corners, normals, centroids of one body's triangles
-  // Everything the contact search reads about one triangle, contiguous (one cache line pair).
+  // Everything the contact search reads about one triangle, contiguous; what the rejections read
+  // first, the corners (read by closest_on_triangle only) last.
   struct TriGeom {
-    Vec3 a, b, c;     // world corners
-    Vec3 n;           // unit normal
     Vec3 centroid;
     double radius;    // bounding radius about the centroid
+    Vec3 n;           // unit normal
+    Vec3 m[3];        // edge k's outward unit normal in the triangle's plane (edge k: corner k to k + 1)
+    double w[3];      // distance of edge k's line from the centroid, (corner k - centroid) . m[k] > 0
+    Vec3 a, b, c;     // world corners
   };
+  // The geometry of a triangle from its corners, normal, centroid and bounding radius.
+  static TriGeom make_geom(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& n, const Vec3& centroid,
+                           double radius);
   std::vector<TriGeom> geom_;                                  // by global triangle
   std::vector<MeshBody> bodies_;
   std::vector<uint32_t> tri_body_, tri_local_, body_first_;  // global triangle -> body, local index

@@ -286,6 +286,8 @@ TEST(MeshContact, ExternalBodyHasItsWorldPoseBeforeItsDriverSetsIt) {
 // step, the particles with a mesh contact are exactly those within r of some triangle by a search
 // of all triangles at their present pose (over 20,000 steps: many neighbour rebuilds and re-binnings),
 // on 1 and on 2 threads (each lists the triangles near its share of the slots).
+// Also holds the rejections before closest_on_triangle (plane, bounding sphere, edge planes) to the
+// brute-force answer: a 30 % too eager edge-plane rejection fails it.
 TEST(MeshContact, NearListsMissNoContact) {
   for (int threads : {1, 2}) {
     SCOPED_TRACE(std::to_string(threads) + " thread(s)");
