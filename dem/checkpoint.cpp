@@ -207,13 +207,16 @@ void MeshWalls::load(const StateArchive& a, const std::string& k) {
   geom_.resize(g.size() / 16);
   for (size_t t = 0; t < geom_.size(); ++t) {
     const double* d = g.data() + 16 * t;
-    geom_[t] = make_geom(Vec3(d[0], d[1], d[2]), Vec3(d[3], d[4], d[5]), Vec3(d[6], d[7], d[8]),
-                         Vec3(d[9], d[10], d[11]), Vec3(d[12], d[13], d[14]), d[15]);
+    geom_[t] = make_geom(bodies_[tri_body_[t]], tri_local_[t], Vec3(d[0], d[1], d[2]), Vec3(d[3], d[4], d[5]),
+                         Vec3(d[6], d[7], d[8]), Vec3(d[9], d[10], d[11]), Vec3(d[12], d[13], d[14]), d[15]);
   }
   std::vector<int64_t> c;
   a.get(k + "counts", c);
   contacts_ = static_cast<size_t>(c.at(0)), overflow_ = c.at(1);
   near_stale_ = true;  // the near lists follow from the loaded bins and the System's x_at_build
+  // A moving body's triangles away from the bed may be stale in the file: the next update()
+  // places every triangle of a moving body again (no near lists yet), a fixed body's are never stale.
+  wanted_valid_ = false, stale_body_.assign(bodies_.size(), 0);
 }
 
 std::string System::mesh_signature() const {

@@ -19,6 +19,18 @@ MeshBody::MeshBody(std::string name, TriMesh mesh, int material, const Vec3& ref
     const Vec3 c = (mesh_.corner(t, 0) + mesh_.corner(t, 1) + mesh_.corner(t, 2)) / 3.0;
     bound_r_.push_back(std::max({(mesh_.corner(t, 0) - c).norm(), (mesh_.corner(t, 1) - c).norm(),
                                  (mesh_.corner(t, 2) - c).norm()}));
+    // Lengths and distances are unchanged by the body's motion: computed once here, so placing a
+    // moving mesh each step costs three cross products per triangle, not three square roots.
+    std::array<double, 3> scale{}, offset{};
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 p0 = mesh_.corner(t, k), p1 = mesh_.corner(t, (k + 1) % 3), p2 = mesh_.corner(t, (k + 2) % 3);
+      const Vec3 m = (p1 - p0).cross(local_normal_[t]);
+      const double len = m.norm();
+      if (!(len > 0)) continue;  // degenerate: m_k = 0 rejects nothing
+      scale[k] = (p2 - p0).dot(m) > 0 ? -1.0 / len : 1.0 / len;  // outward: the opposite corner inside
+      offset[k] = (p0 - c).dot(scale[k] * m);
+    }
+    edge_scale_.push_back(scale), edge_offset_.push_back(offset);
   }
   if (motion_.kind == MeshMotion::Kind::Table) {
     if (motion_.table.empty()) throw std::invalid_argument("mesh body '" + name_ + "': the motion table is empty");

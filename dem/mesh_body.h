@@ -2,6 +2,7 @@
 // A rigid body made of triangle meshes, with a reference point about which its torque is
 // reported. Its pose follows a prescribed motion (fixed, constant velocity and spin, or a table of
 // time vs pose) or is set from outside every step (the coupling to the mechanism does this).
+#include <array>
 #include <string>
 #include <vector>
 
@@ -81,6 +82,11 @@ class MeshBody {
   const Vec3& world_centroid(size_t t) const { return world_centroid_[t]; }
   double bounding_radius(size_t t) const { return bound_r_[t]; }  // about the centroid
   double area(size_t t) const { return area_[t]; }
+  // Triangle t's edge planes, which move with it: edge k (corner k to k + 1) has the outward
+  // in-plane unit normal m_k = (corner k+1 - corner k) x n * edge_scale(t)[k] (a signed inverse
+  // length; 0 for a degenerate edge) at the distance edge_offset(t)[k] from the centroid.
+  const std::array<double, 3>& edge_scale(size_t t) const { return edge_scale_[t]; }
+  const std::array<double, 3>& edge_offset(size_t t) const { return edge_offset_[t]; }
   // Distance from x to the body's surface (its nearest triangle) when below `reach`, else +inf;
   // triangles whose bounding sphere lies beyond reach are not looked at.
   double surface_distance(const Vec3& x, double reach) const;
@@ -111,6 +117,7 @@ class MeshBody {
   Quat q_ = Quat::Identity();
   std::vector<Vec3> world_, local_normal_, world_normal_, world_centroid_;
   std::vector<double> area_, bound_r_;
+  std::vector<std::array<double, 3>> edge_scale_, edge_offset_;
 };
 
 }  // namespace dibble::dem

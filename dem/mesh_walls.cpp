@@ -15,33 +15,48 @@ static bool same_grid(const CellGrid& a, const CellGrid& b) {
   return a.h == b.h && a.nx == b.nx && a.ny == b.ny && a.nz == b.nz && a.lo == b.lo;
 }
 
-MeshWalls::TriGeom MeshWalls::make_geom(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& n,
-                                        const Vec3& centroid, double radius) {
+MeshWalls::TriGeom MeshWalls::make_geom(const MeshBody& body, size_t t, const Vec3& a, const Vec3& b,
+                                        const Vec3& c, const Vec3& n, const Vec3& centroid, double radius) {
   TriGeom g;
   g.centroid = centroid, g.radius = radius, g.n = n, g.a = a, g.b = b, g.c = c;
   const Vec3* P[3] = {&a, &b, &c};
-  for (int k = 0; k < 3; ++k) {
-    Vec3 m = (*P[(k + 1) % 3] - *P[k]).cross(n);
-    const double len = m.norm();
-    m = len > 0 ? Vec3(m / len) : Vec3::Zero();  // a degenerate edge rejects nothing
-    if ((*P[(k + 2) % 3] - *P[k]).dot(m) > 0) m = -m;  // outward: the opposite corner lies inside
-    g.m[k] = m;
-    g.w[k] = (*P[k] - centroid).dot(m);
-  }
+  const auto& scale = body.edge_scale(t);
+  const auto& offset = body.edge_offset(t);
+  for (int k = 0; k < 3; ++k) g.m[k] = (*P[(k + 1) % 3] - *P[k]).cross(n) * scale[k], g.w[k] = offset[k];
   return g;
 }
 
-void MeshWalls::refresh_geometry(size_t b, int threads) {
+void MeshWalls::refresh_geometry(size_t b, int threads, bool all) {
   const MeshBody& body = bodies_[b];
   const auto& W = body.world_vertices();
-  const int nt = body.triangles() >= kParallelTriangles ? std::max(1, threads) : 1;
+  const uint32_t first = body_first_[b];
   const long ntri = static_cast<long>(body.triangles());
-#pragma omp parallel for num_threads(nt) schedule(static) if (nt > 1)
-  for (long t = 0; t < ntri; ++t) {
+  if (stale_body_.size() != bodies_.size()) stale_body_.assign(bodies_.size(), 0);
+  auto place = [&](long t) {
     const auto& tri = body.mesh().tris[t];
-    geom_[body_first_[b] + t] = make_geom(W[tri[0]], W[tri[1]], W[tri[2]], body.world_normal(t),
-                                          body.world_centroid(t), body.bounding_radius(t));
+    geom_[first + t] = make_geom(body, t, W[tri[0]], W[tri[1]], W[tri[2]], body.world_normal(t),
+                                 body.world_centroid(t), body.bounding_radius(t));
+  };
+  // Each triangle on its own: the same values on any number of threads.
+  if (all || !wanted_valid_) {
+    const int nt = body.triangles() >= kParallelTriangles ? std::max(1, threads) : 1;
+#pragma omp parallel for num_threads(nt) schedule(static) if (nt > 1)
+    for (long t = 0; t < ntri; ++t) place(t);
+    stale_body_[b] = 0;
+    return;
   }
+  const auto lo = std::lower_bound(wanted_.begin(), wanted_.end(), first);
+  const auto hi = std::lower_bound(lo, wanted_.end(), first + static_cast<uint32_t>(ntri));
+  const long nw = hi - lo;
+  const int nt = nw >= kParallelTriangles ? std::max(1, threads) : 1;
+#pragma omp parallel for num_threads(nt) schedule(static) if (nt > 1)
+  for (long k = 0; k < nw; ++k) place(static_cast<long>(lo[k] - first));
+  stale_body_[b] = nw < ntri;
+}
+
+void MeshWalls::refresh_stale(int threads) {
+  for (size_t b = 0; b < stale_body_.size(); ++b)
+    if (stale_body_[b]) refresh_geometry(b, threads, true);
 }
 
 bool MeshWalls::update(double t, double drift, const CellGrid& grid, int threads) {
@@ -52,7 +67,7 @@ bool MeshWalls::update(double t, double drift, const CellGrid& grid, int threads
     body.move_to(t, threads);
     need |= b < binned_on_.size() && bool(binned_on_[b]) != body.contacts();  // switched on or off
     if (need || body.motion().kind == MeshMotion::Kind::Fixed) continue;
-    refresh_geometry(b, threads);
+    refresh_geometry(b, threads, false);
     const auto& W = body.world_vertices();
     for (size_t k = 0; k < W.size() && !need; ++k) need = (W[k] - binned_[b][k]).squaredNorm() > lim2;
   }
@@ -73,7 +88,9 @@ void MeshWalls::bin(const CellGrid& grid, double margin, int threads) {
     binned_.push_back(bodies_[b].world_vertices());
   }
   geom_.resize(tri_body_.size());
-  for (size_t b = 0; b < bodies_.size(); ++b) refresh_geometry(b, threads);
+  wanted_valid_ = false;  // the global indices may change; near() lists them again
+  stale_body_.assign(bodies_.size(), 0);
+  for (size_t b = 0; b < bodies_.size(); ++b) refresh_geometry(b, threads, true);
   // A triangle goes to every cell whose centre is within margin + half the cell diagonal of it:
   // then a sphere centre anywhere in the cell within `margin` of the triangle finds it.
   const double reach = margin + 0.5 * std::sqrt(3.0) * grid.h;
@@ -128,6 +145,7 @@ void MeshWalls::near(const Particles& p, const std::vector<Vec3>& x_ref, double 
   const size_t n = p.size();
   const bool from_ref = x_ref.size() == n;
   if (!near_stale_ && from_ref && generation == near_generation_ && near_start_.size() == n + 1) return;
+  refresh_stale(threads);  // the search below reads every binned triangle's present bounding sphere
   near_start_.assign(n + 1, 0);
   // Each thread lists the triangles near a contiguous range of slots; the ranges are joined in
   // slot order, so the lists are those of one thread (the contacts' order, and bits, do not
@@ -169,6 +187,12 @@ void MeshWalls::near(const Particles& p, const std::vector<Vec3>& x_ref, double 
   // (a particle then within skin/2 of where it is, and of x_ref at the next rebuild, is not).
   near_stale_ = !from_ref;
   near_generation_ = generation;
+  std::vector<uint8_t> listed(geom_.size(), 0);
+  for (uint32_t g : near_items_) listed[g] = 1;
+  wanted_.clear();
+  for (uint32_t g = 0; g < listed.size(); ++g)
+    if (listed[g]) wanted_.push_back(g);
+  wanted_valid_ = true;
 }
 
 void MeshWalls::reset(Acc& a) const {

@@ -128,7 +128,11 @@ class MeshWalls {
   // One contact's force and torque on the particle, its reaction on the body and its triangles.
   void add_loads(const Contact& c, const models::ContactOutput& out, const Particles& p, double dt, Vec3* F, Vec3* T,
                  Acc& acc) const;
-  void refresh_geometry(size_t body, int threads = 1);  // world corners, normals, centroids of one body's triangles
+  // The contact geometry of one body's triangles at its present pose: of all of them, or (`all`
+  // false, once near() has listed them) of those near a particle only; the others are then stale
+  // until a full refresh (near(), bin(), and save() reads a stale body's fresh values itself).
+  void refresh_geometry(size_t body, int threads, bool all);
+  void refresh_stale(int threads);  // every stale body in full
   // Everything the contact search reads about one triangle, contiguous; what the rejections read
   // first, the corners (read by closest_on_triangle only) last.
   struct TriGeom {
@@ -139,9 +143,9 @@ class MeshWalls {
     double w[3];      // distance of edge k's line from the centroid, (corner k - centroid) . m[k] > 0
     Vec3 a, b, c;     // world corners
   };
-  // The geometry of a triangle from its corners, normal, centroid and bounding radius.
-  static TriGeom make_geom(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& n, const Vec3& centroid,
-                           double radius);
+  // The geometry of triangle t of body b from its corners, normal, centroid and bounding radius.
+  static TriGeom make_geom(const MeshBody& body, size_t t, const Vec3& a, const Vec3& b, const Vec3& c,
+                           const Vec3& n, const Vec3& centroid, double radius);
   std::vector<TriGeom> geom_;                                  // by global triangle
   std::vector<MeshBody> bodies_;
   std::vector<uint32_t> tri_body_, tri_local_, body_first_;  // global triangle -> body, local index
@@ -152,6 +156,12 @@ class MeshWalls {
   std::vector<std::vector<uint32_t>> near_part_;              // near(): each thread's part of near_items_
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> bin_part_;  // bin(): each thread's (cell, triangle) items
   bool near_stale_ = true;
+  // The triangles the near lists hold, by global index in order, and whether they are the only
+  // ones a moving body's step refreshes (the dense benchmark's punch: the third of its 2,832
+  // triangles that the bed reaches); which bodies hold stale geometry.
+  std::vector<uint32_t> wanted_;
+  bool wanted_valid_ = false;
+  std::vector<uint8_t> stale_body_;
   long near_generation_ = -1;
   CellGrid grid_;
   std::vector<uint32_t> last_touched_;

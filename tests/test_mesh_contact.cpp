@@ -324,6 +324,52 @@ TEST(MeshContact, NearListsMissNoContact) {
   }
 }
 
+// A large moving mesh places, each step, only the triangles near a particle (the rest when the near
+// lists are made again or it is binned again): the contacts are still exactly those of a search of
+// all its triangles at their present pose. A plate of 2,048 triangles spins and slides under and
+// over 300 particles thrown at it; placing no triangle between binnings fails it. (near() also
+// places a body's other triangles before it lists them: a triangle listed anew is placed at the next
+// step, so without that it could be read once at an older pose; too rare to be caught here.)
+TEST(MeshContact, LargeMovingMeshPlacesOnlyItsNearTrianglesAndMissesNoContact) {
+  for (int threads : {1, 2}) {
+    SCOPED_TRACE(std::to_string(threads) + " thread(s)");
+    auto sys = make_system(soil, hm(), law, 2e-6, Vec3::Zero(), rigid(), threads);
+    dem::MeshMotion spin;
+    spin.kind = dem::MeshMotion::Kind::Constant;
+    spin.omega = Vec3(4.0, 0, 10.0);  // tilting as it turns: the triangles move along their normals too
+    spin.velocity = Vec3(0.03, 0, 0.02);
+    sys->mesh_bodies().push_back(body("plate", shapes::plate(0.06, 0.06, 32, 32), spin));
+    dem::Rng rng(5);
+    for (int k = 0; k < 300; ++k) {
+      const double side = k % 2 ? 1.0 : -1.0;  // above and below the plate
+      const Vec3 x(rng.uniform(-0.012, 0.012), rng.uniform(-0.012, 0.012), side * rng.uniform(0.0012, 0.004));
+      const Vec3 v(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), -side * rng.uniform(0.0, 0.1));
+      sys->particles().add(x, v, r * rng.uniform(0.8, 1.0), 0, soil.density);
+    }
+    long touching = 0;
+    for (int s = 0; s < 15000; ++s) {
+      sys->step();
+      if (s % 10) continue;
+      const auto& p = sys->particles();
+      const auto& b = sys->mesh_bodies()[0];
+      const auto& W = b.world_vertices();
+      for (size_t i = 0; i < p.size(); ++i) {
+        bool near = false;
+        for (size_t t = 0; t < b.triangles() && !near; ++t) {
+          const double reach = p.r[i] + b.bounding_radius(t);
+          if ((p.x[i] - b.world_centroid(t)).squaredNorm() >= reach * reach) continue;
+          const auto& tri = b.mesh().tris[t];
+          near = dem::closest_on_triangle(p.x[i], W[tri[0]], W[tri[1]], W[tri[2]]).dist2 < p.r[i] * p.r[i];
+        }
+        ASSERT_EQ(near, p.mesh_contacts[i] > 0) << "step " << s << ", particle " << i;
+        touching += near;
+      }
+    }
+    EXPECT_GT(touching, 1500);  // particle-steps in contact with the plate, of those checked (2,833)
+    EXPECT_GT(sys->rebuilds(), 10);
+  }
+}
+
 // A mesh of at least kParallelTriangles is placed and binned by all threads: the world geometry and
 // the bins are those of one thread, bit for bit (a spinning, translating cylinder of 1,600
 // triangles, binned again as it moves; the bins also hold every triangle somewhere).
