@@ -64,23 +64,37 @@ static void apply_strided(std::vector<double>& a, int stride, const std::vector<
   a.swap(out);
 }
 
-void Particles::permute(const std::vector<uint32_t>& order) {
-  apply_order(x, order);
-  apply_order(v, order);
-  apply_order(w, order);
-  apply_order(f, order);
-  apply_order(t, order);
-  apply_order(f_ext, order);
-  apply_order(r, order);
-  apply_order(m, order);
-  apply_order(inv_m, order);
-  apply_order(inv_i, order);
-  apply_order(mat, order);
-  apply_order(id, order);
-  apply_order(wall_mask, order);
-  apply_order(mesh_contacts, order);
-  apply_strided(wall_hist, wall_stride, order);
-  apply_strided(mesh_hist, mesh_stride, order);
+// Each array is moved on its own, so two threads share the arrays out: the same result, bit for bit.
+// (At a rebuild the main thread moved them all while the other waited: 1-2 % of a 2-thread dense
+// run's samples.) The split balances bytes: positions to forces and the mesh histories (6 x 24 B +
+// up to 44 doubles), the scalars and the planar-wall histories (about 60 B + up to 35 doubles).
+void Particles::permute(const std::vector<uint32_t>& order, int threads) {
+  const int nt = order.size() >= 4096 ? std::min(2, std::max(1, threads)) : 1;
+#pragma omp parallel sections num_threads(nt) if (nt > 1)
+  {
+#pragma omp section
+    {
+      apply_order(x, order);
+      apply_order(v, order);
+      apply_order(w, order);
+      apply_order(f, order);
+      apply_order(t, order);
+      apply_order(f_ext, order);
+      apply_strided(mesh_hist, mesh_stride, order);
+    }
+#pragma omp section
+    {
+      apply_order(r, order);
+      apply_order(m, order);
+      apply_order(inv_m, order);
+      apply_order(inv_i, order);
+      apply_order(mat, order);
+      apply_order(id, order);
+      apply_order(wall_mask, order);
+      apply_order(mesh_contacts, order);
+      apply_strided(wall_hist, wall_stride, order);
+    }
+  }
 }
 
 void Particles::remove(const std::vector<uint8_t>& drop) {

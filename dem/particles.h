@@ -32,8 +32,8 @@ struct Particles {
   size_t add(const Vec3& pos, const Vec3& vel, double radius, int material, double density);
   void set_wall_stride(int stride);
   void set_mesh_stride(int stride);  // clears the mesh-contact slots
-  // Re-orders slots: new slot k holds what old slot order[k] held.
-  void permute(const std::vector<uint32_t>& order);
+  // Re-orders slots: new slot k holds what old slot order[k] held (up to 2 threads share the arrays).
+  void permute(const std::vector<uint32_t>& order, int threads = 1);
   // Removes the slots whose flag is set, keeping the others' relative order.
   void remove(const std::vector<uint8_t>& drop);
   double mass_total() const;

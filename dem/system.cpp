@@ -45,7 +45,7 @@ void System::sort_by_cell() {
   if (s_.sort) {
     std::vector<uint32_t> order(n), fill(cell_start_.begin(), cell_start_.end() - 1);
     for (size_t i = 0; i < n; ++i) order[fill[ranks[i]]++] = static_cast<uint32_t>(i);
-    p_.permute(order);
+    p_.permute(order, s_.threads);
     cell_of_slot_.resize(n);
     for (size_t k = 0; k < n; ++k) cell_of_slot_[k] = cells[order[k]];
   } else {
