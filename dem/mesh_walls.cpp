@@ -48,7 +48,7 @@ void MeshWalls::refresh_geometry(size_t b, int threads, bool all) {
   const auto lo = std::lower_bound(wanted_.begin(), wanted_.end(), first);
   const auto hi = std::lower_bound(lo, wanted_.end(), first + static_cast<uint32_t>(ntri));
   const long nw = hi - lo;
-  const int nt = nw >= kParallelTriangles ? std::max(1, threads) : 1;
+  const int nt = static_cast<size_t>(nw) >= kParallelTriangles ? std::max(1, threads) : 1;
 #pragma omp parallel for num_threads(nt) schedule(static) if (nt > 1)
   for (long k = 0; k < nw; ++k) place(static_cast<long>(lo[k] - first));
   stale_body_[b] = nw < ntri;
