@@ -93,6 +93,23 @@ int CellGrid::cell_of(const Vec3& x) const {
   return (iz * ny + iy) * nx + ix;
 }
 
+namespace {
+// The slot ranges [lo, hi) of cell c's neighbour cells that hold particles (its own included; at
+// most 27), in the order dz, dy, dx. Slots are sorted by cell: cell cc's are
+// [cell_start[rank[cc]], cell_start[rank[cc] + 1]).
+int neighbour_ranges(const CellGrid& g, const std::vector<uint32_t>& cell_start, int c, uint32_t* lo, uint32_t* hi) {
+  const int cx = c % g.nx, cy = (c / g.nx) % g.ny, cz = c / (g.nx * g.ny);
+  int nr = 0;
+  for (int z = std::max(0, cz - 1); z <= std::min(g.nz - 1, cz + 1); ++z)
+    for (int y = std::max(0, cy - 1); y <= std::min(g.ny - 1, cy + 1); ++y)
+      for (int x = std::max(0, cx - 1); x <= std::min(g.nx - 1, cx + 1); ++x) {
+        const uint32_t rk = g.rank[(z * g.ny + y) * g.nx + x];
+        if (cell_start[rk + 1] > cell_start[rk]) lo[nr] = cell_start[rk], hi[nr] = cell_start[rk + 1], ++nr;
+      }
+  return nr;
+}
+}  // namespace
+
 size_t NeighborList::touching() const {
   size_t n = 0;
   for (uint8_t t : touch) n += t;
@@ -148,39 +165,49 @@ void NeighborList::build(const Particles& p, const CellGrid& g, const std::vecto
     auto& mp = t_partner[tid];
     auto& mh = t_hist[tid];
     auto& mt = t_touch[tid];
+    const double* X = p.x.empty() ? nullptr : p.x.front().data();
+    const double* R = p.r.data();
+    // The slot ranges of the cell's 27 neighbour cells (its own included), found once per cell:
+    // the slots are sorted by cell, so a thread's rows walk its cells one after another.
+    uint32_t lo[27], hi[27];
+    int nr = 0;
+    int cell = -1;
+    std::vector<uint32_t> cand;  // a row's candidates, appended without a branch
 #pragma omp for schedule(static)
     for (size_t i = 0; i < n; ++i) {
-      const int c = cell_of_slot[i];
-      const int cx = c % g.nx, cy = (c / g.nx) % g.ny, cz = c / (g.nx * g.ny);
-      const size_t before = mp.size();
-      for (int dz = -1; dz <= 1; ++dz) {
-        const int z = cz + dz;
-        if (z < 0 || z >= g.nz) continue;
-        for (int dy = -1; dy <= 1; ++dy) {
-          const int y = cy + dy;
-          if (y < 0 || y >= g.ny) continue;
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int x = cx + dx;
-            if (x < 0 || x >= g.nx) continue;
-            const int cc = (z * g.ny + y) * g.nx + x;
-            // Only partners after i (j > i): slots are sorted by cell, so about half of the 27
-            // cells lie wholly before i and are skipped without visiting their particles.
-            const uint32_t j1 = cell_start[g.rank[cc] + 1];
-            if (j1 <= i + 1) continue;
-            for (uint32_t j = std::max<uint32_t>(cell_start[g.rank[cc]], static_cast<uint32_t>(i + 1)); j < j1; ++j) {
-              const double cut = p.r[i] + p.r[j] + skin;
-              if ((p.x[i] - p.x[j]).squaredNorm() < cut * cut) mp.push_back(j);
-            }
-          }
+      if (cell_of_slot[i] != cell) {
+        cell = cell_of_slot[i];
+        nr = neighbour_ranges(g, cell_start, cell, lo, hi);
+        size_t most = 0;
+        for (int r = 0; r < nr; ++r) most += hi[r] - lo[r];
+        if (cand.size() < most) cand.resize(most);
+      }
+      const double xi = X[3 * i], yi = X[3 * i + 1], zi = X[3 * i + 2], ri = R[i];
+      uint32_t* c = cand.data();
+      size_t m = 0;
+      // Only partners after i (j > i): about half of the 27 cells lie wholly before i.
+      for (int r = 0; r < nr; ++r) {
+        for (uint32_t j = std::max<uint32_t>(lo[r], static_cast<uint32_t>(i + 1)); j < hi[r]; ++j) {
+          // The same operations as (p.x[i] - p.x[j]).squaredNorm() < (r_i + r_j + skin)^2.
+          const double cut = ri + R[j] + skin;
+          const double dx = xi - X[3 * j], dy = yi - X[3 * j + 1], dz = zi - X[3 * j + 2];
+          c[m] = j;
+          m += (dx * dx + dy * dy) + dz * dz < cut * cut;
         }
       }
       // Deterministic order within a row, independent of the cell visiting order.
-      std::sort(mp.begin() + before, mp.end());
-      count[i] = static_cast<uint32_t>(mp.size() - before);
-      for (size_t k = before; k < mp.size(); ++k) {
-        const int64_t old = carry ? find_old(p.id[i], p.id[mp[k]]) : -1;
-        mt.push_back(old >= 0 ? 1 : 0);
-        for (int s = 0; s < hist_stride; ++s) mh.push_back(old >= 0 ? old_hist[old * hist_stride + s] : 0.0);
+      std::sort(c, c + m);
+      count[i] = static_cast<uint32_t>(m);
+      const size_t before = mp.size();
+      mp.insert(mp.end(), c, c + m);
+      mt.resize(before + m);
+      mh.resize((before + m) * hist_stride);
+      for (size_t k = 0; k < m; ++k) {
+        const int64_t old = carry ? find_old(p.id[i], p.id[c[k]]) : -1;
+        mt[before + k] = old >= 0 ? 1 : 0;
+        double* h = mh.data() + (before + k) * hist_stride;
+        if (old >= 0) std::copy(old_hist.data() + old * hist_stride, old_hist.data() + (old + 1) * hist_stride, h);
+        else std::fill(h, h + hist_stride, 0.0);
       }
     }
   }
