@@ -155,7 +155,9 @@ void NeighborList::build(const Particles& p, const CellGrid& g, const std::vecto
   auto& t_hist = t_hist_;
   auto& t_touch = t_touch_;
   t_partner.resize(nt), t_hist.resize(nt), t_touch.resize(nt);
-  for (int t = 0; t < nt; ++t) t_partner[t].clear(), t_hist[t].clear(), t_touch[t].clear();
+  // Each thread's part fills [0, used) of its buffers, which keep their size from build to build:
+  // no zeroing of what is written anyway (clear() and resize() each time cost a memset a build).
+  t_used_.assign(nt, 0);
   std::vector<uint32_t>& count = count_;
   count.assign(n, 0);
 
@@ -173,6 +175,7 @@ void NeighborList::build(const Particles& p, const CellGrid& g, const std::vecto
     int nr = 0;
     int cell = -1;
     std::vector<uint32_t> cand;  // a row's candidates, appended without a branch
+    size_t used = 0;
 #pragma omp for schedule(static)
     for (size_t i = 0; i < n; ++i) {
       if (cell_of_slot[i] != cell) {
@@ -198,10 +201,14 @@ void NeighborList::build(const Particles& p, const CellGrid& g, const std::vecto
       // Deterministic order within a row, independent of the cell visiting order.
       std::sort(c, c + m);
       count[i] = static_cast<uint32_t>(m);
-      const size_t before = mp.size();
-      mp.insert(mp.end(), c, c + m);
-      mt.resize(before + m);
-      mh.resize((before + m) * hist_stride);
+      const size_t before = used;
+      if (mp.size() < before + m || mt.size() < before + m || mh.size() < (before + m) * hist_stride) {
+        // Grown by half at least: rare after the first builds.
+        const size_t grown = std::max(before + m, mp.size() + mp.size() / 2 + 1024);
+        mp.resize(grown), mt.resize(grown), mh.resize(grown * hist_stride);
+      }
+      used += m;
+      std::copy(c, c + m, mp.data() + before);
       for (size_t k = 0; k < m; ++k) {
         const int64_t old = carry ? find_old(p.id[i], p.id[c[k]]) : -1;
         mt[before + k] = old >= 0 ? 1 : 0;
@@ -210,6 +217,7 @@ void NeighborList::build(const Particles& p, const CellGrid& g, const std::vecto
         else std::fill(h, h + hist_stride, 0.0);
       }
     }
+    t_used_[tid] = used;
   }
   offsets.assign(n + 1, 0);
   for (size_t i = 0; i < n; ++i) offsets[i + 1] = offsets[i] + count[i];
@@ -227,13 +235,14 @@ void NeighborList::build(const Particles& p, const CellGrid& g, const std::vecto
   // rows), each copied by its own thread (several MB of history a build: serially, the other
   // thread waited).
   std::vector<size_t> from(nt + 1, 0);
-  for (int t = 0; t < nt; ++t) from[t + 1] = from[t] + t_partner[t].size();
+  for (int t = 0; t < nt; ++t) from[t + 1] = from[t] + t_used_[t];
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num();
-    std::copy(t_partner[t].begin(), t_partner[t].end(), partner.begin() + from[t]);
-    std::copy(t_hist[t].begin(), t_hist[t].end(), hist.begin() + from[t] * hist_stride);
-    std::copy(t_touch[t].begin(), t_touch[t].end(), touch.begin() + from[t]);
+    const size_t m = t_used_[t];
+    std::copy_n(t_partner[t].begin(), m, partner.begin() + from[t]);
+    std::copy_n(t_hist[t].begin(), m * hist_stride, hist.begin() + from[t] * hist_stride);
+    std::copy_n(t_touch[t].begin(), m, touch.begin() + from[t]);
     for (size_t k = from[t]; k < from[t + 1]; ++k) partner_id_[k] = p.id[partner[k]];
   }
   row_id_ = p.id;

@@ -69,6 +69,7 @@ class NeighborList {
   std::vector<std::vector<uint32_t>> t_partner_;
   std::vector<std::vector<double>> t_hist_;
   std::vector<std::vector<uint8_t>> t_touch_;
+  std::vector<size_t> t_used_;  // the entries of each thread's part
 };
 
 }  // namespace dibble::dem
