@@ -1,11 +1,12 @@
 // The neighbour list against a search of all pairs: row i holds exactly the partners j > i with
 // |x_i - x_j| < r_i + r_j + skin, each once, in increasing slot order, on 1 and on 2 threads, for a
 // polydisperse random cloud sorted by cell as System::sort_by_cell sorts it (the cell order of the
-// process: DIBBLE_CELL_ORDER is read once).
+// process: DIBBLE_CELL_ORDER is read once); and the contact histories carried from build to build.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <map>
 #include <random>
 #include <vector>
 
@@ -75,6 +76,63 @@ TEST(NeighborList, RowsHoldExactlyThePairsWithinTheCutOff) {
     for (size_t i = 0; i < n; ++i) {
       const std::vector<uint32_t> got(nl.partner.begin() + nl.offsets[i], nl.partner.begin() + nl.offsets[i + 1]);
       ASSERT_EQ(got, want[i]) << "row " << i << ", " << order << ", " << threads << " thread(s)";
+    }
+  }
+}
+
+// History carry-over from build to build: a pair listed again keeps its history if it was touching
+// (and starts from zero if it was not, or is new), whatever the threads' buffers held before. The
+// skin shrinks and grows between builds, so a build lists fewer pairs than the buffers hold from
+// the one before (their stale tail must not leak into the list) and then more (new pairs, grown
+// buffers). Checked against a map of the expected history per particle-id pair.
+TEST(NeighborList, HistoriesFollowTheirPairsFromBuildToBuild) {
+  const Cloud c = sorted_cloud(0.0006);
+  const int stride = 3;
+  using Key = std::pair<int64_t, int64_t>;
+  auto value = [](const Key& k, int s, int build) { return double(k.first) * 1e4 + double(k.second) + 0.1 * s + 0.01 * build; };
+  for (int threads : {1, 2}) {
+    dem::NeighborList nl;
+    std::map<Key, int> touched_in;  // pair -> the build whose history it holds (touching then)
+    int build = 0;
+    for (double skin : {0.0006, 0.0003, 0.0006, 0.0001}) {
+      nl.build(c.p, c.grid, c.cell_of_slot, c.cell_start, skin, stride, threads);
+      ASSERT_EQ(nl.offsets.size(), c.p.size() + 1);
+      ASSERT_EQ(nl.hist.size(), nl.pairs() * stride);
+      ASSERT_EQ(nl.touch.size(), nl.pairs());
+      std::map<Key, int> next;
+      size_t carried = 0, fresh = 0;
+      for (size_t i = 0; i + 1 < nl.offsets.size(); ++i)
+        for (uint32_t k = nl.offsets[i]; k < nl.offsets[i + 1]; ++k) {
+          const Key key{c.p.id[i], c.p.id[nl.partner[k]]};
+          const auto it = touched_in.find(key);
+          if (it != touched_in.end()) {
+            ++carried;
+            ASSERT_EQ(nl.touch[k], 1) << "build " << build << ", " << threads << " thread(s)";
+            for (int s = 0; s < stride; ++s) {
+              ASSERT_EQ(nl.hist[k * stride + s], value(key, s, it->second));
+            }
+          } else {
+            ++fresh;
+            ASSERT_EQ(nl.touch[k], 0) << "build " << build << ", " << threads << " thread(s)";
+            for (int s = 0; s < stride; ++s) {
+              ASSERT_EQ(nl.hist[k * stride + s], 0.0);
+            }
+          }
+          // Every other pair touches now, with a history that names this build.
+          if ((key.first + key.second) % 2 == 0) {
+            nl.touch[k] = 1;
+            for (int s = 0; s < stride; ++s) nl.hist[k * stride + s] = value(key, s, build);
+            next[key] = build;
+          } else {
+            nl.touch[k] = 0;
+          }
+        }
+      if (build > 0) {
+        EXPECT_GT(carried, 1000u) << "build " << build;
+      }
+      EXPECT_GT(fresh, 0u) << "build " << build;
+      touched_in.swap(next);
+      ++build;
     }
   }
 }
