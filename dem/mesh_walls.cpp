@@ -93,7 +93,7 @@ void MeshWalls::bin(const CellGrid& grid, double margin, int threads) {
   for (size_t b = 0; b < bodies_.size(); ++b) refresh_geometry(b, threads, true);
   // A triangle goes to every cell whose centre is within margin + half the cell diagonal of it:
   // then a sphere centre anywhere in the cell within `margin` of the triangle finds it.
-  const double reach = margin + 0.5 * std::sqrt(3.0) * grid.h;
+  const double reach = margin + 0.5 * std::sqrt(3.0) * grid.h, reach2 = reach * reach;
   const int n[3] = {grid.nx, grid.ny, grid.nz};
   // (cell, triangle) for each triangle's cells, triangles in order. A moving mesh is binned again
   // every few dozen steps (the dense benchmark's punch: every 44), serially the other thread
@@ -104,7 +104,11 @@ void MeshWalls::bin(const CellGrid& grid, double margin, int threads) {
   bin_part_.resize(nt);
 #pragma omp parallel for num_threads(nt) schedule(static, 1) if (nt > 1)
   for (int part = 0; part < nt; ++part) {
-    auto& items = bin_part_[part];
+    // The part's vector as a local object while it grows (its buffer swapped in and back out):
+    // the vectors of bin_part_ lie side by side, so two threads pushing into them wrote one cache
+    // line's begin/end pointers in turn, and binning on two threads took longer than on one.
+    std::vector<std::pair<uint32_t, uint32_t>> items;
+    items.swap(bin_part_[part]);
     items.clear();
     for (uint32_t g = uint32_t(uint64_t(ntri) * part / nt); g < uint32_t(uint64_t(ntri) * (part + 1) / nt); ++g) {
       const MeshBody& body = bodies_[tri_body_[g]];
@@ -113,6 +117,16 @@ void MeshWalls::bin(const CellGrid& grid, double margin, int threads) {
       const auto& W = body.world_vertices();
       const Vec3 a = W[tri[0]], b = W[tri[1]], c = W[tri[2]];
       const Vec3 lo = a.cwiseMin(b).cwiseMin(c).array() - margin, hi = a.cwiseMax(b).cwiseMax(c).array() + margin;
+      // Most cells are decided by the triangle's bounding sphere (centroid q, radius rb), with the
+      // exact test left for the shell between: the distance to the triangle lies within
+      // [|x - q| - rb, |x - q|], so |x - q| <= reach puts x in and |x - q| > reach + rb leaves it
+      // out. Each bound is taken a relative 1e-9 inside its own side, far beyond the round-off of
+      // either computation, so the bins are those of the exact test alone (MeshWalls.BinsAreThe
+      // ExactTestsCells), at a fraction of its calls (binning was 1.6 ms for the dense
+      // benchmark's 2,832-triangle punch, rebinned every 44 steps).
+      const Vec3 q = body.world_centroid(tri_local_[g]);
+      const double rb = body.bounding_radius(tri_local_[g]);
+      const double surely_in = reach2 * (1.0 - 1e-9), surely_out = (reach + rb) * (reach + rb) * (1.0 + 1e-9);
       int i0[3], i1[3];
       for (int d = 0; d < 3; ++d) {
         i0[d] = std::clamp(static_cast<int>(std::floor((lo[d] - grid.lo[d]) / grid.h)), 0, n[d] - 1);
@@ -122,10 +136,13 @@ void MeshWalls::bin(const CellGrid& grid, double margin, int threads) {
         for (int iy = i0[1]; iy <= i1[1]; ++iy)
           for (int ix = i0[0]; ix <= i1[0]; ++ix) {
             const Vec3 centre = grid.lo + grid.h * Vec3(ix + 0.5, iy + 0.5, iz + 0.5);
-            if (closest_on_triangle(centre, a, b, c).dist2 <= reach * reach)
+            const double to_q = (centre - q).squaredNorm();
+            if (to_q > surely_out) continue;
+            if (to_q <= surely_in || closest_on_triangle(centre, a, b, c).dist2 <= reach2)
               items.push_back({static_cast<uint32_t>((iz * grid.ny + iy) * grid.nx + ix), g});
           }
     }
+    bin_part_[part].swap(items);
   }
   cell_start_.assign(grid.ncells() + 1, 0);
   size_t total = 0;
@@ -156,7 +173,8 @@ void MeshWalls::near(const Particles& p, const std::vector<Vec3>& x_ref, double 
   for (int t = 0; t <= nt; ++t) from[t] = n * static_cast<size_t>(t) / static_cast<size_t>(nt);
 #pragma omp parallel for num_threads(nt) schedule(static, 1)
   for (int t = 0; t < nt; ++t) {
-    std::vector<uint32_t>& items = near_part_[t];
+    std::vector<uint32_t> items;  // a local object while it grows, as in bin()
+    items.swap(near_part_[t]);
     items.clear();
     for (size_t i = from[t]; i < from[t + 1]; ++i) {
       const Vec3& x = from_ref ? x_ref[i] : p.x[i];
@@ -174,6 +192,7 @@ void MeshWalls::near(const Particles& p, const std::vector<Vec3>& x_ref, double 
       }
       near_start_[i + 1] = static_cast<uint32_t>(items.size());  // within the range, for now
     }
+    near_part_[t].swap(items);
   }
   size_t total = 0;
   for (int t = 0; t < nt; ++t) {

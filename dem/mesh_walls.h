@@ -90,7 +90,9 @@ class MeshWalls {
     double* hist[kMax];
     double spare[kMax][64];  // the histories of contacts beyond a particle's slots (zeroed each time)
   };
-  struct Acc {
+  // One per thread, side by side in a vector: cache-line aligned, so one thread's counters and
+  // another's vectors never share a line (written per contact, they did).
+  struct alignas(64) Acc {
     std::vector<BodyLoad> load;
     std::vector<Vec3> tri_f;       // by global triangle
     std::vector<uint32_t> touched; // global triangles with force this step

@@ -725,13 +725,18 @@ void System::forces_and_kick(double h) {
     flush(batch, E);
     if (tid == 0) pair_seconds = (omp_get_wtime() - t_pairs) / double(std::max<uint32_t>(1, nl_.offsets[e] - nl_.offsets[b]));
     WallBatch wbatch;
+    // This thread's wall loads and contact count as its own objects while it adds to them (the
+    // threads' entries of loads and wc lie side by side in memory: written per contact, they
+    // shared cache lines between the threads), moved out after the walls.
+    std::vector<WallLoad> my_loads(nw);
+    size_t my_wc = 0;
     for (size_t w = 0; w < nw; ++w) {
       const uint32_t bit = 1u << std::min<size_t>(w, 31);
       auto visit = [&](size_t i) {
         const double dist = p_.x[i].dot(wall_n_[w]) - wall_d_[w];
         // Far from the wall and no history to reset: nothing to do (the common case).
         if ((dist >= p_.r[i] || dist <= -p_.r[i]) && !(p_.wall_mask[i] & bit)) return;
-        wall_force(i, w, dist, F, T, loads[tid].data(), wc[tid], E, wbatch);
+        wall_force(i, w, dist, F, T, my_loads.data(), my_wc, E, wbatch);
       };
       // A listed wall that has since been set moving along its normal is scanned in full.
       if (wall_listed_[w] && walls_[w].velocity.dot(walls_[w].normal) == 0.0) {  // the block's part of the list
@@ -741,7 +746,8 @@ void System::forces_and_kick(double h) {
         for (size_t i = b; i < e; ++i) visit(i);
       }
     }
-    flush(wbatch, F, T, loads[tid].data(), E);
+    flush(wbatch, F, T, my_loads.data(), E);
+    loads[tid] = std::move(my_loads), wc[tid] = my_wc;
     if (meshes) {
       for (size_t i = b; i < e; ++i) meshes_.particle(i, p_, model_, hist_stride_, s_.dt, F, T, mesh_acc_[tid]);
       meshes_.flush(mesh_acc_[tid], p_, s_.dt, F, T);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 
 #include "helpers.h"
@@ -403,4 +404,98 @@ TEST(MeshWalls, LargeMovingMeshPlacedAndBinnedTheSameOnAnyThreadCount) {
   std::vector<bool> binned(cyl.size(), false);
   for (uint32_t g : one.bin_items()) binned[g] = true;
   EXPECT_EQ(std::count(binned.begin(), binned.end(), true), static_cast<long>(cyl.size()));
+}
+
+// The bins against their definition, cell by cell: triangle g is in every cell of its bounding box
+// grown by the margin whose centre lies within margin + half the cell diagonal of it, by the exact
+// closest-point test alone (bin() decides most cells by the triangle's bounding sphere, which must
+// not change a single bin). A turning cylinder at several poses and a soup of random triangles,
+// large ones across many cells and slivers among them.
+TEST(MeshWalls, BinsAreTheExactTestsCells) {
+  dem::CellGrid grid;
+  grid.setup(Vec3(-0.03, -0.03, -0.03), Vec3(0.03, 0.03, 0.03), 2.9e-3, 10000);
+  const double margin = 1.65e-3, reach = margin + 0.5 * std::sqrt(3.0) * grid.h;
+  // How the cells of the bounding boxes lie about each triangle's bounding sphere (centroid q,
+  // radius rb): within reach of q, beyond reach + rb, or in the shell between (the exact test's).
+  size_t inside = 0, outside = 0, shell = 0;
+  // Cell by cell over the whole grid, every triangle in order: its bounding box in cell indices
+  // (grown by the margin, clamped to the grid), then the exact test.
+  auto exact_bins = [&](const dem::MeshBody& b) {
+    const auto& W = b.world_vertices();
+    const int n[3] = {grid.nx, grid.ny, grid.nz};
+    std::vector<std::array<int, 6>> box(b.triangles());
+    for (size_t g = 0; g < b.triangles(); ++g)
+      for (int d = 0; d < 3; ++d) {
+        const auto& tri = b.mesh().tris[g];
+        const double lo = std::min({W[tri[0]][d], W[tri[1]][d], W[tri[2]][d]}) - margin;
+        const double hi = std::max({W[tri[0]][d], W[tri[1]][d], W[tri[2]][d]}) + margin;
+        box[g][d] = std::clamp(static_cast<int>(std::floor((lo - grid.lo[d]) / grid.h)), 0, n[d] - 1);
+        box[g][3 + d] = std::clamp(static_cast<int>(std::floor((hi - grid.lo[d]) / grid.h)), 0, n[d] - 1);
+      }
+    std::vector<std::vector<uint32_t>> layer(grid.nz);  // the triangles whose box spans layer iz, in order
+    for (uint32_t g = 0; g < b.triangles(); ++g)
+      for (int iz = box[g][2]; iz <= box[g][5]; ++iz) layer[iz].push_back(g);
+    std::vector<uint32_t> start(1, 0), items;
+    for (int iz = 0; iz < grid.nz; ++iz)
+      for (int iy = 0; iy < grid.ny; ++iy)
+        for (int ix = 0; ix < grid.nx; ++ix) {
+          const int at[3] = {ix, iy, iz};
+          const Vec3 centre = grid.lo + grid.h * Vec3(ix + 0.5, iy + 0.5, iz + 0.5);
+          for (uint32_t g : layer[iz]) {
+            bool in_box = true;
+            for (int d = 0; d < 3; ++d) in_box &= at[d] >= box[g][d] && at[d] <= box[g][3 + d];
+            if (!in_box) continue;
+            const double to_q = (centre - b.world_centroid(g)).norm();
+            ++(to_q <= reach ? inside : to_q > reach + b.bounding_radius(g) ? outside : shell);
+            const auto& tri = b.mesh().tris[g];
+            if (dem::closest_on_triangle(centre, W[tri[0]], W[tri[1]], W[tri[2]]).dist2 <= reach * reach)
+              items.push_back(g);
+          }
+          start.push_back(static_cast<uint32_t>(items.size()));
+        }
+    return std::make_pair(start, items);
+  };
+  auto check = [&](dem::MeshWalls& w, const char* what) {
+    inside = outside = shell = 0;
+    for (int threads : {1, 2}) {
+      w.bin(grid, margin, threads);
+      const auto [start, items] = exact_bins(w.bodies()[0]);
+      ASSERT_EQ(w.bin_start(), start) << what << ", " << threads << " threads";
+      ASSERT_EQ(w.bin_items(), items) << what << ", " << threads << " threads";
+    }
+    // All three kinds of cell occur, so each of bin()'s branches was held to the exact test.
+    EXPECT_GT(inside, 0u) << what;
+    EXPECT_GT(outside, 0u) << what;
+    EXPECT_GT(shell, 0u) << what;
+    std::printf("%s: %zu cells within reach of the centroid, %zu beyond reach + radius, %zu between\n", what, inside / 2,
+                outside / 2, shell / 2);
+  };
+
+  dem::MeshMotion turning;
+  turning.kind = dem::MeshMotion::Kind::Constant;
+  turning.velocity = Vec3(0.05, -0.02, -0.15);
+  turning.omega = Vec3(0.3, 0.0, 2.0);
+  dem::MeshWalls cyl;
+  cyl.bodies().push_back(body("punch", shapes::cylinder(0.008, 0.02, 400, true, true), turning, Vec3(0, 0, 0.01)));
+  for (double t : {0.0, 0.013, 0.037}) {
+    cyl.update(t, 2e-4, grid, 1);
+    check(cyl, "cylinder");
+  }
+
+  dem::TriMesh soup;
+  Rng rng(7);
+  for (int k = 0; k < 600; ++k) {
+    const Vec3 c(rng.uniform(-0.025, 0.025), rng.uniform(-0.025, 0.025), rng.uniform(-0.025, 0.025));
+    const double size = k % 3 == 0 ? 0.02 : k % 3 == 1 ? 0.004 : 0.001;
+    const uint32_t v = static_cast<uint32_t>(soup.vertices.size());
+    for (int i = 0; i < 3; ++i)
+      soup.vertices.push_back(c + size * Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)));
+    if (k % 5 == 0) soup.vertices.back() = soup.vertices[v] + 1e-3 * (soup.vertices[v + 1] - soup.vertices[v]);  // a sliver
+    soup.tris.push_back({v, v + 1, v + 2});
+  }
+  soup.finalize();
+  dem::MeshWalls w;
+  w.bodies().push_back(body("soup", soup));
+  w.update(0.0, 2e-4, grid, 1);
+  check(w, "random triangles");
 }
