@@ -486,12 +486,23 @@ constexpr int kB = models::BondBatch::kMax;
 
 using models::BondEnds;
 
+// Where a bond's j-side loads go: F, T for the thread's own slots [own, own + own_n), FS, TS (its
+// spill buffers, indexed by slot too) for the others.
+struct BondSinks {
+  double *F, *T, *FS, *TS;
+  size_t own, own_n;
+  double* f(size_t j) const { return (j - own < own_n ? F : FS) + 3 * j; }
+  double* t(size_t j) const { return (j - own < own_n ? T : TS) + 3 * j; }
+};
+
 // Bond k's force on i and j (-f) and torques added, in bond order: i's sums (cur, fi, ti) kept over
-// its run of bonds (the bonds are sorted by i), j's added in place (a bond's j is never its own i, so
-// never the slot held in registers). With SkipBroken, the bonds whose brk is not None add nothing.
+// its run of bonds (the bonds are sorted by i; i is one of the thread's own slots), j's added in
+// place (a bond's j is never its own i, so never the slot held in registers). With SkipBroken, the
+// bonds whose brk is not None add nothing.
 template <bool SkipBroken>
 void add_bond_loads(int nk, const uint32_t* I, const uint32_t* J, const models::BondBreak* brk, const BondEnds& e,
-                    double* F, double* T, size_t& cur, double (&fi)[3], double (&ti)[3]) {
+                    const BondSinks& out, size_t& cur, double (&fi)[3], double (&ti)[3]) {
+  double *F = out.F, *T = out.T;
 #if defined(__SSE2__)
   // (x, y) as one pair, z alone (core/lane_transpose.h): the same additions, two components an instruction.
   __m128d fxy = _mm_loadu_pd(fi), txy = _mm_loadu_pd(ti);
@@ -505,8 +516,8 @@ void add_bond_loads(int nk, const uint32_t* I, const uint32_t* J, const models::
     }
     fxy = _mm_add_pd(fxy, f), fz += f2;
     txy = _mm_add_pd(txy, a), tz += a2;
-    sub3(F + 3 * size_t(J[k]), f, f2);
-    add3(T + 3 * size_t(J[k]), c, c2);
+    sub3(out.f(J[k]), f, f2);
+    add3(out.t(J[k]), c, c2);
   };
   int k = 0;
   for (; k + 1 < nk; k += 2) {
@@ -531,10 +542,10 @@ void add_bond_loads(int nk, const uint32_t* I, const uint32_t* J, const models::
       cur = I[k];
       for (int d = 0; d < 3; ++d) fi[d] = F[3 * cur + d], ti[d] = T[3 * cur + d];
     }
-    const size_t j = 3 * size_t(J[k]);
+    double *fj = out.f(J[k]), *tj = out.t(J[k]);
     for (int d = 0; d < 3; ++d) {
       fi[d] += e.f[d][k], ti[d] += e.ti[d][k];
-      F[j + d] -= e.f[d][k], T[j + d] += e.tj[d][k];
+      fj[d] -= e.f[d][k], tj[d] += e.tj[d][k];
     }
   }
 #endif
@@ -546,7 +557,8 @@ void add_bond_loads(int nk, const uint32_t* I, const uint32_t* J, const models::
 // separately. Runs of consecutive bonds of one law go to the law as one batch: gather, kinematics,
 // the law's step_batch, loads, then forces and energies added in bond order, so every sum is that of
 // one bond at a time, bit for bit (scalar code on arrays: see cross).
-void System::bond_forces(size_t b0, size_t b1, Vec3* F, Vec3* T, double* E) {
+void System::bond_forces(size_t b0, size_t b1, size_t own_lo, size_t own_hi, Vec3* F, Vec3* T, Vec3* FS, Vec3* TS,
+                         double* E) {
   models::BondBatch batch;
   BondEnds ends;
   batch.dt = s_.dt;
@@ -555,8 +567,9 @@ void System::bond_forces(size_t b0, size_t b1, Vec3* F, Vec3* T, double* E) {
   const double* V = p_.v.front().data();
   const double* W = p_.w.front().data();
   const double* R = p_.r.data();
-  double* Fd = F->data();
-  double* Td = T->data();
+  const BondSinks out{F->data(), T->data(), FS->data(), TS->data(), own_lo, own_hi - own_lo};
+  double* Fd = out.F;
+  double* Td = out.T;
   // The bonds are sorted by si: particle i's force and torque stay in registers over its run.
   size_t cur = SIZE_MAX;
   double fi[3] = {}, ti[3] = {};
@@ -585,7 +598,7 @@ void System::bond_forces(size_t b0, size_t b1, Vec3* F, Vec3* T, double* E) {
     bool intact = !batch.energy;
     for (int k = 0; k < nk; ++k) intact &= batch.brk[k] == models::BondBreak::None;
     if (intact) {
-      add_bond_loads<false>(nk, I, J, batch.brk, ends, Fd, Td, cur, fi, ti);
+      add_bond_loads<false>(nk, I, J, batch.brk, ends, out, cur, fi, ti);
     } else {
       for (int k = 0; k < nk; ++k) {
         if (batch.brk[k] == models::BondBreak::None) {
@@ -595,7 +608,7 @@ void System::bond_forces(size_t b0, size_t b1, Vec3* F, Vec3* T, double* E) {
           E[kEReleased] += batch.stored[k];
         }
       }
-      add_bond_loads<true>(nk, I, J, batch.brk, ends, Fd, Td, cur, fi, ti);
+      add_bond_loads<true>(nk, I, J, batch.brk, ends, out, cur, fi, ti);
     }
     first += nk;
   }
@@ -642,19 +655,14 @@ void System::forces_and_kick(double h) {
   }
 
   if (blocks_for_ != n || block_.size() != static_cast<size_t>(nt) + 1) make_blocks();
-  // Where each thread's forces go, deterministically for a thread count:
-  //  - own blocks (no bonds): a thread writes its block's slots straight into p_.f / p_.t; what
-  //    its pairs give partners in later blocks (j > i) goes into its spill buffer over
-  //    [block end, reach), which the owners add after a barrier, in thread order;
-  //  - scattered (the bond loop writes any slot): thread 0 writes into p_.f / p_.t, thread t > 0
-  //    into its buffer over all slots, summed in thread order.
-  const bool scattered = nb > 0;
-  std::vector<size_t> lo(nt), hi(nt);  // the slots of thread t's buffer that it writes
-  for (int t = 0; t < nt; ++t)
-    if (scattered) lo[t] = 0, hi[t] = t > 0 ? n : 0;
-    else lo[t] = block_[t + 1], hi[t] = reach_[t];
-  for (int t = 0; t < nt; ++t)
-    if (hi[t] > lo[t] && tf_[t].size() != n) tf_[t].resize(n), tt_[t].resize(n);
+  // Where each thread's forces go, deterministically for a thread count: a thread writes its
+  // block's slots straight into p_.f / p_.t; what its pairs give partners in later blocks (j > i)
+  // and its bonds give their j in other blocks (before or after its own: a bond's i is the lower
+  // id, not the lower slot) goes into its spill buffer, over [lo, hi) but its own block, which the
+  // owners add after a barrier, in thread order. (With bonds every thread but the first once wrote
+  // all its forces into a buffer over all slots, zeroed and summed each step.)
+  std::vector<size_t> lo(nt), hi(nt);  // the slots of thread t's buffer that it writes: [lo, b) and [e, hi)
+  const bool spill = nt > 1;
 
   const int pair_way = pair_tuner_.next();
   double pair_seconds = 0;
@@ -663,16 +671,28 @@ void System::forces_and_kick(double h) {
     const int tid = omp_get_thread_num();
     const auto [b, e] = block(tid, n);
     for (size_t i = b; i < e; ++i) p_.f[i] = p_.m[i] * s_.gravity + p_.f_ext[i], p_.t[i].setZero();
-    if (hi[tid] > lo[tid]) {
-      std::fill(tf_[tid].begin() + lo[tid], tf_[tid].begin() + hi[tid], Vec3::Zero());
-      std::fill(tt_[tid].begin() + lo[tid], tt_[tid].begin() + hi[tid], Vec3::Zero());
+    // This thread's bonds: those whose i lies in its block (the bonds are sorted by i); and the
+    // slots their partners reach.
+    size_t bond_first = 0, bond_last = 0;
+    uint32_t j_lo = static_cast<uint32_t>(b), j_hi = static_cast<uint32_t>(e);
+    if (nb) {
+      const auto* si = bonds_.si.data();
+      bond_first = std::lower_bound(si, si + nb, static_cast<uint32_t>(b)) - si;
+      bond_last = std::lower_bound(si + bond_first, si + nb, static_cast<uint32_t>(e)) - si;
+      if (spill)
+        for (size_t k = bond_first; k < bond_last; ++k)
+          j_lo = std::min(j_lo, bonds_.sj[k]), j_hi = std::max(j_hi, bonds_.sj[k] + 1);
     }
     Vec3 *F = p_.f.data(), *T = p_.t.data();  // this thread's own slots
     Vec3 *FS = F, *TS = T;                       // the partners beyond them
-    if (scattered && tid > 0) F = FS = tf_[tid].data(), T = TS = tt_[tid].data();
-    if (!scattered && nt > 1) FS = tf_[tid].data(), TS = tt_[tid].data();
-    if (scattered) {
-#pragma omp barrier
+    if (spill) {
+      lo[tid] = j_lo, hi[tid] = std::max<size_t>(reach_[tid], j_hi);
+      if (tf_[tid].size() != n) tf_[tid].resize(n), tt_[tid].resize(n);
+      std::fill(tf_[tid].begin() + lo[tid], tf_[tid].begin() + b, Vec3::Zero());
+      std::fill(tt_[tid].begin() + lo[tid], tt_[tid].begin() + b, Vec3::Zero());
+      std::fill(tf_[tid].begin() + e, tf_[tid].begin() + hi[tid], Vec3::Zero());
+      std::fill(tt_[tid].begin() + e, tt_[tid].begin() + hi[tid], Vec3::Zero());
+      FS = tf_[tid].data(), TS = tt_[tid].data();
     }
     double* hist = nl_.hist.data();
     // Energy sums on this thread's own stack (a shared array, even padded, can put two threads'
@@ -752,17 +772,16 @@ void System::forces_and_kick(double h) {
       for (size_t i = b; i < e; ++i) meshes_.particle(i, p_, model_, hist_stride_, s_.dt, F, T, mesh_acc_[tid]);
       meshes_.flush(mesh_acc_[tid], p_, s_.dt, F, T);
     }
-    if (nb) {
-      // Chunks of 256 bonds dealt round the threads (what schedule(static, 256) over bonds gives).
-      const size_t chunks = (nb + kBondChunk - 1) / kBondChunk;
-#pragma omp for schedule(static, 1) nowait
-      for (size_t c = 0; c < chunks; ++c) bond_forces(c * kBondChunk, std::min(nb, (c + 1) * kBondChunk), F, T, E);
-    }
+    // The bonds by the block of their i, not dealt round the threads in chunks: then each thread
+    // read the positions and velocities of every slot, half of them just written by the other
+    // thread's drift and kick, and the bond loop waited on lines held by the other core.
+    if (bond_last > bond_first) bond_forces(bond_first, bond_last, b, e, F, T, FS, TS, E);
     std::copy(E, E + kEStride, te_.begin() + size_t(tid) * kEStride);
     // Add the buffers that hold this block's slots, in thread order.
     if (nt > 1) {
 #pragma omp barrier
-      for (int t = 0; t < nt; ++t) {  // (a thread's spill buffer never covers its own block)
+      for (int t = 0; t < nt; ++t) {
+        if (t == tid) continue;  // (a thread's buffer holds nothing of its own block)
         const size_t from = std::max(b, lo[t]), to = std::min(e, hi[t]);
         for (size_t i = from; i < to; ++i) p_.f[i] += tf_[t][i], p_.t[i] += tt_[t][i];
       }

@@ -139,8 +139,9 @@ class System {
   void flush(WallBatch& wb, Vec3* F, Vec3* T, WallLoad* load, double* E);  // the waiting wall contacts
   void add_wall_loads(size_t i, size_t w, double li, const Vec3& n, const models::ContactOutput& out, Vec3* F, Vec3* T,
                   WallLoad* load, double* E) const;
-  static constexpr size_t kBondChunk = 256;  // bonds a thread takes at a time
-  void bond_forces(size_t b0, size_t b1, Vec3* F, Vec3* T, double* E);
+  // Bonds [b0, b1), whose i are slots of [own_lo, own_hi): loads into F, T there, a j elsewhere into FS, TS.
+  void bond_forces(size_t b0, size_t b1, size_t own_lo, size_t own_hi, Vec3* F, Vec3* T, Vec3* FS, Vec3* TS,
+                   double* E);
   enum { kEDiss = 0, kEStored, kEWork, kEReleased, kEStride = 4 };
   void check_bond_time_step() const;  // throws std::invalid_argument when unsafe and not forced
 
