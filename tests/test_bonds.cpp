@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <numeric>
+#include <tuple>
 
 #include "helpers.h"
 #include "rng.h"
@@ -378,6 +380,53 @@ TEST(Bonds, TimeStepBoundIsSafeAndEnforcedWhenBondsForm) {
   double e_max = e0;
   for (int s = 0; s < 20000; ++s) safe->step(), e_max = std::max(e_max, safe->kinetic_energy());
   EXPECT_LE(e_max, 1.02 * e0) << "kinetic energy grew: unstable";
+}
+
+// The threads' share of the bonds: each thread takes the bonds whose i (the lower id) lies in its
+// block and writes a j in another block, before or after its own, into its spill buffer, which the
+// owner adds. Ids shuffled against space put many a bond's j in a slot before its i (and across the
+// blocks' border both ways); the loads of 200 bonded steps on 2 and 3 threads are one thread's to
+// round-off. (Losing the spill below a block, or adding a thread's buffer over its own block, moves
+// them by the force of a bond, orders of magnitude more.)
+TEST(Bonds, ThreadsGiveOneThreadsLoadsWithPartnersInEveryBlock) {
+  std::vector<int> order(512);
+  std::iota(order.begin(), order.end(), 0);
+  Rng rng(11);
+  for (size_t k = order.size() - 1; k > 0; --k) std::swap(order[k], order[rng.next() % (k + 1)]);
+  auto run = [&](int threads) {
+    // (A domain about the lattice: its cells, and so the slots' order, follow space.)
+    auto sys = make_system(soil, bonded(), params(1e9, 7e8, 1e9, 1e9), 5e-6, Vec3(0, 0, -9.81), rigid(), threads,
+                           false, 0.03);
+    sys->walls().push_back(floor_wall());
+    auto& p = sys->particles();
+    for (int k : order) {  // an 8 x 8 x 8 lattice at 2.1 mm, each sphere moving its own way
+      const Vec3 x(0.0021 * (k % 8), 0.0021 * ((k / 8) % 8), 0.0012 + 0.0021 * (k / 64));
+      p.add(x, Vec3(0.05 * std::sin(k), 0.05 * std::cos(3.0 * k), -0.1), r, 0, soil.density);
+      p.w.back() = Vec3(20.0 * std::cos(k), 0, 20.0 * std::sin(2.0 * k));
+    }
+    sys->prepare();
+    for (int s = 0; s < 200; ++s) sys->step();
+    size_t before = 0;  // bonds whose j sits in a slot before their i
+    for (size_t b = 0; b < sys->bonds().size(); ++b) before += sys->bonds().sj[b] < sys->bonds().si[b];
+    std::vector<Vec3> f(p.size()), t(p.size());
+    for (size_t k = 0; k < p.size(); ++k) f[p.id[k]] = p.f[k], t[p.id[k]] = p.t[k];
+    return std::make_tuple(f, t, before, sys->bonds().size());
+  };
+  const auto [f1, t1, before1, nb1] = run(1);
+  ASSERT_GT(nb1, 1000u);
+  EXPECT_GT(before1, nb1 / 4) << "too few bonds with j before i to hold the spill below a block";
+  double fmax = 0, tmax = 0;
+  for (size_t k = 0; k < f1.size(); ++k) fmax = std::max(fmax, f1[k].norm()), tmax = std::max(tmax, t1[k].norm());
+  for (int threads : {2, 3}) {
+    const auto [f, t, before, nb] = run(threads);
+    ASSERT_EQ(nb, nb1) << threads << " threads";
+    double df = 0, dt = 0;
+    for (size_t k = 0; k < f.size(); ++k) df = std::max(df, (f[k] - f1[k]).norm()), dt = std::max(dt, (t[k] - t1[k]).norm());
+    EXPECT_LT(df, 1e-9 * fmax) << threads << " threads";
+    EXPECT_LT(dt, 1e-9 * tmax) << threads << " threads";
+    std::printf("%d threads: %zu bonds (%zu with j before i), largest force difference %.3g of the largest force, torque %.3g\n",
+                threads, nb, before, df / fmax, dt / tmax);
+  }
 }
 
 // Bonded runs are deterministic: two runs with 2 threads are bitwise identical, and 1 vs 2 threads
