@@ -4,15 +4,18 @@
 # count. A change in the order of a sum gives a run other bits, and a granular flow amplifies them
 # until the run is as different as another packing would make it; so the question is whether B's
 # results are A's within the packing-to-packing scatter, metric by metric.
-# Prints per run the planting metrics (metrics.csv), the bonds broken and the bed's coordination
-# number and kinetic energy, then per metric A's and B's mean and standard deviation over the seeds,
-# the largest same-seed difference |B - A| against A's scatter, and the difference of the means in
-# standard errors. Resumable: a finished run (its log has "run finished") is not run again.
+# Prints, for each of the planting metrics (metrics.csv), the bonds broken and the bed's
+# coordination number and kinetic energy at the end: A's and B's mean and standard deviation over
+# the seeds, the largest same-seed difference |B - A| against A's scatter, and the difference of the
+# means in standard errors; then each binary's mean wall time per run (a load beside the runs
+# slows both). Each run's own numbers stay in OUT (its log, metrics.csv). Resumable: a finished
+# run (its log has "run finished") is not run again. Three seeds see a shift of about the packing
+# scatter, not a small one: more seeds for a finer check.
 # Usage: bash bench/roundoff_check.sh OUT BIN_A BIN_B [SEEDS...]
 #        (default seeds 2021 2022 2023; SCEN=builtin:planting, THREADS=2, FACTORY=soil in the environment)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-[ $# -ge 3 ] || { sed -n 2,12p "$0"; exit 1; }
+[ $# -ge 3 ] || { sed -n 2,15p "$0"; exit 1; }
 OUT=$1 A=$2 B=$3
 shift 3
 SEEDS=${*:-2021 2022 2023}
@@ -29,6 +32,11 @@ for seed in $SEEDS; do
     echo "running $v ($bin), seed $seed, $T threads ..."
     "$bin" run "$SCEN" --threads "$T" --set factories.${FACTORY:-soil}.seed="$seed" --set run.progress_interval=0 \
       --out "$OUT/$v-$seed" > "$log" 2>&1
+  done
+done
+for seed in $SEEDS; do
+  for v in A B; do
+    grep -q "^run finished" "$OUT/$v-$seed.log" || { echo "roundoff_check.sh: the run $OUT/$v-$seed did not finish; see $OUT/$v-$seed.log" >&2; exit 1; }
   done
 done
 /usr/bin/python3 - "$OUT" $SEEDS <<'PY'
