@@ -21,6 +21,7 @@ shift 3
 SEEDS=${*:-2021 2022 2023}
 SCEN=${SCEN:-builtin:planting}
 T=${THREADS:-2}
+[ $(wc -w <<< "$SEEDS") -ge 2 ] || { echo "roundoff_check.sh: at least two seeds are needed for a scatter, got '$SEEDS'" >&2; exit 1; }
 for b in "$A" "$B"; do [ -x "$b" ] && [ -f "$b" ] || { echo "roundoff_check.sh: $b is not an executable binary" >&2; exit 1; }; done
 mkdir -p "$OUT"
 for seed in $SEEDS; do

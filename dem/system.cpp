@@ -568,8 +568,6 @@ void System::bond_forces(size_t b0, size_t b1, size_t own_lo, size_t own_hi, Vec
   const double* W = p_.w.front().data();
   const double* R = p_.r.data();
   const BondSinks out{F->data(), T->data(), FS->data(), TS->data(), own_lo, own_hi - own_lo};
-  double* Fd = out.F;
-  double* Td = out.T;
   // The bonds are sorted by si: particle i's force and torque stay in registers over its run.
   size_t cur = SIZE_MAX;
   double fi[3] = {}, ti[3] = {};
@@ -613,7 +611,7 @@ void System::bond_forces(size_t b0, size_t b1, size_t own_lo, size_t own_hi, Vec
     first += nk;
   }
   if (cur != SIZE_MAX)
-    for (int d = 0; d < 3; ++d) Fd[3 * cur + d] = fi[d], Td[3 * cur + d] = ti[d];
+    for (int d = 0; d < 3; ++d) out.F[3 * cur + d] = fi[d], out.T[3 * cur + d] = ti[d];
 }
 
 void System::check_bond_time_step() const {
@@ -684,7 +682,7 @@ void System::forces_and_kick(double h) {
           j_lo = std::min(j_lo, bonds_.sj[k]), j_hi = std::max(j_hi, bonds_.sj[k] + 1);
     }
     Vec3 *F = p_.f.data(), *T = p_.t.data();  // this thread's own slots
-    Vec3 *FS = F, *TS = T;                       // the partners beyond them
+    Vec3 *FS = F, *TS = T;                       // partners in other blocks (the spill buffer)
     if (spill) {
       lo[tid] = j_lo, hi[tid] = std::max<size_t>(reach_[tid], j_hi);
       if (tf_[tid].size() != n) tf_[tid].resize(n), tt_[tid].resize(n);
