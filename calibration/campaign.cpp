@@ -84,7 +84,26 @@ void check_definition(const CampaignSpec& spec) {
 }
 
 pid_t launch(const CampaignSpec& spec, const CampaignCase& c, const std::string& dir) {
+  // Everything the child needs is built here, before fork: between fork and exec the child may
+  // only make async-signal-safe calls. One that allocates (a string, a vector, setenv) deadlocks
+  // when another thread of the campaign held the allocator's lock at the fork; a case then hung
+  // before exec until the stop killed it (seen under ASan, issue #17's CI).
   std::vector<std::string> args = case_command(spec, c, dir);
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  // More threads than cores: OpenMP threads that spin at barriers (libgomp's default) steal the
+  // cores the other cases need, measured 5x slower with two cores loaded; sleeping waits cost
+  // little. The user's own OMP_WAIT_POLICY wins.
+  std::vector<std::string> env_strings;
+  for (char** e = environ; *e; ++e) env_strings.emplace_back(*e);
+  if (static_cast<unsigned>(spec.jobs * spec.threads) > std::thread::hardware_concurrency() && !std::getenv("OMP_WAIT_POLICY"))
+    env_strings.emplace_back("OMP_WAIT_POLICY=PASSIVE");
+  std::vector<char*> envp;
+  for (auto& e : env_strings) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  const std::string log_path = dir + "/log.txt";
+  const std::string exec_failed = "campaign: cannot run " + spec.program + " (exec failed)\n";
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("campaign: cannot start a process (fork failed)");
@@ -95,19 +114,11 @@ pid_t launch(const CampaignSpec& spec, const CampaignCase& c, const std::string&
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(1);  // the campaign died before the line above
     setpgid(0, 0);
-    const int fd = open((dir + "/log.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) dup2(fd, 1), dup2(fd, 2), close(fd);
     signal(SIGINT, SIG_DFL);
-    // More threads than cores: OpenMP threads that spin at barriers (libgomp's default) steal the
-    // cores the other cases need, measured 5x slower with two cores loaded; sleeping waits cost
-    // little. The user's own OMP_WAIT_POLICY wins.
-    if (static_cast<unsigned>(spec.jobs * spec.threads) > std::thread::hardware_concurrency())
-      setenv("OMP_WAIT_POLICY", "PASSIVE", 0);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(spec.program.c_str(), argv.data());
-    std::perror(("campaign: cannot run " + spec.program).c_str());
+    execve(spec.program.c_str(), argv.data(), envp.data());
+    [[maybe_unused]] const ssize_t w = write(2, exec_failed.data(), exec_failed.size());
     _exit(127);
   }
   return pid;

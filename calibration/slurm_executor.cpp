@@ -44,16 +44,19 @@ struct ToolResult {
 ToolResult run_tool(const std::vector<std::string>& argv) {
   int out_pipe[2], err_pipe[2];
   if (pipe(out_pipe) != 0 || pipe(err_pipe) != 0) throw std::runtime_error("campaign: cannot create a pipe for " + argv[0]);
+  // Built before fork: the child may only make async-signal-safe calls until exec (an allocation
+  // there deadlocks if another thread held the allocator's lock at the fork).
+  std::vector<char*> a;
+  for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+  a.push_back(nullptr);
+  const std::string exec_failed = "campaign: cannot run " + argv[0] + " (exec failed)\n";
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("campaign: cannot start " + argv[0] + " (fork failed)");
   if (pid == 0) {
     dup2(out_pipe[1], 1), dup2(err_pipe[1], 2);
     close(out_pipe[0]), close(err_pipe[0]), close(out_pipe[1]), close(err_pipe[1]);
-    std::vector<char*> a;
-    for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
-    a.push_back(nullptr);
     execvp(a[0], a.data());
-    std::perror(argv[0].c_str());
+    [[maybe_unused]] const ssize_t w = write(2, exec_failed.data(), exec_failed.size());
     _exit(127);
   }
   close(out_pipe[1]), close(err_pipe[1]);

@@ -86,10 +86,11 @@ std::string cli() {
 
 // Starts `dibble ARGS` in the background (output to LOG); returns its pid.
 pid_t start_cli(const std::string& args, const std::string& log) {
+  const std::string line = "exec " + cli() + " " + args + " > " + log + " 2>&1";  // no allocation after fork
   const pid_t pid = fork();
   if (pid == 0) {
     setpgid(0, 0);
-    execl("/bin/sh", "sh", "-c", ("exec " + cli() + " " + args + " > " + log + " 2>&1").c_str(), static_cast<char*>(nullptr));
+    execl("/bin/sh", "sh", "-c", line.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   return pid;
