@@ -128,10 +128,17 @@ void BondList::sort_by_slot() {
   }
   breaking.assign(nb, 0);
   if (sorted) return;  // (nothing moved since the last sort)
-  auto apply = [&](auto& v, auto& out) {
-    out.resize(nb);
-    for (size_t k = 0; k < nb; ++k) out[k] = v[ord[k]];
-    v.swap(out);  // the scratch now holds v's old buffer, reused by the next gather
+  // Only the bonds that change place are rewritten (gathered first, then stored: the full gather's
+  // result): after a rebuild's re-sort of the particles about a fifth move, and moving all 99k
+  // bonds' 100 bytes was most of a serial millisecond per rebuild in the planting run.
+  std::vector<uint32_t>& moved = sort_.moved;
+  moved.clear();
+  for (uint32_t k = 0; k < nb; ++k)
+    if (ord[k] != k) moved.push_back(k);
+  auto apply = [&](auto& v, auto& tmp) {
+    tmp.resize(moved.size());
+    for (size_t m = 0; m < moved.size(); ++m) tmp[m] = v[ord[moved[m]]];
+    for (size_t m = 0; m < moved.size(); ++m) v[moved[m]] = tmp[m];
   };
   apply(si, sort_.u32);
   apply(sj, sort_.u32);
@@ -139,10 +146,10 @@ void BondList::sort_by_slot() {
   apply(id_j, sort_.i64);
   apply(law, sort_.law);
   std::vector<double>& st = sort_.state;
-  st.resize(state.size());
-  for (size_t k = 0; k < nb; ++k)
-    std::copy_n(state.begin() + size_t(ord[k]) * stride_, stride_, st.begin() + k * stride_);
-  state.swap(st);
+  const size_t sw = static_cast<size_t>(stride_);
+  st.resize(moved.size() * sw);
+  for (size_t m = 0; m < moved.size(); ++m) std::copy_n(state.begin() + ord[moved[m]] * sw, sw, st.begin() + m * sw);
+  for (size_t m = 0; m < moved.size(); ++m) std::copy_n(st.begin() + m * sw, sw, state.begin() + moved[m] * sw);
 }
 
 void BondList::compact(const std::vector<uint8_t>& drop) {

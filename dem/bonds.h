@@ -75,7 +75,7 @@ class BondList {
   void compact(const std::vector<uint8_t>& drop);
   int stride_ = 0;
   struct SortScratch {  // sort_by_slot's working arrays, kept between rebuilds
-    std::vector<uint32_t> ord, start, fill, u32;
+    std::vector<uint32_t> ord, start, fill, u32, moved;
     std::vector<int64_t> i64;
     std::vector<const models::PairLaw*> law;
     std::vector<double> state;

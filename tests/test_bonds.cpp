@@ -321,7 +321,15 @@ TEST(Bonds, RemapAndRemovalKeepEveryBondsStateInSlotOrder) {
     EXPECT_EQ(slots, sorted);
   };
   const auto before = states();
+  // A rebuild's re-sort first (a few particles move, the slots between shift by one: only the
+  // bonds that change place are rewritten), then a full shuffle.
   std::vector<uint32_t> order(p.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::rotate(order.begin() + 20, order.begin() + 21, order.begin() + 90);
+  std::rotate(order.begin() + 150, order.begin() + 200, order.begin() + 201);
+  p.permute(order);
+  bl.remap(p);
+  expect_in_slot_order(before);
   std::iota(order.begin(), order.end(), 0u);
   for (size_t k = order.size() - 1; k > 0; --k) std::swap(order[k], order[size_t(rng.uniform() * (k + 1)) % (k + 1)]);
   p.permute(order);

@@ -36,14 +36,32 @@ dem::Particles filled() {
 }
 }  // namespace
 
+// Three kinds of order: a full shuffle (gathered whole), a rebuild's re-sort, where a few particles
+// enter other cells and the slots between shift by one (only the moved slots are rewritten:
+// reading one of them after it was written, or skipping one, fails this), and the identity.
 TEST(Particles, PermuteMovesEverySlotsDataOnOneAndTwoThreads) {
   const dem::Particles before = filled();
-  std::vector<uint32_t> order(before.size());
-  std::iota(order.begin(), order.end(), 0u);
+  const size_t n = before.size();
+  std::vector<uint32_t> shuffle(n), resort(n), identity(n);
+  std::iota(shuffle.begin(), shuffle.end(), 0u);
+  identity = resort = shuffle;
   dem::Rng rng(9);
-  for (size_t k = order.size() - 1; k > 0; --k) std::swap(order[k], order[static_cast<size_t>(rng.uniform() * (k + 1)) % (k + 1)]);
+  for (size_t k = n - 1; k > 0; --k) std::swap(shuffle[k], shuffle[static_cast<size_t>(rng.uniform() * (k + 1)) % (k + 1)]);
+  for (int m = 0; m < 12; ++m) {  // particle a moves to slot b, forwards or backwards
+    const size_t a = static_cast<size_t>(rng.uniform() * n) % n;
+    const size_t b = std::min(n - 1, static_cast<size_t>(std::max(0.0, double(a) + rng.uniform(-0.02, 0.02) * double(n))));
+    if (a < b) std::rotate(resort.begin() + a, resort.begin() + a + 1, resort.begin() + b + 1);
+    else std::rotate(resort.begin() + b, resort.begin() + a, resort.begin() + a + 1);
+  }
+  size_t moved = 0;
+  for (size_t k = 0; k < n; ++k) moved += resort[k] != k;
+  ASSERT_GT(moved, n / 20);
+  ASSERT_LT(moved, n / 2);  // the case a rebuild meets: a fifth of the slots in a planting run
+  for (const auto* order_p : {&shuffle, &resort, &identity})
   for (int threads : {1, 2}) {
-    SCOPED_TRACE(std::to_string(threads) + " thread(s)");
+    const std::vector<uint32_t>& order = *order_p;
+    SCOPED_TRACE(std::string(order_p == &shuffle ? "shuffle" : order_p == &resort ? "re-sort" : "identity") + ", " +
+                 std::to_string(threads) + " thread(s)");
     dem::Particles p = before;
     p.permute(order, threads);
     ASSERT_EQ(p.size(), before.size());
