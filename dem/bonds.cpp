@@ -20,6 +20,7 @@ std::pair<double, int> BondList::max_omega_dt(const Particles& p, double dt) con
   std::vector<double> w2(p.size(), 0.0);
   std::vector<int> count(p.size(), 0);
   for (size_t b = 0; b < size(); ++b) {
+    if (!law[b]) continue;  // retired
     const auto k = law[b]->bond()->stiffness();
     // The lighter partner bounds both rows (conservative for unequal sizes).
     const size_t lo = p.m[si[b]] <= p.m[sj[b]] ? si[b] : sj[b];
@@ -46,6 +47,7 @@ void BondList::form(const Particles& p, const models::ContactModel& model, doubl
       if (std::find(now.begin(), now.end(), l) == now.end()) now.push_back(l);
     }
   if (now.empty()) return;
+  compact_retired();
   done_.insert(done_.end(), now.begin(), now.end());
   const size_t n = p.size();
   if (n == 0) return;
@@ -175,6 +177,7 @@ void BondList::compact(const std::vector<uint8_t>& drop) {
   si.resize(out), sj.resize(out), id_i.resize(out), id_j.resize(out), law.resize(out);
   state.resize(out * sw);
   breaking.assign(out, 0);
+  retired_ = 0;  // (a retired bond is dropped by every compaction: remap's and compact_retired()'s)
 }
 
 void BondList::remap(const Particles& p) {
@@ -184,24 +187,44 @@ void BondList::remap(const Particles& p) {
   std::vector<uint8_t> gone(size(), 0);
   for (size_t b = 0; b < size(); ++b) {
     si[b] = static_cast<uint32_t>(slot[id_i[b]]), sj[b] = static_cast<uint32_t>(slot[id_j[b]]);
-    if (slot[id_i[b]] < 0 || slot[id_j[b]] < 0) gone[b] = 1, ++lost_;  // a partner left the domain
+    if (law[b] == nullptr) gone[b] = 1;  // retired (broken) since the last rebuild
+    else if (slot[id_i[b]] < 0 || slot[id_j[b]] < 0) gone[b] = 1, ++lost_;  // a partner left the domain
   }
   compact(gone);
   sort_by_slot();
 }
 
+void BondList::record_break(const Particles& p, double time, size_t b) {
+  const Vec3 d = p.x[si[b]] - p.x[sj[b]];
+  const double dist = d.norm();
+  const double li = bond_lever_arms(p.r[si[b]], p.r[sj[b]], dist).first;
+  const auto mode = static_cast<models::BondBreak>(breaking[b]);
+  events_.push_back({time, p.x[si[b]] - li * d / dist, id_i[b], id_j[b], mode});
+  ++broken_;
+  if (mode == models::BondBreak::Tension) ++broken_tension_;
+}
+
 void BondList::remove_broken(const Particles& p, double time) {
-  for (size_t b = 0; b < size(); ++b) {
-    if (!breaking[b]) continue;
-    const Vec3 d = p.x[si[b]] - p.x[sj[b]];
-    const double dist = d.norm();
-    const double li = bond_lever_arms(p.r[si[b]], p.r[sj[b]], dist).first;
-    const auto mode = static_cast<models::BondBreak>(breaking[b]);
-    events_.push_back({time, p.x[si[b]] - li * d / dist, id_i[b], id_j[b], mode});
-    ++broken_;
-    if (mode == models::BondBreak::Tension) ++broken_tension_;
-  }
+  compact_retired();
+  for (size_t b = 0; b < size(); ++b)
+    if (breaking[b]) record_break(p, time, b);
   compact(breaking);
+}
+
+void BondList::retire(const Particles& p, double time, const std::vector<uint32_t>& broken) {
+  for (uint32_t b : broken) {
+    record_break(p, time, b);
+    breaking[b] = 0;
+    law[b] = nullptr;
+  }
+  retired_ += broken.size();
+}
+
+void BondList::compact_retired() {
+  if (retired_ == 0) return;
+  std::vector<uint8_t> drop(size(), 0);
+  for (size_t b = 0; b < size(); ++b) drop[b] = law[b] == nullptr;
+  compact(drop);
 }
 
 std::vector<BrokenBond> BondList::take_events() {
@@ -212,7 +235,8 @@ std::vector<BrokenBond> BondList::take_events() {
 
 std::vector<int32_t> BondList::count_per_particle(size_t n) const {
   std::vector<int32_t> c(n, 0);
-  for (size_t b = 0; b < size(); ++b) ++c[si[b]], ++c[sj[b]];
+  for (size_t b = 0; b < size(); ++b)
+    if (law[b]) ++c[si[b]], ++c[sj[b]];
   return c;
 }
 

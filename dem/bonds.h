@@ -43,8 +43,16 @@ class BondList {
   void remap(const Particles& p);
   // Removes the bonds flagged broken in the last evaluation, recording where they were.
   void remove_broken(const Particles& p, double time);
+  // The force loop's way (dem/system.cpp): the bonds at `broken` (ascending) are recorded as
+  // remove_broken does and retired in place (law set to null: the force loop skips them) instead of
+  // moved out. Compacting a 1e5-bond list after each step with a break moved half of it on average,
+  // 70 us a step serially in the planting run, where bonds break on most steps; the retired bonds go
+  // at the next rebuild's remap or compact_retired(), which System does before anyone outside looks.
+  void retire(const Particles& p, double time, const std::vector<uint32_t>& broken);
+  void compact_retired();
+  size_t retired() const { return retired_; }
 
-  size_t size() const { return si.size(); }
+  size_t size() const { return si.size(); }  // bonds held, retired ones included (0 outside System)
   long formed() const { return formed_; }
   long broken() const { return broken_; }
   long broken_tension() const { return broken_tension_; }
@@ -82,6 +90,9 @@ class BondList {
   } sort_;
   std::vector<const models::PairLaw*> done_;  // laws that have formed their bonds
   long formed_ = 0, broken_ = 0, broken_tension_ = 0, lost_ = 0;
+  size_t retired_ = 0;
+  // Records bond b's break (its centre, the mode in breaking[b]).
+  void record_break(const Particles& p, double time, size_t b);
   std::vector<BrokenBond> events_;
 };
 

@@ -239,6 +239,7 @@ void System::save(StateArchive& a, const std::string& k) const {
   for (const auto& l : wall_loads_) wl.push_back(l.force), wl.push_back(l.torque);
   a.put(k + "wall_loads", wl);
   nl_.save(a, k + "neighbors/");
+  bonds_.compact_retired();  // (a checkpoint holds intact bonds only)
   bonds_.save(a, k + "bonds/", model_);
   a.put(k + "energy", std::vector<double>{energy_.boundary_work, energy_.dissipated, energy_.released, energy_.stored});
   a.put_text(k + "mesh_signature", mesh_signature());

@@ -60,8 +60,8 @@ void Simulation::sample(H5Writer* out) {
 // Broken bonds are collected every step and written with the next frame, in one block: the XDMF
 // file (rewritten with each frame) then always describes exactly the rows in the HDF5 file.
 void Simulation::record_broken_bonds() {
-  if (sys_->bonds().events().empty()) return;
-  for (const auto& e : sys_->bonds().take_events())
+  if (!sys_->has_bond_events()) return;
+  for (const auto& e : sys_->take_bond_events())
     pending_broken_.insert(pending_broken_.end(), {e.time, e.position.x(), e.position.y(), e.position.z(),
                                                    double(e.id_i), double(e.id_j), double(static_cast<int>(e.mode))});
 }

@@ -558,7 +558,7 @@ void add_bond_loads(int nk, const uint32_t* I, const uint32_t* J, const models::
 // the law's step_batch, loads, then forces and energies added in bond order, so every sum is that of
 // one bond at a time, bit for bit (scalar code on arrays: see cross).
 void System::bond_forces(size_t b0, size_t b1, size_t own_lo, size_t own_hi, Vec3* F, Vec3* T, Vec3* FS, Vec3* TS,
-                         double* E) {
+                         double* E, std::vector<uint32_t>& broke) {
   models::BondBatch batch;
   BondEnds ends;
   batch.dt = s_.dt;
@@ -577,6 +577,10 @@ void System::bond_forces(size_t b0, size_t b1, size_t own_lo, size_t own_hi, Vec
     int nk = 1;
     while (nk < most && laws[nk] == laws[0]) ++nk;
     const models::PairLaw* law = laws[0];
+    if (!law) {  // bonds retired since the last rebuild (BondList::retire): no loads
+      first += nk;
+      continue;
+    }
     const uint32_t *I = bonds_.si.data() + first, *J = bonds_.sj.data() + first;
     gather3_all<6, kB>(nk, {I, J, I, J, I, J}, {X, X, V, V, W, W}, {ends.xi, ends.xj, ends.vi, ends.vj, ends.wi, ends.wj});
     for (int k = 0; k < nk; ++k) batch.ri[k] = R[I[k]], batch.rj[k] = R[J[k]];
@@ -603,6 +607,7 @@ void System::bond_forces(size_t b0, size_t b1, size_t own_lo, size_t own_hi, Vec
           E[kEStored] += batch.stored[k];
         } else {
           bonds_.breaking[first + k] = static_cast<uint8_t>(batch.brk[k]);
+          broke.push_back(static_cast<uint32_t>(first + k));
           E[kEReleased] += batch.stored[k];
         }
       }
@@ -636,6 +641,7 @@ void System::forces_and_kick(double h) {
   const int nt = s_.threads;
   const size_t nw = walls_.size();
   if (static_cast<int>(tf_.size()) != nt) tf_.assign(nt, {}), tt_.assign(nt, {});
+  if (static_cast<int>(bond_broke_.size()) != nt) bond_broke_.assign(nt, {});
   te_.assign(size_t(nt) * kEStride, 0.0);
   std::vector<std::vector<WallLoad>> loads(nt, std::vector<WallLoad>(nw));
   std::vector<size_t> wc(nt, 0);
@@ -773,7 +779,8 @@ void System::forces_and_kick(double h) {
     // The bonds by the block of their i, not dealt round the threads in chunks: then each thread
     // read the positions and velocities of every slot, half of them just written by the other
     // thread's drift and kick, and the bond loop waited on lines held by the other core.
-    if (bond_last > bond_first) bond_forces(bond_first, bond_last, b, e, F, T, FS, TS, E);
+    bond_broke_[tid].clear();
+    if (bond_last > bond_first) bond_forces(bond_first, bond_last, b, e, F, T, FS, TS, E, bond_broke_[tid]);
     std::copy(E, E + kEStride, te_.begin() + size_t(tid) * kEStride);
     // Add the buffers that hold this block's slots, in thread order.
     if (nt > 1) {
@@ -791,8 +798,17 @@ void System::forces_and_kick(double h) {
       }
   }
   pair_tuner_.record(pair_way, pair_seconds);
-  if (nb && std::any_of(bonds_.breaking.begin(), bonds_.breaking.end(), [](uint8_t x) { return x != 0; }))
-    bonds_.remove_broken(p_, time_);
+  // The bonds that broke, in bond order (thread t's bonds precede thread t+1's), recorded and
+  // retired in place: the list is compacted at the next rebuild, not after every step with a break.
+  if (nb) {
+    size_t nbroke = 0;
+    for (const auto& v : bond_broke_) nbroke += v.size();
+    if (nbroke) {
+      broke_all_.clear();
+      for (const auto& v : bond_broke_) broke_all_.insert(broke_all_.end(), v.begin(), v.end());
+      bonds_.retire(p_, time_, broke_all_);
+    }
+  }
   // New bonds start from zero force and first count the displacement after this evaluation.
   if (has_bonds_) {
     const size_t before = bonds_.formed();

@@ -69,8 +69,20 @@ class System {
   long lost() const { return lost_; }
   const std::vector<WallLoad>& wall_loads() const { return wall_loads_; }
   const NeighborList& neighbors() const { return nl_; }
-  const BondList& bonds() const { return bonds_; }
-  BondList& bonds() { return bonds_; }
+  // The bonds, without the ones retired since the last rebuild (BondList::retire): the force loop
+  // keeps broken bonds in place until then; whoever looks from outside sees them gone.
+  const BondList& bonds() const {
+    bonds_.compact_retired();
+    return bonds_;
+  }
+  BondList& bonds() {
+    bonds_.compact_retired();
+    return bonds_;
+  }
+  // The broken bonds' events since the last take (no compaction: read every step).
+  std::vector<BrokenBond> take_bond_events() { return bonds_.take_events(); }
+  bool has_bond_events() const { return !bonds_.events().empty(); }
+  size_t bonds_retired() const { return bonds_.retired(); }  // broken, still held until the next rebuild
 
   double kinetic_energy() const;       // translational + rotational [J]
   double potential_energy() const;     // gravity: -sum m g . x [J]
@@ -139,9 +151,10 @@ class System {
   void flush(WallBatch& wb, Vec3* F, Vec3* T, WallLoad* load, double* E);  // the waiting wall contacts
   void add_wall_loads(size_t i, size_t w, double li, const Vec3& n, const models::ContactOutput& out, Vec3* F, Vec3* T,
                   WallLoad* load, double* E) const;
-  // Bonds [b0, b1), whose i are slots of [own_lo, own_hi): loads into F, T there, a j elsewhere into FS, TS.
+  // Bonds [b0, b1), whose i are slots of [own_lo, own_hi): loads into F, T there, a j elsewhere into
+  // FS, TS; the indices of those that broke appended to `broke`.
   void bond_forces(size_t b0, size_t b1, size_t own_lo, size_t own_hi, Vec3* F, Vec3* T, Vec3* FS, Vec3* TS,
-                   double* E);
+                   double* E, std::vector<uint32_t>& broke);
   enum { kEDiss = 0, kEStored, kEWork, kEReleased, kEStride = 4 };
   void check_bond_time_step() const;  // throws std::invalid_argument when unsafe and not forced
 
@@ -153,7 +166,9 @@ class System {
   std::vector<MeshWalls::Acc> mesh_acc_;  // per thread
   double rmax_ = 0;
   NeighborList nl_;
-  BondList bonds_;
+  std::vector<std::vector<uint32_t>> bond_broke_;  // per thread: its bonds that broke this evaluation
+  std::vector<uint32_t> broke_all_;                // theirs joined in thread (= bond) order
+  mutable BondList bonds_;  // mutable: bonds() const drops the retired bonds (the intact ones stay as they are)
   CellGrid grid_;
   std::vector<int> cell_of_slot_;
   std::vector<uint32_t> cell_start_;

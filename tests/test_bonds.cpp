@@ -3,6 +3,8 @@
 // energy conservation of an undamped bonded pair.
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -461,4 +463,50 @@ TEST(Bonds, DeterministicForAThreadCount) {
   for (size_t k = 0; k < a.first.size(); ++k) dmax = std::max(dmax, (a.first[k] - c.first[k]).norm());
   std::printf("bonded block: %ld broken; 1 vs 2 threads max position difference %.3g m\n", a.second, dmax);
   EXPECT_LT(dmax, 1e-6);
+}
+
+// Broken bonds stay in the list, retired, until the next rebuild (BondList::retire): the run is the
+// one that compacts after every step (bonds() compacts whenever someone looks), bit for bit, with the
+// same break events, on 1 and 2 threads; and retired bonds did wait in the list between rebuilds.
+TEST(Bonds, RetiredBondsUntilTheRebuildGiveTheRunThatRemovesThemAtOnce) {
+  auto run = [&](int threads, bool look_every_step) {
+    auto sys = make_system(soil, bonded(), params(1e9, 7e8, 3e3, 3e3), 5e-6, Vec3(0, 0, -9.81), rigid(), threads);
+    sys->walls().push_back(floor_wall());
+    auto& p = sys->particles();
+    for (int k = 0; k < 343; ++k)
+      p.add(Vec3(0.002 * (k % 7), 0.002 * ((k / 7) % 7), 0.004 + 0.002 * (k / 49)), Vec3(0.02 * (k % 2), 0, -0.3), r, 0,
+            soil.density);
+    sys->prepare();
+    size_t waited = 0;  // steps that ended with retired bonds in the list
+    std::vector<dem::BrokenBond> events;
+    for (int s = 0; s < 6000; ++s) {
+      sys->step();
+      waited += sys->bonds_retired() > 0;
+      if (look_every_step) sys->bonds();
+      for (const auto& e : sys->take_bond_events()) events.push_back(e);
+    }
+    std::vector<Vec3> x(p.size());
+    for (size_t k = 0; k < p.size(); ++k) x[p.id[k]] = p.x[k];
+    // Each bond breaks once and is gone: intact + broken = formed (none lost here).
+    EXPECT_EQ(sys->bonds().size() + events.size(), static_cast<size_t>(sys->bonds().formed()));
+    std::set<std::pair<int64_t, int64_t>> pairs;
+    for (const auto& e : events) EXPECT_TRUE(pairs.insert({e.id_i, e.id_j}).second) << "broke twice";
+    return std::make_tuple(x, events, sys->bonds().size(), waited);
+  };
+  for (int threads : {1, 2}) {
+    SCOPED_TRACE(std::to_string(threads) + " thread(s)");
+    const auto [xa, ea, na, wa] = run(threads, true);
+    const auto [xb, eb, nb, wb] = run(threads, false);
+    EXPECT_GT(ea.size(), 20u);  // the impact breaks bonds
+    EXPECT_GT(wb, 5u);          // and they waited for a rebuild
+    EXPECT_EQ(na, nb);
+    ASSERT_EQ(ea.size(), eb.size());
+    for (size_t k = 0; k < ea.size(); ++k) {
+      EXPECT_EQ(ea[k].time, eb[k].time) << k;
+      EXPECT_EQ(ea[k].id_i, eb[k].id_i) << k;
+      EXPECT_EQ(ea[k].id_j, eb[k].id_j) << k;
+      EXPECT_EQ(ea[k].position, eb[k].position) << k;
+    }
+    for (size_t k = 0; k < xa.size(); ++k) ASSERT_EQ(xa[k], xb[k]) << "particle " << k;
+  }
 }
