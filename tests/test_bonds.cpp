@@ -439,17 +439,24 @@ TEST(Bonds, ThreadsGiveOneThreadsLoadsWithPartnersInEveryBlock) {
   }
 }
 
+// A weakly bonded 7 x 7 x 7 block thrown at the floor: the impact breaks some of its bonds.
+std::unique_ptr<dem::System> dropped_block(int threads) {
+  auto sys = make_system(soil, bonded(), params(1e9, 7e8, 3e3, 3e3), 5e-6, Vec3(0, 0, -9.81), rigid(), threads);
+  sys->walls().push_back(floor_wall());
+  auto& p = sys->particles();
+  for (int k = 0; k < 343; ++k)
+    p.add(Vec3(0.002 * (k % 7), 0.002 * ((k / 7) % 7), 0.004 + 0.002 * (k / 49)), Vec3(0.02 * (k % 2), 0, -0.3), r, 0,
+          soil.density);
+  sys->prepare();
+  return sys;
+}
+
 // Bonded runs are deterministic: two runs with 2 threads are bitwise identical, and 1 vs 2 threads
 // agree to round-off (the force sums only change order).
 TEST(Bonds, DeterministicForAThreadCount) {
   auto run = [&](int threads) {
-    auto sys = make_system(soil, bonded(), params(1e9, 7e8, 3e3, 3e3), 5e-6, Vec3(0, 0, -9.81), rigid(), threads);
-    sys->walls().push_back(floor_wall());
+    auto sys = dropped_block(threads);
     auto& p = sys->particles();
-    for (int k = 0; k < 343; ++k)
-      p.add(Vec3(0.002 * (k % 7), 0.002 * ((k / 7) % 7), 0.004 + 0.002 * (k / 49)), Vec3(0.02 * (k % 2), 0, -0.3), r, 0,
-            soil.density);
-    sys->prepare();
     for (int s = 0; s < 6000; ++s) sys->step();
     std::vector<Vec3> x(p.size());
     for (size_t k = 0; k < p.size(); ++k) x[p.id[k]] = p.x[k];
@@ -470,13 +477,8 @@ TEST(Bonds, DeterministicForAThreadCount) {
 // same break events, on 1 and 2 threads; and retired bonds did wait in the list between rebuilds.
 TEST(Bonds, RetiredBondsUntilTheRebuildGiveTheRunThatRemovesThemAtOnce) {
   auto run = [&](int threads, bool look_every_step) {
-    auto sys = make_system(soil, bonded(), params(1e9, 7e8, 3e3, 3e3), 5e-6, Vec3(0, 0, -9.81), rigid(), threads);
-    sys->walls().push_back(floor_wall());
+    auto sys = dropped_block(threads);
     auto& p = sys->particles();
-    for (int k = 0; k < 343; ++k)
-      p.add(Vec3(0.002 * (k % 7), 0.002 * ((k / 7) % 7), 0.004 + 0.002 * (k / 49)), Vec3(0.02 * (k % 2), 0, -0.3), r, 0,
-            soil.density);
-    sys->prepare();
     size_t waited = 0;  // steps that ended with retired bonds in the list
     std::vector<dem::BrokenBond> events;
     for (int s = 0; s < 6000; ++s) {
