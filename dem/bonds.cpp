@@ -1,4 +1,5 @@
 #include "bonds.h"
+#include "reorder.h"
 
 #include <algorithm>
 #include <cmath>
@@ -130,28 +131,16 @@ void BondList::sort_by_slot() {
   }
   breaking.assign(nb, 0);
   if (sorted) return;  // (nothing moved since the last sort)
-  // Only the bonds that change place are rewritten (gathered first, then stored: the full gather's
-  // result): after a rebuild's re-sort of the particles about a fifth move, and moving all 99k
-  // bonds' 100 bytes was most of a serial millisecond per rebuild in the planting run.
-  std::vector<uint32_t>& moved = sort_.moved;
-  moved.clear();
-  for (uint32_t k = 0; k < nb; ++k)
-    if (ord[k] != k) moved.push_back(k);
-  auto apply = [&](auto& v, auto& tmp) {
-    tmp.resize(moved.size());
-    for (size_t m = 0; m < moved.size(); ++m) tmp[m] = v[ord[moved[m]]];
-    for (size_t m = 0; m < moved.size(); ++m) v[moved[m]] = tmp[m];
-  };
-  apply(si, sort_.u32);
-  apply(sj, sort_.u32);
-  apply(id_i, sort_.i64);
-  apply(id_j, sort_.i64);
-  apply(law, sort_.law);
-  std::vector<double>& st = sort_.state;
-  const size_t sw = static_cast<size_t>(stride_);
-  st.resize(moved.size() * sw);
-  for (size_t m = 0; m < moved.size(); ++m) std::copy_n(state.begin() + ord[moved[m]] * sw, sw, st.begin() + m * sw);
-  for (size_t m = 0; m < moved.size(); ++m) std::copy_n(st.begin() + m * sw, sw, state.begin() + moved[m] * sw);
+  // Only the bonds that change place are rewritten (dem/reorder.h): after a rebuild's re-sort of the
+  // particles about a fifth move, and moving all 99k bonds' 100 bytes was most of a serial
+  // millisecond per rebuild in the planting run.
+  changed_positions(ord, sort_.moved);
+  apply_changed(si, sort_.moved, ord, sort_.u32);
+  apply_changed(sj, sort_.moved, ord, sort_.u32);
+  apply_changed(id_i, sort_.moved, ord, sort_.i64);
+  apply_changed(id_j, sort_.moved, ord, sort_.i64);
+  apply_changed(law, sort_.moved, ord, sort_.law);
+  apply_changed(state, sort_.moved, ord, sort_.state, static_cast<size_t>(stride_));
 }
 
 void BondList::compact(const std::vector<uint8_t>& drop) {

@@ -52,7 +52,7 @@ class BondList {
   void compact_retired();
   size_t retired() const { return retired_; }
 
-  size_t size() const { return si.size(); }  // bonds held, retired ones included (0 outside System)
+  size_t size() const { return si.size(); }  // bonds held, retired ones included (System::bonds() has none)
   long formed() const { return formed_; }
   long broken() const { return broken_; }
   long broken_tension() const { return broken_tension_; }

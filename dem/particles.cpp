@@ -1,7 +1,9 @@
 #include "particles.h"
+#include "reorder.h"
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 namespace dibble::dem {
 
@@ -64,53 +66,36 @@ static void apply_strided(std::vector<double>& a, int stride, const std::vector<
   a.swap(out);
 }
 
-// Only the slots whose particle changes are rewritten: gathered into a scratch buffer first, then
-// stored, so that the result is the full gather's, element for element. A rebuild's re-sort by
-// cell changes about a fifth of the slots (a particle that enters another cell shifts the slots
-// between by one); the full gather moved all 14,846 particles' 840 bytes (histories of the mesh
-// and planar walls included), a millisecond of each rebuild in the planting run.
-template <class T>
-static void apply_moved(std::vector<T>& a, const std::vector<uint32_t>& moved, const std::vector<uint32_t>& order) {
-  std::vector<T>& tmp = scratch<T>();
-  tmp.resize(moved.size());
-  for (size_t m = 0; m < moved.size(); ++m) tmp[m] = a[order[moved[m]]];
-  for (size_t m = 0; m < moved.size(); ++m) a[moved[m]] = tmp[m];
-}
-
-static void apply_moved_strided(std::vector<double>& a, int stride, const std::vector<uint32_t>& moved,
-                                const std::vector<uint32_t>& order) {
-  if (stride <= 0) return;
-  std::vector<double>& tmp = scratch<double, 1>();
-  const size_t s = static_cast<size_t>(stride);
-  tmp.resize(moved.size() * s);
-  for (size_t m = 0; m < moved.size(); ++m) std::copy_n(a.begin() + order[moved[m]] * s, s, tmp.begin() + m * s);
-  for (size_t m = 0; m < moved.size(); ++m) std::copy_n(tmp.begin() + m * s, s, a.begin() + moved[m] * s);
-}
-
 // Each array is moved on its own, so two threads share the arrays out: the same result, bit for bit.
 // (At a rebuild the main thread moved them all while the other waited: 1-2 % of a 2-thread dense
 // run's samples.) The split balances bytes: positions to forces and the mesh histories (6 x 24 B +
 // up to 44 doubles), the scalars and the planar-wall histories (about 60 B + up to 35 doubles).
 void Particles::permute(const std::vector<uint32_t>& order, int threads) {
   const int nt = order.size() >= 4096 ? std::min(2, std::max(1, threads)) : 1;
-  // A re-ordering of all slots that leaves most in place: only the others are moved (above); a
-  // selection (remove) or a shuffle is gathered whole.
-  std::vector<uint32_t> moved;
+  // A re-ordering of all slots that leaves most in place (a rebuild's re-sort): only the changed
+  // slots are rewritten (dem/reorder.h; the full gather moved every particle's 840 bytes,
+  // histories included, a millisecond of each rebuild in the planting run). A selection (remove)
+  // or a shuffle is gathered whole.
+  std::vector<uint32_t> moved;  // (a local: both sections read the caller's list)
   bool few = order.size() == size();
   if (few) {
-    for (uint32_t k = 0; k < order.size(); ++k)
-      if (order[k] != k) moved.push_back(k);
+    changed_positions(order, moved);
     few = moved.size() < order.size() / 2;
   }
   if (few && moved.empty()) return;
+  auto mv = [&](auto& a) {
+    apply_changed(a, moved, order, scratch<typename std::decay_t<decltype(a)>::value_type>());
+  };
+  auto mv_strided = [&](std::vector<double>& a, int stride) {  // the histories' own scratch
+    if (stride > 0) apply_changed(a, moved, order, scratch<double, 1>(), static_cast<size_t>(stride));
+  };
 #pragma omp parallel sections num_threads(nt) if (nt > 1)
   {
 #pragma omp section
     {
       if (few) {
-        apply_moved(x, moved, order), apply_moved(v, moved, order), apply_moved(w, moved, order);
-        apply_moved(f, moved, order), apply_moved(t, moved, order), apply_moved(f_ext, moved, order);
-        apply_moved_strided(mesh_hist, mesh_stride, moved, order);
+        mv(x), mv(v), mv(w), mv(f), mv(t), mv(f_ext);
+        mv_strided(mesh_hist, mesh_stride);
       } else {
         apply_order(x, order), apply_order(v, order), apply_order(w, order);
         apply_order(f, order), apply_order(t, order), apply_order(f_ext, order);
@@ -120,10 +105,8 @@ void Particles::permute(const std::vector<uint32_t>& order, int threads) {
 #pragma omp section
     {
       if (few) {
-        apply_moved(r, moved, order), apply_moved(m, moved, order), apply_moved(inv_m, moved, order);
-        apply_moved(inv_i, moved, order), apply_moved(mat, moved, order), apply_moved(id, moved, order);
-        apply_moved(wall_mask, moved, order), apply_moved(mesh_contacts, moved, order);
-        apply_moved_strided(wall_hist, wall_stride, moved, order);
+        mv(r), mv(m), mv(inv_m), mv(inv_i), mv(mat), mv(id), mv(wall_mask), mv(mesh_contacts);
+        mv_strided(wall_hist, wall_stride);
       } else {
         apply_order(r, order), apply_order(m, order), apply_order(inv_m, order);
         apply_order(inv_i, order), apply_order(mat, order), apply_order(id, order);
