@@ -70,7 +70,8 @@ class System {
   const std::vector<WallLoad>& wall_loads() const { return wall_loads_; }
   const NeighborList& neighbors() const { return nl_; }
   // The bonds, without the ones retired since the last rebuild (BondList::retire): the force loop
-  // keeps broken bonds in place until then; whoever looks from outside sees them gone.
+  // keeps broken bonds in place until then; whoever looks from outside sees them gone (a reference
+  // kept across steps sees the retired ones, law null, until bonds() is called again).
   const BondList& bonds() const {
     bonds_.compact_retired();
     return bonds_;
