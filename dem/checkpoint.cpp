@@ -145,7 +145,7 @@ void MeshBody::save_state(StateArchive& a, const std::string& k) const {
   a.put(k + "load", std::vector<Vec3>{load.force, load.torque, load_total.force, load_total.torque});
   a.put(k + "tri_force", tri_force), a.put(k + "tri_force_total", tri_force_total);
   a.put_int(k + "steps_total", steps_total);
-  a.put_int(k + "placed", world_.empty() ? 0 : 1);
+  a.put_int(k + "placed", posed_ ? 1 : 0);
   a.put_double(k + "servo_t", servo_t_);
 }
 
@@ -159,8 +159,8 @@ void MeshBody::load_state(const StateArchive& a, const std::string& k) {
   a.get(k + "tri_force", tri_force), a.get(k + "tri_force_total", tri_force_total);
   steps_total = a.get_int(k + "steps_total");
   servo_t_ = a.get_double(k + "servo_t");
-  if (a.get_int(k + "placed")) update_world();
-  else world_.clear();
+  moved();
+  posed_ = a.get_int(k + "placed") != 0;
 }
 
 void MeshWalls::save(StateArchive& a, const std::string& k) const {
@@ -177,6 +177,11 @@ void MeshWalls::save(StateArchive& a, const std::string& k) const {
   std::vector<int64_t> binned_n;
   for (const auto& b : binned_) binned.insert(binned.end(), b.begin(), b.end()), binned_n.push_back(b.size());
   a.put(k + "binned", binned), a.put(k + "binned_n", binned_n), a.put(k + "binned_on", binned_on_);
+  std::vector<double> pose;
+  for (size_t b = 0; b < binned_x_.size(); ++b)
+    pose.insert(pose.end(), {binned_x_[b].x(), binned_x_[b].y(), binned_x_[b].z(), binned_q_[b].w(), binned_q_[b].x(),
+                             binned_q_[b].y(), binned_q_[b].z()});
+  a.put(k + "binned_pose", pose);
   a.put(k + "cell_start", cell_start_), a.put(k + "cell_items", cell_items_), a.put(k + "last_touched", last_touched_);
   grid_.save(a, k + "grid/");
   std::vector<double> geom;
@@ -200,6 +205,16 @@ void MeshWalls::load(const StateArchive& a, const std::string& k) {
   // before 2026-12-24 has no record, and every body then took contacts.
   if (a.has(k + "binned_on")) a.get(k + "binned_on", binned_on_);
   else binned_on_.assign(binned_.size(), 1);
+  // The bodies' poses when binned (for drifted()'s bound); without them (a checkpoint written before
+  // 2026-12-25) each step tests every vertex until the next binning records them.
+  binned_x_.clear(), binned_q_.clear();
+  if (a.has(k + "binned_pose")) {
+    std::vector<double> pose;
+    a.get(k + "binned_pose", pose);
+    for (size_t r = 0; r + 7 <= pose.size(); r += 7)
+      binned_x_.emplace_back(pose[r], pose[r + 1], pose[r + 2]),
+          binned_q_.emplace_back(pose[r + 3], pose[r + 4], pose[r + 5], pose[r + 6]);
+  }
   a.get(k + "cell_start", cell_start_), a.get(k + "cell_items", cell_items_), a.get(k + "last_touched", last_touched_);
   grid_.load(a, k + "grid/");
   std::vector<double> g;

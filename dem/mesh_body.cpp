@@ -39,12 +39,13 @@ MeshBody::MeshBody(std::string name, TriMesh mesh, int material, const Vec3& ref
         throw std::invalid_argument("mesh body '" + name_ + "': motion table times must increase (row " +
                                     std::to_string(k) + ")");
   }
+  for (const Vec3& v : mesh_.vertices) max_vertex_r_ = std::max(max_vertex_r_, v.norm());
   tri_force.assign(mesh_.size(), Vec3::Zero());
   tri_force_total.assign(mesh_.size(), Vec3::Zero());
   move_to(0.0);
-  // An External body stands where placed until its driver first sets it (a fill placed around it
-  // reads its world vertices before any step).
-  if (world_.empty()) update_world();
+  // An External body stands at its reference pose until its driver first sets it (a fill placed
+  // around it reads its world vertices before any step).
+  if (!posed_) moved();
 }
 
 // Orientation after turning at constant omega for time t: q(t) = exp(omega t) q0 (world-frame spin).
@@ -74,7 +75,7 @@ void MeshBody::move_to(double t, int threads) {
       break;
     }
     case MeshMotion::Kind::Fixed:
-      if (!world_.empty()) return;  // placed once: nothing to recompute each step
+      if (posed_) return;  // placed once: nothing to recompute each step
       x_ = x0_, q_ = Quat::Identity(), v_.setZero(), w_.setZero();
       break;
     case MeshMotion::Kind::Constant:
@@ -106,15 +107,30 @@ void MeshBody::move_to(double t, int threads) {
       break;
     }
   }
-  update_world(threads);
+  moved();
 }
 
 void MeshBody::set_state(const Vec3& x, const Quat& q, const Vec3& v, const Vec3& w) {
   x_ = x, q_ = q.normalized(), v_ = v, w_ = w;
-  update_world();
+  moved();
+}
+
+void MeshBody::moved() {
+  R_ = q_.toRotationMatrix();
+  posed_ = true;
+  stale_ = true;
+}
+
+double MeshBody::max_displacement_since(const Vec3& x, const Quat& q) const {
+  // |(x_ + R v) - (x + R0 v)| <= |x_ - x| + |(R R0^T - I)(R0 v)| <= |x_ - x| + 2 sin(a/2) |v| for the
+  // rotation R R0^T by the angle a; sin(a/2) is the vector part's length of the unit quaternion
+  // q_ q^-1 (either sign, and a or 2 pi - a alike).
+  const double chord = 2.0 * (q_ * q.conjugate()).vec().norm();
+  return (x_ - x).norm() + chord * max_vertex_r_;
 }
 
 double MeshBody::surface_distance(const Vec3& x, double reach) const {
+  place();
   double best = std::numeric_limits<double>::infinity();
   for (size_t t = 0; t < mesh_.size(); ++t) {
     const double r = std::min(reach, best) + bound_r_[t];
@@ -125,11 +141,20 @@ double MeshBody::surface_distance(const Vec3& x, double reach) const {
   return best < reach ? best : std::numeric_limits<double>::infinity();
 }
 
-void MeshBody::update_world(int threads) {
-  const Eigen::Matrix3d R = q_.toRotationMatrix();
-  // A moving mesh is placed every step, before the force loop: on one thread the other waited
-  // (the dense benchmark's punch, 2,832 triangles). Each vertex and triangle on its own: the same
-  // values on any number of threads.
+Vec3 MeshBody::vertex_at(size_t k) const { return x_ + R_ * mesh_.vertices[k]; }
+
+Vec3 MeshBody::normal_at(size_t t) const { return R_ * local_normal_[t]; }
+
+MeshBody::PlacedTriangle MeshBody::placed_triangle(size_t t) const {
+  const auto& tri = mesh_.tris[t];
+  PlacedTriangle p{vertex_at(tri[0]), vertex_at(tri[1]), vertex_at(tri[2]), normal_at(t), Vec3::Zero()};
+  p.centroid = (p.a + p.b + p.c) / 3.0;  // as place() sums the placed corners
+  return p;
+}
+
+void MeshBody::place(int threads) const {
+  if (!stale_) return;
+  // Each vertex and triangle on its own: the same values on any number of threads.
   const int nt = mesh_.size() >= kParallelTriangles ? std::max(1, threads) : 1;
   const long nv = static_cast<long>(mesh_.vertices.size()), ntri = static_cast<long>(mesh_.size());
   world_.resize(nv);
@@ -138,15 +163,16 @@ void MeshBody::update_world(int threads) {
 #pragma omp parallel num_threads(nt) if (nt > 1)
   {
 #pragma omp for schedule(static)
-  for (long k = 0; k < nv; ++k) world_[k] = x_ + R * mesh_.vertices[k];
+  for (long k = 0; k < nv; ++k) world_[k] = vertex_at(k);
   // Per-triangle normal and centroid, for the cheap rejection tests of the contact search.
 #pragma omp for schedule(static)
   for (long t = 0; t < ntri; ++t) {
     const auto& tri = mesh_.tris[t];
-    world_normal_[t] = R * local_normal_[t];
+    world_normal_[t] = normal_at(t);
     world_centroid_[t] = (world_[tri[0]] + world_[tri[1]] + world_[tri[2]]) / 3.0;
   }
   }
+  stale_ = false;
 }
 
 }  // namespace dibble::dem

@@ -77,9 +77,26 @@ class MeshBody {
   const Vec3& angular_velocity() const { return w_; }
   // Rigid-body velocity of the material point at world position p: v + omega x (p - x_ref).
   Vec3 velocity_at(const Vec3& p) const { return v_ + w_.cross(p - x_); }
-  const std::vector<Vec3>& world_vertices() const { return world_; }
-  const Vec3& world_normal(size_t t) const { return world_normal_[t]; }
-  const Vec3& world_centroid(size_t t) const { return world_centroid_[t]; }
+  // The mesh at its present pose. A body is placed when first read after it moved, not when it
+  // moves: a moving mesh's contacts read only the triangles near a particle (placed_triangle), so
+  // placing all of it every step was wasted (the dense benchmark's punch: 17 us a step of 600).
+  // Readers on several threads at once call place() first, from one.
+  const std::vector<Vec3>& world_vertices() const { return place(), world_; }
+  const Vec3& world_normal(size_t t) const { return place(), world_normal_[t]; }
+  const Vec3& world_centroid(size_t t) const { return place(), world_centroid_[t]; }
+  // Places the whole mesh if it moved since it was last placed; `threads` share a large mesh (the
+  // same values on any number).
+  void place(int threads = 1) const;
+  // Triangle t at the present pose without placing the rest: the values place() gives it, to the bit
+  // (the same functions compute both).
+  struct PlacedTriangle {
+    Vec3 a, b, c, n, centroid;
+  };
+  PlacedTriangle placed_triangle(size_t t) const;
+  // An upper bound of how far any vertex is now from where it was at the pose (x, q): the
+  // translation plus the chord 2 sin(angle / 2) of the rotation between them times the farthest
+  // vertex's distance from the reference point.
+  double max_displacement_since(const Vec3& x, const Quat& q) const;
   double bounding_radius(size_t t) const { return bound_r_[t]; }  // about the centroid
   double area(size_t t) const { return area_[t]; }
   // Triangle t's edge planes, which move with it: edge k (corner k to k + 1) has the outward
@@ -105,7 +122,9 @@ class MeshBody {
   void load_state(const StateArchive& a, const std::string& key);
 
  private:
-  void update_world(int threads = 1);
+  void moved();                              // the pose changed: the mesh is placed when next read
+  Vec3 vertex_at(size_t k) const;            // vertex k at the present pose
+  Vec3 normal_at(size_t t) const;            // triangle t's normal at the present pose
   double servo_t_ = -1;  // time of the last servo update (-1: not started)
   bool contacts_ = true;
   std::string name_;
@@ -115,8 +134,15 @@ class MeshBody {
   Vec3 x0_;
   Vec3 x_, v_ = Vec3::Zero(), w_ = Vec3::Zero();
   Quat q_ = Quat::Identity();
-  std::vector<Vec3> world_, local_normal_, world_normal_, world_centroid_;
+  Eigen::Matrix3d R_ = Eigen::Matrix3d::Identity();  // q_ as a rotation matrix
+  bool posed_ = false;                                // a pose was set (an External body's driver may not have yet)
+  // The placed mesh (world coordinates), written by the const place(): a cache of what the pose
+  // determines; stale_ says the pose changed since.
+  mutable std::vector<Vec3> world_, world_normal_, world_centroid_;
+  mutable bool stale_ = true;
+  std::vector<Vec3> local_normal_;
   std::vector<double> area_, bound_r_;
+  double max_vertex_r_ = 0;  // the farthest vertex's distance from the reference point
   std::vector<std::array<double, 3>> edge_scale_, edge_offset_;
 };
 

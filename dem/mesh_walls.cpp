@@ -28,29 +28,35 @@ MeshWalls::TriGeom MeshWalls::make_geom(const MeshBody& body, size_t t, const Ve
 
 void MeshWalls::refresh_geometry(size_t b, int threads, bool all) {
   const MeshBody& body = bodies_[b];
-  const auto& W = body.world_vertices();
   const uint32_t first = body_first_[b];
   const long ntri = static_cast<long>(body.triangles());
   if (stale_body_.size() != bodies_.size()) stale_body_.assign(bodies_.size(), 0);
-  auto place = [&](long t) {
-    const auto& tri = body.mesh().tris[t];
-    geom_[first + t] = make_geom(body, t, W[tri[0]], W[tri[1]], W[tri[2]], body.world_normal(t),
-                                 body.world_centroid(t), body.bounding_radius(t));
-  };
   // Each triangle on its own: the same values on any number of threads.
   if (all || !wanted_valid_) {
+    body.place(threads);  // here, before the threads read it
+    const auto& W = body.world_vertices();
     const int nt = body.triangles() >= kParallelTriangles ? std::max(1, threads) : 1;
 #pragma omp parallel for num_threads(nt) schedule(static) if (nt > 1)
-    for (long t = 0; t < ntri; ++t) place(t);
+    for (long t = 0; t < ntri; ++t) {
+      const auto& tri = body.mesh().tris[t];
+      geom_[first + t] = make_geom(body, t, W[tri[0]], W[tri[1]], W[tri[2]], body.world_normal(t),
+                                   body.world_centroid(t), body.bounding_radius(t));
+    }
     stale_body_[b] = 0;
     return;
   }
+  // Only the triangles near a particle, each placed on its own (MeshBody::placed_triangle: the
+  // values of the placed mesh), the rest of the body left where it was.
   const auto lo = std::lower_bound(wanted_.begin(), wanted_.end(), first);
   const auto hi = std::lower_bound(lo, wanted_.end(), first + static_cast<uint32_t>(ntri));
   const long nw = hi - lo;
   const int nt = static_cast<size_t>(nw) >= kParallelTriangles ? std::max(1, threads) : 1;
 #pragma omp parallel for num_threads(nt) schedule(static) if (nt > 1)
-  for (long k = 0; k < nw; ++k) place(static_cast<long>(lo[k] - first));
+  for (long k = 0; k < nw; ++k) {
+    const size_t t = lo[k] - first;
+    const MeshBody::PlacedTriangle p = body.placed_triangle(t);
+    geom_[lo[k]] = make_geom(body, t, p.a, p.b, p.c, p.n, p.centroid, body.bounding_radius(t));
+  }
   stale_body_[b] = nw < ntri;
 }
 
@@ -61,17 +67,34 @@ void MeshWalls::refresh_stale(int threads) {
 
 bool MeshWalls::update(double t, double drift, const CellGrid& grid, int threads) {
   bool need = binned_.size() != bodies_.size() || !same_grid(grid, grid_);
-  const double lim2 = drift * drift;
   for (size_t b = 0; b < bodies_.size(); ++b) {
     MeshBody& body = bodies_[b];
     body.move_to(t, threads);
     need |= b < binned_on_.size() && bool(binned_on_[b]) != body.contacts();  // switched on or off
     if (need || body.motion().kind == MeshMotion::Kind::Fixed) continue;
     refresh_geometry(b, threads, false);
-    const auto& W = body.world_vertices();
-    for (size_t k = 0; k < W.size() && !need; ++k) need = (W[k] - binned_[b][k]).squaredNorm() > lim2;
+    need = drifted(b, drift);
   }
   return need;
+}
+
+bool MeshWalls::drifted(size_t b, double drift) const {
+  const MeshBody& body = bodies_[b];
+  // Surely not, without placing the body: the bound of every vertex's displacement since binning
+  // (MeshBody::max_displacement_since) is within the drift by more than the round-off of either
+  // computation (a relative 1e-9, and 1e-12 of the positions' size), so the answer is the exact
+  // test's below. A translating mesh (the dense benchmark's punch) is decided here at every step
+  // but the one that bins it again.
+  if (b < binned_x_.size()) {
+    const double bound = body.max_displacement_since(binned_x_[b], binned_q_[b]);
+    const double slack = 1e-9 * drift + 1e-12 * (body.position().norm() + binned_x_[b].norm() + bound);
+    if (bound + slack < drift) return false;
+  }
+  const double lim2 = drift * drift;
+  const auto& W = body.world_vertices();
+  for (size_t k = 0; k < W.size(); ++k)
+    if ((W[k] - binned_[b][k]).squaredNorm() > lim2) return true;
+  return false;
 }
 
 void MeshWalls::bin(const CellGrid& grid, double margin, int threads) {
@@ -80,12 +103,15 @@ void MeshWalls::bin(const CellGrid& grid, double margin, int threads) {
   tri_local_.clear();
   body_first_.clear();
   binned_.clear();
+  binned_x_.clear(), binned_q_.clear();
   binned_on_.clear();
   for (uint32_t b = 0; b < bodies_.size(); ++b) {
     binned_on_.push_back(bodies_[b].contacts());
     body_first_.push_back(static_cast<uint32_t>(tri_body_.size()));
     for (uint32_t t = 0; t < bodies_[b].triangles(); ++t) tri_body_.push_back(b), tri_local_.push_back(t);
+    bodies_[b].place(threads);
     binned_.push_back(bodies_[b].world_vertices());
+    binned_x_.push_back(bodies_[b].position()), binned_q_.push_back(bodies_[b].orientation());
   }
   geom_.resize(tri_body_.size());
   wanted_valid_ = false;  // the global indices may change; near() lists them again
@@ -289,7 +315,8 @@ void MeshWalls::particle(size_t i, Particles& p, const models::ContactModel& mod
     const Candidate& c = acc.cand[a];
     const MeshBody& body = bodies_[c.body];
     const double dist = std::sqrt(c.d2);
-    const Vec3 n = dist > 1e-12 * r ? Vec3((x - c.q) / dist) : body.world_normal(c.tri);
+    // (The triangle's normal from its geometry, placed this step: the body itself may not be.)
+    const Vec3 n = dist > 1e-12 * r ? Vec3((x - c.q) / dist) : geom_[body_first_[c.body] + c.tri].n;
     // The slot of this body whose last normal is closest (within 60 degrees), else a free one.
     int slot = -1;
     double best = 0.5;

@@ -151,7 +151,11 @@ class MeshWalls {
   std::vector<TriGeom> geom_;                                  // by global triangle
   std::vector<MeshBody> bodies_;
   std::vector<uint32_t> tri_body_, tri_local_, body_first_;  // global triangle -> body, local index
+  // Whether body b moved more than `drift` since it was binned (at any vertex).
+  bool drifted(size_t b, double drift) const;
   std::vector<std::vector<Vec3>> binned_;                     // world vertices when binned
+  std::vector<Vec3> binned_x_;                                // each body's pose when binned
+  std::vector<Quat> binned_q_;
   std::vector<uint8_t> binned_on_;                            // each body's contacts() when binned
   std::vector<uint32_t> cell_start_, cell_items_;             // CSR: triangles near each cell
   std::vector<uint32_t> near_start_, near_items_;             // CSR: triangles near each particle slot

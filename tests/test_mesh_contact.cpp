@@ -17,6 +17,7 @@
 using namespace dibble;
 using namespace dibble::testing;
 namespace shapes = dibble::dem::shapes;
+using dibble::dem::Quat;
 
 namespace {
 const auto soil = material("soil", 2.84e6, 0.42, 1452);
@@ -404,6 +405,105 @@ TEST(MeshWalls, LargeMovingMeshPlacedAndBinnedTheSameOnAnyThreadCount) {
   std::vector<bool> binned(cyl.size(), false);
   for (uint32_t g : one.bin_items()) binned[g] = true;
   EXPECT_EQ(std::count(binned.begin(), binned.end(), true), static_cast<long>(cyl.size()));
+}
+
+// A moving body is placed when read, not when it moves (MeshBody::place), and a triangle placed on
+// its own (placed_triangle) holds the placed mesh's values to the bit, at any pose.
+TEST(MeshBody, ATrianglePlacedOnItsOwnIsTheSameAsInThePlacedMesh) {
+  const dem::TriMesh cyl = shapes::cylinder(0.008, 0.02, 64, true, true);
+  dem::MeshBody b = body("punch", cyl, {}, Vec3(0.001, -0.002, 0.01));
+  Rng rng(7);
+  for (int pose = 0; pose < 20; ++pose) {
+    const Vec3 x(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
+    const Quat q = Quat(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
+    b.set_state(x, q, Vec3::Zero(), Vec3::Zero());
+    std::vector<dem::MeshBody::PlacedTriangle> alone;
+    for (size_t t = 0; t < b.triangles(); ++t) alone.push_back(b.placed_triangle(t));  // before it is placed
+    const auto& W = b.world_vertices();
+    for (size_t t = 0; t < b.triangles(); ++t) {
+      const auto& tri = b.mesh().tris[t];
+      ASSERT_EQ(alone[t].a, W[tri[0]]) << "pose " << pose << " triangle " << t;
+      ASSERT_EQ(alone[t].b, W[tri[1]]);
+      ASSERT_EQ(alone[t].c, W[tri[2]]);
+      ASSERT_EQ(alone[t].n, b.world_normal(t));
+      ASSERT_EQ(alone[t].centroid, b.world_centroid(t));
+      // and both where the pose puts the body-frame corner
+      EXPECT_NEAR((W[tri[0]] - (x + q * b.mesh().vertices[tri[0]])).norm(), 0.0, 1e-15);
+    }
+  }
+}
+
+// max_displacement_since against every vertex's displacement: never below it, equal to it for a
+// translation, and for a turn about the reference point equal to the chord 2 sin(a/2) |v| of the
+// farthest vertex when that vertex lies in the plane of the turn.
+TEST(MeshBody, MaxDisplacementBoundsEveryVertexAndIsExactForTranslationAndPlanarTurns) {
+  const dem::TriMesh cyl = shapes::cylinder(0.008, 0.02, 64, true, true);
+  dem::MeshBody b = body("punch", cyl, {}, Vec3(0, 0, 0.01));
+  auto actual = [&](const std::vector<Vec3>& W0) {
+    double m = 0;
+    for (size_t k = 0; k < W0.size(); ++k) m = std::max(m, (b.world_vertices()[k] - W0[k]).norm());
+    return m;
+  };
+  Rng rng(11);
+  for (int pose = 0; pose < 50; ++pose) {
+    const Vec3 x0(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05));
+    const Quat q0 = Quat(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
+    b.set_state(x0, q0, Vec3::Zero(), Vec3::Zero());
+    const std::vector<Vec3> W0 = b.world_vertices();
+    // a small and a large move, q and -q alike
+    const double step = pose % 2 ? 1e-4 : 2.0;
+    const Vec3 dx(rng.uniform(-1e-3, 1e-3), rng.uniform(-1e-3, 1e-3), rng.uniform(-1e-3, 1e-3));
+    const Quat dq = Quat(Eigen::AngleAxisd(rng.uniform(0, step), Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), 1).normalized()));
+    Quat q1 = (dq * q0).normalized();
+    if (pose % 3 == 0) q1.coeffs() = -q1.coeffs();
+    b.set_state(x0 + dx, q1, Vec3::Zero(), Vec3::Zero());
+    EXPECT_GE(b.max_displacement_since(x0, q0), actual(W0) * (1 - 1e-12)) << "pose " << pose;
+    // translation only
+    b.set_state(x0 + dx, q0, Vec3::Zero(), Vec3::Zero());
+    EXPECT_NEAR(b.max_displacement_since(x0, q0), dx.norm(), 1e-15);
+    EXPECT_NEAR(actual(W0), dx.norm(), 1e-15);
+  }
+  // A turn by a about z: the cylinder's rim (radius 8 mm) at height +-10 mm about the reference:
+  // the farthest vertices lie off the plane of the turn, so the bound is 2 sin(a/2) |v| against
+  // the rim's chord 2 sin(a/2) 8 mm.
+  b.set_state(Vec3(0, 0, 0.01), Quat::Identity(), Vec3::Zero(), Vec3::Zero());
+  const std::vector<Vec3> W0 = b.world_vertices();
+  const double a = 0.3, vmax = std::hypot(0.008, 0.01);
+  b.set_state(Vec3(0, 0, 0.01), Quat(Eigen::AngleAxisd(a, Vec3::UnitZ())), Vec3::Zero(), Vec3::Zero());
+  EXPECT_NEAR(b.max_displacement_since(Vec3(0, 0, 0.01), Quat::Identity()), 2 * std::sin(a / 2) * vmax, 1e-15);
+  EXPECT_NEAR(actual(W0), 2 * std::sin(a / 2) * 0.008, 1e-15);
+}
+
+// MeshWalls::update asks for a new binning exactly when some vertex has moved more than the drift
+// since the last one: checked against that definition step by step (every vertex against its binned
+// place) for a punch that translates, turns and tumbles, the bound deciding most steps without
+// placing the body.
+TEST(MeshWalls, MovingMeshRebinnedExactlyWhenAVertexDriftedTooFar) {
+  for (const Vec3 omega : {Vec3(0, 0, 0), Vec3(0, 0, 3.0), Vec3(2.0, -1.0, 0.5)}) {
+    dem::MeshMotion motion;
+    motion.kind = dem::MeshMotion::Kind::Constant;
+    motion.velocity = Vec3(0.02, -0.01, -0.15);
+    motion.omega = omega;
+    const dem::TriMesh cyl = shapes::cylinder(0.008, 0.02, 64, true, true);
+    dem::CellGrid grid;
+    grid.setup(Vec3(-0.05, -0.05, -0.05), Vec3(0.05, 0.05, 0.05), 2.9e-3, 100000);
+    dem::MeshWalls walls;
+    walls.bodies().push_back(body("punch", cyl, motion, Vec3(0, 0, 0.01)));
+    const double drift = 2e-4;
+    std::vector<Vec3> at_bin;
+    int rebinned = 0;
+    for (int k = 0; k < 3000; ++k) {
+      const double t = k * 1e-5;
+      const bool need = walls.update(t, drift, grid, 1);
+      const auto& W = walls.bodies()[0].world_vertices();
+      bool expect = at_bin.empty();
+      for (size_t v = 0; v < at_bin.size() && !expect; ++v) expect = (W[v] - at_bin[v]).squaredNorm() > drift * drift;
+      ASSERT_EQ(need, expect) << "step " << k << " omega " << omega.transpose();
+      if (need) walls.bin(grid, 1.65e-3, 1), at_bin = W, ++rebinned;
+    }
+    // 0.15 m/s for 30 ms: 4.5 mm, a 0.2 mm drift every 1.3 ms or sooner
+    EXPECT_GE(rebinned, 22) << "omega " << omega.transpose();
+  }
 }
 
 // The bins against their definition, cell by cell: triangle g is in every cell of its bounding box
