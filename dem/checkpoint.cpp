@@ -231,7 +231,7 @@ void MeshWalls::load(const StateArchive& a, const std::string& k) {
   near_stale_ = true;  // the near lists follow from the loaded bins and the System's x_at_build
   // A moving body's triangles away from the bed may be stale in the file: the next update()
   // places every triangle of a moving body again (no near lists yet), a fixed body's are never stale.
-  wanted_valid_ = false, stale_body_.assign(bodies_.size(), 0);
+  wanted_valid_ = false, stale_body_.assign(bodies_.size(), 0), moved_.assign(bodies_.size(), 0), to_place_.clear();
 }
 
 std::string System::mesh_signature() const {

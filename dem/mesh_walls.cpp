@@ -26,56 +26,69 @@ MeshWalls::TriGeom MeshWalls::make_geom(const MeshBody& body, size_t t, const Ve
   return g;
 }
 
-void MeshWalls::refresh_geometry(size_t b, int threads, bool all) {
+void MeshWalls::refresh_geometry(size_t b, int threads) {
   const MeshBody& body = bodies_[b];
   const uint32_t first = body_first_[b];
   const long ntri = static_cast<long>(body.triangles());
-  if (stale_body_.size() != bodies_.size()) stale_body_.assign(bodies_.size(), 0);
+  body.place(threads);  // here, before the threads read it
+  const auto& W = body.world_vertices();
   // Each triangle on its own: the same values on any number of threads.
-  if (all || !wanted_valid_) {
-    body.place(threads);  // here, before the threads read it
-    const auto& W = body.world_vertices();
-    const int nt = body.triangles() >= kParallelTriangles ? std::max(1, threads) : 1;
+  const int nt = body.triangles() >= kParallelTriangles ? std::max(1, threads) : 1;
 #pragma omp parallel for num_threads(nt) schedule(static) if (nt > 1)
-    for (long t = 0; t < ntri; ++t) {
-      const auto& tri = body.mesh().tris[t];
-      geom_[first + t] = make_geom(body, t, W[tri[0]], W[tri[1]], W[tri[2]], body.world_normal(t),
-                                   body.world_centroid(t), body.bounding_radius(t));
-    }
-    stale_body_[b] = 0;
-    return;
+  for (long t = 0; t < ntri; ++t) {
+    const auto& tri = body.mesh().tris[t];
+    geom_[first + t] = make_geom(body, t, W[tri[0]], W[tri[1]], W[tri[2]], body.world_normal(t),
+                                 body.world_centroid(t), body.bounding_radius(t));
   }
-  // Only the triangles near a particle, each placed on its own (MeshBody::placed_triangle: the
-  // values of the placed mesh), the rest of the body left where it was.
-  const auto lo = std::lower_bound(wanted_.begin(), wanted_.end(), first);
-  const auto hi = std::lower_bound(lo, wanted_.end(), first + static_cast<uint32_t>(ntri));
-  const long nw = hi - lo;
-  const int nt = static_cast<size_t>(nw) >= kParallelTriangles ? std::max(1, threads) : 1;
-#pragma omp parallel for num_threads(nt) schedule(static) if (nt > 1)
-  for (long k = 0; k < nw; ++k) {
-    const size_t t = lo[k] - first;
-    const MeshBody::PlacedTriangle p = body.placed_triangle(t);
-    geom_[lo[k]] = make_geom(body, t, p.a, p.b, p.c, p.n, p.centroid, body.bounding_radius(t));
-  }
-  stale_body_[b] = nw < ntri;
+  stale_body_[b] = 0, moved_[b] = 0;
 }
 
 void MeshWalls::refresh_stale(int threads) {
   for (size_t b = 0; b < stale_body_.size(); ++b)
-    if (stale_body_[b]) refresh_geometry(b, threads, true);
+    if (stale_body_[b]) refresh_geometry(b, threads);
 }
 
 bool MeshWalls::update(double t, double drift, const CellGrid& grid, int threads) {
   bool need = binned_.size() != bodies_.size() || !same_grid(grid, grid_);
+  if (stale_body_.size() != bodies_.size()) stale_body_.assign(bodies_.size(), 0), moved_.assign(bodies_.size(), 0);
   for (size_t b = 0; b < bodies_.size(); ++b) {
     MeshBody& body = bodies_[b];
     body.move_to(t, threads);
     need |= b < binned_on_.size() && bool(binned_on_[b]) != body.contacts();  // switched on or off
     if (need || body.motion().kind == MeshMotion::Kind::Fixed) continue;
-    refresh_geometry(b, threads, false);
+    // Its geometry: all of it now while there are no near lists; else the triangles near a
+    // particle, placed by the force evaluation's threads (list_placing, place_listed).
+    if (!wanted_valid_) refresh_geometry(b, threads);
+    else stale_body_[b] = 1, moved_[b] = 1;
     need = drifted(b, drift);
   }
   return need;
+}
+
+void MeshWalls::list_placing() {
+  to_place_.clear();
+  for (size_t b = 0; b < moved_.size(); ++b) {
+    if (!moved_[b]) continue;
+    const uint32_t first = body_first_[b], ntri = static_cast<uint32_t>(bodies_[b].triangles());
+    const auto lo = std::lower_bound(wanted_.begin(), wanted_.end(), first);
+    const auto hi = std::lower_bound(lo, wanted_.end(), first + ntri);
+    to_place_.insert(to_place_.end(), lo, hi);
+    stale_body_[b] = static_cast<uint32_t>(hi - lo) < ntri;  // the rest stays where it was
+    moved_[b] = 0;
+  }
+}
+
+void MeshWalls::place_listed(int part, int parts) {
+  // Each triangle on its own (MeshBody::placed_triangle: the values of the placed mesh), so the
+  // same values whichever part places it.
+  const size_t n = to_place_.size();
+  for (size_t k = n * part / parts; k < n * (part + 1) / parts; ++k) {
+    const uint32_t g = to_place_[k];
+    const MeshBody& body = bodies_[tri_body_[g]];
+    const uint32_t t = tri_local_[g];
+    const MeshBody::PlacedTriangle p = body.placed_triangle(t);
+    geom_[g] = make_geom(body, t, p.a, p.b, p.c, p.n, p.centroid, body.bounding_radius(t));
+  }
 }
 
 bool MeshWalls::drifted(size_t b, double drift) const {
@@ -115,8 +128,8 @@ void MeshWalls::bin(const CellGrid& grid, double margin, int threads) {
   }
   geom_.resize(tri_body_.size());
   wanted_valid_ = false;  // the global indices may change; near() lists them again
-  stale_body_.assign(bodies_.size(), 0);
-  for (size_t b = 0; b < bodies_.size(); ++b) refresh_geometry(b, threads, true);
+  stale_body_.assign(bodies_.size(), 0), moved_.assign(bodies_.size(), 0), to_place_.clear();
+  for (size_t b = 0; b < bodies_.size(); ++b) refresh_geometry(b, threads);
   // A triangle goes to every cell whose centre is within margin + half the cell diagonal of it:
   // then a sphere centre anywhere in the cell within `margin` of the triangle finds it.
   const double reach = margin + 0.5 * std::sqrt(3.0) * grid.h, reach2 = reach * reach;

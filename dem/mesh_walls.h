@@ -63,6 +63,15 @@ class MeshWalls {
   // lists are built from the present positions and serve this evaluation only. `threads` share the
   // work; the lists do not depend on their number.
   void near(const Particles& p, const std::vector<Vec3>& x_ref, double skin, long generation, int threads = 1);
+  // A moving body's contact geometry after update(): bin() and near() place all of it when they
+  // run; otherwise list_placing() (after near()) lists the triangles near a particle of each body
+  // moved since, and place_listed(part, parts) places part `part` of that list, so the threads of
+  // the force evaluation share it (the geometry an other core reads next: placed on one thread
+  // while the other waited, the punch's 600 triangles cost 33 us a step against 13 on one thread
+  // alone). Every part must be placed before particle() runs.
+  void list_placing();
+  size_t placing() const { return to_place_.size(); }
+  void place_listed(int part = 0, int parts = 1);
 
   // Per-thread scratch and load sums.
   struct Candidate {
@@ -130,10 +139,8 @@ class MeshWalls {
   // One contact's force and torque on the particle, its reaction on the body and its triangles.
   void add_loads(const Contact& c, const models::ContactOutput& out, const Particles& p, double dt, Vec3* F, Vec3* T,
                  Acc& acc) const;
-  // The contact geometry of one body's triangles at its present pose: of all of them, or (`all`
-  // false, once near() has listed them) of those near a particle only; the others are then stale
-  // until a full refresh (near(), bin(), and save() reads a stale body's fresh values itself).
-  void refresh_geometry(size_t body, int threads, bool all);
+  // The contact geometry of all of one body's triangles at its present pose.
+  void refresh_geometry(size_t body, int threads);
   void refresh_stale(int threads);  // every stale body in full
   // Everything the contact search reads about one triangle, contiguous; what the rejections read
   // first, the corners (read by closest_on_triangle only) last.
@@ -163,11 +170,14 @@ class MeshWalls {
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> bin_part_;  // bin(): each thread's (cell, triangle) items
   bool near_stale_ = true;
   // The triangles the near lists hold, by global index in order, and whether they are the only
-  // ones a moving body's step refreshes (the dense benchmark's punch: the third of its 2,832
-  // triangles that the bed reaches); which bodies hold stale geometry.
+  // ones a moving body's step places (the dense benchmark's punch: up to a third of its 2,832
+  // triangles, those the bed reaches).
   std::vector<uint32_t> wanted_;
   bool wanted_valid_ = false;
-  std::vector<uint8_t> stale_body_;
+  // Which bodies hold stale geometry (some triangle not at the present pose), which moved since
+  // their geometry was placed, and the triangles the next place_listed() calls place.
+  std::vector<uint8_t> stale_body_, moved_;
+  std::vector<uint32_t> to_place_;
   long near_generation_ = -1;
   CellGrid grid_;
   std::vector<uint32_t> last_touched_;

@@ -6,6 +6,12 @@
 
 #include <omp.h>
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+#include <atomic>
+#include <thread>
+
 #include <algorithm>
 #include <bit>
 #include <type_traits>
@@ -633,6 +639,17 @@ void System::check_bond_time_step() const {
 
 void System::compute_forces() { forces_and_kick(0.0); }
 
+// Spins until `count` reaches `n` (other threads of the team add to it); yields now and then, so
+// threads that share a core (more threads than cores) still get on.
+static void wait_for(const std::atomic<int>& count, int n) {
+  for (int spins = 0; count.load(std::memory_order_acquire) < n; ++spins) {
+#if defined(__x86_64__)
+    _mm_pause();
+#endif
+    if (spins % 1024 == 1023) std::this_thread::yield();
+  }
+}
+
 void System::forces_and_kick(double h) {
   if (need_rebuild_) rebuild();
   if (wall_listed_.size() != walls_.size()) find_wall_candidates(false);  // walls added since the build
@@ -654,6 +671,7 @@ void System::forces_and_kick(double h) {
     // Triangles may drift half the skin from where they were binned, particles the other half.
     if (meshes_.update(time_, 0.5 * s_.skin, grid_, s_.threads)) meshes_.bin(grid_, rmax_ + s_.skin, s_.threads);
     meshes_.near(p_, x_at_build_, s_.skin, rebuilds_, s_.threads);
+    meshes_.list_placing();  // placed by the threads below
     mesh_acc_.resize(nt);
     for (auto& a : mesh_acc_) meshes_.reset(a);
   }
@@ -670,10 +688,20 @@ void System::forces_and_kick(double h) {
 
   const int pair_way = pair_tuner_.next();
   double pair_seconds = 0;
+  // The moving meshes' triangles near a particle, placed by all threads at the start and counted
+  // in `placed` (a thread waits for every part just before its mesh contacts, long after: no
+  // barrier that would make the faster thread wait for the slower one's pairs).
+  const bool place = meshes && meshes_.placing() > 0;
+  std::atomic<int> placed{0};
 #pragma omp parallel num_threads(nt)
   {
     const int tid = omp_get_thread_num();
     const auto [b, e] = block(tid, n);
+    const int team = omp_get_num_threads();  // (nt, unless the runtime gave fewer)
+    if (place) {
+      meshes_.place_listed(tid, team);
+      placed.fetch_add(1, std::memory_order_release);
+    }
     for (size_t i = b; i < e; ++i) p_.f[i] = p_.m[i] * s_.gravity + p_.f_ext[i], p_.t[i].setZero();
     // This thread's bonds: those whose i lies in its block (the bonds are sorted by i); and the
     // slots their partners reach.
@@ -773,6 +801,7 @@ void System::forces_and_kick(double h) {
     flush(wbatch, F, T, my_loads.data(), E);
     loads[tid] = std::move(my_loads), wc[tid] = my_wc;
     if (meshes) {
+      if (place) wait_for(placed, team);
       for (size_t i = b; i < e; ++i) meshes_.particle(i, p_, model_, hist_stride_, s_.dt, F, T, mesh_acc_[tid]);
       meshes_.flush(mesh_acc_[tid], p_, s_.dt, F, T);
     }
