@@ -80,11 +80,22 @@ void System::rebuild() {
   const int mstride = meshes_.empty() ? 0 : MeshWalls::stride(hist_stride_);
   if (p_.mesh_stride != mstride) p_.set_mesh_stride(mstride);
   sort_by_cell();
-  bonds_.remap(p_);
   nl_.build(p_, grid_, cell_of_slot_, cell_start_, s_.skin, hist_stride_, s_.threads);
-  x_at_build_ = p_.x;
-  find_wall_candidates(true);
-  make_blocks();
+  // The bonds' new slots (they read the particles' ids, write the bond list) beside the wall
+  // candidates and the force blocks (they read the positions and the neighbour list, write the
+  // wall histories and the blocks): no data in common, so two threads take them side by side (the
+  // bonds' re-map, 1.1 ms a rebuild on the planting run, had been serial with the other waiting).
+#pragma omp parallel sections num_threads(2) if (s_.threads > 1 && bonds_.size() > 0)
+  {
+#pragma omp section
+    bonds_.remap(p_);
+#pragma omp section
+    {
+      x_at_build_ = p_.x;
+      find_wall_candidates(true);
+      make_blocks();
+    }
+  }
   need_rebuild_ = false;
   ++rebuilds_;
 }
