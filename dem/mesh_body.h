@@ -79,7 +79,7 @@ class MeshBody {
   Vec3 velocity_at(const Vec3& p) const { return v_ + w_.cross(p - x_); }
   // The mesh at its present pose. A body is placed when first read after it moved, not when it
   // moves: a moving mesh's contacts read only the triangles near a particle (placed_triangle), so
-  // placing all of it every step was wasted (the dense benchmark's punch: 17 us a step of 600).
+  // placing all of it every step was wasted (the dense benchmark's punch: 17 us of a 600 us step).
   // Readers on several threads at once call place() first, from one.
   const std::vector<Vec3>& world_vertices() const { return place(), world_; }
   const Vec3& world_normal(size_t t) const { return place(), world_normal_[t]; }

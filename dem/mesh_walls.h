@@ -66,7 +66,7 @@ class MeshWalls {
   // A moving body's contact geometry after update(): bin() and near() place all of it when they
   // run; otherwise list_placing() (after near()) lists the triangles near a particle of each body
   // moved since, and place_listed(part, parts) places part `part` of that list, so the threads of
-  // the force evaluation share it (the geometry an other core reads next: placed on one thread
+  // the force evaluation share it (the geometry another core reads next: placed on one thread
   // while the other waited, the punch's 600 triangles cost 33 us a step against 13 on one thread
   // alone). Every part must be placed before particle() runs.
   void list_placing();
