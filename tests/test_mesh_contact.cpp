@@ -427,15 +427,23 @@ TEST(MeshBody, ATrianglePlacedOnItsOwnIsTheSameAsInThePlacedMesh) {
       ASSERT_EQ(alone[t].c, W[tri[2]]);
       ASSERT_EQ(alone[t].n, b.world_normal(t));
       ASSERT_EQ(alone[t].centroid, b.world_centroid(t));
-      // and both where the pose puts the body-frame corner
-      EXPECT_NEAR((W[tri[0]] - (x + q * b.mesh().vertices[tri[0]])).norm(), 0.0, 1e-15);
+      // and both where the pose puts the body frame, rotated by the quaternion itself (Eigen's
+      // q * v, not the matrix both placements use): corners, normal and centroid.
+      const auto& m = b.mesh();
+      const Vec3 a = x + q * m.vertices[tri[0]], bb = x + q * m.vertices[tri[1]], c = x + q * m.vertices[tri[2]];
+      EXPECT_NEAR((alone[t].a - a).norm(), 0.0, 1e-15);
+      EXPECT_NEAR((alone[t].b - bb).norm(), 0.0, 1e-15);
+      EXPECT_NEAR((alone[t].c - c).norm(), 0.0, 1e-15);
+      EXPECT_NEAR((alone[t].n - q * m.normal(t)).norm(), 0.0, 1e-14);
+      EXPECT_NEAR((alone[t].centroid - (a + bb + c) / 3.0).norm(), 0.0, 1e-15);
     }
   }
 }
 
 // max_displacement_since against every vertex's displacement: never below it, equal to it for a
 // translation, and for a turn about the reference point equal to the chord 2 sin(a/2) |v| of the
-// farthest vertex when that vertex lies in the plane of the turn.
+// farthest vertex when that vertex lies in the plane of the turn (a plate turning about its normal
+// through its centre); a cylinder's farthest vertices lie off the plane, and its rim's chord is less.
 TEST(MeshBody, MaxDisplacementBoundsEveryVertexAndIsExactForTranslationAndPlanarTurns) {
   const dem::TriMesh cyl = shapes::cylinder(0.008, 0.02, 64, true, true);
   dem::MeshBody b = body("punch", cyl, {}, Vec3(0, 0, 0.01));
@@ -472,6 +480,15 @@ TEST(MeshBody, MaxDisplacementBoundsEveryVertexAndIsExactForTranslationAndPlanar
   b.set_state(Vec3(0, 0, 0.01), Quat(Eigen::AngleAxisd(a, Vec3::UnitZ())), Vec3::Zero(), Vec3::Zero());
   EXPECT_NEAR(b.max_displacement_since(Vec3(0, 0, 0.01), Quat::Identity()), 2 * std::sin(a / 2) * vmax, 1e-15);
   EXPECT_NEAR(actual(W0), 2 * std::sin(a / 2) * 0.008, 1e-15);
+  // A 40 x 20 mm plate about its centre: the corners, sqrt(20^2 + 10^2) mm out, move by the bound.
+  dem::MeshBody p = body("plate", shapes::plate(0.04, 0.02, 4, 2), {}, Vec3::Zero());
+  p.set_state(Vec3::Zero(), Quat::Identity(), Vec3::Zero(), Vec3::Zero());
+  const std::vector<Vec3> P0 = p.world_vertices();
+  p.set_state(Vec3::Zero(), Quat(Eigen::AngleAxisd(a, Vec3::UnitZ())), Vec3::Zero(), Vec3::Zero());
+  double moved = 0;
+  for (size_t k = 0; k < P0.size(); ++k) moved = std::max(moved, (p.world_vertices()[k] - P0[k]).norm());
+  EXPECT_NEAR(moved, 2 * std::sin(a / 2) * std::hypot(0.02, 0.01), 1e-15);
+  EXPECT_NEAR(p.max_displacement_since(Vec3::Zero(), Quat::Identity()), moved, 1e-15);
 }
 
 // MeshWalls::update asks for a new binning exactly when some vertex has moved more than the drift
