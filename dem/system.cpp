@@ -600,16 +600,23 @@ void System::bond_forces(size_t b0, size_t b1, size_t own_lo, size_t own_hi, Vec
     }
     const uint32_t *I = bonds_.si.data() + first, *J = bonds_.sj.data() + first;
     gather3_all<6, kB>(nk, {I, J, I, J, I, J}, {X, X, V, V, W, W}, {ends.xi, ends.xj, ends.vi, ends.vj, ends.wi, ends.wj});
-    for (int k = 0; k < nk; ++k) batch.ri[k] = R[I[k]], batch.rj[k] = R[J[k]];
-    batch.count = nk;
     // The next batch's bond states (64 bytes a bond, a stream of several MB that the hardware
-    // prefetcher here did not keep ahead of): asked for now, used a batch later.
+    // prefetcher here did not keep ahead of with batches of 32): asked for now, used a batch later,
+    // one line per bond of this batch beside its radii (as one burst of 64 prefetches it took 9 % of
+    // this function's samples in the planting run, waiting on the full miss queue; spread out, the
+    // same speed as no prefetch with batches of 64 on this machine, and a guard where it is slower).
     {
       const size_t next = std::min(first + nk + kB, b1);
       const char* from = reinterpret_cast<const char*>(bonds_.state.data() + (first + nk) * bonds_.stride());
       const char* to = reinterpret_cast<const char*>(bonds_.state.data() + next * bonds_.stride());
-      for (const char* a = from; a < to; a += 64) __builtin_prefetch(a, 1);
+      const char* a = from;
+      for (int k = 0; k < nk; ++k, a += 64) {
+        batch.ri[k] = R[I[k]], batch.rj[k] = R[J[k]];
+        if (a < to) __builtin_prefetch(a, 1);
+      }
+      for (; a < to; a += 64) __builtin_prefetch(a, 1);
     }
+    batch.count = nk;
     law->bond()->step_ends(batch, ends, bonds_.state.data() + first * bonds_.stride(), bonds_.stride());
     // Almost always no bond of the batch breaks and the energies are not kept: then the adds run
     // without a test per bond (E is left as it is: the stored energies are 0 then). Otherwise the

@@ -114,7 +114,10 @@ enum class BondBreak : uint8_t { None = 0, Tension = 1, Shear = 2 };
 struct BondEnds;  // bond_lanes.h
 
 struct BondBatch {
-  static constexpr int kMax = 32;
+  // 64 bonds a batch: the bonded bench bed 1.03-1.06x faster than with 32 (the per-batch work, the law's
+  // call and its loop's entry and tail, over twice the bonds), 128 no faster; a batch and its two
+  // ends' arrays (BondEnds) are about 30 kB, within L1. docs/benchmarks.md, 2026-12-25 evening.
+  static constexpr int kMax = 64;
   int count = 0;
   double dt = 0.0;
   bool energy = false;

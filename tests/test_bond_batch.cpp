@@ -122,7 +122,7 @@ TEST(BondBatch, EqualsOneByOneInEverySimdVariant) {
   // Strengths that about a third of the random bonds exceed, in tension or in shear.
   const auto law = parallel_bond(2e5, 2e5);
   int broken = 0, cases = 0;
-  for_each_batch({1, 3, 8, 31, 32}, [&](SimdVariant variant, bool energy, int n) {
+  for_each_batch({1, 3, 8, 31, 32, 33, BondBatch::kMax - 1, BondBatch::kMax}, [&](SimdVariant variant, bool energy, int n) {
     const Case in = random_batch(rng, n, energy);
     const Case ref = one_by_one(*law, in);
     Case got = in;
@@ -215,7 +215,7 @@ TEST(BondBatch, OnePassAndStagesEqualOneByOneInEverySimdVariant) {
   std::mt19937_64 rng(20261224);
   const auto law = parallel_bond(2e5, 2e5);
   int broken = 0, intact = 0;
-  for_each_batch({1, 2, 7, 8, 9, 31, 32}, [&](SimdVariant variant, bool energy, int n) {
+  for_each_batch({1, 2, 7, 8, 9, 31, 32, 33, BondBatch::kMax - 1, BondBatch::kMax}, [&](SimdVariant variant, bool energy, int n) {
     const EndsCase in = random_ends(rng, n, energy);
     const EndsCase ref = one_by_one_ends(*law, in);
     EndsCase staged = in, one_pass = in;
