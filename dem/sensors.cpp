@@ -26,26 +26,35 @@ class MassFlowPlane final : public Sensor {
   std::vector<std::string> columns() const override {
     return {"flow [kg/s]", "cumulative [kg]", "crossings [-]"};
   }
+  // Each thread scans the slots it moves (System::for_each_block: read by one thread, they cost the
+  // other's next drift a wait on every line) and lists its crossings; the masses are then added in
+  // slot order, as one loop over all slots would add them. A side is written only when it changes
+  // (the threads' particles share the cache lines of side_).
   void after_step(const System& sys) override {
     const Particles& p = sys.particles();
     const Vec3 n = s_.normal.normalized();
     const Vec3 u = (s_.axis_u - s_.axis_u.dot(n) * n).normalized(), v = n.cross(u);
     int64_t max_id = p.next_id;
     if (static_cast<int64_t>(side_.size()) < max_id) side_.resize(max_id, 0);
-    for (size_t i = 0; i < p.size(); ++i) {
-      const Vec3 d = p.x[i] - s_.point;
-      const double dn = d.dot(n);
-      const int8_t s = dn >= 0 ? 1 : -1;
-      int8_t& prev = side_[p.id[i]];
-      if (prev != 0 && prev != s) {
-        const bool inside = s_.half_u <= 0 || (std::fabs(d.dot(u)) <= s_.half_u && std::fabs(d.dot(v)) <= s_.half_v);
-        if (inside) {
-          window_ += s * p.m[i];
-          ++crossings_;
+    hits_.resize(static_cast<size_t>(std::max(1, sys.settings().threads)));
+    sys.for_each_block([&](int t, size_t first, size_t last) {
+      std::vector<double>& hits = hits_[t];
+      hits.clear();
+      for (size_t i = first; i < last; ++i) {
+        const Vec3 d = p.x[i] - s_.point;
+        const double dn = d.dot(n);
+        const int8_t s = dn >= 0 ? 1 : -1;
+        int8_t& prev = side_[p.id[i]];
+        if (prev == s) continue;
+        if (prev != 0) {
+          const bool inside = s_.half_u <= 0 || (std::fabs(d.dot(u)) <= s_.half_u && std::fabs(d.dot(v)) <= s_.half_v);
+          if (inside) hits.push_back(s * p.m[i]);
         }
+        prev = s;
       }
-      prev = s;
-    }
+    });
+    for (const auto& hits : hits_)
+      for (double dm : hits) window_ += dm, ++crossings_;
   }
   std::vector<double> sample(const System& sys) override {
     const double span = sys.time() - last_t_;
@@ -72,6 +81,7 @@ class MassFlowPlane final : public Sensor {
     crossings_ = a.get_int(k + "crossings");
   }
   std::vector<int8_t> side_;  // by particle id: -1 behind, +1 in front, 0 unseen
+  std::vector<std::vector<double>> hits_;  // per block: the signed masses that crossed this step
   double window_ = 0, total_ = 0, last_t_ = 0;
   long crossings_ = 0;
 };

@@ -918,6 +918,19 @@ void System::step() {
   ++steps_;
 }
 
+void System::for_each_block(const std::function<void(int, size_t, size_t)>& fn) const {
+  const size_t n = p_.size();
+  if (s_.threads <= 1) return fn(0, 0, n);
+#pragma omp parallel num_threads(s_.threads)
+  {
+    // (Every block is run should the runtime give fewer threads than asked.)
+    for (int t = omp_get_thread_num(); t < s_.threads; t += omp_get_num_threads()) {
+      const auto [b, e] = block(t, n);
+      fn(t, b, e);
+    }
+  }
+}
+
 double System::kinetic_energy() const {
   double e = 0;
   for (size_t i = 0; i < p_.size(); ++i)

@@ -1,6 +1,7 @@
 #pragma once
 // The DEM solver: particles, planar walls, the contact model, neighbour search and the
 // velocity-Verlet time integration of translation and rotation.
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -84,6 +85,14 @@ class System {
   std::vector<BrokenBond> take_bond_events() { return bonds_.take_events(); }
   bool has_bond_events() const { return !bonds_.events().empty(); }
   size_t bonds_retired() const { return bonds_.retired(); }  // broken, still held until the next rebuild
+
+  // Runs fn(thread, first, last) on the step's threads, each over the slots of its own block, the
+  // slots whose positions and velocities it writes in the kick and drift (dem/sensors.cpp's
+  // per-step scans). A scan of every particle on one thread between steps put the other thread's
+  // lines in its cache, and that thread's next drift waited on each line it wrote: on the planting
+  // window its drift took 2.3x the first's and the step 3 % more (docs/benchmarks.md, 2026-12-25
+  // evening). `block` numbers the blocks 0 .. threads - 1 in ascending slot order.
+  void for_each_block(const std::function<void(int block, size_t first, size_t last)>& fn) const;
 
   double kinetic_energy() const;       // translational + rotational [J]
   double potential_energy() const;     // gravity: -sum m g . x [J]

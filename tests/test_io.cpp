@@ -126,17 +126,22 @@ interval = 0.01
 )";
   t.replace(t.find("min = [-0.011, -0.011, -0.001]"), 30, "min = [-0.05, -0.05, -0.001]");
   t.replace(t.find("max = [0.011, 0.011, 0.05]"), 26, "max = [0.05, 0.05, 0.2]");
-  auto sim = app::build_simulation(app::load_scenario_text(t, "pour"), 1);
-  std::ostringstream log;
-  const auto res = sim->run(nullptr, log);
-  const double poured = sim->factories()[0].inserted_mass();
-  const double m1 = 1452 * 4.0 / 3.0 * M_PI * 1e-9;
-  EXPECT_NEAR(poured, 0.02 * 0.1, m1);  // mass_rate x window, to one particle
-  EXPECT_NEAR(sim->last_rows()[0][1], poured, 1e-12);  // cumulative flow through the plane [kg]
-  EXPECT_EQ(res.steps, std::lround(0.25 / sim->system().settings().dt));
-  EXPECT_LE(sim->system().lost(), 3);  // a few roll off the open floor and leave the domain
-  EXPECT_EQ(sim->last_rows()[1][0], double(sim->system().particles().size()));  // all counted in the region
-  EXPECT_LT(sim->last_rows()[1][1], 0.5);  // max speed: settling, not falling
+  // On two threads each thread scans its own block of slots for crossings (MassFlowPlane::after_step).
+  for (int threads : {1, 2}) {
+    SCOPED_TRACE(threads);
+    auto sim = app::build_simulation(app::load_scenario_text(t, "pour"), threads);
+    std::ostringstream log;
+    const auto res = sim->run(nullptr, log);
+    const double poured = sim->factories()[0].inserted_mass();
+    const double m1 = 1452 * 4.0 / 3.0 * M_PI * 1e-9;
+    EXPECT_NEAR(poured, 0.02 * 0.1, m1);  // mass_rate x window, to one particle
+    EXPECT_NEAR(sim->last_rows()[0][1], poured, 1e-12);  // cumulative flow through the plane [kg]
+    EXPECT_GE(sim->last_rows()[0][2], std::round(poured / m1));  // every particle crossed at least once
+    EXPECT_EQ(res.steps, std::lround(0.25 / sim->system().settings().dt));
+    EXPECT_LE(sim->system().lost(), 3);  // a few roll off the open floor and leave the domain
+    EXPECT_EQ(sim->last_rows()[1][0], double(sim->system().particles().size()));  // all counted in the region
+    EXPECT_LT(sim->last_rows()[1][1], 0.5);  // max speed: settling, not falling
+  }
 }
 
 // The results file: scenario text, model, frames and series; readable after a crash (the writer is
