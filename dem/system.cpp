@@ -603,8 +603,9 @@ void System::bond_forces(size_t b0, size_t b1, size_t own_lo, size_t own_hi, Vec
     // The next batch's bond states (64 bytes a bond, a stream of several MB that the hardware
     // prefetcher here did not keep ahead of with batches of 32): asked for now, used a batch later,
     // one line per bond of this batch beside its radii (as one burst of 64 prefetches it took 9 % of
-    // this function's samples in the planting run, waiting on the full miss queue; spread out, the
-    // same speed as no prefetch with batches of 64 on this machine, and a guard where it is slower).
+    // this function's samples in the planting run, waiting on the full miss queue). Spread out, it
+    // measured the same as no prefetch at all with batches of 64 here; it stays for the stream the
+    // prefetcher lost with batches of 32 (docs/benchmarks.md, "Cost of bonds").
     {
       const size_t next = std::min(first + nk + kB, b1);
       const char* from = reinterpret_cast<const char*>(bonds_.state.data() + (first + nk) * bonds_.stride());

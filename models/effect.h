@@ -115,8 +115,9 @@ struct BondEnds;  // bond_lanes.h
 
 struct BondBatch {
   // 64 bonds a batch: the bonded bench bed 1.03-1.06x faster than with 32 (the per-batch work, the law's
-  // call and its loop's entry and tail, over twice the bonds), 128 no faster; a batch and its two
-  // ends' arrays (BondEnds) are about 30 kB, within L1. docs/benchmarks.md, 2026-12-25 evening.
+  // call and its loop's entry and tail, over twice the bonds), 128 no faster; a batch (10 kB) and its
+  // two ends' arrays (BondEnds, 15 kB) stay under the 32-48 kB L1 data cache of current x86 cores.
+  // docs/benchmarks.md, "A per-step sensor scan by the threads that move the slots".
   static constexpr int kMax = 64;
   int count = 0;
   double dt = 0.0;
